@@ -1,0 +1,30 @@
+# The core library: everything in src/bcid except imaging.
+find_package(fmt REQUIRED)
+
+add_library(bcid)
+add_library(bcid::bcid ALIAS bcid)
+target_compile_features(bcid PUBLIC cxx_std_20)
+set_target_properties(bcid PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(bcid PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>
+    $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(bcid
+    PUBLIC Eigen3::Eigen fmt::fmt
+    PRIVATE $<BUILD_INTERFACE:bcid::warnings> TBB::tbb ${VTK_LIBRARIES})
+if(BCID_WITH_CHOLMOD)
+    target_include_directories(bcid PRIVATE ${CHOLMOD_INCLUDE_DIR})
+    target_link_libraries(bcid PRIVATE ${CHOLMOD_LIBRARY})
+endif()
+if(BCID_WITH_GMSH)
+    target_include_directories(bcid PRIVATE ${GMSH_INCLUDE_DIR})
+    target_link_libraries(bcid PRIVATE ${GMSH_LIBRARY})
+endif()
+
+add_subdirectory(core)
+add_subdirectory(mesh)
+add_subdirectory(linalg)
+add_subdirectory(geometry)
+add_subdirectory(fem)
+add_subdirectory(constraints)
+add_subdirectory(simulation)

@@ -1,0 +1,68 @@
+// Assembly of constraint rows.
+#include <bcid/constraints/constraint_set.hpp>
+
+#include <bcid/core/error.hpp>
+
+namespace bcid::constraints {
+
+Index ConstraintSetBuilder::add_row(const std::vector<std::pair<Index, double>>& entries,
+                                    double violation, ConstraintKind kind, double compliance) {
+    const Index row = size();
+    for (const auto& [dof, weight] : entries) {
+        BCID_ASSERT(dof >= 0 && dof < m_num_dofs, "constraint dof out of range");
+        if (weight != 0.0) m_triplets.emplace_back(static_cast<int>(row), static_cast<int>(dof), weight);
+    }
+    m_violation.push_back(violation);
+    m_kinds.push_back(kind);
+    m_compliance.push_back(compliance);
+    return row;
+}
+
+Index ConstraintSetBuilder::add_node_row(Index node, const Vec3& direction, double violation,
+                                         ConstraintKind kind, double compliance) {
+    return add_row({{3 * node, direction.x()}, {3 * node + 1, direction.y()},
+                    {3 * node + 2, direction.z()}},
+                   violation, kind, compliance);
+}
+
+ConstraintSet ConstraintSetBuilder::build() const {
+    ConstraintSet set;
+    set.jacobian.resize(size(), m_num_dofs);
+    set.jacobian.setFromTriplets(m_triplets.begin(), m_triplets.end());
+    set.violation = Eigen::Map<const VecX>(m_violation.data(), size());
+    set.kinds = m_kinds;
+    set.compliance = Eigen::Map<const VecX>(m_compliance.data(), size());
+    return set;
+}
+
+ConstraintSet concatenate(const ConstraintSet& a, const ConstraintSet& b) {
+    if (a.size() == 0) return b;
+    if (b.size() == 0) return a;
+    BCID_ASSERT(a.jacobian.cols() == b.jacobian.cols(), "dof count mismatch");
+    ConstraintSet out;
+    out.jacobian.resize(a.size() + b.size(), a.jacobian.cols());
+    std::vector<Triplet> triplets;
+    triplets.reserve(static_cast<size_t>(a.jacobian.nonZeros() + b.jacobian.nonZeros()));
+    for (const auto* part : {&a, &b}) {
+        const Index offset = part == &a ? 0 : a.size();
+        for (int r = 0; r < part->jacobian.outerSize(); ++r)
+            for (SparseRowMatrix::InnerIterator it(part->jacobian, r); it; ++it)
+                triplets.emplace_back(static_cast<int>(offset + r), static_cast<int>(it.col()), it.value());
+    }
+    out.jacobian.setFromTriplets(triplets.begin(), triplets.end());
+    out.violation.resize(out.jacobian.rows());
+    out.violation << a.violation, b.violation;
+    out.kinds = a.kinds;
+    out.kinds.insert(out.kinds.end(), b.kinds.begin(), b.kinds.end());
+    out.compliance = VecX::Zero(out.jacobian.rows());
+    for (Index i = 0; i < a.size(); ++i) out.compliance[i] = a.compliance_of(i);
+    for (Index i = 0; i < b.size(); ++i) out.compliance[a.size() + i] = b.compliance_of(i);
+    return out;
+}
+
+MatX3 nodal_forces(const ConstraintSet& set, const VecX& lambda) {
+    VecX f = set.jacobian.transpose() * lambda;
+    return as_rows(f);
+}
+
+}  // namespace bcid::constraints

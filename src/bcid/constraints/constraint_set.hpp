@@ -1,0 +1,62 @@
+// Constraint rows: Jacobian, violation, kind and compliance (method.md, "The model").
+#pragma once
+
+#include <bcid/core/types.hpp>
+
+#include <array>
+#include <utility>
+#include <vector>
+
+namespace bcid::constraints {
+
+/// Bilateral rows hold g(x) = 0 with a multiplier of any sign; unilateral rows hold g(x) >= 0,
+/// lambda >= 0 and g lambda = 0.
+enum class ConstraintKind { Bilateral, Unilateral };
+
+/// m constraint rows over 3#V dofs, linearised as g(x + dx) = g(x) + J dx; each row's force
+/// on the nodes is J^T lambda (N), so lambda is a force (N) for rows of unit norm.
+struct ConstraintSet {
+    SparseRowMatrix jacobian;            ///< (m x 3#V) J = dg/dx
+    VecX violation;                      ///< (m) g(x) (m)
+    std::vector<ConstraintKind> kinds;   ///< (m)
+    VecX compliance;                     ///< (m) c >= 0 (m/N): rows hold g + c lambda = 0; empty = 0
+
+    [[nodiscard]] Index size() const { return violation.size(); }
+    [[nodiscard]] bool has_compliance() const { return compliance.size() > 0 && compliance.maxCoeff() > 0.0; }
+    [[nodiscard]] double compliance_of(Index row) const {
+        return compliance.size() > 0 ? compliance[row] : 0.0;
+    }
+};
+
+/// Builds a ConstraintSet row by row.
+class ConstraintSetBuilder {
+public:
+    explicit ConstraintSetBuilder(Index num_dofs) : m_num_dofs(num_dofs) {}
+
+    /// Appends row g(x) = `violation` with Jacobian entries (dof, weight); returns its index.
+    Index add_row(const std::vector<std::pair<Index, double>>& entries, double violation,
+                  ConstraintKind kind, double compliance = 0.0);
+    /// Appends a row on one node: J = direction^T at node `node` (unit direction for a force
+    /// lambda in N along it).
+    Index add_node_row(Index node, const Vec3& direction, double violation, ConstraintKind kind,
+                       double compliance = 0.0);
+    /// Rows appended so far.
+    [[nodiscard]] Index size() const { return static_cast<Index>(m_violation.size()); }
+    /// The assembled set.
+    [[nodiscard]] ConstraintSet build() const;
+
+private:
+    Index m_num_dofs;
+    std::vector<Triplet> m_triplets;
+    std::vector<double> m_violation;
+    std::vector<ConstraintKind> m_kinds;
+    std::vector<double> m_compliance;
+};
+
+/// Concatenates the rows of a and b (same dof count).
+ConstraintSet concatenate(const ConstraintSet& a, const ConstraintSet& b);
+
+/// Nodal constraint forces J^T lambda as (#V x 3) rows (N).
+MatX3 nodal_forces(const ConstraintSet& set, const VecX& lambda);
+
+}  // namespace bcid::constraints

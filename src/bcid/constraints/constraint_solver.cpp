@@ -1,0 +1,146 @@
+// Schur-complement constrained step with augmentation of the rigid bilateral rows.
+#include <bcid/constraints/constraint_solver.hpp>
+
+#include <bcid/constraints/delassus.hpp>
+#include <bcid/core/error.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace bcid::constraints {
+
+namespace {
+
+bool is_rigid_bilateral(const ConstraintSet& set, Index i) {
+    return set.kinds[static_cast<size_t>(i)] == ConstraintKind::Bilateral &&
+           set.compliance_of(i) == 0.0;
+}
+
+// rho J_b^T J_b over the rigid bilateral rows (same pattern every time for the same rows).
+SparseMatrix augmentation_term(const ConstraintSet& set, double rho) {
+    std::vector<Triplet> rows;
+    Index kept = 0;
+    for (Index i = 0; i < set.size(); ++i) {
+        if (!is_rigid_bilateral(set, i)) continue;
+        for (SparseRowMatrix::InnerIterator it(set.jacobian, i); it; ++it)
+            rows.emplace_back(static_cast<int>(kept), static_cast<int>(it.col()), it.value());
+        ++kept;
+    }
+    SparseRowMatrix Jb(kept, set.jacobian.cols());
+    Jb.setFromTriplets(rows.begin(), rows.end());
+    SparseMatrix JtJ = SparseMatrix(Jb.transpose()) * Jb;
+    return rho * JtJ;
+}
+
+struct CgResult {
+    VecX lambda;
+    ConstraintSolveReport report;
+};
+
+// Conjugate gradients on W x = rhs with W v = J K^-1 J^T v applied through the factorisation.
+CgResult conjugate_gradient_on_w(const linalg::SparseSolver& solver, const SparseRowMatrix& J,
+                                 const VecX& rhs, const ConstraintSolverOptions& options,
+                                 const VecX& x0) {
+    const auto apply_w = [&](const VecX& v) -> VecX {
+        return J * solver.solve(VecX(J.transpose() * v));
+    };
+    CgResult out;
+    out.lambda = x0.size() == rhs.size() ? x0 : VecX::Zero(rhs.size());
+    VecX res = rhs - (out.lambda.squaredNorm() > 0.0 ? apply_w(out.lambda) : VecX::Zero(rhs.size()));
+    VecX p = res;
+    double rr = res.squaredNorm();
+    const double tol_v = options.gauss_seidel.violation_tolerance;
+    const double tol_rel = options.gauss_seidel.relative_tolerance;
+    out.report.violation = res.size() ? res.cwiseAbs().maxCoeff() : 0.0;
+    for (Index it = 1; it <= options.cg_max_iterations && rr > 0.0; ++it) {
+        const VecX q = apply_w(p);
+        const double pq = p.dot(q);
+        if (!(pq > 0.0)) break;  // W is singular along p: the rows are dependent
+        const double alpha = rr / pq;
+        out.lambda += alpha * p;
+        res -= alpha * q;
+        const double rr_new = res.squaredNorm();
+        out.report.iterations = it;
+        out.report.violation = res.cwiseAbs().maxCoeff();
+        const double scale = out.lambda.cwiseAbs().maxCoeff();
+        out.report.relative_change =
+            scale > 0.0 ? std::abs(alpha) * p.cwiseAbs().maxCoeff() / scale : 0.0;
+        // As for Gauss-Seidel: the violation and the change of lambda must both be small.
+        if (out.report.violation <= tol_v && out.report.relative_change <= tol_rel) break;
+        p = res + (rr_new / rr) * p;
+        rr = rr_new;
+    }
+    out.report.converged = out.report.violation <= tol_v;
+    return out;
+}
+
+}  // namespace
+
+ConstrainedStep constrained_step(const SparseMatrix& K, const VecX& r, const ConstraintSet& set,
+                                 linalg::SparseSolver& solver,
+                                 const ConstraintSolverOptions& options,
+                                 const VecX& lambda_warm_start) {
+    BCID_ASSERT(K.rows() == r.size(), "K and r sizes");
+    BCID_ASSERT(set.size() == 0 || set.jacobian.cols() == r.size(), "J and r sizes");
+    ConstrainedStep step;
+    const Index m = set.size();
+
+    // Augment K with rho J_b^T J_b and r with -rho J_b^T g_b (adds rho J_b^T (J_b dx + g_b) = 0).
+    double rho = 0.0;
+    bool any_rigid = false;
+    for (Index i = 0; i < m; ++i) any_rigid = any_rigid || is_rigid_bilateral(set, i);
+    SparseMatrix K_aug = K;
+    VecX r_aug = r;
+    if (any_rigid && options.augmentation > 0.0) {
+        rho = options.augmentation * K.diagonal().mean();
+        K_aug = K + augmentation_term(set, rho);
+        VecX g_b = VecX::Zero(m);
+        for (Index i = 0; i < m; ++i)
+            if (is_rigid_bilateral(set, i)) g_b[i] = set.violation[i];
+        r_aug -= rho * (set.jacobian.transpose() * g_b);
+    }
+    K_aug.makeCompressed();
+    step.factor = solver.factorize(K_aug);
+    if (!step.factor.success) return step;
+
+    // 1-2. Free motion and the violations it leaves.
+    const VecX dx_free = solver.solve(r_aug);
+    step.dx = dx_free;
+    step.lambda = VecX::Zero(m);
+    if (m == 0) {
+        step.report.converged = true;
+        return step;
+    }
+    const VecX g_free = set.violation + set.jacobian * dx_free;
+
+    ConstraintStrategy strategy = options.strategy;
+    if (strategy == ConstraintStrategy::Auto) {
+        bool all_rigid = true;
+        for (Index i = 0; i < m; ++i) all_rigid = all_rigid && is_rigid_bilateral(set, i);
+        strategy = all_rigid ? ConstraintStrategy::MatrixFree : ConstraintStrategy::Assembled;
+    }
+    if (strategy == ConstraintStrategy::MatrixFree) {
+        for (Index i = 0; i < m; ++i)
+            if (!is_rigid_bilateral(set, i))
+                fail("the matrix-free constraint solver takes only bilateral rows without "
+                     "compliance (row {} is not)", i);
+        // 3-4. W lambda = -g_free by conjugate gradients (W symmetric positive definite).
+        CgResult cg = conjugate_gradient_on_w(solver, set.jacobian, -g_free, options, lambda_warm_start);
+        step.lambda = std::move(cg.lambda);
+        step.report = cg.report;
+        step.matrix_free = true;
+    } else {
+        // 3-4. Assembled W, projected Gauss-Seidel.
+        const MatX W = delassus_operator(solver, set.jacobian, options.delassus_block);
+        GaussSeidelResult gs = projected_gauss_seidel(W, g_free, set.kinds, set.compliance,
+                                                      options.gauss_seidel, lambda_warm_start);
+        step.lambda = std::move(gs.lambda);
+        step.report = gs.report;
+    }
+    // 5. Corrective motion.
+    step.dx += corrective_motion(solver, set.jacobian, step.lambda);
+    return step;
+}
+
+}  // namespace bcid::constraints

@@ -1,0 +1,48 @@
+// One linearised constrained step by the Schur complement (method.md, steps 1-5): free motion,
+// violations, Delassus operator, multipliers, corrective motion.
+#pragma once
+
+#include <bcid/constraints/constraint_set.hpp>
+#include <bcid/constraints/gauss_seidel.hpp>
+#include <bcid/core/types.hpp>
+#include <bcid/linalg/sparse_solver.hpp>
+
+namespace bcid::constraints {
+
+/// How the multipliers are found. Assembled: W built densely (delassus_operator) and solved by
+/// projected Gauss-Seidel (any rows). MatrixFree: conjugate gradients on W lambda = -g with one
+/// K^-1 solve per product (rigid bilateral rows only, any number of them). Auto picks
+/// MatrixFree when every row is bilateral without compliance, else Assembled.
+enum class ConstraintStrategy { Auto, Assembled, MatrixFree };
+
+/// Options of constrained_step.
+struct ConstraintSolverOptions {
+    ConstraintStrategy strategy = ConstraintStrategy::Auto;
+    /// rho = augmentation * mean(diag K): rigid bilateral rows add rho J^T J to K, which keeps K
+    /// positive definite when the constraints remove its rigid modes and makes W well
+    /// conditioned; the solution is the same (augmented Lagrangian identity). 0 disables it.
+    double augmentation = 10.0;
+    GaussSeidelOptions gauss_seidel;
+    Index cg_max_iterations = 500;
+    Index delassus_block = 128;
+};
+
+/// Result of one constrained step.
+struct ConstrainedStep {
+    VecX dx;       ///< (3#V) dx_free + K^-1 J^T lambda (m)
+    VecX lambda;   ///< (m) multipliers (N for unit rows)
+    ConstraintSolveReport report;
+    linalg::FactorReport factor;
+    bool matrix_free = false;
+};
+
+/// Solves K dx = r + J^T lambda with g + J dx (+ C lambda) = 0 on bilateral rows and
+/// 0 <= lambda _|_ g + J dx >= 0 on unilateral rows. K (3#V x 3#V, symmetric, both triangles)
+/// is factorised into `solver` (kept for later use, e.g. Delassus benchmarks). When the
+/// factorisation fails (K not positive definite) the step is returned with factor.success false.
+ConstrainedStep constrained_step(const SparseMatrix& K, const VecX& r, const ConstraintSet& set,
+                                 linalg::SparseSolver& solver,
+                                 const ConstraintSolverOptions& options = {},
+                                 const VecX& lambda_warm_start = {});
+
+}  // namespace bcid::constraints

@@ -1,0 +1,47 @@
+// Projected Gauss-Seidel on W lambda + b = 0 with bilateral and unilateral rows (method.md,
+// step 4; Duriez et al. 2006).
+#pragma once
+
+#include <bcid/constraints/constraint_set.hpp>
+#include <bcid/core/types.hpp>
+
+#include <vector>
+
+namespace bcid::constraints {
+
+/// Stopping rules of the Gauss-Seidel iteration.
+struct GaussSeidelOptions {
+    Index max_iterations = 10000;
+    double relative_tolerance = 1e-12;   ///< on |lambda_k - lambda_k-1|_inf / |lambda_k|_inf
+    double violation_tolerance = 1e-12;  ///< on the row residuals (m)
+};
+
+/// Outcome of an iterative constraint solve.
+struct ConstraintSolveReport {
+    bool converged = false;
+    Index iterations = 0;
+    double violation = 0.0;        ///< max over rows of the residual after the last sweep (m)
+    double relative_change = 0.0;  ///< last |d lambda|_inf / |lambda|_inf
+};
+
+/// Result of projected Gauss-Seidel.
+struct GaussSeidelResult {
+    VecX lambda;
+    ConstraintSolveReport report;
+};
+
+/// Row residual violation of lambda: bilateral |r|, unilateral max(0, -r) if lambda = 0 else |r|,
+/// where r = (W lambda + b + c lambda)_i; also counts a negative unilateral lambda as violation.
+double complementarity_violation(const MatX& W, const VecX& b, const VecX& lambda,
+                                 const std::vector<ConstraintKind>& kinds, const VecX& compliance);
+
+/// Solves W lambda + b + C lambda = 0 (bilateral rows) and 0 <= lambda _|_ W lambda + b + C
+/// lambda >= 0 (unilateral rows) by projected Gauss-Seidel, one row at a time, from `lambda0`
+/// (empty: zero). Converged when the violation and the relative change of lambda are both below
+/// their tolerances. Does not throw on non-convergence: see the report.
+GaussSeidelResult projected_gauss_seidel(const MatX& W, const VecX& b,
+                                         const std::vector<ConstraintKind>& kinds,
+                                         const VecX& compliance, const GaussSeidelOptions& options,
+                                         const VecX& lambda0 = {});
+
+}  // namespace bcid::constraints

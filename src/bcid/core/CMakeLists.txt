@@ -1,0 +1,1 @@
+target_sources(bcid PRIVATE error.cpp units.cpp)

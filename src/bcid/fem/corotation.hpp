@@ -1,0 +1,41 @@
+// Co-rotational linear elasticity at one material point: rotation by polar decomposition,
+// stress, and its tangent (Mueller and Gross 2004; consistent tangent after McAdams et al. 2011).
+#pragma once
+
+#include <bcid/core/types.hpp>
+#include <bcid/fem/material.hpp>
+#include <bcid/linalg/polar_decomposition.hpp>
+
+namespace bcid::fem {
+
+/// Tangent of the co-rotational force. Consistent: exact derivative, including the variation of
+/// the rotation (quadratic Newton convergence). RotatedLinear: the R K R^T approximation of
+/// SOFA and Mueller-Gross, which ignores dR (linear convergence only).
+enum class Tangent { Consistent, RotatedLinear };
+
+/// State of one element at deformation gradient F.
+struct CorotatedStress {
+    linalg::PolarDecomposition polar;  ///< F = R S, R by polar decomposition (SVD)
+    Mat3 strain;          ///< co-rotational strain S - I = sym(R^T F) - I
+    Mat3 stress;          ///< sigma = 2 mu strain + lambda tr(strain) I, rotated frame (Pa)
+    Mat3 first_piola;     ///< P = R sigma (Pa); the element force is -V P grad N_a
+    double energy_density = 0.0;  ///< psi = mu |S - I|^2 + lambda/2 tr(S - I)^2 (J/m^3)
+};
+
+/// Co-rotated strain, stress and energy density at F = I + H, from the displacement gradient H
+/// (polar decomposition near the identity, so that small strains keep their digits).
+CorotatedStress corotated_stress_from_gradient(const Mat3& H, const Lame& lame);
+
+/// Co-rotated strain, stress and energy density at F (corotated_stress_from_gradient(F - I)).
+CorotatedStress corotated_stress(const Mat3& F, const Lame& lame);
+
+/// Tangent dP/dF (9x9, vec column-major) at the state `s`. For Tangent::Consistent it is the
+/// exact Hessian of psi; when tr(S) I - S is (nearly) singular (an element inverted so that two
+/// signed singular values cancel) it falls back to RotatedLinear and sets *fell_back.
+Mat9 corotated_tangent(const CorotatedStress& s, const Lame& lame, Tangent tangent,
+                       bool* fell_back = nullptr);
+
+/// Von Mises equivalent stress (Pa) of a symmetric stress tensor: sqrt(3/2 dev(s):dev(s)).
+double von_mises(const Mat3& stress);
+
+}  // namespace bcid::fem

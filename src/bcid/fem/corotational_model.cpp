@@ -1,0 +1,95 @@
+// Global assembly of the co-rotational model (element loop, scatter into a fixed pattern).
+#include <bcid/fem/corotational_model.hpp>
+
+#include <bcid/core/error.hpp>
+#include <bcid/fem/element_stiffness.hpp>
+
+namespace bcid::fem {
+
+namespace {
+Vec3 node(const MatX3& positions, int i) { return positions.row(i).transpose(); }
+}  // namespace
+
+CorotationalModel::CorotationalModel(const mesh::TetMesh& mesh, const Material& material,
+                                     const std::string& source)
+    : m_rest_positions(mesh.rest_positions),
+      m_tets(mesh.tets),
+      m_material(material),
+      m_lame{},
+      m_pattern((mesh::check_for_simulation(mesh, source), mesh.tets), mesh.num_nodes()) {
+    check_material(material, source);
+    m_lame = lame_parameters(material);
+    m_shapes.reserve(static_cast<size_t>(m_tets.rows()));
+    m_rest_volumes.resize(m_tets.rows());
+    for (Index t = 0; t < m_tets.rows(); ++t) {
+        m_shapes.push_back(tet_shape(node(m_rest_positions, m_tets(t, 0)),
+                                     node(m_rest_positions, m_tets(t, 1)),
+                                     node(m_rest_positions, m_tets(t, 2)),
+                                     node(m_rest_positions, m_tets(t, 3))));
+        m_rest_volumes[t] = m_shapes.back().rest_volume;
+    }
+}
+
+VecX CorotationalModel::lumped_masses() const {
+    VecX m = VecX::Zero(num_nodes());
+    for (Index t = 0; t < m_tets.rows(); ++t)
+        for (int a = 0; a < 4; ++a) m[m_tets(t, a)] += 0.25 * m_material.density * m_rest_volumes[t];
+    return m;
+}
+
+VecX CorotationalModel::gravity_forces(const Vec3& gravity) const {
+    const VecX m = lumped_masses();
+    VecX f(num_dofs());
+    for (Index i = 0; i < num_nodes(); ++i) f.segment<3>(3 * i) = m[i] * gravity;
+    return f;
+}
+
+Mat3 CorotationalModel::displacement_gradient(const MatX3& displacements, Index t) const {
+    return fem::deformation_gradient(m_shapes[static_cast<size_t>(t)],
+                                     node(displacements, m_tets(t, 0)), node(displacements, m_tets(t, 1)),
+                                     node(displacements, m_tets(t, 2)), node(displacements, m_tets(t, 3)));
+}
+
+ModelEvaluation CorotationalModel::evaluate(const MatX3& displacements, Tangent tangent,
+                                            bool with_stiffness) const {
+    BCID_ASSERT(displacements.rows() == num_nodes(), "displacements size");
+    ModelEvaluation out;
+    out.internal_forces = VecX::Zero(num_dofs());
+    if (with_stiffness) out.stiffness = m_pattern.zero_matrix();
+    for (Index t = 0; t < m_tets.rows(); ++t) {
+        const TetShape& shape = m_shapes[static_cast<size_t>(t)];
+        const CorotatedStress s = corotated_stress_from_gradient(displacement_gradient(displacements, t), m_lame);
+        out.strain_energy += shape.rest_volume * s.energy_density;
+        const Vec12 fe = element_force(shape, s.first_piola);
+        for (int a = 0; a < 4; ++a) out.internal_forces.segment<3>(3 * m_tets(t, a)) += fe.segment<3>(3 * a);
+        if (with_stiffness) {
+            bool fell_back = false;
+            const Mat9 H = corotated_tangent(s, m_lame, tangent, &fell_back);
+            out.tangent_fallbacks += fell_back ? 1 : 0;
+            m_pattern.scatter_add(t, element_stiffness(shape, H), out.stiffness);
+        }
+    }
+    return out;
+}
+
+VecX CorotationalModel::internal_forces(const MatX3& displacements) const {
+    return evaluate(displacements, Tangent::RotatedLinear, false).internal_forces;
+}
+
+SparseMatrix CorotationalModel::linear_stiffness() const {
+    SparseMatrix K = m_pattern.zero_matrix();
+    for (Index t = 0; t < m_tets.rows(); ++t)
+        m_pattern.scatter_add(t, linear_element_stiffness(m_shapes[static_cast<size_t>(t)], m_lame), K);
+    return K;
+}
+
+VonMisesField CorotationalModel::von_mises_stress(const MatX3& displacements) const {
+    VonMisesField field;
+    field.element.resize(m_tets.rows());
+    for (Index t = 0; t < m_tets.rows(); ++t)
+        field.element[t] = von_mises(corotated_stress_from_gradient(displacement_gradient(displacements, t), m_lame).stress);
+    field.nodal = volume_weighted_nodal_mean(m_tets, m_rest_volumes, field.element, num_nodes());
+    return field;
+}
+
+}  // namespace bcid::fem

@@ -1,0 +1,69 @@
+// The co-rotational FE model of a tet mesh: rest-state precomputation, internal forces,
+// global stiffness, lumped mass and stresses.
+#pragma once
+
+#include <bcid/core/types.hpp>
+#include <bcid/fem/corotation.hpp>
+#include <bcid/fem/element_stress.hpp>
+#include <bcid/fem/material.hpp>
+#include <bcid/fem/tet_shape.hpp>
+#include <bcid/linalg/assembly_pattern.hpp>
+#include <bcid/mesh/tet_mesh.hpp>
+
+#include <vector>
+
+namespace bcid::fem {
+
+/// What one evaluation of the model returns.
+struct ModelEvaluation {
+    VecX internal_forces;      ///< (3#V) f_int(x) (N)
+    SparseMatrix stiffness;    ///< (3#V x 3#V) K = -d f_int / dx (N/m), both triangles stored
+    double strain_energy = 0.0;  ///< J
+    Index tangent_fallbacks = 0;  ///< elements where the consistent tangent fell back to R K R^T
+};
+
+/// Owns the rest-state data of a mesh (shapes, volumes, sparsity pattern); evaluations are pure.
+class CorotationalModel {
+public:
+    /// Precomputes the rest state; throws bcid::Error (naming `source`) for an invalid mesh or
+    /// material (see mesh::check_for_simulation, check_material).
+    CorotationalModel(const mesh::TetMesh& mesh, const Material& material,
+                      const std::string& source = "mesh");
+
+    [[nodiscard]] Index num_nodes() const { return m_rest_positions.rows(); }
+    [[nodiscard]] Index num_dofs() const { return 3 * num_nodes(); }
+    [[nodiscard]] const MatX3& rest_positions() const { return m_rest_positions; }
+    [[nodiscard]] const MatX4i& tets() const { return m_tets; }
+    [[nodiscard]] const Material& material() const { return m_material; }
+    [[nodiscard]] const VecX& rest_volumes() const { return m_rest_volumes; }
+
+    /// Lumped nodal masses (#V, kg): a quarter of each incident tet's rest mass.
+    [[nodiscard]] VecX lumped_masses() const;
+    /// Nodal gravity forces m_i g (3#V, N) for acceleration g (m/s^2).
+    [[nodiscard]] VecX gravity_forces(const Vec3& gravity) const;
+
+    /// Internal forces, strain energy and (if with_stiffness) the tangent at the configuration
+    /// x = X + u given by its displacements u (#V x 3, m). Displacements rather than positions
+    /// are the state so that F = I + Du Dm^-1 keeps the digits of small displacements.
+    [[nodiscard]] ModelEvaluation evaluate(const MatX3& displacements, Tangent tangent,
+                                           bool with_stiffness = true) const;
+    /// Internal forces f_int(X + u) (3#V, N) for displacements u (#V x 3, m).
+    [[nodiscard]] VecX internal_forces(const MatX3& displacements) const;
+    /// Linear small-strain stiffness at the rest state (N/m).
+    [[nodiscard]] SparseMatrix linear_stiffness() const;
+    /// Element and nodal von Mises stresses (Pa) for displacements u (#V x 3, m).
+    [[nodiscard]] VonMisesField von_mises_stress(const MatX3& displacements) const;
+    /// Displacement gradient H = Du Dm^-1 (F = I + H) of tet t for displacements u (#V x 3, m).
+    [[nodiscard]] Mat3 displacement_gradient(const MatX3& displacements, Index t) const;
+
+private:
+    MatX3 m_rest_positions;
+    MatX4i m_tets;
+    Material m_material;
+    Lame m_lame;
+    std::vector<TetShape> m_shapes;
+    VecX m_rest_volumes;
+    linalg::AssemblyPattern m_pattern;
+};
+
+}  // namespace bcid::fem

@@ -1,0 +1,4 @@
+target_sources(bcid PRIVATE
+    polar_decomposition.cpp
+    sparse_solver.cpp
+    assembly_pattern.cpp)

@@ -1,0 +1,34 @@
+// Sparsity pattern of a 3-dof-per-node stiffness matrix and where each element's blocks go.
+#pragma once
+
+#include <bcid/core/types.hpp>
+
+#include <vector>
+
+namespace bcid::linalg {
+
+/// The (3#V x 3#V) pattern of node-coupled blocks for a set of 4-node elements, with, for each
+/// element, the position in the value array of every 3x3 block, so that assembly is a scatter.
+class AssemblyPattern {
+public:
+    /// Builds the pattern of `tets` (#T x 4) over `num_nodes` nodes.
+    AssemblyPattern(const MatX4i& tets, Index num_nodes);
+
+    /// A zero-valued matrix with the full (both triangles) pattern.
+    [[nodiscard]] SparseMatrix zero_matrix() const;
+
+    /// Offset into valuePtr() of entry (row 3 b_node, column 3 a_node + c) for element t's local
+    /// nodes a, b and column component c; rows 3 b_node + 0..2 follow contiguously.
+    [[nodiscard]] int offset(Index t, int a, int b, int c) const {
+        return m_offsets[static_cast<size_t>(t) * 48 + static_cast<size_t>(a * 12 + b * 3 + c)];
+    }
+
+    /// Adds the 12x12 element matrix Ke of element t into `matrix` (which has this pattern).
+    void scatter_add(Index t, const Mat12& Ke, SparseMatrix& matrix) const;
+
+private:
+    SparseMatrix m_pattern;
+    std::vector<int> m_offsets;
+};
+
+}  // namespace bcid::linalg

@@ -1,0 +1,145 @@
+// Sparse SPD solver facade; the back-ends stay behind the private implementation.
+#include <bcid/linalg/sparse_solver.hpp>
+
+#include <bcid/config.hpp>
+#include <bcid/core/error.hpp>
+
+#include <Eigen/SparseCholesky>
+#if BCID_WITH_CHOLMOD
+#include <Eigen/CholmodSupport>
+#endif
+
+#include <algorithm>
+#include <optional>
+#include <vector>
+
+namespace bcid::linalg {
+
+SparseBackend default_sparse_backend() {
+    return BCID_WITH_CHOLMOD ? SparseBackend::Cholmod : SparseBackend::EigenLdlt;
+}
+
+SparseBackend parse_sparse_backend(const std::string& text) {
+    if (text == "eigen") return SparseBackend::EigenLdlt;
+    if (text == "cholmod") {
+        if (!BCID_WITH_CHOLMOD) fail("linear solver 'cholmod' requested, but bcid was built "
+                                     "with BCID_WITH_CHOLMOD=OFF (use 'eigen')");
+        return SparseBackend::Cholmod;
+    }
+    fail("unknown linear solver '{}' (expected cholmod or eigen)", text);
+}
+
+std::string to_string(SparseBackend backend) {
+    return backend == SparseBackend::Cholmod ? "cholmod" : "eigen";
+}
+
+struct SparseSolver::Impl {
+    using Ldlt = Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower, Eigen::AMDOrdering<int>>;
+    std::optional<Ldlt> ldlt;
+#if BCID_WITH_CHOLMOD
+    using Llt = Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>;
+    std::optional<Llt> cholmod;
+#endif
+    bool analyzed = false;
+    bool factorized = false;
+    Index rows = 0;
+    std::vector<int> outer;  // analysed pattern, compared before each factorisation
+    std::vector<int> inner;
+
+    [[nodiscard]] bool same_pattern(const SparseMatrix& A) const {
+        return A.rows() == rows && static_cast<size_t>(A.nonZeros()) == inner.size() &&
+               std::equal(outer.begin(), outer.end(), A.outerIndexPtr()) &&
+               std::equal(inner.begin(), inner.end(), A.innerIndexPtr());
+    }
+};
+
+SparseSolver::SparseSolver(SparseBackend backend)
+    : m_backend(backend), m_impl(std::make_unique<Impl>()) {
+    if (backend == SparseBackend::Cholmod) {
+#if BCID_WITH_CHOLMOD
+        m_impl->cholmod.emplace();
+        m_impl->cholmod->cholmod().print = 0;  // the library never prints
+#else
+        fail("CHOLMOD back-end requested, but bcid was built with BCID_WITH_CHOLMOD=OFF");
+#endif
+    } else {
+        m_impl->ldlt.emplace();
+    }
+}
+
+SparseSolver::~SparseSolver() = default;
+SparseSolver::SparseSolver(SparseSolver&&) noexcept = default;
+SparseSolver& SparseSolver::operator=(SparseSolver&&) noexcept = default;
+
+void SparseSolver::analyze(const SparseMatrix& A) {
+    BCID_ASSERT(A.rows() == A.cols(), "matrix must be square");
+#if BCID_WITH_CHOLMOD
+    if (m_impl->cholmod) m_impl->cholmod->analyzePattern(A);
+#endif
+    if (m_impl->ldlt) m_impl->ldlt->analyzePattern(A);
+    m_impl->analyzed = true;
+    m_impl->factorized = false;
+    m_impl->rows = A.rows();
+    m_impl->outer.assign(A.outerIndexPtr(), A.outerIndexPtr() + A.outerSize() + 1);
+    m_impl->inner.assign(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros());
+}
+
+FactorReport SparseSolver::factorize(const SparseMatrix& A) {
+    BCID_ASSERT(A.isCompressed(), "factorize() needs a compressed matrix");
+    if (!m_impl->analyzed || !m_impl->same_pattern(A)) analyze(A);
+    m_impl->factorized = false;
+    FactorReport report;
+#if BCID_WITH_CHOLMOD
+    if (m_impl->cholmod) {
+        m_impl->cholmod->factorize(A);
+        if (m_impl->cholmod->info() != Eigen::Success) {
+            report.message = "CHOLMOD: matrix is not positive definite";
+            return report;
+        }
+    }
+#endif
+    if (m_impl->ldlt) {
+        m_impl->ldlt->factorize(A);
+        if (m_impl->ldlt->info() != Eigen::Success) {
+            report.message = "LDL^T factorisation failed (numerical issue)";
+            return report;
+        }
+        const VecX d = m_impl->ldlt->vectorD();
+        if (!(d.minCoeff() > 0.0)) {
+            report.message = "matrix is not positive definite (LDL^T pivot <= 0)";
+            return report;
+        }
+    }
+    m_impl->factorized = true;
+    report.success = true;
+    return report;
+}
+
+VecX SparseSolver::solve(const VecX& b) const {
+    BCID_ASSERT(m_impl->factorized, "solve() before a successful factorize()");
+    BCID_ASSERT(b.size() == m_impl->rows, "right-hand side size mismatch");
+#if BCID_WITH_CHOLMOD
+    if (m_impl->cholmod) return m_impl->cholmod->solve(b);
+#endif
+    return m_impl->ldlt->solve(b);
+}
+
+MatX SparseSolver::solve(const MatX& B) const {
+    BCID_ASSERT(m_impl->factorized, "solve() before a successful factorize()");
+    BCID_ASSERT(B.rows() == m_impl->rows, "right-hand side size mismatch");
+#if BCID_WITH_CHOLMOD
+    if (m_impl->cholmod) return m_impl->cholmod->solve(B);
+#endif
+    return m_impl->ldlt->solve(B);
+}
+
+Index SparseSolver::rows() const { return m_impl->rows; }
+
+VecX solve_spd(const SparseMatrix& A, const VecX& b, SparseBackend backend) {
+    SparseSolver solver(backend);
+    const FactorReport r = solver.factorize(A);
+    if (!r.success) fail("solve_spd: {}", r.message);
+    return solver.solve(b);
+}
+
+}  // namespace bcid::linalg

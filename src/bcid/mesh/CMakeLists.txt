@@ -1,0 +1,7 @@
+target_sources(bcid PRIVATE
+    tet_mesh.cpp
+    surface_mesh.cpp
+    extract_boundary.cpp
+    mesh_quality.cpp
+    beam_mesh.cpp)
+add_subdirectory(io)

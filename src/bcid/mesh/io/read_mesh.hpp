@@ -1,0 +1,16 @@
+// Reading tetrahedral volume meshes: Gmsh .msh (Gmsh SDK), legacy .vtk and .vtu (VTK).
+#pragma once
+
+#include <bcid/core/units.hpp>
+#include <bcid/mesh/tet_mesh.hpp>
+
+#include <filesystem>
+
+namespace bcid::mesh::io {
+
+/// Reads a tet mesh from .msh (versions 1, 2.2, 4.1; ASCII or binary), .vtk or .vtu, scaling
+/// coordinates from `unit` to metres. Lower-dimensional cells are ignored; other 3D cells, a
+/// missing, truncated or malformed file, or a file without tets throw bcid::Error naming the file.
+TetMesh read_mesh(const std::filesystem::path& path, LengthUnit unit = LengthUnit::Metre);
+
+}  // namespace bcid::mesh::io

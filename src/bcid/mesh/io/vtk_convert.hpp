@@ -1,0 +1,61 @@
+// Private helpers of mesh I/O over VTK: error capture, points and named arrays.
+#pragma once
+
+#include <bcid/core/types.hpp>
+#include <bcid/mesh/io/data_array.hpp>
+
+#include <vtkSmartPointer.h>
+
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+class vtkAlgorithm;
+class vtkObject;
+class vtkDataSetAttributes;
+class vtkPoints;
+
+namespace bcid::mesh::io::detail {
+
+/// While alive, collects the errors and warnings of watched VTK objects (which VTK would
+/// otherwise print) and, as a fallback, of VTK's output window; serialises bcid's VTK I/O.
+class VtkErrorCapture {
+public:
+    VtkErrorCapture();
+    ~VtkErrorCapture();
+    VtkErrorCapture(const VtkErrorCapture&) = delete;
+    VtkErrorCapture& operator=(const VtkErrorCapture&) = delete;
+
+    /// Sends the errors and warnings of `object` (and of an XML reader's parser) here only.
+    void watch(vtkObject* object);
+
+    /// Error messages captured so far, each cleaned to one line.
+    [[nodiscard]] std::vector<std::string> errors() const;
+    /// Warning messages captured so far, each cleaned to one line.
+    [[nodiscard]] std::vector<std::string> warnings() const;
+
+    /// Throws bcid::Error "`source`: `what` (first VTK message)" if an error was captured or
+    /// `algorithm` reports a non-zero error code.
+    void throw_if_failed(const vtkAlgorithm* algorithm, const std::string& source,
+                         const std::string& what) const;
+
+private:
+    struct Impl;
+    std::unique_lock<std::mutex> m_lock;
+    std::unique_ptr<Impl> m_impl;
+};
+
+/// Float64 VTK points from (#V x 3) positions.
+vtkSmartPointer<vtkPoints> to_vtk_points(const MatX3& positions);
+
+/// (#V x 3) positions times `scale`; throws bcid::Error naming `source` and the node if a
+/// coordinate is not finite.
+MatX3 from_vtk_points(vtkPoints* points, double scale, const std::string& source);
+
+/// Adds `arrays` (each with `rows` rows; Float64, or Int32 if `integer`) to `attributes`; throws
+/// bcid::Error naming `source` and the array on a row count mismatch, an empty or repeated name.
+void add_arrays(vtkDataSetAttributes* attributes, const std::vector<DataArray>& arrays, Index rows,
+                const char* kind, const std::string& source);
+
+}  // namespace bcid::mesh::io::detail

@@ -1,0 +1,59 @@
+// Validation and signed volume of tetrahedral meshes.
+#include <bcid/mesh/tet_mesh.hpp>
+
+#include <bcid/core/error.hpp>
+#include <bcid/mesh/mesh_quality.hpp>
+
+#include <cmath>
+#include <vector>
+
+namespace bcid::mesh {
+
+double signed_volume(const Vec3& x0, const Vec3& x1, const Vec3& x2, const Vec3& x3) {
+    return (x1 - x0).cross(x2 - x0).dot(x3 - x0) / 6.0;
+}
+
+double signed_volume(const MatX3& positions, const MatX4i& tets, Index t) {
+    const auto row = [&](int k) -> Vec3 { return positions.row(tets(t, k)).transpose(); };
+    return signed_volume(row(0), row(1), row(2), row(3));
+}
+
+void check_connectivity(const TetMesh& mesh, const std::string& source) {
+    const Index nv = mesh.num_nodes();
+    if (nv == 0 || mesh.num_tets() == 0)
+        fail("{}: empty mesh ({} nodes, {} tetrahedra)", source, nv, mesh.num_tets());
+    for (Index i = 0; i < nv; ++i)
+        for (int k = 0; k < 3; ++k)
+            if (!std::isfinite(mesh.rest_positions(i, k)))
+                fail("{}: node {} has a non-finite coordinate ({}, {}, {})", source, i,
+                     mesh.rest_positions(i, 0), mesh.rest_positions(i, 1),
+                     mesh.rest_positions(i, 2));
+    std::vector<char> used(static_cast<size_t>(nv), 0);
+    for (Index t = 0; t < mesh.num_tets(); ++t) {
+        for (int a = 0; a < 4; ++a) {
+            const int v = mesh.tets(t, a);
+            if (v < 0 || v >= nv)
+                fail("{}: tet {} refers to node {}, outside 0..{}", source, t, v, nv - 1);
+            for (int b = 0; b < a; ++b)
+                if (mesh.tets(t, b) == v) fail("{}: tet {} repeats node {}", source, t, v);
+            used[static_cast<size_t>(v)] = 1;
+        }
+    }
+    for (Index i = 0; i < nv; ++i)
+        if (!used[static_cast<size_t>(i)])
+            fail("{}: node {} is not used by any tetrahedron", source, i);
+}
+
+void check_for_simulation(const TetMesh& mesh, const std::string& source) {
+    check_connectivity(mesh, source);
+    for (Index t = 0; t < mesh.num_tets(); ++t) {
+        const TetShapeClass c = classify_tet(mesh.rest_positions, mesh.tets, t);
+        const double v = signed_volume(mesh.rest_positions, mesh.tets, t);
+        if (c == TetShapeClass::Degenerate)
+            fail("{}: tet {} is degenerate (rest volume {:.3e} m^3)", source, t, v);
+        if (c == TetShapeClass::Inverted)
+            fail("{}: tet {} is inverted (negative rest volume {:.3e} m^3)", source, t, v);
+    }
+}
+
+}  // namespace bcid::mesh

@@ -1,0 +1,5 @@
+target_sources(bcid PRIVATE
+    node_selection.cpp
+    fixed_constraints.cpp
+    static_solve.cpp
+    direct_simulation.cpp)

@@ -1,0 +1,21 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(bcid_tests)
+target_link_libraries(bcid_tests PRIVATE bcid::bcid bcid::warnings GTest::gtest GTest::gtest_main)
+target_include_directories(bcid_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_subdirectory(support)
+add_subdirectory(unit/core)
+add_subdirectory(unit/mesh)
+add_subdirectory(unit/linalg)
+add_subdirectory(unit/fem)
+add_subdirectory(unit/constraints)
+add_subdirectory(unit/simulation)
+
+gtest_discover_tests(bcid_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# End-to-end checks of the command-line tool (exit codes, outputs, meshio as a client).
+if(BCID_BUILD_APP)
+    # add_subdirectory(cli)
+endif()

@@ -1,0 +1,82 @@
+#include <bcid/constraints/constraint_solver.hpp>
+
+#include <bcid/constraints/delassus.hpp>
+#include <bcid/fem/corotational_model.hpp>
+#include <bcid/mesh/beam_mesh.hpp>
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+namespace bcid::constraints {
+namespace {
+
+// A small beam, its linear stiffness and fixed rows at the z = 0 end.
+struct Problem {
+    mesh::TetMesh mesh = mesh::make_beam({3, 3, 5}, Vec3(0.01, 0.01, 0.04));
+    fem::CorotationalModel model{mesh, fem::Material{5000.0, 0.45, 1000.0}};
+    SparseMatrix K = model.linear_stiffness();
+    VecX f = model.gravity_forces(Vec3(0, -9.81, 0));
+    ConstraintSet fixed() const {
+        ConstraintSetBuilder b(model.num_dofs());
+        for (Index i = 0; i < model.num_nodes(); ++i)
+            if (mesh.rest_positions(i, 2) < 1e-12)
+                for (int a = 0; a < 3; ++a) b.add_node_row(i, Vec3::Unit(a), 0.0, ConstraintKind::Bilateral);
+        return b.build();
+    }
+};
+
+// Reference: the saddle-point system [K J^T; J 0] solved densely.
+VecX kkt_solution(const SparseMatrix& K, const VecX& r, const ConstraintSet& c) {
+    const Index n = K.rows(), m = c.size();
+    MatX A = MatX::Zero(n + m, n + m);
+    A.topLeftCorner(n, n) = MatX(K);
+    A.topRightCorner(n, m) = -MatX(c.jacobian.transpose());
+    A.bottomLeftCorner(m, n) = MatX(c.jacobian);
+    VecX rhs(n + m);
+    rhs << r, -c.violation;
+    return A.fullPivLu().solve(rhs);
+}
+
+TEST(ConstraintSolver, BothStrategiesMatchTheSaddlePointSolution) {
+    const Problem p;
+    const ConstraintSet c = p.fixed();
+    const VecX ref = kkt_solution(p.K, p.f, c);
+    for (const auto strategy : {ConstraintStrategy::MatrixFree, ConstraintStrategy::Assembled}) {
+        ConstraintSolverOptions opt;
+        opt.strategy = strategy;
+        opt.gauss_seidel.violation_tolerance = 1e-15;
+        opt.gauss_seidel.relative_tolerance = 0.0;
+        linalg::SparseSolver solver;
+        const ConstrainedStep s = constrained_step(p.K, p.f, c, solver, opt);
+        ASSERT_TRUE(s.factor.success);
+        EXPECT_TRUE(s.report.converged);
+        const double scale = ref.head(p.K.rows()).cwiseAbs().maxCoeff();
+        EXPECT_LT((s.dx - ref.head(p.K.rows())).cwiseAbs().maxCoeff(), 1e-8 * scale);
+        EXPECT_LT((s.lambda - ref.tail(c.size())).cwiseAbs().maxCoeff(), 1e-8 * ref.tail(c.size()).cwiseAbs().maxCoeff());
+        // The reactions carry the weight.
+        EXPECT_NEAR((c.jacobian.transpose() * s.lambda + p.f).sum(), 0.0, 1e-12);
+    }
+}
+
+TEST(ConstraintSolver, DelassusOperatorIsSymmetricPositiveDefinite) {
+    const Problem p;
+    ConstraintSetBuilder b(p.model.num_dofs());
+    for (Index i = 0; i < p.model.num_nodes(); ++i)
+        if (p.mesh.rest_positions(i, 2) < 1e-12) b.add_node_row(i, Vec3(0.6, 0.8, 0.0), 0.0, ConstraintKind::Bilateral);
+    const ConstraintSet c = concatenate(p.fixed(), b.build());
+    SparseMatrix K = p.K + SparseMatrix(c.jacobian.transpose()) * c.jacobian * 1.0;  // SPD
+    K.makeCompressed();
+    linalg::SparseSolver solver;
+    ASSERT_TRUE(solver.factorize(K).success);
+    const MatX W = delassus_operator(solver, c.jacobian, 5);  // small blocks: several passes
+    const MatX Kd = MatX(K);
+    const MatX ref = MatX(c.jacobian) * Kd.ldlt().solve(MatX(c.jacobian.transpose()));
+    EXPECT_LT((W - ref).cwiseAbs().maxCoeff(), 1e-10 * ref.cwiseAbs().maxCoeff());
+    EXPECT_LT((W - W.transpose()).cwiseAbs().maxCoeff(), 1e-15);
+    const Eigen::SelfAdjointEigenSolver<MatX> eig(W);
+    EXPECT_GT(eig.eigenvalues().minCoeff(), -1e-12 * eig.eigenvalues().maxCoeff());
+}
+
+}  // namespace
+}  // namespace bcid::constraints

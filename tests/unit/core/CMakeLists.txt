@@ -1,0 +1,1 @@
+target_sources(bcid_tests PRIVATE test_units.cpp)

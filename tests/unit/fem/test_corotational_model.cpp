@@ -1,0 +1,91 @@
+#include <bcid/fem/corotational_model.hpp>
+
+#include <bcid/core/error.hpp>
+#include <bcid/mesh/beam_mesh.hpp>
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+#include <random>
+
+#include "support/finite_difference.hpp"
+#include "support/tiny_meshes.hpp"
+
+namespace bcid::fem {
+namespace {
+
+constexpr double kZeroTol = 1e-10;
+constexpr double kFdTol = 1e-6;
+const Material kMaterial{5000.0, 0.45, 1000.0};
+
+class CorotationalModelBeam : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() {
+        s_mesh = new mesh::TetMesh(mesh::make_beam({3, 3, 6}, Vec3(0.01, 0.01, 0.03)));
+        s_model = new CorotationalModel(*s_mesh, kMaterial);
+    }
+    static void TearDownTestSuite() {
+        delete s_model;
+        delete s_mesh;
+    }
+    // Force scale: E times a face area of the beam.
+    static double force_scale() { return kMaterial.young_modulus * 1e-4; }
+    static mesh::TetMesh* s_mesh;
+    static CorotationalModel* s_model;
+};
+mesh::TetMesh* CorotationalModelBeam::s_mesh = nullptr;
+CorotationalModel* CorotationalModelBeam::s_model = nullptr;
+
+TEST_F(CorotationalModelBeam, QuarterTurnGivesZeroForceAndStress) {
+    const Mat3 R = Eigen::AngleAxisd(std::numbers::pi / 2, Vec3(1, 1, 0).normalized()).toRotationMatrix();
+    const MatX3 x = (s_mesh->rest_positions * R.transpose()).rowwise() + Eigen::RowVector3d(0.1, 0.2, -0.3);
+    const MatX3 u = x - s_mesh->rest_positions;
+    const ModelEvaluation e = s_model->evaluate(u, Tangent::Consistent, false);
+    EXPECT_LT(e.internal_forces.cwiseAbs().maxCoeff(), kZeroTol * force_scale());
+    EXPECT_LT(s_model->von_mises_stress(u).nodal.maxCoeff(), kZeroTol * kMaterial.young_modulus);
+    // A stretch of 1 % is not zero, so the check above can fail.
+    const MatX3 stretch = s_mesh->rest_positions * 0.01;
+    EXPECT_GT(s_model->internal_forces(stretch).cwiseAbs().maxCoeff(), 1e-4 * force_scale());
+}
+
+TEST_F(CorotationalModelBeam, TangentMatchesCentralDifferencesOfInternalForces) {
+    std::mt19937 rng{0};
+    std::uniform_real_distribution<double> noise(-5e-4, 5e-4);
+    const Mat3 R = test::random_rotation(rng);
+    MatX3 x = s_mesh->rest_positions * R.transpose();
+    for (Index i = 0; i < x.size(); ++i) x.data()[i] += noise(rng);
+    const MatX3 u = x - s_mesh->rest_positions;
+    const SparseMatrix K = s_model->evaluate(u, Tangent::Consistent).stiffness;
+    const auto f = [&](const VecX& y) { return s_model->internal_forces(as_rows(y)); };
+    const MatX fd = test::central_difference_jacobian(f, flat(u), 1e-8);
+    EXPECT_LT(test::relative_difference(MatX(-MatX(K)), fd), kFdTol);
+    // The R K R^T approximation does not match: the test above can tell them apart.
+    const SparseMatrix K_rkr = s_model->evaluate(u, Tangent::RotatedLinear).stiffness;
+    EXPECT_GT(test::relative_difference(MatX(-MatX(K_rkr)), fd), 1e-4);
+}
+
+TEST_F(CorotationalModelBeam, StiffnessIsSymmetric) {
+    MatX3 u = MatX3::Zero(s_mesh->num_nodes(), 3);
+    u.col(1) = 10.0 * s_mesh->rest_positions.col(2).cwiseProduct(s_mesh->rest_positions.col(2));  // bend
+    const SparseMatrix K = s_model->evaluate(u, Tangent::Consistent).stiffness;
+    EXPECT_LT(MatX(K - SparseMatrix(K.transpose())).cwiseAbs().maxCoeff(), 1e-9 * MatX(K).cwiseAbs().maxCoeff());
+}
+
+TEST_F(CorotationalModelBeam, LumpedMassesSumToTheMass) {
+    EXPECT_NEAR(s_model->lumped_masses().sum(), kMaterial.density * 0.01 * 0.01 * 0.03, 1e-15);
+    const VecX g = s_model->gravity_forces(Vec3(0, -9.81, 0));
+    EXPECT_NEAR(g.sum(), -9.81 * kMaterial.density * 3e-6, 1e-15);
+}
+
+TEST(CorotationalModel, RejectsInvertedTetAndBadMaterial) {
+    mesh::TetMesh m = test::single_tet(0.01);
+    std::swap(m.tets(0, 1), m.tets(0, 2));
+    EXPECT_THROW(CorotationalModel(m, kMaterial, "inverted.vtu"), Error);
+    const mesh::TetMesh ok = test::single_tet(0.01);
+    EXPECT_THROW(CorotationalModel(ok, Material{5000.0, 0.5, 1000.0}), Error);
+    EXPECT_THROW(CorotationalModel(ok, Material{0.0, 0.3, 1000.0}), Error);
+    EXPECT_NO_THROW(CorotationalModel(ok, kMaterial));
+}
+
+}  // namespace
+}  // namespace bcid::fem

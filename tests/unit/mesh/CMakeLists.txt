@@ -1,0 +1,7 @@
+target_sources(bcid_tests PRIVATE
+    test_tet_mesh.cpp
+    test_surface_mesh.cpp
+    test_extract_boundary.cpp
+    test_mesh_quality.cpp
+    test_beam_mesh.cpp)
+add_subdirectory(io)

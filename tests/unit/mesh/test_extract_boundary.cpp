@@ -1,0 +1,39 @@
+#include <bcid/mesh/extract_boundary.hpp>
+
+#include <bcid/core/error.hpp>
+#include <bcid/mesh/beam_mesh.hpp>
+
+#include <gtest/gtest.h>
+
+#include "support/tiny_meshes.hpp"
+
+namespace bcid::mesh {
+namespace {
+
+TEST(ExtractBoundary, BeamBoundaryIsClosedOutwardAndEnclosesTheVolume) {
+    const TetMesh m = make_beam({4, 3, 5}, Vec3(0.03, 0.02, 0.04));
+    const BoundarySurface b = extract_closed_boundary(m.rest_positions, m.tets, "beam");
+    // 2 triangles per boundary quad: 2 (3*2 + 3*4 + 2*4) = 52 quads... count directly.
+    EXPECT_EQ(b.faces.rows(), 2 * 2 * (3 * 2 + 3 * 4 + 2 * 4));
+    EXPECT_EQ(b.nodes.size(), 4 * 3 * 5 - 2 * 1 * 3);
+    const SurfaceMesh s{m.rest_positions, b.faces};
+    EXPECT_NEAR(enclosed_volume(s), 0.03 * 0.02 * 0.04, 1e-15);
+    EXPECT_NEAR(surface_area(s), 2 * (0.03 * 0.02 + 0.03 * 0.04 + 0.02 * 0.04), 1e-15);
+    const SurfaceMesh compact = b.compact(m.rest_positions);
+    EXPECT_EQ(compact.num_vertices(), b.nodes.size());
+    EXPECT_NEAR(enclosed_volume(compact), 0.03 * 0.02 * 0.04, 1e-15);
+}
+
+TEST(ExtractBoundary, TetsTouchingAtAnEdgeGiveANonManifoldError) {
+    TetMesh m;
+    m.rest_positions.resize(6, 3);
+    m.rest_positions << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, -1, 0, 0, 0, -1;
+    m.tets.resize(2, 4);
+    m.tets << 0, 1, 2, 3, 0, 1, 5, 4;  // share only edge 0-1
+    for (Index t = 0; t < 2; ++t)
+        if (signed_volume(m.rest_positions, m.tets, t) < 0) std::swap(m.tets(t, 2), m.tets(t, 3));
+    EXPECT_THROW(extract_closed_boundary(m.rest_positions, m.tets, "bad.vtu"), Error);
+}
+
+}  // namespace
+}  // namespace bcid::mesh

@@ -1,0 +1,52 @@
+#include <bcid/mesh/tet_mesh.hpp>
+
+#include <bcid/core/error.hpp>
+
+#include <gtest/gtest.h>
+
+#include <limits>
+
+#include "support/tiny_meshes.hpp"
+
+namespace bcid::mesh {
+namespace {
+
+void expect_error_mentions(const TetMesh& m, const std::string& needle) {
+    try {
+        check_for_simulation(m, "input.vtu");
+        FAIL() << "no error for " << needle;
+    } catch (const Error& e) {
+        const std::string msg = e.what();
+        EXPECT_NE(msg.find("input.vtu"), std::string::npos) << msg;
+        EXPECT_NE(msg.find(needle), std::string::npos) << msg;
+    }
+}
+
+TEST(TetMesh, SignedVolumeOfUnitTet) {
+    const TetMesh m = test::single_tet(2.0);
+    EXPECT_NEAR(signed_volume(m.rest_positions, m.tets, 0), 8.0 / 6.0, 1e-14);
+}
+
+TEST(TetMesh, ChecksNameTheProblem) {
+    EXPECT_NO_THROW(check_for_simulation(test::cube_five_tets(), "cube"));
+    expect_error_mentions(TetMesh{}, "empty");
+    TetMesh inverted = test::single_tet();
+    std::swap(inverted.tets(0, 0), inverted.tets(0, 1));
+    expect_error_mentions(inverted, "inverted");
+    TetMesh flat = test::single_tet();
+    flat.rest_positions(3, 2) = 0.0;
+    expect_error_mentions(flat, "degenerate");
+    TetMesh nan = test::single_tet();
+    nan.rest_positions(2, 1) = std::numeric_limits<double>::quiet_NaN();
+    expect_error_mentions(nan, "non-finite");
+    TetMesh out_of_range = test::single_tet();
+    out_of_range.tets(0, 3) = 7;
+    expect_error_mentions(out_of_range, "outside");
+    TetMesh unused = test::single_tet();
+    unused.rest_positions.conservativeResize(5, 3);
+    unused.rest_positions.row(4) = Vec3(3, 3, 3);
+    expect_error_mentions(unused, "not used");
+}
+
+}  // namespace
+}  // namespace bcid::mesh

@@ -1,0 +1,182 @@
+#include <bcid/simulation/static_solve.hpp>
+
+#include <bcid/constraints/constraint_solver.hpp>
+#include <bcid/mesh/beam_mesh.hpp>
+#include <bcid/mesh/extract_boundary.hpp>
+#include <bcid/simulation/fixed_constraints.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+
+#include "support/tiny_meshes.hpp"
+
+namespace bcid::simulation {
+namespace {
+
+constexpr double kPatchTol = 1e-10;
+const fem::Material kMaterial{5000.0, 0.45, 1000.0};
+
+FixedNodes fix_where(const MatX3& X, const std::function<bool(const Vec3&)>& pred) {
+    FixedNodes f;
+    for (Index i = 0; i < X.rows(); ++i)
+        if (pred(X.row(i))) f.nodes.push_back(i);
+    f.targets.resize(static_cast<Index>(f.nodes.size()), 3);
+    for (size_t k = 0; k < f.nodes.size(); ++k) f.targets.row(static_cast<Index>(k)) = X.row(f.nodes[k]);
+    return f;
+}
+
+TEST(StaticSolve, PatchTestReproducesAnAffineFieldInside) {
+    const mesh::TetMesh m = mesh::make_beam({4, 4, 5}, Vec3(0.01, 0.01, 0.015));
+    const fem::CorotationalModel model(m, kMaterial);
+    Mat3 A;
+    A << 1.01, 0.003, -0.002, 0.001, 0.995, 0.004, -0.003, 0.002, 1.02;
+    const Mat3 R = Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+    const Vec3 b(0.001, -0.002, 0.0005);
+    const mesh::BoundarySurface boundary = mesh::extract_boundary(m.tets, m.num_nodes());
+    FixedNodes fixed;
+    for (Index k = 0; k < boundary.nodes.size(); ++k) fixed.nodes.push_back(boundary.nodes[k]);
+    fixed.targets.resize(boundary.nodes.size(), 3);
+    for (Index k = 0; k < boundary.nodes.size(); ++k)
+        fixed.targets.row(k) = (R * A * m.rest_positions.row(boundary.nodes[k]).transpose() + b).transpose();
+    ASSERT_LT(static_cast<Index>(fixed.nodes.size()), m.num_nodes());  // there are interior nodes
+    StaticOptions opt;
+    const StaticResult r = solve_static(model, VecX::Zero(model.num_dofs()),
+                                        [&](const MatX3& x) { return fixed_node_constraints(fixed, x); }, opt);
+    ASSERT_TRUE(r.converged) << r.message;
+    double worst = 0.0;
+    for (Index i = 0; i < m.num_nodes(); ++i) {
+        const Vec3 expected = R * A * m.rest_positions.row(i).transpose() + b;
+        worst = std::max(worst, (r.positions.row(i).transpose() - expected).norm());
+    }
+    EXPECT_LT(worst, kPatchTol * 0.01);  // relative to the 1 cm size
+}
+
+struct BeamCase {
+    mesh::TetMesh mesh;
+    FixedNodes fixed;
+};
+
+BeamCase clamped_beam(const std::array<int, 3>& nodes, const Vec3& size, bool both_ends) {
+    BeamCase c{mesh::make_beam(nodes, size), {}};
+    const double L = size.z();
+    c.fixed = fix_where(c.mesh.rest_positions, [&](const Vec3& x) {
+        return x.z() < 1e-9 * L || (both_ends && x.z() > L * (1 - 1e-9));
+    });
+    return c;
+}
+
+StaticResult solve_beam(const BeamCase& c, const fem::Material& mat, const Vec3& g, fem::Tangent tangent) {
+    const fem::CorotationalModel model(c.mesh, mat);
+    StaticOptions opt;
+    opt.tangent = tangent;
+    opt.max_iterations = 100;
+    return solve_static(model, model.gravity_forces(g),
+                        [&](const MatX3& x) { return fixed_node_constraints(c.fixed, x); }, opt);
+}
+
+TEST(StaticSolve, ScenarioOneReactionsCarryTheWeight) {
+    const BeamCase c = clamped_beam({6, 6, 30}, Vec3(0.01, 0.01, 0.06), true);
+    const StaticResult r = solve_beam(c, kMaterial, Vec3(0, -9.81, 0), fem::Tangent::Consistent);
+    ASSERT_TRUE(r.converged) << r.message;
+    const double weight = kMaterial.density * 6e-6 * 9.81;
+    const Vec3 total = r.constraint_forces.colwise().sum();
+    EXPECT_LT(std::abs(total.y() - weight) / weight, 1e-8);
+    EXPECT_LT(std::abs(total.x()) / weight, 1e-8);
+    EXPECT_LT(std::abs(total.z()) / weight, 1e-8);
+    EXPECT_LE(r.residual, 1e-10 * r.load);
+    // Only fixed nodes carry constraint force.
+    for (Index i = 0; i < c.mesh.num_nodes(); ++i) {
+        const double z = c.mesh.rest_positions(i, 2);
+        if (z > 1e-9 && z < 0.06 - 1e-9) EXPECT_EQ(r.constraint_forces.row(i).norm(), 0.0);
+    }
+}
+
+TEST(StaticSolve, ConsistentTangentConvergesQuadraticallyAndRkrOnlyLinearly) {
+    // A cantilever whose tip sags by about 7 % of its length: rotations matter.
+    const BeamCase c = clamped_beam({4, 4, 16}, Vec3(0.01, 0.01, 0.06), false);
+    const Vec3 g(0, -0.25, 0);
+    const StaticResult exact = solve_beam(c, kMaterial, g, fem::Tangent::Consistent);
+    const StaticResult rkr = solve_beam(c, kMaterial, g, fem::Tangent::RotatedLinear);
+    ASSERT_TRUE(exact.converged) << exact.message;
+    ASSERT_TRUE(rkr.converged) << rkr.message;
+    std::cout << "iterations: consistent " << exact.iterations << ", R K R^T " << rkr.iterations << "\n";
+    for (const auto& h : exact.history) std::cout << "  consistent residual/load " << h.residual / exact.load << "\n";
+    EXPECT_LT(exact.iterations, rkr.iterations);
+    // Quadratic: once in the asymptotic range, each relative residual is at most ~ the square of
+    // the previous one (times a constant).
+    const auto& hist = exact.history;
+    ASSERT_GE(hist.size(), 3u);
+    const size_t n = hist.size();
+    const double e1 = hist[n - 3].residual / exact.load, e2 = hist[n - 2].residual / exact.load;
+    EXPECT_LT(e2, 10.0 * e1 * e1 + 1e-13) << "e1 " << e1 << " e2 " << e2;
+    // Linear: R K R^T reduces the residual by a roughly constant factor.
+    const auto& hr = rkr.history;
+    const double ratio = hr[hr.size() - 2].residual / hr[hr.size() - 3].residual;
+    EXPECT_GT(ratio, 1e-3);
+    // Both reach the same equilibrium.
+    EXPECT_LT((exact.positions - rkr.positions).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_GT(-(exact.positions - c.mesh.rest_positions).col(1).minCoeff(), 0.004);
+}
+
+TEST(StaticSolve, SmallLoadsMatchTheLinearSolution) {
+    const BeamCase c = clamped_beam({4, 4, 16}, Vec3(0.01, 0.01, 0.06), false);
+    const fem::CorotationalModel model(c.mesh, kMaterial);
+    const Vec3 g(0, -9.81e-4, 0);  // deflection ~ 1e-4 of the length
+    const StaticResult nonlinear = solve_beam(c, kMaterial, g, fem::Tangent::Consistent);
+    ASSERT_TRUE(nonlinear.converged);
+    linalg::SparseSolver solver;
+    const constraints::ConstrainedStep lin = constraints::constrained_step(
+        model.linear_stiffness(), model.gravity_forces(g), fixed_node_constraints(c.fixed, c.mesh.rest_positions), solver);
+    ASSERT_TRUE(lin.factor.success);
+    const VecX du = flat(nonlinear.positions) - flat(c.mesh.rest_positions);
+    const double rel = (du - lin.dx).cwiseAbs().maxCoeff() / lin.dx.cwiseAbs().maxCoeff();
+    std::cout << "corotational vs linear, relative difference " << rel << "\n";
+    EXPECT_LT(rel, 1e-3);
+    EXPECT_GT(lin.dx.cwiseAbs().maxCoeff(), 0.0);
+}
+
+// Euler-Bernoulli: cantilever tip deflection w L^4 / (8 E I), clamped-clamped midspan w L^4 /
+// (384 E I), w = rho g A. At L/h = 10 shear adds (Timoshenko, kappa = 5/6) a fraction
+// 2 (1 + nu) / (3 kappa) (h/L)^2 (cantilever) or 8 (1 + nu) / kappa (h/L)^2 (clamped-clamped).
+// Linear tets are stiff in bending: the FE deflection rises towards that limit under refinement.
+TEST(StaticSolve, BeamsConvergeTowardsEulerBernoulliUnderRefinement) {
+    const double h = 0.01, L = 0.1;
+    const fem::Material mat{1e6, 0.0, 1000.0};
+    const double g = 9.81e-2;
+    const double w = mat.density * g * h * h;
+    const double EI = mat.young_modulus * h * h * h * h / 12.0;
+    const double kappa = 5.0 / 6.0, nu = mat.poisson_ratio, slender = (h / L) * (h / L);
+    for (const bool both : {false, true}) {
+        const double euler_bernoulli = both ? w * std::pow(L, 4) / (384 * EI) : w * std::pow(L, 4) / (8 * EI);
+        const double shear = both ? 8 * (1 + nu) / kappa * slender : 2 * (1 + nu) / (3 * kappa) * slender;
+        const double timoshenko = euler_bernoulli * (1 + shear);
+        double previous_error = 1.0;
+        for (const int n : {2, 3, 5, 7}) {
+            const BeamCase c = clamped_beam({n, n, 10 * (n - 1) + 1}, Vec3(h, h, L), both);
+            const StaticResult r = solve_beam(c, mat, Vec3(0, -g, 0), fem::Tangent::Consistent);
+            ASSERT_TRUE(r.converged) << r.message;
+            // Mean deflection of the cross-section at the tip (cantilever) or midspan.
+            const double z_probe = both ? L / 2 : L;
+            double sum = 0.0;
+            int count = 0;
+            for (Index i = 0; i < c.mesh.num_nodes(); ++i)
+                if (std::abs(c.mesh.rest_positions(i, 2) - z_probe) < 1e-9) {
+                    sum += r.positions(i, 1) - c.mesh.rest_positions(i, 1);
+                    ++count;
+                }
+            const double deflection = -sum / count;
+            std::cout << (both ? "clamped-clamped" : "cantilever") << ", " << n
+                      << " nodes across: FE / Euler-Bernoulli = " << deflection / euler_bernoulli
+                      << ", FE / Timoshenko = " << deflection / timoshenko << "\n";
+            const double error = std::abs(1.0 - deflection / timoshenko);
+            EXPECT_LT(error, previous_error);
+            previous_error = error;
+        }
+        EXPECT_LT(previous_error, 0.1);
+    }
+}
+
+}  // namespace
+}  // namespace bcid::simulation
