@@ -116,19 +116,10 @@ VtkErrorCapture::~VtkErrorCapture() {
     vtkOutputWindow::SetInstance(m_impl->previous);
 }
 
-std::vector<std::string> VtkErrorCapture::errors() const {
-    return m_impl->window->messages.errors;
-}
-
-std::vector<std::string> VtkErrorCapture::warnings() const {
-    return m_impl->window->messages.warnings;
-}
-
-void VtkErrorCapture::throw_if_failed(const vtkAlgorithm* algorithm, const std::string& source,
+void VtkErrorCapture::throw_if_failed(vtkAlgorithm* algorithm, const std::string& source,
                                       const std::string& what) const {
     const auto& errors = m_impl->window->messages.errors;
-    const unsigned long code =
-        algorithm ? const_cast<vtkAlgorithm*>(algorithm)->GetErrorCode() : 0UL;
+    const unsigned long code = algorithm ? algorithm->GetErrorCode() : 0UL;
     if (errors.empty() && code == vtkErrorCode::NoError) return;
     std::string detail = errors.empty() ? vtkErrorCode::GetStringFromErrorCode(code) : errors[0];
     if (errors.size() > 1) detail += fmt::format(" (and {} more VTK errors)", errors.size() - 1);

@@ -18,8 +18,8 @@ class vtkPoints;
 
 namespace bcid::mesh::io::detail {
 
-/// While alive, collects the errors and warnings of watched VTK objects (which VTK would
-/// otherwise print) and, as a fallback, of VTK's output window; serialises bcid's VTK I/O.
+/// While alive, keeps VTK silent and collects the errors and warnings of watched objects and,
+/// as a fallback, of VTK's output window (restored after); serialises bcid's VTK I/O.
 class VtkErrorCapture {
 public:
     VtkErrorCapture();
@@ -30,14 +30,9 @@ public:
     /// Sends the errors and warnings of `object` (and of an XML reader's parser) here only.
     void watch(vtkObject* object);
 
-    /// Error messages captured so far, each cleaned to one line.
-    [[nodiscard]] std::vector<std::string> errors() const;
-    /// Warning messages captured so far, each cleaned to one line.
-    [[nodiscard]] std::vector<std::string> warnings() const;
-
     /// Throws bcid::Error "`source`: `what` (first VTK message)" if an error was captured or
     /// `algorithm` reports a non-zero error code.
-    void throw_if_failed(const vtkAlgorithm* algorithm, const std::string& source,
+    void throw_if_failed(vtkAlgorithm* algorithm, const std::string& source,
                          const std::string& what) const;
 
 private:

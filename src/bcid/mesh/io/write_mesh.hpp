@@ -11,12 +11,13 @@ namespace bcid::mesh::io {
 /// Options of the .msh writer.
 struct MshWriteOptions {
     double version = 4.1;  ///< 1, 2.2 or 4.1
-    bool binary = false;
+    bool binary = false;   ///< MSH 1 has no binary form: version 1 with binary throws
 };
 
-/// Writes (#V x 3, m) positions and tets with point and cell arrays to .vtu (binary appended,
-/// Float64) or legacy .vtk, chosen by the extension; .msh writes the geometry only. The file is
-/// written to a temporary name and renamed, so a failure leaves no partial file.
+/// Writes (#V x 3, m) positions and tets with point and cell arrays (rows = #V or #T) to .vtu
+/// (raw appended binary, zlib, Float64 / Int32) or legacy .vtk (binary, version 4.2), chosen by
+/// the extension; .msh writes the geometry only (all nodes kept). The file is written to a
+/// temporary name and renamed, so a failure leaves no partial file; errors name `path`.
 void write_mesh(const std::filesystem::path& path, const MatX3& positions, const MatX4i& tets,
                 const MeshArrays& arrays = {}, const MshWriteOptions& msh = {});
 

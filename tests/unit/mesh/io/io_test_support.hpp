@@ -49,8 +49,8 @@ inline TetMesh grid_mesh(int n, double h) {
     for (int z = 0; z < m; ++z)
         for (int y = 0; y < m; ++y)
             for (int x = 0; x < m; ++x)
-                mesh.rest_positions.row(node(x, y, z)) << x * h + jitter(rng),
-                    y * h + jitter(rng), z * h + jitter(rng);
+                mesh.rest_positions.row(node(x, y, z)) << x * h + jitter(rng), y * h + jitter(rng),
+                    z * h + jitter(rng);
     const std::array<std::array<int, 3>, 6> perms{
         {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
     mesh.tets.resize(6 * n * n * n, 4);
@@ -75,8 +75,8 @@ inline TetMesh grid_mesh(int n, double h) {
 inline SurfaceMesh octahedron() {
     SurfaceMesh s;
     s.positions.resize(6, 3);
-    s.positions << 0.0123456789, 0, 0, -0.0234567891, 0, 0, 0, 0.0345678912, 0, 0, -0.0456789123,
-        0, 0, 0, 0.0567891234, 0, 0, -0.0678912345;
+    s.positions << 0.0123456789, 0, 0, -0.0234567891, 0, 0, 0, 0.0345678912, 0, 0, -0.0456789123, 0,
+        0, 0, 0.0567891234, 0, 0, -0.0678912345;
     s.faces.resize(8, 3);
     s.faces << 0, 2, 4, 2, 1, 4, 1, 3, 4, 3, 0, 4, 2, 0, 5, 1, 2, 5, 3, 1, 5, 0, 3, 5;
     return s;
@@ -123,6 +123,11 @@ inline fs::path sofa_dir() {
     return fs::path(env && *env ? env : config::kSharedDataDir) / "sofa";
 }
 
+/// True when `path` is a .msh file and bcid was built without Gmsh (the test then skips).
+inline bool msh_unavailable(const fs::path& path) {
+    return !BCID_WITH_GMSH && path.extension() == ".msh";
+}
+
 /// Message of the bcid::Error thrown by `body` ("" and a test failure if none is thrown).
 template <typename Body>
 std::string error_message(Body&& body) {
@@ -141,10 +146,10 @@ std::string error_message(Body&& body) {
 }  // namespace bcid::mesh::io::test
 
 /// Expects `body` to throw bcid::Error whose message contains the file name and `fragment`.
-#define BCID_EXPECT_IO_ERROR(body, file, fragment)                                               \
-    do {                                                                                         \
-        const std::string bcid_message_ = ::bcid::mesh::io::test::error_message([&] { body; });  \
-        const std::string bcid_name_ = std::filesystem::path(file).filename().string();          \
-        EXPECT_NE(bcid_message_.find(bcid_name_), std::string::npos) << bcid_message_;           \
-        EXPECT_NE(bcid_message_.find(fragment), std::string::npos) << bcid_message_;             \
+#define BCID_EXPECT_IO_ERROR(body, file, fragment)                                              \
+    do {                                                                                        \
+        const std::string bcid_message_ = ::bcid::mesh::io::test::error_message([&] { body; }); \
+        const std::string bcid_name_ = std::filesystem::path(file).filename().string();         \
+        EXPECT_NE(bcid_message_.find(bcid_name_), std::string::npos) << bcid_message_;          \
+        EXPECT_NE(bcid_message_.find(fragment), std::string::npos) << bcid_message_;            \
     } while (false)

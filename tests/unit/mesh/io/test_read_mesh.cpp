@@ -23,6 +23,7 @@ class ReadMeshSofa : public ::testing::TestWithParam<SofaCase> {};
 TEST_P(ReadMeshSofa, HasTheCountsOfItsReadme) {
     const fs::path path = sofa_dir() / GetParam().file;
     if (!fs::exists(path)) GTEST_SKIP() << "shared SOFA data not found: " << path;
+    if (msh_unavailable(path)) GTEST_SKIP() << "built without Gmsh";
     const TetMesh mesh = read_mesh(path);
     EXPECT_EQ(mesh.num_nodes(), GetParam().nodes);
     EXPECT_EQ(mesh.num_tets(), GetParam().tets);
@@ -34,7 +35,7 @@ TEST_P(ReadMeshSofa, HasTheCountsOfItsReadme) {
     EXPECT_EQ(unused, 0) << GetParam().file << " has nodes used by no tet";
 }
 
-INSTANTIATE_TEST_SUITE_P(Meshes, ReadMeshSofa,
+INSTANTIATE_TEST_SUITE_P(ReadMesh, ReadMeshSofa,
                          ::testing::Values(SofaCase{"liver.msh", 181, 596},
                                            SofaCase{"liver2.msh", 507, 1493},
                                            SofaCase{"cylinder.msh", 510, 2430},
@@ -51,6 +52,7 @@ INSTANTIATE_TEST_SUITE_P(Meshes, ReadMeshSofa,
 TEST(ReadMesh, LiverInCentimetresIsAboutSixAndAHalfCentimetresLong) {
     const fs::path path = sofa_dir() / "liver.msh";
     if (!fs::exists(path)) GTEST_SKIP() << "shared SOFA data not found: " << path;
+    if (msh_unavailable(path)) GTEST_SKIP() << "built without Gmsh";
     const TetMesh metres = read_mesh(path, LengthUnit::Metre);
     const TetMesh centimetres = read_mesh(path, LengthUnit::Centimetre);
     const Vec3 extent = centimetres.rest_positions.colwise().maxCoeff() -
@@ -63,6 +65,7 @@ TEST(ReadMesh, LiverInCentimetresIsAboutSixAndAHalfCentimetresLong) {
 TEST(ReadMesh, LiverTetsArePositivelyOriented) {
     const fs::path path = sofa_dir() / "liver.msh";
     if (!fs::exists(path)) GTEST_SKIP() << "shared SOFA data not found: " << path;
+    if (msh_unavailable(path)) GTEST_SKIP() << "built without Gmsh";
     const TetMesh mesh = read_mesh(path, LengthUnit::Centimetre);
     for (Index t = 0; t < mesh.num_tets(); ++t)
         EXPECT_GT(signed_volume(mesh.rest_positions, mesh.tets, t), 0.0) << "tet " << t;
@@ -71,6 +74,7 @@ TEST(ReadMesh, LiverTetsArePositivelyOriented) {
 TEST(ReadMesh, Liver2KeepsFileOrderOverNonContiguousTags) {
     const fs::path path = sofa_dir() / "liver2.msh";
     if (!fs::exists(path)) GTEST_SKIP() << "shared SOFA data not found: " << path;
+    if (msh_unavailable(path)) GTEST_SKIP() << "built without Gmsh";
     const TetMesh mesh = read_mesh(path);
     // First and last $NOD lines: tags 2 and 1393.
     EXPECT_NEAR(mesh.rest_positions(0, 0), 0.3708951229648599, kExactTolerance);
@@ -161,6 +165,9 @@ TEST(ReadMesh, MshNeedsGmsh) {
     TempDir dir;
     write_text(dir / "any.msh", "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n");
     BCID_EXPECT_IO_ERROR(read_mesh(dir / "any.msh"), dir / "any.msh", "built without Gmsh");
+    BCID_EXPECT_IO_ERROR(write_mesh(dir / "out.msh", cube_five_tets()), dir / "out.msh",
+                         "built without Gmsh");
+    EXPECT_FALSE(fs::exists(dir / "out.msh"));
 }
 
 #endif

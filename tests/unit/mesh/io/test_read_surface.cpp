@@ -31,7 +31,7 @@ TEST_P(ReadSurfaceSofa, HasTheCountsOfItsReadme) {
     EXPECT_NO_THROW(check_surface(surface, path.string()));
 }
 
-INSTANTIATE_TEST_SUITE_P(Surfaces, ReadSurfaceSofa,
+INSTANTIATE_TEST_SUITE_P(ReadSurface, ReadSurfaceSofa,
                          ::testing::Values(SofaSurface{"liver.obj", 181, 274},
                                            SofaSurface{"liver-smooth.obj", 2194, 4384}),
                          [](const auto& test_info) {
@@ -44,9 +44,7 @@ TEST(ReadSurface, LiverObjHasTheVerticesOfLiverMshInOrder) {
     const fs::path obj = sofa_dir() / "liver.obj";
     const fs::path msh = sofa_dir() / "liver.msh";
     if (!fs::exists(obj) || !fs::exists(msh)) GTEST_SKIP() << "shared SOFA data not found";
-#if !BCID_WITH_GMSH
-    GTEST_SKIP() << "built without Gmsh";
-#endif
+    if (msh_unavailable(msh)) GTEST_SKIP() << "built without Gmsh";
     const SurfaceMesh surface = read_surface(obj, LengthUnit::Centimetre);
     const TetMesh volume = read_mesh(msh, LengthUnit::Centimetre);
     ASSERT_EQ(surface.num_vertices(), volume.num_nodes());

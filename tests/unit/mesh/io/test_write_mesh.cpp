@@ -13,8 +13,8 @@
 #include <vtkUnstructuredGrid.h>
 #include <vtkXMLUnstructuredGridReader.h>
 
-#include <cstdlib>
 #include <unistd.h>
+#include <cstdlib>
 
 namespace bcid::mesh::io::test {
 namespace {
@@ -41,9 +41,8 @@ const Format kFormats[] = {
 class WriteMeshRoundTrip : public ::testing::TestWithParam<Format> {
 protected:
     void SetUp() override {
-#if !BCID_WITH_GMSH
-        if (std::string(GetParam().extension) == ".msh") GTEST_SKIP() << "built without Gmsh";
-#endif
+        if (msh_unavailable(std::string("mesh") + GetParam().extension))
+            GTEST_SKIP() << "built without Gmsh";
     }
     void expect_round_trip(const TetMesh& mesh) {
         const fs::path path = m_dir / (std::string("mesh") + GetParam().extension);
@@ -58,7 +57,9 @@ protected:
     TempDir m_dir;
 };
 
-TEST_P(WriteMeshRoundTrip, CubeOfFiveTets) { expect_round_trip(cube_five_tets()); }
+TEST_P(WriteMeshRoundTrip, CubeOfFiveTets) {
+    expect_round_trip(cube_five_tets());
+}
 
 TEST_P(WriteMeshRoundTrip, JitteredGridOfTwoByTwoByTwoCells) {
     expect_round_trip(grid_mesh(2, 0.0123));
@@ -75,7 +76,7 @@ TEST_P(WriteMeshRoundTrip, KeepsNodesUsedByNoTet) {
     expect_round_trip(mesh);
 }
 
-INSTANTIATE_TEST_SUITE_P(Formats, WriteMeshRoundTrip, ::testing::ValuesIn(kFormats),
+INSTANTIATE_TEST_SUITE_P(WriteMesh, WriteMeshRoundTrip, ::testing::ValuesIn(kFormats),
                          [](const auto& test_info) { return std::string(test_info.param.name); });
 
 MeshArrays sample_arrays(const TetMesh& mesh) {
@@ -168,6 +169,7 @@ TEST(WriteMesh, RejectsArraysOfTheWrongLength) {
 }
 
 TEST(WriteMesh, RejectsUnsupportedMshOptions) {
+    if (msh_unavailable("any.msh")) GTEST_SKIP() << "built without Gmsh";
     TempDir dir;
     BCID_EXPECT_IO_ERROR(write_mesh(dir / "v1.msh", cube_five_tets(), {}, {1.0, true}),
                          dir / "v1.msh", "no binary");
@@ -182,9 +184,7 @@ TEST(WriteMesh, FailureKeepsTheOldFileAndLeavesNoTemporary) {
         const TetMesh good = cube_five_tets();
         TetMesh bad = good;
         bad.tets(2, 1) = 42;
-#if !BCID_WITH_GMSH
-        if (fs::path(name).extension() == ".msh") continue;
-#endif
+        if (msh_unavailable(name)) continue;
         write_mesh(dir / name, good);
         BCID_EXPECT_IO_ERROR(write_mesh(dir / name, bad), dir / name, "node 42");
         EXPECT_EQ(read_mesh(dir / name).tets, good.tets);
@@ -200,13 +200,11 @@ TEST(WriteMesh, RejectsMissingOrUnwritableDirectory) {
     write_text(dir / "file", "x");
     BCID_EXPECT_IO_ERROR(write_mesh(dir / "file/mesh.vtk", mesh), "mesh.vtk", "does not exist");
     // /proc refuses new files even for root, who ignores permission bits.
-    BCID_EXPECT_IO_ERROR(write_mesh("/proc/bcid_mesh.vtu", mesh), "bcid_mesh.vtu",
-                         "not writable");
+    BCID_EXPECT_IO_ERROR(write_mesh("/proc/bcid_mesh.vtu", mesh), "bcid_mesh.vtu", "not writable");
     if (::geteuid() != 0) {
         fs::create_directory(dir / "locked");
         fs::permissions(dir / "locked", fs::perms::owner_read | fs::perms::owner_exec);
-        BCID_EXPECT_IO_ERROR(write_mesh(dir / "locked/mesh.msh", mesh), "mesh.msh",
-                             "not writable");
+        BCID_EXPECT_IO_ERROR(write_mesh(dir / "locked/mesh.msh", mesh), "mesh.msh", "not writable");
         fs::permissions(dir / "locked", fs::perms::owner_all);
     }
 }

@@ -21,7 +21,7 @@ constexpr double kFloatRelative = 1e-6;     // relative, formats that store Floa
 
 struct SurfaceFormat {
     const char* extension;
-    bool float32;  // the reader or the format stores single precision
+    bool float32;             // the reader or the format stores single precision
     bool keeps_vertex_order;  // STL stores corners per facet; the reader renumbers them
     friend void PrintTo(const SurfaceFormat& f, std::ostream* os) { *os << f.extension; }
 };
@@ -44,21 +44,20 @@ TEST_P(WriteSurfaceRoundTrip, OctahedronComesBack) {
     // Compare corner by corner, which holds whatever the vertex numbering.
     for (Index f = 0; f < surface.num_faces(); ++f)
         for (int a = 0; a < 3; ++a)
-            EXPECT_LE((back.positions.row(back.faces(f, a)) -
-                       surface.positions.row(surface.faces(f, a)))
-                          .cwiseAbs()
-                          .maxCoeff(),
-                      tolerance)
+            EXPECT_LE(
+                (back.positions.row(back.faces(f, a)) - surface.positions.row(surface.faces(f, a)))
+                    .cwiseAbs()
+                    .maxCoeff(),
+                tolerance)
                 << "triangle " << f << " corner " << a;
     EXPECT_NO_THROW(check_closed_manifold(back, path.string()));
 }
 
-INSTANTIATE_TEST_SUITE_P(Formats, WriteSurfaceRoundTrip,
-                         ::testing::Values(SurfaceFormat{".stl", true, false},
-                                           SurfaceFormat{".obj", true, true},
-                                           SurfaceFormat{".ply", true, true},
-                                           SurfaceFormat{".vtp", false, true}),
-                         [](const auto& test_info) { return std::string(test_info.param.extension + 1); });
+INSTANTIATE_TEST_SUITE_P(
+    WriteSurface, WriteSurfaceRoundTrip,
+    ::testing::Values(SurfaceFormat{".stl", true, false}, SurfaceFormat{".obj", true, true},
+                      SurfaceFormat{".ply", true, true}, SurfaceFormat{".vtp", false, true}),
+    [](const auto& test_info) { return std::string(test_info.param.extension + 1); });
 
 vtkSmartPointer<vtkPolyData> read_vtp(const fs::path& path) {
     auto reader = vtkSmartPointer<vtkXMLPolyDataReader>::New();
@@ -122,10 +121,9 @@ TEST(WriteSurface, RejectsBadArraysPathsAndExtensions) {
     const SurfaceMesh surface = octahedron();
     MeshArrays arrays;
     arrays.point_arrays.push_back({"distance", MatX::Zero(surface.num_faces(), 1), false});
-    BCID_EXPECT_IO_ERROR(write_surface(dir / "bad.vtp", surface, arrays), "bad.vtp",
-                         "'distance'");
-    BCID_EXPECT_IO_ERROR(write_point_cloud(dir / "cloud.stl", surface.positions, {}),
-                         "cloud.stl", ".vtp");
+    BCID_EXPECT_IO_ERROR(write_surface(dir / "bad.vtp", surface, arrays), "bad.vtp", "'distance'");
+    BCID_EXPECT_IO_ERROR(write_point_cloud(dir / "cloud.stl", surface.positions, {}), "cloud.stl",
+                         ".vtp");
     BCID_EXPECT_IO_ERROR(write_surface(dir / "surface.off", surface), "surface.off", ".stl");
     BCID_EXPECT_IO_ERROR(write_surface(dir / "absent/surface.stl", surface), "surface.stl",
                          "does not exist");

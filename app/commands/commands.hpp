@@ -1,0 +1,39 @@
+// The bcid subcommands: each reads its inputs, calls the library, writes its outputs and returns
+// an exit code (see ExitCode in common.hpp).
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+
+namespace bcid::app {
+
+/// Options of `bcid info MESH`.
+struct InfoOptions {
+    std::string mesh;
+    std::string length_unit = "m";
+    bool json = false;
+};
+int run_info(const InfoOptions& options);
+
+/// Options of `bcid mesh beam`.
+struct BeamOptions {
+    std::array<int, 3> nodes{6, 6, 30};
+    std::array<double, 3> size{0.01, 0.01, 0.06};
+    std::string length_unit = "m";  ///< unit of --size
+    std::string output;
+    double msh_version = 4.1;
+    bool binary = false;
+};
+int run_mesh_beam(const BeamOptions& options);
+
+/// Options of `bcid simulate SCENE.json`.
+struct SimulateOptions {
+    std::string scene;
+    std::string out;
+    std::optional<std::string> length_unit;  ///< overrides the scene's length_unit
+    bool quiet = false;
+};
+int run_simulate(const SimulateOptions& options);
+
+}  // namespace bcid::app

@@ -1,0 +1,100 @@
+// bcid simulate: the direct simulation of a scene to static equilibrium, with its outputs.
+#include "commands/commands.hpp"
+#include "commands/common.hpp"
+#include "config/parse_scene.hpp"
+
+#include <bcid/config.hpp>
+#include <bcid/core/error.hpp>
+#include <bcid/mesh/extract_boundary.hpp>
+#include <bcid/mesh/io/write_mesh.hpp>
+#include <bcid/mesh/io/write_surface.hpp>
+#include <bcid/simulation/direct_simulation.hpp>
+
+#include <chrono>
+
+namespace bcid::app {
+
+namespace {
+
+nlohmann::json vec_json(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+nlohmann::json summary_json(const ParsedScene& parsed, const simulation::SimulationResult& r,
+                            double wall_time_s) {
+    const auto& s = r.solve;
+    nlohmann::json j;
+    j["bcid_version"] = config::kVersion;
+    j["scene"] = parsed.scene_path.string();
+    j["mesh"] = parsed.mesh_path.string();
+    j["nodes"] = parsed.scene.mesh.num_nodes();
+    j["elements"] = parsed.scene.mesh.num_tets();
+    j["converged"] = s.converged;
+    if (!s.converged) j["message"] = s.message;
+    j["iterations"] = s.iterations;
+    j["final_residual_N"] = s.residual;
+    j["load_N"] = s.load;
+    j["relative_residual"] = s.load > 0 ? s.residual / s.load : 0.0;
+    j["max_constraint_violation_m"] = s.violation;
+    j["fixed_nodes"] = r.fixed_nodes.size();
+    j["total_weight_N"] = r.total_weight;
+    j["total_constraint_force_N"] = vec_json(r.total_constraint_force);
+    j["max_displacement_m"] = r.displacement.rowwise().norm().maxCoeff();
+    j["max_von_mises_Pa"] = r.von_mises.nodal.maxCoeff();
+    j["wall_time_s"] = wall_time_s;
+    nlohmann::json history = nlohmann::json::array();
+    for (const auto& h : s.history)
+        history.push_back({{"iteration", h.iteration}, {"residual_N", h.residual},
+                           {"violation_m", h.violation}, {"step_m", h.step},
+                           {"rkr_fallback", h.fell_back_to_rkr}});
+    j["history"] = history;
+    return j;
+}
+
+mesh::io::MeshArrays result_arrays(const simulation::SimulationResult& r) {
+    mesh::io::MeshArrays a;
+    a.point_arrays.push_back({"displacement", MatX(r.displacement), false});
+    a.point_arrays.push_back({"von_mises", MatX(r.von_mises.nodal), false});
+    a.point_arrays.push_back({"constraint_force", MatX(r.constraint_force), false});
+    a.point_arrays.push_back({"constraint_kind", MatX(r.constraint_kind.cast<double>()), true});
+    a.cell_arrays.push_back({"von_mises", MatX(r.von_mises.element), false});
+    return a;
+}
+
+}  // namespace
+
+int run_simulate(const SimulateOptions& options) {
+    const auto start = std::chrono::steady_clock::now();
+    const std::filesystem::path out = options.out;
+    try {
+        std::optional<LengthUnit> unit;
+        if (options.length_unit) unit = parse_length_unit(*options.length_unit);
+        const ParsedScene parsed = parse_scene(options.scene, unit);
+        const Logger logger = make_stderr_logger(options.quiet);
+        prepare_output_dir(out);
+        remove_stale(out, {"deformed.vtu", "surface.stl", "surface.vtp", "summary.json"});
+        const simulation::SimulationResult r = simulation::run_simulation(parsed.scene, logger);
+        if (r.solve.converged) {
+            const mesh::BoundarySurface boundary = mesh::extract_closed_boundary(
+                r.solve.positions, parsed.scene.mesh.tets, parsed.mesh_path.string());
+            mesh::io::write_mesh(out / "deformed.vtu", r.solve.positions, parsed.scene.mesh.tets,
+                                 result_arrays(r));
+            const mesh::SurfaceMesh surface = boundary.compact(r.solve.positions);
+            mesh::io::write_surface(out / "surface.stl", surface);
+            mesh::io::write_surface(out / "surface.vtp", surface);
+        }
+        const double wall =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        write_json(out / "summary.json", summary_json(parsed, r, wall));
+        if (!r.solve.converged) {
+            print_error(fmt::format("{}: {}", options.scene, r.solve.message));
+            return kExitNotConverged;
+        }
+        logger.info("wrote {}/deformed.vtu, surface.stl, surface.vtp, summary.json ({:.3f} s)",
+                    out.string(), wall);
+        return kExitOk;
+    } catch (const Error& e) {
+        print_error(e.what());
+        return kExitError;
+    }
+}
+
+}  // namespace bcid::app

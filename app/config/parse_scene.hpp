@@ -1,0 +1,33 @@
+// Scene JSON (bcid simulate) to plain structs; the schema is in the README and OPTIONS.md.
+#pragma once
+
+#include <bcid/core/units.hpp>
+#include <bcid/simulation/direct_simulation.hpp>
+
+#include "config/json_reader.hpp"
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+namespace bcid::app {
+
+/// A parsed scene: the library's SimulationScene plus where it came from.
+struct ParsedScene {
+    simulation::SimulationScene scene;
+    std::filesystem::path scene_path;
+    std::filesystem::path mesh_path;  ///< resolved against the scene file's directory
+    LengthUnit length_unit = LengthUnit::Metre;
+};
+
+/// Reads the scene file, loads its mesh (scaled to metres) and converts every length in the
+/// scene (selectors) by `length_unit`; throws bcid::Error naming the file and key for a missing
+/// or malformed file, an unknown key or an invalid value. `unit_override` (from --length-unit)
+/// replaces the scene's length_unit when set.
+ParsedScene parse_scene(const std::filesystem::path& scene_path,
+                        const std::optional<LengthUnit>& unit_override = std::nullopt);
+
+/// Parses the "solver" object shared by scene and registration configs.
+void parse_static_options(const JsonReader& reader, simulation::StaticOptions& options);
+
+}  // namespace bcid::app

@@ -1,0 +1,44 @@
+// bcid command-line tool: subcommand dispatch only.
+#include "commands/commands.hpp"
+
+#include <bcid/config.hpp>
+
+#include <CLI/CLI.hpp>
+
+int main(int argc, char** argv) {
+    using namespace bcid::app;
+    CLI::App app{"bcid: model-based identification of anatomical boundary conditions"};
+    app.set_version_flag("--version", bcid::config::kVersion);
+    app.require_subcommand(1);
+    const auto units = CLI::IsMember({"m", "cm", "mm"});
+
+    InfoOptions info;
+    auto* info_cmd = app.add_subcommand("info", "Statistics of a tetrahedral mesh");
+    info_cmd->add_option("mesh", info.mesh, "Mesh file (.msh, .vtk, .vtu)")->required();
+    info_cmd->add_option("--length-unit", info.length_unit, "Unit of the mesh coordinates")->check(units);
+    info_cmd->add_flag("--json", info.json, "Print JSON instead of text");
+
+    BeamOptions beam;
+    auto* mesh_cmd = app.add_subcommand("mesh", "Generate meshes");
+    mesh_cmd->require_subcommand(1);
+    auto* beam_cmd = mesh_cmd->add_subcommand("beam", "Structured beam of hexahedra split into 6 tets");
+    beam_cmd->add_option("--nodes", beam.nodes, "Nodes along x, y, z")->capture_default_str();
+    beam_cmd->add_option("--size", beam.size, "Extent along x, y, z (in --length-unit)")->capture_default_str();
+    beam_cmd->add_option("--length-unit", beam.length_unit, "Unit of --size")->check(units);
+    beam_cmd->add_option("-o,--output", beam.output, "Output mesh (.vtu, .vtk, .msh)")->required();
+    beam_cmd->add_option("--msh-version", beam.msh_version, "Version of a .msh output (1, 2.2, 4.1)");
+    beam_cmd->add_flag("--binary", beam.binary, "Binary .msh output");
+
+    SimulateOptions simulate;
+    auto* sim_cmd = app.add_subcommand("simulate", "Direct simulation of a scene to static equilibrium");
+    sim_cmd->add_option("scene", simulate.scene, "Scene JSON file")->required();
+    sim_cmd->add_option("--out", simulate.out, "Output directory")->required();
+    sim_cmd->add_option("--length-unit", simulate.length_unit, "Override the scene's length_unit")->check(units);
+    sim_cmd->add_flag("-q,--quiet", simulate.quiet, "No progress on stderr");
+
+    CLI11_PARSE(app, argc, argv);
+    if (info_cmd->parsed()) return run_info(info);
+    if (beam_cmd->parsed()) return run_mesh_beam(beam);
+    if (sim_cmd->parsed()) return run_simulate(simulate);
+    return 1;
+}
