@@ -1,0 +1,1 @@
+# tests of bcid::geometry (PN surface, closest point, BVH)
