@@ -30,8 +30,9 @@ std::array<int, 3> nodes_of(const benchmark::State& state) {
 
 void BM_Assembly(benchmark::State& state) {
     const Prepared p(nodes_of(state));
+    fem::ModelEvaluation e;
     for (auto _ : state) {
-        auto e = p.model.evaluate(p.displacement, fem::Tangent::Consistent, true);
+        p.model.evaluate_into(p.displacement, fem::Tangent::Consistent, true, e);
         benchmark::DoNotOptimize(e.stiffness.valuePtr());
     }
     state.counters["tets"] = static_cast<double>(p.scene.mesh.num_tets());
@@ -41,8 +42,9 @@ void BM_NewtonStep(benchmark::State& state) {
     const Prepared p(nodes_of(state));
     const VecX f = p.model.gravity_forces(p.scene.gravity);
     linalg::SparseSolver solver;
+    fem::ModelEvaluation e;
     for (auto _ : state) {
-        const auto e = p.model.evaluate(p.displacement, fem::Tangent::Consistent, true);
+        p.model.evaluate_into(p.displacement, fem::Tangent::Consistent, true, e);
         const auto set = simulation::fixed_node_constraints(p.fixed, p.model.rest_positions() + p.displacement);
         auto step = constraints::constrained_step(e.stiffness, e.internal_forces + f, set, solver);
         benchmark::DoNotOptimize(step.dx.data());

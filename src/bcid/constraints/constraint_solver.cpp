@@ -33,6 +33,13 @@ SparseMatrix augmentation_term(const ConstraintSet& set, double rho) {
     return rho * JtJ;
 }
 
+// K += B, in place where B's entries lie in K's pattern (inserting, then compressing, if not).
+void add_in_place(SparseMatrix& K, const SparseMatrix& B) {
+    for (int c = 0; c < B.outerSize(); ++c)
+        for (SparseMatrix::InnerIterator it(B, c); it; ++it) K.coeffRef(it.row(), it.col()) += it.value();
+    K.makeCompressed();
+}
+
 struct CgResult {
     VecX lambda;
     ConstraintSolveReport report;
@@ -77,7 +84,7 @@ CgResult conjugate_gradient_on_w(const linalg::SparseSolver& solver, const Spars
 
 }  // namespace
 
-ConstrainedStep constrained_step(const SparseMatrix& K, const VecX& r, const ConstraintSet& set,
+ConstrainedStep constrained_step(SparseMatrix& K, const VecX& r, const ConstraintSet& set,
                                  linalg::SparseSolver& solver,
                                  const ConstraintSolverOptions& options,
                                  const VecX& lambda_warm_start) {
@@ -90,18 +97,16 @@ ConstrainedStep constrained_step(const SparseMatrix& K, const VecX& r, const Con
     double rho = 0.0;
     bool any_rigid = false;
     for (Index i = 0; i < m; ++i) any_rigid = any_rigid || is_rigid_bilateral(set, i);
-    SparseMatrix K_aug = K;
     VecX r_aug = r;
     if (any_rigid && options.augmentation > 0.0) {
         rho = options.augmentation * K.diagonal().mean();
-        K_aug = K + augmentation_term(set, rho);
+        add_in_place(K, augmentation_term(set, rho));
         VecX g_b = VecX::Zero(m);
         for (Index i = 0; i < m; ++i)
             if (is_rigid_bilateral(set, i)) g_b[i] = set.violation[i];
         r_aug -= rho * (set.jacobian.transpose() * g_b);
     }
-    K_aug.makeCompressed();
-    step.factor = solver.factorize(K_aug);
+    step.factor = solver.factorize(K);
     if (!step.factor.success) return step;
 
     // 1-2. Free motion and the violations it leaves.

@@ -21,7 +21,7 @@ struct ConstraintSolverOptions {
     /// rho = augmentation * mean(diag K): rigid bilateral rows add rho J^T J to K, which keeps K
     /// positive definite when the constraints remove its rigid modes and makes W well
     /// conditioned; the solution is the same (augmented Lagrangian identity). 0 disables it.
-    double augmentation = 10.0;
+    double augmentation = 1000.0;
     GaussSeidelOptions gauss_seidel;
     Index cg_max_iterations = 500;
     Index delassus_block = 128;
@@ -38,9 +38,10 @@ struct ConstrainedStep {
 
 /// Solves K dx = r + J^T lambda with g + J dx (+ C lambda) = 0 on bilateral rows and
 /// 0 <= lambda _|_ g + J dx >= 0 on unilateral rows. K (3#V x 3#V, symmetric, both triangles)
-/// is factorised into `solver` (kept for later use, e.g. Delassus benchmarks). When the
-/// factorisation fails (K not positive definite) the step is returned with factor.success false.
-ConstrainedStep constrained_step(const SparseMatrix& K, const VecX& r, const ConstraintSet& set,
+/// receives the augmentation rho J_b^T J_b in place (no copy) and is factorised into `solver`
+/// (kept for later use, e.g. Delassus benchmarks). When the factorisation fails (K not positive
+/// definite) the step is returned with factor.success false.
+ConstrainedStep constrained_step(SparseMatrix& K, const VecX& r, const ConstraintSet& set,
                                  linalg::SparseSolver& solver,
                                  const ConstraintSolverOptions& options = {},
                                  const VecX& lambda_warm_start = {});

@@ -3,8 +3,6 @@
 // -R K_e (R^T x - X) of Mueller and Gross is conservative; its exact tangent adds the dR term.
 #include <bcid/fem/corotation.hpp>
 
-#include <Eigen/Eigenvalues>
-
 #include <algorithm>
 #include <cmath>
 
@@ -33,10 +31,11 @@ Mat9 corotated_tangent(const CorotatedStress& s, const Lame& lame, Tangent tange
     Mat3 G_inv;
     bool use_consistent = tangent == Tangent::Consistent;
     if (use_consistent) {
-        // G's eigenvalues are sums of pairs of signed singular values of F.
-        const Eigen::SelfAdjointEigenSolver<Mat3> eig(G, Eigen::EigenvaluesOnly);
-        const double smallest = eig.eigenvalues().cwiseAbs().minCoeff();
-        if (smallest < 1e-6 * std::max(1.0, std::abs(S.trace()))) {
+        // G's eigenvalues are the sums of pairs of signed singular values of F; it is (nearly)
+        // singular only for badly inverted elements.
+        const double det = G.determinant();
+        const double scale = G.norm() / std::sqrt(3.0);
+        if (!(std::abs(det) > 1e-9 * scale * scale * scale)) {
             use_consistent = false;
             if (fell_back) *fell_back = true;
         } else {

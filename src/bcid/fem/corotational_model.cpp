@@ -4,6 +4,8 @@
 #include <bcid/core/error.hpp>
 #include <bcid/fem/element_stiffness.hpp>
 
+#include <algorithm>
+
 namespace bcid::fem {
 
 namespace {
@@ -52,10 +54,24 @@ Mat3 CorotationalModel::displacement_gradient(const MatX3& displacements, Index 
 
 ModelEvaluation CorotationalModel::evaluate(const MatX3& displacements, Tangent tangent,
                                             bool with_stiffness) const {
-    BCID_ASSERT(displacements.rows() == num_nodes(), "displacements size");
     ModelEvaluation out;
-    out.internal_forces = VecX::Zero(num_dofs());
-    if (with_stiffness) out.stiffness = m_pattern.zero_matrix();
+    evaluate_into(displacements, tangent, with_stiffness, out);
+    return out;
+}
+
+void CorotationalModel::evaluate_into(const MatX3& displacements, Tangent tangent,
+                                      bool with_stiffness, ModelEvaluation& out) const {
+    BCID_ASSERT(displacements.rows() == num_nodes(), "displacements size");
+    out.internal_forces.setZero(num_dofs());
+    out.strain_energy = 0.0;
+    out.tangent_fallbacks = 0;
+    if (with_stiffness) {
+        if (out.stiffness.rows() == num_dofs() && out.stiffness.isCompressed() &&
+            out.stiffness.nonZeros() == m_pattern.nonzeros())
+            std::fill_n(out.stiffness.valuePtr(), out.stiffness.nonZeros(), 0.0);
+        else
+            out.stiffness = m_pattern.zero_matrix();
+    }
     for (Index t = 0; t < m_tets.rows(); ++t) {
         const TetShape& shape = m_shapes[static_cast<size_t>(t)];
         const CorotatedStress s = corotated_stress_from_gradient(displacement_gradient(displacements, t), m_lame);
@@ -69,7 +85,6 @@ ModelEvaluation CorotationalModel::evaluate(const MatX3& displacements, Tangent 
             m_pattern.scatter_add(t, element_stiffness(shape, H), out.stiffness);
         }
     }
-    return out;
 }
 
 VecX CorotationalModel::internal_forces(const MatX3& displacements) const {

@@ -47,6 +47,9 @@ public:
     /// are the state so that F = I + Du Dm^-1 keeps the digits of small displacements.
     [[nodiscard]] ModelEvaluation evaluate(const MatX3& displacements, Tangent tangent,
                                            bool with_stiffness = true) const;
+    /// As evaluate(), into `out`, reusing its storage (no allocation when called again).
+    void evaluate_into(const MatX3& displacements, Tangent tangent, bool with_stiffness,
+                       ModelEvaluation& out) const;
     /// Internal forces f_int(X + u) (3#V, N) for displacements u (#V x 3, m).
     [[nodiscard]] VecX internal_forces(const MatX3& displacements) const;
     /// Linear small-strain stiffness at the rest state (N/m).

@@ -16,6 +16,8 @@ public:
 
     /// A zero-valued matrix with the full (both triangles) pattern.
     [[nodiscard]] SparseMatrix zero_matrix() const;
+    /// Number of stored entries of the pattern.
+    [[nodiscard]] Index nonzeros() const { return m_pattern.nonZeros(); }
 
     /// Offset into valuePtr() of entry (row 3 b_node, column 3 a_node + c) for element t's local
     /// nodes a, b and column component c; rows 3 b_node + 0..2 follow contiguously.

@@ -37,8 +37,30 @@ struct SparseSolver::Impl {
     using Ldlt = Eigen::SimplicialLDLT<SparseMatrix, Eigen::Lower, Eigen::AMDOrdering<int>>;
     std::optional<Ldlt> ldlt;
 #if BCID_WITH_CHOLMOD
-    using Llt = Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>;
+    using Llt = Eigen::CholmodDecomposition<SparseMatrix, Eigen::Lower>;
     std::optional<Llt> cholmod;
+    // Factorisation strategy by the flop count of the analysis (measured on beams, see
+    // bench/RESULTS.md): below kSimplicialFlops the simplicial LL^T has the least overhead; up to
+    // kRelaxedFlops a supernodal LL^T with relaxed amalgamation (bigger supernodes, more BLAS-3)
+    // is fastest; above it CHOLMOD's default supernodal amalgamation, as relaxing adds fill.
+    static constexpr double kSimplicialFlops = 1e6;
+    static constexpr double kRelaxedFlops = 1e9;
+    void analyze(const SparseMatrix& A) {
+        cholmod_common& c = cholmod->cholmod();
+        c.nrelax[0] = 4; c.nrelax[1] = 16; c.nrelax[2] = 48;  // CHOLMOD's defaults
+        c.zrelax[0] = 0.8; c.zrelax[1] = 0.1; c.zrelax[2] = 0.05;
+        cholmod->setMode(Eigen::CholmodSupernodalLLt);
+        cholmod->analyzePattern(A);
+        const double flops = c.fl;
+        if (flops < kSimplicialFlops) {
+            cholmod->setMode(Eigen::CholmodSimplicialLLt);
+            cholmod->analyzePattern(A);
+        } else if (flops < kRelaxedFlops) {
+            c.nrelax[0] = 8; c.nrelax[1] = 32; c.nrelax[2] = 128;
+            c.zrelax[0] = 0.95; c.zrelax[1] = 0.5; c.zrelax[2] = 0.2;
+            cholmod->analyzePattern(A);
+        }
+    }
 #endif
     bool analyzed = false;
     bool factorized = false;
@@ -74,7 +96,7 @@ SparseSolver& SparseSolver::operator=(SparseSolver&&) noexcept = default;
 void SparseSolver::analyze(const SparseMatrix& A) {
     BCID_ASSERT(A.rows() == A.cols(), "matrix must be square");
 #if BCID_WITH_CHOLMOD
-    if (m_impl->cholmod) m_impl->cholmod->analyzePattern(A);
+    if (m_impl->cholmod) m_impl->analyze(A);  // LL^T modes report non-positive-definite input
 #endif
     if (m_impl->ldlt) m_impl->ldlt->analyzePattern(A);
     m_impl->analyzed = true;

@@ -24,6 +24,10 @@ struct StaticOptions {
     /// bounding-box diagonal.
     double violation_tolerance = 0.0;
     fem::Tangent tangent = fem::Tangent::Consistent;
+    /// Backtracking (Armijo) line search on the merit Pi(u + a dx) - (1 - a) lambda^T g, Pi the
+    /// potential energy and g the constraint values, linearised along the step. Off by default:
+    /// on the paper's beams the full Newton step converges in fewer iterations.
+    bool line_search = false;
     linalg::SparseBackend backend = linalg::default_sparse_backend();
     constraints::ConstraintSolverOptions constraints;
 };
@@ -34,6 +38,7 @@ struct IterationRecord {
     double residual = 0.0;       ///< |f_int + f_ext + J^T lambda|_2 before the step (N)
     double violation = 0.0;      ///< max constraint violation before the step (m)
     double step = 0.0;           ///< |dx|_inf of the step taken (m)
+    double step_length = 1.0;    ///< line-search factor applied to the Newton step
     Index constraint_iterations = 0;
     bool fell_back_to_rkr = false;  ///< the consistent tangent was not positive definite
 };

@@ -48,7 +48,8 @@ TEST(ConstraintSolver, BothStrategiesMatchTheSaddlePointSolution) {
         opt.gauss_seidel.violation_tolerance = 1e-15;
         opt.gauss_seidel.relative_tolerance = 0.0;
         linalg::SparseSolver solver;
-        const ConstrainedStep s = constrained_step(p.K, p.f, c, solver, opt);
+        SparseMatrix K = p.K;
+        const ConstrainedStep s = constrained_step(K, p.f, c, solver, opt);
         ASSERT_TRUE(s.factor.success);
         EXPECT_TRUE(s.report.converged);
         const double scale = ref.head(p.K.rows()).cwiseAbs().maxCoeff();

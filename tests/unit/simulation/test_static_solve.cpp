@@ -127,8 +127,9 @@ TEST(StaticSolve, SmallLoadsMatchTheLinearSolution) {
     const StaticResult nonlinear = solve_beam(c, kMaterial, g, fem::Tangent::Consistent);
     ASSERT_TRUE(nonlinear.converged);
     linalg::SparseSolver solver;
+    SparseMatrix K = model.linear_stiffness();
     const constraints::ConstrainedStep lin = constraints::constrained_step(
-        model.linear_stiffness(), model.gravity_forces(g), fixed_node_constraints(c.fixed, c.mesh.rest_positions), solver);
+        K, model.gravity_forces(g), fixed_node_constraints(c.fixed, c.mesh.rest_positions), solver);
     ASSERT_TRUE(lin.factor.success);
     const VecX du = flat(nonlinear.positions) - flat(c.mesh.rest_positions);
     const double rel = (du - lin.dx).cwiseAbs().maxCoeff() / lin.dx.cwiseAbs().maxCoeff();

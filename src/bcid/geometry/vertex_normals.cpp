@@ -1,0 +1,58 @@
+// Angle-weighted vertex normals.
+#include <bcid/geometry/vertex_normals.hpp>
+
+#include <bcid/core/error.hpp>
+#include <bcid/geometry/degenerate_triangle.hpp>
+
+#include <cmath>
+
+namespace bcid::geometry {
+
+namespace {
+// A weighted normal sum shorter than this (the weights are angles, up to ~2 pi) has no direction.
+constexpr double kCancelledNormal = 1e-10;
+}  // namespace
+
+Vec3 face_normal(const Vec3& p0, const Vec3& p1, const Vec3& p2) {
+    return (p1 - p0).cross(p2 - p0).normalized();
+}
+
+std::vector<Vec3> face_normals(const MatX3& positions, const MatX3i& faces) {
+    check_triangles(positions, faces);
+    std::vector<Vec3> normals(static_cast<size_t>(faces.rows()));
+    for (Index f = 0; f < faces.rows(); ++f)
+        normals[static_cast<size_t>(f)] = face_normal(
+            positions.row(faces(f, 0)), positions.row(faces(f, 1)), positions.row(faces(f, 2)));
+    return normals;
+}
+
+MatX3 vertex_normals(const MatX3& positions, const MatX3i& faces) {
+    check_triangles(positions, faces);
+    MatX3 normals = MatX3::Zero(positions.rows(), 3);
+    std::vector<char> used(static_cast<size_t>(positions.rows()), 0);
+    for (Index f = 0; f < faces.rows(); ++f) {
+        const Vec3 p[3] = {positions.row(faces(f, 0)), positions.row(faces(f, 1)),
+                           positions.row(faces(f, 2))};
+        const Vec3 cross = (p[1] - p[0]).cross(p[2] - p[0]);
+        const double twice_area = cross.norm();
+        const Vec3 n = cross / twice_area;
+        for (int a = 0; a < 3; ++a) {
+            const Vec3 e1 = p[(a + 1) % 3] - p[a], e2 = p[(a + 2) % 3] - p[a];
+            // atan2 keeps its digits for angles near 0 and pi, unlike acos of a cosine.
+            const double angle = std::atan2(twice_area, e1.dot(e2));
+            normals.row(faces(f, a)) += angle * n.transpose();
+            used[static_cast<size_t>(faces(f, a))] = 1;
+        }
+    }
+    for (Index v = 0; v < normals.rows(); ++v) {
+        if (!used[static_cast<size_t>(v)]) continue;
+        const double length = normals.row(v).norm();
+        if (!(length > kCancelledNormal))
+            fail("vertex {} has no normal: its angle-weighted face normals cancel (|sum| = {:.3g})",
+                 v, length);
+        normals.row(v) /= length;
+    }
+    return normals;
+}
+
+}  // namespace bcid::geometry
