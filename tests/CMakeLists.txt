@@ -18,5 +18,5 @@ gtest_discover_tests(bcid_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # End-to-end checks of the command-line tool (exit codes, outputs, meshio as a client).
 if(BCID_BUILD_APP)
-    # add_subdirectory(cli)
+    add_subdirectory(cli)
 endif()

@@ -1,0 +1,245 @@
+"""End-to-end tests of the bcid command-line tool: exit codes, messages and outputs as a client
+(meshio, json) sees them."""
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+import numpy as np
+
+ARGS = None
+
+
+def run(*args, cwd=None):
+    return subprocess.run([ARGS.bcid, *map(str, args)], capture_output=True, text=True, cwd=cwd)
+
+
+def write_vtk(path, points, tets, cell_type=10):
+    """Legacy ASCII .vtk unstructured grid (cell_type 10 = tetra, 12 = hexahedron)."""
+    n = {10: 4, 12: 8}[cell_type]
+    with open(path, "w") as f:
+        f.write("# vtk DataFile Version 4.2\ntest\nASCII\nDATASET UNSTRUCTURED_GRID\n")
+        f.write(f"POINTS {len(points)} double\n")
+        for p in points:
+            f.write(" ".join(repr(float(x)) for x in p) + "\n")
+        f.write(f"CELLS {len(tets)} {len(tets) * (n + 1)}\n")
+        for t in tets:
+            f.write(f"{n} " + " ".join(map(str, t)) + "\n")
+        f.write(f"CELL_TYPES {len(tets)}\n" + f"{cell_type}\n" * len(tets))
+
+
+def scene(mesh, **overrides):
+    s = {
+        "mesh": mesh,
+        "material": {"young_modulus": 5000.0, "poisson_ratio": 0.45, "density": 1000.0},
+        "gravity": [0.0, -9.81, 0.0],
+        "fixed": [{"box": {"min": [-1, -1, 0], "max": [1, 1, 0]}}],
+    }
+    s.update(overrides)
+    return s
+
+
+class Info(unittest.TestCase):
+    def test_text_and_json(self):
+        beam = os.path.join(ARGS.source, "examples", "beam.vtu")
+        r = run("info", beam)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("1080", r.stdout)
+        r = run("info", beam, "--json")
+        j = json.loads(r.stdout)
+        self.assertEqual(j["nodes"], 1080)
+        self.assertEqual(j["elements"], 4350)
+        self.assertAlmostEqual(j["volume_m3"], 6e-6, delta=1e-18)
+        self.assertEqual(j["inverted_elements"], 0)
+
+    def test_length_unit(self):
+        liver = os.path.join(ARGS.source, "..", "shared", "data", "sofa", "liver.msh")
+        if not os.path.exists(liver):
+            self.skipTest("shared data absent")
+        j = json.loads(run("info", liver, "--json", "--length-unit", "cm").stdout)
+        extent = np.array(j["bounding_box_m"]["max"]) - np.array(j["bounding_box_m"]["min"])
+        self.assertLess(abs(extent.max() - 0.065), 0.005)
+
+
+class MeshBeam(unittest.TestCase):
+    def test_default_is_the_paper_beam_and_matches_the_bundled_file(self):
+        with tempfile.TemporaryDirectory() as d:
+            out = os.path.join(d, "beam.vtu")
+            r = run("mesh", "beam", "-o", out)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            import meshio
+            m = meshio.read(out)
+            self.assertEqual(len(m.points), 1080)
+            self.assertEqual(sum(len(c.data) for c in m.cells if c.type == "tetra"), 4350)
+            bundled = meshio.read(os.path.join(ARGS.source, "examples", "beam.vtu"))
+            np.testing.assert_array_equal(m.points, bundled.points)
+
+    def test_custom_size_and_msh(self):
+        with tempfile.TemporaryDirectory() as d:
+            out = os.path.join(d, "b.msh")
+            r = run("mesh", "beam", "--nodes", 3, 4, 5, "--size", 1, 2, 3, "--length-unit", "cm", "-o", out)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            j = json.loads(run("info", out, "--json").stdout)
+            self.assertEqual(j["nodes"], 60)
+            self.assertEqual(j["elements"], 2 * 3 * 4 * 6)
+            self.assertAlmostEqual(j["bounding_box_m"]["max"][2], 0.03, delta=1e-15)
+
+
+class Simulate(unittest.TestCase):
+    def test_scenario_one(self):
+        with tempfile.TemporaryDirectory() as d:
+            r = run("simulate", os.path.join(ARGS.source, "examples", "beam-fixed-both-ends.json"), "--out", d)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertIn("newton", r.stderr)  # progress on stderr
+            s = json.load(open(os.path.join(d, "summary.json")))
+            self.assertTrue(s["converged"])
+            for key in ("nodes", "elements", "iterations", "final_residual_N", "total_weight_N",
+                        "total_constraint_force_N", "wall_time_s"):
+                self.assertIn(key, s)
+            self.assertLess(abs(s["total_constraint_force_N"][1] - s["total_weight_N"]) / s["total_weight_N"], 1e-8)
+            import meshio
+            m = meshio.read(os.path.join(d, "deformed.vtu"))
+            self.assertEqual(m.point_data["displacement"].shape, (1080, 3))
+            self.assertEqual(m.point_data["constraint_force"].shape, (1080, 3))
+            self.assertEqual(m.point_data["von_mises"].size, 1080)
+            self.assertIn("constraint_kind", m.point_data)
+            self.assertIn("von_mises", m.cell_data)
+            self.assertEqual(int((m.point_data["constraint_kind"] == 1).sum()), 72)
+            np.testing.assert_allclose(m.point_data["constraint_force"].sum(axis=0)[1], s["total_weight_N"], rtol=1e-8)
+            surf = meshio.read(os.path.join(d, "surface.stl"))
+            self.assertEqual(len(surf.points), 632)
+            self.assertLess(surf.points[:, 1].min(), -0.004)  # it sags, in metres
+
+    def test_quiet_silences_progress(self):
+        with tempfile.TemporaryDirectory() as d:
+            r = run("simulate", os.path.join(ARGS.source, "examples", "beam-fixed-both-ends.json"), "--out", d, "--quiet")
+            self.assertEqual(r.returncode, 0)
+            self.assertEqual(r.stderr, "")
+
+    def test_non_convergence_is_an_error_without_results(self):
+        with tempfile.TemporaryDirectory() as d:
+            s = json.load(open(os.path.join(ARGS.source, "examples", "beam-fixed-both-ends.json")))
+            s["mesh"] = os.path.join(ARGS.source, "examples", "beam.vtu")
+            s["solver"] = {"max_iterations": 2}
+            path = os.path.join(d, "scene.json")
+            with open(path, "w") as f:
+                json.dump(s, f)
+            out = os.path.join(d, "out")
+            r = run("simulate", path, "--out", out)
+            self.assertEqual(r.returncode, 2)
+            self.assertIn("did not converge", r.stderr)
+            self.assertFalse(os.path.exists(os.path.join(out, "deformed.vtu")))
+            self.assertFalse(json.load(open(os.path.join(out, "summary.json")))["converged"])
+
+
+class BadInput(unittest.TestCase):
+    """Each bad input: non-zero exit, a message naming the file and the problem, no results."""
+
+    def setUp(self):
+        self.dir = tempfile.TemporaryDirectory()
+        self.d = self.dir.name
+        self.points = [[0, 0, 0], [0.01, 0, 0], [0, 0.01, 0], [0, 0, 0.01]]
+
+    def tearDown(self):
+        self.dir.cleanup()
+
+    def expect_failure(self, scene_dict, *needles, mesh_file=None):
+        path = os.path.join(self.d, "scene.json")
+        with open(path, "w") as f:
+            f.write(scene_dict if isinstance(scene_dict, str) else json.dumps(scene_dict))
+        out = os.path.join(self.d, "out")
+        r = run("simulate", path, "--out", out)
+        self.assertNotEqual(r.returncode, 0, r.stderr)
+        self.assertIn("error", r.stderr)
+        for needle in needles:
+            self.assertIn(needle, r.stderr)
+        self.assertFalse(os.path.exists(os.path.join(out, "deformed.vtu")))
+        return r
+
+    def good_mesh(self):
+        write_vtk(os.path.join(self.d, "ok.vtk"), self.points[:4], [[0, 1, 2, 3]])
+        return "ok.vtk"
+
+    def test_missing_mesh_file(self):
+        self.expect_failure(scene("nothere.vtu"), "nothere.vtu")
+
+    def test_missing_scene_file(self):
+        r = run("simulate", os.path.join(self.d, "missing.json"), "--out", self.d)
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("missing.json", r.stderr)
+
+    def test_truncated_mesh(self):
+        data = open(os.path.join(ARGS.source, "examples", "beam.vtu"), "rb").read()
+        open(os.path.join(self.d, "cut.vtu"), "wb").write(data[: len(data) // 2])
+        self.expect_failure(scene("cut.vtu"), "cut.vtu")
+
+    def test_wrong_cell_type(self):
+        hexa = [[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]]
+        write_vtk(os.path.join(self.d, "hex.vtk"), hexa, [list(range(8))], cell_type=12)
+        self.expect_failure(scene("hex.vtk"), "hex.vtk")
+
+    def test_inverted_tetrahedron(self):
+        write_vtk(os.path.join(self.d, "inv.vtk"), self.points[:4], [[0, 2, 1, 3]])
+        self.expect_failure(scene("inv.vtk"), "inv.vtk", "inverted")
+
+    def test_zero_volume_tetrahedron(self):
+        pts = [p[:] for p in self.points[:4]]
+        pts[3] = [0.005, 0.005, 0.0]
+        write_vtk(os.path.join(self.d, "flat.vtk"), pts, [[0, 1, 2, 3]])
+        self.expect_failure(scene("flat.vtk"), "flat.vtk", "degenerate")
+
+    def test_nan_coordinate(self):
+        pts = [p[:] for p in self.points[:4]]
+        pts[3] = [float("nan"), 0.0, 0.0]
+        write_vtk(os.path.join(self.d, "nan.vtk"), pts, [[0, 1, 2, 3]])
+        self.expect_failure(scene("nan.vtk"), "nan.vtk")
+
+    def test_poisson_ratio_half(self):
+        s = scene(self.good_mesh())
+        s["material"]["poisson_ratio"] = 0.5
+        self.expect_failure(s, "scene.json", "poisson_ratio")
+
+    def test_non_positive_young_modulus(self):
+        s = scene(self.good_mesh())
+        s["material"]["young_modulus"] = 0.0
+        self.expect_failure(s, "scene.json", "young_modulus")
+
+    def test_empty_mesh(self):
+        write_vtk(os.path.join(self.d, "empty.vtk"), [], [])
+        self.expect_failure(scene("empty.vtk"), "empty.vtk")
+
+    def test_selector_selects_nothing(self):
+        s = scene(self.good_mesh())
+        s["fixed"] = [{"box": {"min": [5, 5, 5], "max": [6, 6, 6]}}]
+        self.expect_failure(s, "fixed[0]", "selects no node")
+
+    def test_unknown_key(self):
+        s = scene(self.good_mesh())
+        s["gravty"] = [0, 0, 0]
+        self.expect_failure(s, "scene.json", "gravty")
+        s = scene(self.good_mesh())
+        s["material"]["youngs"] = 1.0
+        self.expect_failure(s, "material", "youngs")
+
+    def test_malformed_json(self):
+        self.expect_failure('{"mesh": "ok.vtk", ', "scene.json", "invalid JSON")
+
+    def test_unwritable_output(self):
+        path = os.path.join(self.d, "scene.json")
+        with open(path, "w") as f:
+            json.dump(scene(os.path.join(ARGS.source, "examples", "beam.vtu")), f)
+        r = run("simulate", path, "--out", "/proc/bcid-out")
+        self.assertNotEqual(r.returncode, 0)
+        self.assertIn("/proc/bcid-out", r.stderr)
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--bcid", required=True)
+    parser.add_argument("--source", required=True)
+    ARGS, rest = parser.parse_known_args()
+    unittest.main(argv=[sys.argv[0], *rest], verbosity=2)
