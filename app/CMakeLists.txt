@@ -14,7 +14,14 @@ target_link_libraries(bcid_app_lib
     PUBLIC bcid::bcid nlohmann_json::nlohmann_json CLI11::CLI11 spdlog::spdlog
     PRIVATE bcid::warnings)
 
-add_executable(bcid_cli main.cpp)
+# The tool itself, and the dependency-free launcher `bcid` that sets OMP_THREAD_LIMIT before the
+# tool's libraries load (see launcher.cpp).
+add_executable(bcid_run main.cpp)
+set_target_properties(bcid_run PROPERTIES OUTPUT_NAME bcid-run RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_link_libraries(bcid_run PRIVATE bcid_app_lib bcid::warnings)
+
+add_executable(bcid_cli launcher.cpp)
 set_target_properties(bcid_cli PROPERTIES OUTPUT_NAME bcid RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-target_link_libraries(bcid_cli PRIVATE bcid_app_lib bcid::warnings)
-install(TARGETS bcid_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+target_link_libraries(bcid_cli PRIVATE bcid::warnings)
+add_dependencies(bcid_cli bcid_run)
+install(TARGETS bcid_cli bcid_run RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

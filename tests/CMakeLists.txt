@@ -14,7 +14,9 @@ add_subdirectory(unit/fem)
 add_subdirectory(unit/constraints)
 add_subdirectory(unit/simulation)
 
-gtest_discover_tests(bcid_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# OMP_THREAD_LIMIT=1: see app/launcher.cpp (CHOLMOD starts 4 OpenMP threads for a trivial loop).
+gtest_discover_tests(bcid_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 600 ENVIRONMENT "OMP_THREAD_LIMIT=1")
 
 # End-to-end checks of the command-line tool (exit codes, outputs, meshio as a client).
 if(BCID_BUILD_APP)

@@ -1,1 +1,8 @@
 # sources of bcid::geometry
+target_sources(bcid PRIVATE
+    degenerate_triangle.cpp
+    vertex_normals.cpp
+    pn_triangle.cpp
+    bvh.cpp
+    closest_point.cpp
+    pn_surface.cpp)

@@ -35,7 +35,8 @@ int Bvh::build(std::vector<int>& order, const std::vector<Vec3>& centers, int be
         return index;
     }
     Aabb spread;
-    for (int k = begin; k < end; ++k) spread.expand(centers[static_cast<size_t>(order[static_cast<size_t>(k)])]);
+    for (int k = begin; k < end; ++k)
+        spread.expand(centers[static_cast<size_t>(order[static_cast<size_t>(k)])]);
     int axis = 0;
     (spread.upper - spread.lower).maxCoeff(&axis);
     const int mid = begin + (end - begin) / 2;

@@ -54,8 +54,8 @@ private:
               int depth);
 
     std::vector<Node> m_nodes;
-    std::vector<int> m_order;         // primitives, grouped by leaf
-    std::vector<Aabb> m_leaf_boxes;   // m_leaf_boxes[k] is the box of primitive m_order[k]
+    std::vector<int> m_order;        // primitives, grouped by leaf
+    std::vector<Aabb> m_leaf_boxes;  // m_leaf_boxes[k] is the box of primitive m_order[k]
 };
 
 template <typename Visit>

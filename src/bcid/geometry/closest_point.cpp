@@ -145,7 +145,8 @@ Solve projected_newton(const PnPatch& patch, const Vec3& q, const Vec3& start, i
             w.minCoeff(&k);
             if (kInward[k].dot(g) < 0) {  // -g points into the triangle: leave the edge
                 d = newton_2d(g, H, Hgn);
-                if (!(kInward[k].dot(d) > 0)) d = -g / std::max(Hgn.trace(), std::numeric_limits<double>::min());
+                if (!(kInward[k].dot(d) > 0))
+                    d = -g / std::max(Hgn.trace(), std::numeric_limits<double>::min());
             } else {
                 d = newton_along(kAlong[k], g, H, Hgn);
             }
@@ -199,8 +200,7 @@ PatchClosestPoint closest_point_on_patch(const PnPatch& patch, const Vec3& q, co
                     best_w = w;
                 }
             }
-        s = projected_newton(patch, q, best_w, options.fallback_iterations,
-                             options.step_tolerance);
+        s = projected_newton(patch, q, best_w, options.fallback_iterations, options.step_tolerance);
         iterations += s.iterations;
     }
     PatchClosestPoint out;

@@ -21,10 +21,10 @@ TriangleClosestPoint closest_point_on_triangle(const Vec3& q, const Vec3& p0, co
 
 /// Controls of the patch Newton.
 struct PatchNewtonOptions {
-    int max_iterations = 30;         ///< Newton iterations before the fallback
-    double step_tolerance = 1e-12;   ///< converged when a step moves w by less (dimensionless)
-    int fallback_divisions = 8;      ///< fallback samples w = (i, j, k) / n, i + j + k = n
-    int fallback_iterations = 100;   ///< Newton iterations of the fallback's restart
+    int max_iterations = 30;        ///< Newton iterations before the fallback
+    double step_tolerance = 1e-12;  ///< converged when a step moves w by less (dimensionless)
+    int fallback_divisions = 8;     ///< fallback samples w = (i, j, k) / n, i + j + k = n
+    int fallback_iterations = 100;  ///< Newton iterations of the fallback's restart
 };
 
 /// Closest point on one patch, with the solver's account.

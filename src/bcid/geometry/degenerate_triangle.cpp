@@ -13,8 +13,8 @@ double triangle_area(const Vec3& p0, const Vec3& p1, const Vec3& p2) {
 
 bool is_degenerate_triangle(const Vec3& p0, const Vec3& p1, const Vec3& p2) {
     if (!p0.allFinite() || !p1.allFinite() || !p2.allFinite()) return true;
-    const double longest_sq = std::max({(p1 - p0).squaredNorm(), (p2 - p1).squaredNorm(),
-                                        (p0 - p2).squaredNorm()});
+    const double longest_sq =
+        std::max({(p1 - p0).squaredNorm(), (p2 - p1).squaredNorm(), (p0 - p2).squaredNorm()});
     // Also true for three coincident points (area 0 <= 0).
     return triangle_area(p0, p1, p2) <= kDegenerateAreaRatio * longest_sq;
 }
@@ -36,10 +36,11 @@ void check_triangles(const MatX3& positions, const MatX3i& faces) {
             fail("triangle {} is degenerate: vertices ({}, {}, {}) repeat an index", f, i, j, k);
         const Vec3 p0 = positions.row(i), p1 = positions.row(j), p2 = positions.row(k);
         if (is_degenerate_triangle(p0, p1, p2))
-            fail("triangle {} (vertices {}, {}, {}) has zero area ({:.3g} m^2, longest edge "
-                 "{:.3g} m)",
-                 f, i, j, k, triangle_area(p0, p1, p2),
-                 std::max({(p1 - p0).norm(), (p2 - p1).norm(), (p0 - p2).norm()}));
+            fail(
+                "triangle {} (vertices {}, {}, {}) has zero area ({:.3g} m^2, longest edge "
+                "{:.3g} m)",
+                f, i, j, k, triangle_area(p0, p1, p2),
+                std::max({(p1 - p0).norm(), (p2 - p1).norm(), (p0 - p2).norm()}));
     }
 }
 

@@ -155,8 +155,8 @@ double patch_bulge(const PnPatch& patch) {
     const auto& c = patch.control;
     double bulge = 0.0;
     for (size_t k = 3; k < 10; ++k) {
-        const Vec3 flat = (kExponents[k][0] * c[0] + kExponents[k][1] * c[1] +
-                           kExponents[k][2] * c[2]) / 3.0;
+        const Vec3 flat =
+            (kExponents[k][0] * c[0] + kExponents[k][1] * c[1] + kExponents[k][2] * c[2]) / 3.0;
         bulge = std::max(bulge, (c[k] - flat).norm());
     }
     return bulge;

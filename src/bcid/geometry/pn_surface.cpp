@@ -1,0 +1,222 @@
+// PN surface: patches and tree over the faces, closest points with edge and vertex normals,
+// binding rows, batch queries (TBB).
+#include <bcid/geometry/pn_surface.hpp>
+
+#include <bcid/core/error.hpp>
+#include <bcid/geometry/degenerate_triangle.hpp>
+#include <bcid/geometry/vertex_normals.hpp>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <tuple>
+
+namespace bcid::geometry {
+
+namespace {
+
+// Neighbour across each edge; edge k of a face is opposite its local vertex k (where w_k = 0).
+std::vector<std::array<int, 3>> edge_neighbours(const MatX3i& faces) {
+    std::vector<std::tuple<int, int, int, int>> edges;  // (low vertex, high vertex, face, k)
+    edges.reserve(static_cast<size_t>(faces.rows()) * 3);
+    for (Index f = 0; f < faces.rows(); ++f)
+        for (int k = 0; k < 3; ++k) {
+            const int a = faces(f, (k + 1) % 3), b = faces(f, (k + 2) % 3);
+            edges.emplace_back(std::min(a, b), std::max(a, b), static_cast<int>(f), k);
+        }
+    std::sort(edges.begin(), edges.end());
+    std::vector<std::array<int, 3>> neighbours(static_cast<size_t>(faces.rows()), {-1, -1, -1});
+    for (size_t i = 0; i < edges.size();) {
+        size_t j = i;
+        while (j < edges.size() && std::get<0>(edges[j]) == std::get<0>(edges[i]) &&
+               std::get<1>(edges[j]) == std::get<1>(edges[i]))
+            ++j;
+        if (j - i == 2) {  // open (1) and non-manifold (> 2) edges keep -1
+            const auto [a0, b0, f0, k0] = edges[i];
+            const auto [a1, b1, f1, k1] = edges[i + 1];
+            neighbours[static_cast<size_t>(f0)][static_cast<size_t>(k0)] = f1;
+            neighbours[static_cast<size_t>(f1)][static_cast<size_t>(k1)] = f0;
+        }
+        i = j;
+    }
+    return neighbours;
+}
+
+}  // namespace
+
+Vec3 MappingRow::apply(const MatX3& positions) const {
+    Vec3 x = Vec3::Zero();
+    for (int a = 0; a < 3; ++a)
+        x += weights.block<3, 3>(0, 3 * a) *
+             positions.row(vertices[static_cast<size_t>(a)]).transpose();
+    return x;
+}
+
+PnSurface::PnSurface(const MatX3& positions, const MatX3i& faces, const PnSurfaceOptions& options)
+    : m_faces(faces), m_options(options) {
+    check_triangles(positions, faces);
+    m_neighbours = edge_neighbours(faces);
+    recompute(positions);
+    m_bvh = Bvh(m_boxes);
+}
+
+void PnSurface::update(const MatX3& positions) {
+    if (positions.rows() != m_positions.rows())
+        fail("PN surface update: {} positions given for a surface over {}", positions.rows(),
+             m_positions.rows());
+    check_triangles(positions, m_faces);
+    recompute(positions);
+    m_bvh.refit(m_boxes);
+}
+
+void PnSurface::recompute(const MatX3& positions) {
+    MatX3 normals = geometry::vertex_normals(positions, m_faces);  // may throw: nothing set yet
+    m_positions = positions;
+    m_vertex_normals = std::move(normals);
+    const auto num = static_cast<size_t>(m_faces.rows());
+    m_face_normals.resize(num);
+    m_boxes.resize(num);
+    const bool pn = m_options.kind == SurfaceKind::Pn;
+    m_patches.resize(pn ? num : 0);
+    m_bulge.resize(pn ? num : 0);
+    for (size_t f = 0; f < num; ++f) {
+        const auto face = static_cast<Index>(f);
+        const Vec3 p0 = corner(face, 0), p1 = corner(face, 1), p2 = corner(face, 2);
+        m_face_normals[f] = face_normal(p0, p1, p2);
+        if (pn) {
+            m_patches[f] = pn_patch(p0, p1, p2, m_vertex_normals.row(m_faces(face, 0)),
+                                    m_vertex_normals.row(m_faces(face, 1)),
+                                    m_vertex_normals.row(m_faces(face, 2)));
+            m_bulge[f] = patch_bulge(m_patches[f]);
+            m_boxes[f] = patch_bounding_box(m_patches[f]);
+        } else {
+            m_boxes[f] = Aabb{};
+            for (const Vec3& p : {p0, p1, p2}) m_boxes[f].expand(p);
+        }
+    }
+}
+
+Vec3 PnSurface::corner(Index face, int a) const {
+    return m_positions.row(m_faces(face, a));
+}
+
+ClosestPoint PnSurface::closest_point(const Vec3& q) const {
+    if (!q.allFinite()) fail("closest point: query ({}, {}, {}) is not finite", q[0], q[1], q[2]);
+    const bool pn = m_options.kind == SurfaceKind::Pn;
+    Index best_face = -1;
+    Vec3 best_w = Vec3::Zero(), best_point = Vec3::Zero();
+    const auto record = [&](Index f, const Vec3& w, const Vec3& x) {
+        best_face = f;
+        best_w = w;
+        best_point = x;
+    };
+    m_bvh.nearest(q, [&](Index f, double& best_sq) {
+        const auto fi = static_cast<size_t>(f);
+        const Vec3 p0 = corner(f, 0), p1 = corner(f, 1), p2 = corner(f, 2);
+        const TriangleClosestPoint flat = closest_point_on_triangle(q, p0, p1, p2);
+        if (!pn) {
+            if (flat.squared_distance < best_sq) {
+                best_sq = flat.squared_distance;
+                record(f, flat.barycentric, flat.point);
+            }
+            return;
+        }
+        // |q - P(w)| >= |q - L(w)| - |P(w) - L(w)| >= flat distance - bulge: a lower bound.
+        const double lower = std::sqrt(flat.squared_distance) - m_bulge[fi];
+        if (lower > 0 && lower * lower >= best_sq) return;
+        const PatchClosestPoint c =
+            closest_point_on_patch(m_patches[fi], q, flat.barycentric, m_options.newton);
+        if (c.squared_distance < best_sq) {
+            best_sq = c.squared_distance;
+            record(f, c.barycentric, c.point);
+        }
+    });
+    BCID_ASSERT(best_face >= 0, "closest point: the tree returned no face");
+
+    ClosestPoint out;
+    out.face = best_face;
+    out.barycentric = best_w;
+    out.point = best_point;
+    const int zeros = static_cast<int>((best_w.array() == 0.0).count());
+    if (zeros >= 2) {
+        int a = 0;
+        best_w.maxCoeff(&a);
+        out.feature = Feature::Vertex;
+        out.normal = m_vertex_normals.row(m_faces(best_face, a));
+    } else if (zeros == 1) {
+        int k = 0;
+        best_w.minCoeff(&k);
+        out.feature = Feature::Edge;
+        out.normal = normal(best_face, best_w);
+        const int g = neighbour(best_face, k);
+        if (g >= 0) {
+            // The same edge point in the neighbour's barycentric coordinates.
+            Vec3 wg = Vec3::Zero();
+            for (int a = 0; a < 3; ++a)
+                for (int b = 0; b < 3; ++b)
+                    if (m_faces(g, b) == m_faces(best_face, a)) wg[b] = best_w[a];
+            const Vec3 sum = out.normal + normal(g, wg);
+            if (sum.norm() > 0.0) out.normal = sum.normalized();
+        }
+    } else {
+        out.normal = normal(best_face, best_w);
+    }
+    const Vec3 offset = q - best_point;
+    const double distance = offset.norm();
+    out.signed_distance = offset.dot(out.normal) < 0 ? -distance : distance;
+    return out;
+}
+
+std::vector<ClosestPoint> PnSurface::closest_points(const MatX3& queries) const {
+    for (Index i = 0; i < queries.rows(); ++i)
+        if (!queries.row(i).allFinite()) fail("closest points: query {} is not finite", i);
+    std::vector<ClosestPoint> out(static_cast<size_t>(queries.rows()));
+    tbb::parallel_for(tbb::blocked_range<Index>(0, queries.rows(), 64),
+                      [&](const tbb::blocked_range<Index>& range) {
+                          for (Index i = range.begin(); i != range.end(); ++i)
+                              out[static_cast<size_t>(i)] = closest_point(queries.row(i));
+                      });
+    return out;
+}
+
+MappingRow PnSurface::mapping_row(const ClosestPoint& closest) const {
+    const Index f = closest.face;
+    if (f < 0 || f >= num_faces()) fail("mapping row: face {} outside [0, {})", f, num_faces());
+    MappingRow row;
+    for (int a = 0; a < 3; ++a) row.vertices[static_cast<size_t>(a)] = m_faces(f, a);
+    const Vec3& w = closest.barycentric;
+    if (m_options.kind == SurfaceKind::Flat) {
+        for (int a = 0; a < 3; ++a) row.weights.block<3, 3>(0, 3 * a) = w[a] * Mat3::Identity();
+        return row;
+    }
+    const std::array<Mat3, 3> W = pn_position_weights(m_vertex_normals.row(m_faces(f, 0)),
+                                                      m_vertex_normals.row(m_faces(f, 1)),
+                                                      m_vertex_normals.row(m_faces(f, 2)), w);
+    for (int a = 0; a < 3; ++a) row.weights.block<3, 3>(0, 3 * a) = W[static_cast<size_t>(a)];
+    return row;
+}
+
+Vec3 PnSurface::position(Index face, const Vec3& w) const {
+    if (m_options.kind == SurfaceKind::Pn)
+        return patch_position(m_patches[static_cast<size_t>(face)], w);
+    return w[0] * corner(face, 0) + w[1] * corner(face, 1) + w[2] * corner(face, 2);
+}
+
+Vec3 PnSurface::normal(Index face, const Vec3& w) const {
+    const auto f = static_cast<size_t>(face);
+    if (m_options.kind == SurfaceKind::Flat) return m_face_normals[f];
+    Vec3 n = Vec3::Zero();
+    if (m_options.normal_field == NormalField::Cubic) n = patch_normal(m_patches[f], w);
+    // A singular point of the cubic patch falls back to the quadratic field, then to the face.
+    if (n.isZero(0.0))
+        n = pn_quadratic_normal(corner(face, 0), corner(face, 1), corner(face, 2),
+                                m_vertex_normals.row(m_faces(face, 0)),
+                                m_vertex_normals.row(m_faces(face, 1)),
+                                m_vertex_normals.row(m_faces(face, 2)), w);
+    if (n.isZero(0.0)) n = m_face_normals[f];
+    return n;
+}
+
+}  // namespace bcid::geometry
