@@ -10,6 +10,8 @@
 #include <bcid/mesh/io/write_surface.hpp>
 #include <bcid/simulation/direct_simulation.hpp>
 
+#include <Eigen/Geometry>
+
 #include <chrono>
 
 namespace bcid::app {
@@ -35,6 +37,24 @@ nlohmann::json summary_json(const ParsedScene& parsed, const simulation::Simulat
     j["relative_residual"] = s.load > 0 ? s.residual / s.load : 0.0;
     j["max_constraint_violation_m"] = s.violation;
     j["fixed_nodes"] = r.fixed_nodes.size();
+    j["contacts"] = r.contacts;
+    j["max_penetration_m"] = r.max_penetration;
+    j["constraint_solver"] = {{"iterations", s.constraint_report.iterations},
+                              {"final_violation_m", s.constraint_report.violation},
+                              {"converged", s.constraint_report.converged}};
+    nlohmann::json bodies = nlohmann::json::array();
+    for (const auto& b : r.bodies) {
+        const Eigen::Quaterniond q(b.rotation);
+        bodies.push_back({{"name", b.name},
+                          {"center_m", vec_json(b.center)},
+                          {"rotation_quaternion_wxyz", {q.w(), q.x(), q.y(), q.z()}},
+                          {"velocity_m_per_s", vec_json(b.velocity)},
+                          {"last_step_m", vec_json(b.last_step)},
+                          {"contact_force_N", vec_json(b.contact_force)},
+                          {"weight_N", b.weight}});
+    }
+    j["rigid_bodies"] = bodies;
+    j["total_rigid_body_weight_N"] = r.total_body_weight;
     j["total_weight_N"] = r.total_weight;
     j["total_constraint_force_N"] = vec_json(r.total_constraint_force);
     j["max_displacement_m"] = r.displacement.rowwise().norm().maxCoeff();
@@ -54,6 +74,7 @@ mesh::io::MeshArrays result_arrays(const simulation::SimulationResult& r) {
     a.point_arrays.push_back({"displacement", MatX(r.displacement), false});
     a.point_arrays.push_back({"von_mises", MatX(r.von_mises.nodal), false});
     a.point_arrays.push_back({"constraint_force", MatX(r.constraint_force), false});
+    a.point_arrays.push_back({"contact_force", MatX(r.contact_force), false});
     a.point_arrays.push_back({"constraint_kind", MatX(r.constraint_kind.cast<double>()), true});
     a.cell_arrays.push_back({"von_mises", MatX(r.von_mises.element), false});
     return a;

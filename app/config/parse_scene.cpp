@@ -6,6 +6,8 @@
 #include <bcid/core/error.hpp>
 #include <bcid/mesh/io/read_mesh.hpp>
 
+#include <Eigen/Geometry>
+
 namespace bcid::app {
 
 void parse_static_options(const JsonReader& r, simulation::StaticOptions& o) {
@@ -59,6 +61,93 @@ simulation::NodeSelector parse_selector(const nlohmann::json& j, const std::stri
     return out;
 }
 
+Mat3 parse_rotation(const JsonReader& r) {
+    if (!r.has("rotation")) return Mat3::Identity();
+    const nlohmann::json& j = r.array("rotation");
+    if (j.size() != 3) fail("{}: rotation must be a 3x3 matrix (rows) or use axis_angle_deg", r.where());
+    Mat3 R;
+    for (int i = 0; i < 3; ++i) {
+        if (!j[static_cast<size_t>(i)].is_array() || j[static_cast<size_t>(i)].size() != 3)
+            fail("{}: rotation must be a 3x3 matrix given as three rows", r.where());
+        for (int k = 0; k < 3; ++k) {
+            const auto& v = j[static_cast<size_t>(i)][static_cast<size_t>(k)];
+            if (!v.is_number()) fail("{}: rotation entries must be numbers, got {}", r.where(), v.dump());
+            R(i, k) = v.get<double>();
+        }
+    }
+    return R;
+}
+
+// A box: centre, size (full edge lengths), and a rotation given as a matrix or an axis and an
+// angle in degrees.
+simulation::BoxObstacle parse_box(const JsonReader& r, double unit) {
+    simulation::BoxObstacle box;
+    box.center = r.vec3("center") * unit;
+    box.half_extents = 0.5 * r.vec3("size") * unit;
+    box.rotation = parse_rotation(r);
+    if (r.has("axis_angle_deg")) {
+        const JsonReader aa = r.object("axis_angle_deg");
+        const Vec3 axis = aa.vec3("axis");
+        const double angle = aa.number("angle");
+        aa.reject_unknown_keys();
+        if (!(axis.norm() > 0.0)) fail("{}: axis_angle_deg axis must be non-zero", r.where());
+        box.rotation = Eigen::AngleAxisd(angle * 3.14159265358979323846 / 180.0, axis.normalized())
+                           .toRotationMatrix() * box.rotation;
+    }
+    r.reject_unknown_keys();
+    return box;
+}
+
+simulation::Obstacle parse_obstacle(const nlohmann::json& j, const std::string& where, double unit) {
+    const JsonReader r(j, where);
+    int kinds = 0;
+    simulation::Obstacle out;
+    if (r.has("plane")) {
+        const JsonReader p = r.object("plane");
+        const Vec3 normal = p.vec3("normal");
+        if (!(normal.norm() > 0.0)) fail("{}: plane normal must be non-zero", where);
+        out = simulation::PlaneObstacle{p.vec3("point") * unit, normal.normalized()};
+        p.reject_unknown_keys();
+        ++kinds;
+    }
+    if (r.has("box")) {
+        out = parse_box(r.object("box"), unit);
+        ++kinds;
+    }
+    if (r.has("sphere")) {
+        const JsonReader sp = r.object("sphere");
+        out = simulation::SphereObstacle{sp.vec3("center") * unit, sp.number("radius") * unit};
+        sp.reject_unknown_keys();
+        ++kinds;
+    }
+    r.reject_unknown_keys();
+    if (kinds != 1) fail("{}: an obstacle has exactly one of 'plane', 'box', 'sphere'", where);
+    simulation::check_obstacle(out, where);
+    return out;
+}
+
+simulation::RigidBox parse_rigid_body(const nlohmann::json& j, const std::string& where, double unit) {
+    const JsonReader r(j, where);
+    simulation::RigidBox body;
+    body.name = r.string("name", "body");
+    body.shape = parse_box(r.object("box"), unit);
+    body.mass = r.number("mass");
+    if (!(body.mass > 0.0)) fail("{}: mass must be positive (kg), got {}", where, body.mass);
+    if (r.has("free_axes")) {
+        body.free_axes = {false, false, false};
+        for (const auto& axis : r.array("free_axes")) {
+            const std::string a = axis.is_string() ? axis.get<std::string>() : "";
+            if (a == "x") body.free_axes[0] = true;
+            else if (a == "y") body.free_axes[1] = true;
+            else if (a == "z") body.free_axes[2] = true;
+            else fail("{}: free_axes holds \"x\", \"y\" or \"z\", got {}", where, axis.dump());
+        }
+    }
+    r.reject_unknown_keys();
+    simulation::check_obstacle(body.shape, where);
+    return body;
+}
+
 }  // namespace
 
 ParsedScene parse_scene(const std::filesystem::path& scene_path,
@@ -88,6 +177,18 @@ ParsedScene parse_scene(const std::filesystem::path& scene_path,
             s.fixed.push_back(parse_selector(fixed[i], fmt::format("{}: fixed[{}]", name, i), unit));
     }
     s.selection_tolerance = r.number("selection_tolerance", 0.0) * unit;
+    if (r.has("obstacles")) {
+        const auto& obstacles = r.array("obstacles");
+        for (size_t i = 0; i < obstacles.size(); ++i)
+            s.obstacles.push_back(parse_obstacle(obstacles[i], fmt::format("{}: obstacles[{}]", name, i), unit));
+    }
+    if (r.has("rigid_bodies")) {
+        const auto& bodies = r.array("rigid_bodies");
+        for (size_t i = 0; i < bodies.size(); ++i)
+            s.rigid_bodies.push_back(parse_rigid_body(bodies[i], fmt::format("{}: rigid_bodies[{}]", name, i), unit));
+    }
+    s.contact_margin = r.number("contact_margin", 0.0) * unit;
+    s.body_proximal_stiffness = r.number("body_proximal_stiffness", 0.0);
     if (r.has("solver")) parse_static_options(r.object("solver"), s.solver);
     r.reject_unknown_keys();
 

@@ -17,20 +17,20 @@ bool is_rigid_bilateral(const ConstraintSet& set, Index i) {
            set.compliance_of(i) == 0.0;
 }
 
-// rho J_b^T J_b over the rigid bilateral rows (same pattern every time for the same rows).
-SparseMatrix augmentation_term(const ConstraintSet& set, double rho) {
+// J^T diag(rho) J over the rows with rho_i > 0 (same pattern every time for the same rows).
+SparseMatrix augmentation_term(const ConstraintSet& set, const VecX& rho) {
     std::vector<Triplet> rows;
     Index kept = 0;
     for (Index i = 0; i < set.size(); ++i) {
-        if (!is_rigid_bilateral(set, i)) continue;
+        if (!(rho[i] > 0.0)) continue;
+        const double s = std::sqrt(rho[i]);
         for (SparseRowMatrix::InnerIterator it(set.jacobian, i); it; ++it)
-            rows.emplace_back(static_cast<int>(kept), static_cast<int>(it.col()), it.value());
+            rows.emplace_back(static_cast<int>(kept), static_cast<int>(it.col()), s * it.value());
         ++kept;
     }
     SparseRowMatrix Jb(kept, set.jacobian.cols());
     Jb.setFromTriplets(rows.begin(), rows.end());
-    SparseMatrix JtJ = SparseMatrix(Jb.transpose()) * Jb;
-    return rho * JtJ;
+    return SparseMatrix(Jb.transpose()) * Jb;
 }
 
 // K += B, in place where B's entries lie in K's pattern (inserting, then compressing, if not).
@@ -93,18 +93,20 @@ ConstrainedStep constrained_step(SparseMatrix& K, const VecX& r, const Constrain
     ConstrainedStep step;
     const Index m = set.size();
 
-    // Augment K with rho J_b^T J_b and r with -rho J_b^T g_b (adds rho J_b^T (J_b dx + g_b) = 0).
-    double rho = 0.0;
-    bool any_rigid = false;
-    for (Index i = 0; i < m; ++i) any_rigid = any_rigid || is_rigid_bilateral(set, i);
+    // Augment K with J^T D J and r with -J^T D g: adds J^T D (J dx + g) = J^T D w, which is
+    // zero on rigid bilateral rows and is folded into the multipliers of unilateral rows.
+    const double scale = K.diagonal().mean();
+    VecX rho = VecX::Zero(m);
+    for (Index i = 0; i < m; ++i) {
+        if (is_rigid_bilateral(set, i)) rho[i] = options.augmentation * scale;
+        else if (set.kinds[static_cast<size_t>(i)] == ConstraintKind::Unilateral &&
+                 set.compliance_of(i) == 0.0 && set.violation[i] < options.augmentation_gap)
+            rho[i] = options.unilateral_augmentation * scale;
+    }
     VecX r_aug = r;
-    if (any_rigid && options.augmentation > 0.0) {
-        rho = options.augmentation * K.diagonal().mean();
+    if (m > 0 && rho.maxCoeff() > 0.0) {
         add_in_place(K, augmentation_term(set, rho));
-        VecX g_b = VecX::Zero(m);
-        for (Index i = 0; i < m; ++i)
-            if (is_rigid_bilateral(set, i)) g_b[i] = set.violation[i];
-        r_aug -= rho * (set.jacobian.transpose() * g_b);
+        r_aug -= set.jacobian.transpose() * VecX(rho.cwiseProduct(set.violation));
     }
     step.factor = solver.factorize(K);
     if (!step.factor.success) return step;
@@ -119,6 +121,7 @@ ConstrainedStep constrained_step(SparseMatrix& K, const VecX& r, const Constrain
     }
     const VecX g_free = set.violation + set.jacobian * dx_free;
 
+    std::vector<char> inactive;
     ConstraintStrategy strategy = options.strategy;
     if (strategy == ConstraintStrategy::Auto) {
         bool all_rigid = true;
@@ -136,15 +139,27 @@ ConstrainedStep constrained_step(SparseMatrix& K, const VecX& r, const Constrain
         step.report = cg.report;
         step.matrix_free = true;
     } else {
-        // 3-4. Assembled W, projected Gauss-Seidel.
+        // 3-4. Assembled W, projected Gauss-Seidel (augmented unilateral rows project
+        // lambda - rho w onto >= 0).
+        VecX rho_unilateral = VecX::Zero(m);
+        for (Index i = 0; i < m; ++i)
+            if (set.kinds[static_cast<size_t>(i)] == ConstraintKind::Unilateral) rho_unilateral[i] = rho[i];
         const MatX W = delassus_operator(solver, set.jacobian, options.delassus_block);
         GaussSeidelResult gs = projected_gauss_seidel(W, g_free, set.kinds, set.compliance,
-                                                      options.gauss_seidel, lambda_warm_start);
+                                                      options.gauss_seidel, lambda_warm_start,
+                                                      rho_unilateral);
         step.lambda = std::move(gs.lambda);
         step.report = gs.report;
+        inactive = std::move(gs.active);
+        for (char& a : inactive) a = !a;
     }
-    // 5. Corrective motion.
+    // 5. Corrective motion, then the physical multipliers lambda_true = lambda - rho w (exactly
+    // zero on unilateral rows the solver left inactive).
     step.dx += corrective_motion(solver, set.jacobian, step.lambda);
+    const VecX w = set.violation + set.jacobian * step.dx;
+    step.lambda -= rho.cwiseProduct(w);
+    for (Index i = 0; i < static_cast<Index>(inactive.size()); ++i)
+        if (inactive[static_cast<size_t>(i)]) step.lambda[i] = 0.0;
     return step;
 }
 

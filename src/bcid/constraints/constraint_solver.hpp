@@ -7,6 +7,8 @@
 #include <bcid/core/types.hpp>
 #include <bcid/linalg/sparse_solver.hpp>
 
+#include <limits>
+
 namespace bcid::constraints {
 
 /// How the multipliers are found. Assembled: W built densely (delassus_operator) and solved by
@@ -22,6 +24,12 @@ struct ConstraintSolverOptions {
     /// positive definite when the constraints remove its rigid modes and makes W well
     /// conditioned; the solution is the same (augmented Lagrangian identity). 0 disables it.
     double augmentation = 1000.0;
+    /// The same for unilateral rows without compliance whose gap g is below augmentation_gap:
+    /// their multiplier becomes lambda_true + rho w, and Gauss-Seidel projects lambda_true (exact
+    /// for any rho). It keeps K positive definite where only contacts hold a body (a resting
+    /// rigid body, a beam lying on a plane) and conditions W. 0 disables it.
+    double unilateral_augmentation = 1.0;
+    double augmentation_gap = std::numeric_limits<double>::infinity();  ///< m
     GaussSeidelOptions gauss_seidel;
     Index cg_max_iterations = 500;
     Index delassus_block = 128;
@@ -30,7 +38,7 @@ struct ConstraintSolverOptions {
 /// Result of one constrained step.
 struct ConstrainedStep {
     VecX dx;       ///< (3#V) dx_free + K^-1 J^T lambda (m)
-    VecX lambda;   ///< (m) multipliers (N for unit rows)
+    VecX lambda;   ///< (m) physical multipliers lambda_true (N for unit rows)
     ConstraintSolveReport report;
     linalg::FactorReport factor;
     bool matrix_free = false;

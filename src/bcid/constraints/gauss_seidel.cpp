@@ -4,6 +4,8 @@
 
 #include <bcid/core/error.hpp>
 
+#include <Eigen/LU>
+
 #include <algorithm>
 #include <cmath>
 
@@ -16,6 +18,32 @@ double row_violation(double residual, double lambda, ConstraintKind kind) {
     if (lambda > 0.0) return std::abs(residual);
     return std::max(0.0, -residual);
 }
+// The rows' equations for a given active set, solved exactly: active (and bilateral) rows
+// (W lambda + b + c lambda)_i = 0, inactive unilateral rows lambda_i = rho_i (W lambda + b)_i
+// (lambda_true = 0). Returns false if the system is singular.
+bool solve_active_set(const MatX& W, const VecX& b, const VecX& compliance, const VecX& rho,
+                      const std::vector<char>& active, VecX& lambda) {
+    const Index m = b.size();
+    MatX M = W;
+    VecX rhs = -b;
+    for (Index i = 0; i < m; ++i) {
+        if (active[static_cast<size_t>(i)]) {
+            if (compliance.size() > 0) M(i, i) += compliance[i];
+        } else {
+            const double r = rho.size() > 0 ? rho[i] : 0.0;
+            M.row(i) *= -r;
+            M(i, i) += 1.0;
+            rhs[i] = r * b[i];
+        }
+    }
+    const Eigen::PartialPivLU<MatX> lu(M);
+    const VecX x = lu.solve(rhs);
+    if (!x.allFinite() || (M * x - rhs).cwiseAbs().maxCoeff() > 1e-9 * (rhs.cwiseAbs().maxCoeff() + 1e-300))
+        return false;
+    lambda = x;
+    return true;
+}
+
 }  // namespace
 
 double complementarity_violation(const MatX& W, const VecX& b, const VecX& lambda,
@@ -31,7 +59,7 @@ double complementarity_violation(const MatX& W, const VecX& b, const VecX& lambd
 GaussSeidelResult projected_gauss_seidel(const MatX& W, const VecX& b,
                                          const std::vector<ConstraintKind>& kinds,
                                          const VecX& compliance, const GaussSeidelOptions& options,
-                                         const VecX& lambda0) {
+                                         const VecX& lambda0, const VecX& augmentation) {
     const Index m = b.size();
     BCID_ASSERT(W.rows() == m && W.cols() == m, "W size");
     BCID_ASSERT(static_cast<Index>(kinds.size()) == m, "kinds size");
@@ -42,16 +70,32 @@ GaussSeidelResult projected_gauss_seidel(const MatX& W, const VecX& b,
         diag[i] = W(i, i) + (compliance.size() > 0 ? compliance[i] : 0.0);
         if (!(diag[i] > 0.0)) diag[i] = 0.0;  // a row with no compliance at all stays at zero
     }
+    const auto rho_of = [&](Index i) { return augmentation.size() > 0 ? augmentation[i] : 0.0; };
+    // The physical multiplier of a row: lambda - rho w for augmented unilateral rows.
+    const auto true_lambda = [&](Index i, double lambda, double w) { return lambda - rho_of(i) * w; };
     // r = W lambda + b, kept up to date column by column (W is symmetric).
     VecX r = W * out.lambda + b;
+    // Unilateral rows are active (w = 0 solved for) or inactive (lambda_true = 0) after each
+    // update; the violation is measured accordingly, so rounding in lambda - rho w on a row far
+    // from contact never reads as a complementarity error.
+    out.active.assign(static_cast<size_t>(m), 1);
     for (Index it = 1; it <= options.max_iterations; ++it) {
         double change = 0.0;
         for (Index i = 0; i < m; ++i) {
             if (diag[i] == 0.0) continue;
             const double c = compliance.size() > 0 ? compliance[i] : 0.0;
             const double old = out.lambda[i];
-            double value = old - (r[i] + c * old) / diag[i];
-            if (kinds[static_cast<size_t>(i)] == ConstraintKind::Unilateral) value = std::max(0.0, value);
+            double value = old - (r[i] + c * old) / diag[i];  // the row's own equation, w = 0
+            char active = 1;
+            if (kinds[static_cast<size_t>(i)] == ConstraintKind::Unilateral && value < 0.0) {
+                // Deactivate: lambda_true = 0, i.e. lambda = rho w with w = r + W_ii (lambda - old)
+                // (lambda = 0 for a row without augmentation).
+                const double rho = rho_of(i);
+                const double denom = 1.0 - rho * diag[i];
+                value = rho > 0.0 && denom > 0.0 ? rho * (r[i] - diag[i] * old) / denom : 0.0;
+                active = 0;
+            }
+            out.active[static_cast<size_t>(i)] = active;
             const double delta = value - old;
             if (delta != 0.0) {
                 out.lambda[i] = value;
@@ -65,8 +109,13 @@ GaussSeidelResult projected_gauss_seidel(const MatX& W, const VecX& b,
         double violation = 0.0;
         for (Index i = 0; i < m; ++i) {
             const double c = compliance.size() > 0 ? compliance[i] : 0.0;
-            violation = std::max(violation, row_violation(r[i] + c * out.lambda[i], out.lambda[i],
-                                                          kinds[static_cast<size_t>(i)]));
+            const double w = r[i] + c * out.lambda[i];
+            if (kinds[static_cast<size_t>(i)] == ConstraintKind::Bilateral)
+                violation = std::max(violation, std::abs(w));
+            else if (out.active[static_cast<size_t>(i)])
+                violation = std::max({violation, std::abs(w), -true_lambda(i, out.lambda[i], w)});
+            else
+                violation = std::max(violation, -w);
         }
         out.report.violation = violation;
         // Converged when the rows are satisfied and lambda has settled; a small violation alone
@@ -74,6 +123,41 @@ GaussSeidelResult projected_gauss_seidel(const MatX& W, const VecX& b,
         out.report.converged = violation <= options.violation_tolerance &&
                                out.report.relative_change <= options.relative_tolerance;
         if (out.report.converged) break;
+        if (options.polish_after > 0 && it == options.polish_after) {
+            // Exact solve on the active set, with primal-dual active-set corrections.
+            std::vector<char> active = out.active;
+            for (Index i = 0; i < m; ++i)
+                if (kinds[static_cast<size_t>(i)] == ConstraintKind::Bilateral) active[static_cast<size_t>(i)] = 1;
+            for (int pass = 0; pass < 50; ++pass) {
+                VecX candidate;
+                if (!solve_active_set(W, b, compliance, augmentation, active, candidate)) break;
+                const VecX w = W * candidate + b;
+                bool changed = false;
+                double worst = 0.0;
+                for (Index i = 0; i < m; ++i) {
+                    if (kinds[static_cast<size_t>(i)] != ConstraintKind::Unilateral) {
+                        const double c = compliance.size() > 0 ? compliance[i] : 0.0;
+                        worst = std::max(worst, std::abs(w[i] + c * candidate[i]));
+                        continue;
+                    }
+                    char& a = active[static_cast<size_t>(i)];
+                    if (a && candidate[i] < 0.0) { a = 0; changed = true; }   // pulls: release
+                    else if (!a && w[i] < 0.0) { a = 1; changed = true; }     // penetrates: hold
+                    else worst = std::max(worst, a ? std::abs(w[i]) : 0.0);
+                }
+                if (!changed) {
+                    out.lambda = candidate;
+                    out.active = active;
+                    out.report.violation = worst;
+                    out.report.relative_change = 0.0;
+                    out.report.iterations = it + pass + 1;
+                    out.report.converged = worst <= options.violation_tolerance;
+                    if (out.report.converged) return out;
+                    break;
+                }
+            }
+            r = W * out.lambda + b;  // resume Gauss-Seidel from where it was (or the polish)
+        }
     }
     return out;
 }

@@ -12,6 +12,10 @@ namespace bcid::constraints {
 /// Stopping rules of the Gauss-Seidel iteration.
 struct GaussSeidelOptions {
     Index max_iterations = 10000;
+    /// After this many sweeps without convergence, the active set Gauss-Seidel found is solved
+    /// exactly (dense LU of the rows' equations), corrected where it breaks complementarity
+    /// (primal-dual active-set updates), and Gauss-Seidel resumes only if that fails. 0: never.
+    Index polish_after = 30;
     double relative_tolerance = 1e-12;   ///< on |lambda_k - lambda_k-1|_inf / |lambda_k|_inf
     double violation_tolerance = 1e-12;  ///< on the row residuals (m)
 };
@@ -27,6 +31,7 @@ struct ConstraintSolveReport {
 /// Result of projected Gauss-Seidel.
 struct GaussSeidelResult {
     VecX lambda;
+    std::vector<char> active;  ///< per row: 0 for a unilateral row left inactive (lambda_true = 0)
     ConstraintSolveReport report;
 };
 
@@ -39,9 +44,12 @@ double complementarity_violation(const MatX& W, const VecX& b, const VecX& lambd
 /// lambda >= 0 (unilateral rows) by projected Gauss-Seidel, one row at a time, from `lambda0`
 /// (empty: zero). Converged when the violation and the relative change of lambda are both below
 /// their tolerances. Does not throw on non-convergence: see the report.
+/// `augmentation` (empty: none) gives rho_i >= 0 for unilateral rows whose rho J_i^T J_i was
+/// added to K (see constrained_step): their variable is lambda_i = lambda_true + rho_i w_i, and
+/// the projection keeps lambda_true >= 0 _|_ w >= 0 (exact for any rho_i).
 GaussSeidelResult projected_gauss_seidel(const MatX& W, const VecX& b,
                                          const std::vector<ConstraintKind>& kinds,
                                          const VecX& compliance, const GaussSeidelOptions& options,
-                                         const VecX& lambda0 = {});
+                                         const VecX& lambda0 = {}, const VecX& augmentation = {});
 
 }  // namespace bcid::constraints

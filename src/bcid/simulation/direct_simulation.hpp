@@ -7,6 +7,7 @@
 #include <bcid/fem/material.hpp>
 #include <bcid/mesh/tet_mesh.hpp>
 #include <bcid/simulation/node_selection.hpp>
+#include <bcid/simulation/obstacles.hpp>
 #include <bcid/simulation/static_solve.hpp>
 
 #include <string>
@@ -22,27 +23,53 @@ struct SimulationScene {
     Vec3 gravity = Vec3(0.0, -9.81, 0.0);
     std::vector<NodeSelector> fixed;   ///< each selector must select at least one node
     double selection_tolerance = 0.0;  ///< m; <= 0: 1e-9 of the bounding-box diagonal
+    std::vector<Obstacle> obstacles;   ///< fixed rigid obstacles (frictionless contact)
+    std::vector<RigidBox> rigid_bodies;  ///< rigid boxes with mass, under gravity
+    /// Surface nodes closer than this to an obstacle or body get a contact row each Newton
+    /// iteration (m); <= 0: 2 % of the bounding-box diagonal.
+    double contact_margin = 0.0;
+    /// Proximal stiffness of the rigid bodies (N/m, see ExtraDofs); <= 0: 1e-3 of mean diag K.
+    double body_proximal_stiffness = 0.0;
     StaticOptions solver;
 };
 
 /// Constraint kind per node in outputs.
 enum class NodeConstraintKind : int { None = 0, Fixed = 1, Contact = 2 };
 
+/// Final state of one rigid body.
+struct RigidBodyState {
+    std::string name;
+    Vec3 center = Vec3::Zero();      ///< m
+    Mat3 rotation = Mat3::Identity();
+    Vec3 velocity = Vec3::Zero();    ///< m/s; zero at the quasi-static equilibrium
+    Vec3 last_step = Vec3::Zero();   ///< translation of the last Newton step (m)
+    Vec3 contact_force = Vec3::Zero();  ///< total force of the mesh on the body (N)
+    double weight = 0.0;             ///< m |g| (N)
+};
+
 /// Results of a direct simulation.
 struct SimulationResult {
     StaticResult solve;
     MatX3 displacement;                 ///< (#V x 3) m
     fem::VonMisesField von_mises;       ///< Pa
-    MatX3 constraint_force;             ///< (#V x 3) N, zero where no constraint acts
+    MatX3 fixed_force;                  ///< (#V x 3) reactions of fixed nodes (N)
+    MatX3 contact_force;                ///< (#V x 3) contact forces on the mesh (N)
+    MatX3 constraint_force;             ///< (#V x 3) fixed + contact (N), zero elsewhere
     VecXi constraint_kind;              ///< (#V) NodeConstraintKind
     std::vector<Index> fixed_nodes;
-    double total_weight = 0.0;          ///< |sum m_i g| (N)
-    Vec3 total_constraint_force = Vec3::Zero();  ///< sum of constraint forces (N)
+    Index contacts = 0;                 ///< contact rows with lambda > 0
+    double max_penetration = 0.0;       ///< m, over every surface node and obstacle
+    std::vector<RigidBodyState> bodies;
+    double total_weight = 0.0;          ///< |sum m_i g| of the mesh (N)
+    double total_body_weight = 0.0;     ///< sum of the rigid bodies' weights (N)
+    Vec3 total_constraint_force = Vec3::Zero();  ///< sum of constraint forces on the mesh (N)
     double wall_time_s = 0.0;
 };
 
-/// Solves the scene; throws bcid::Error for an invalid mesh or material or a selector that
-/// selects no node. Non-convergence is reported in result.solve (converged false, message).
+/// Solves the scene by the quasi-static Newton method; rigid bodies take a proximal step each
+/// iteration (see ExtraDofs) and end in static equilibrium. Throws bcid::Error for an invalid
+/// mesh, material, obstacle or body, or a selector that selects no node. Non-convergence is
+/// reported in result.solve (converged false, message).
 SimulationResult run_simulation(const SimulationScene& scene, const Logger& logger = {});
 
 }  // namespace bcid::simulation

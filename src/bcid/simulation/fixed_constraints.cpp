@@ -3,8 +3,9 @@
 
 namespace bcid::simulation {
 
-constraints::ConstraintSet fixed_node_constraints(const FixedNodes& fixed, const MatX3& positions) {
-    constraints::ConstraintSetBuilder builder(3 * positions.rows());
+constraints::ConstraintSet fixed_node_constraints(const FixedNodes& fixed, const MatX3& positions,
+                                                  Index num_dofs) {
+    constraints::ConstraintSetBuilder builder(num_dofs > 0 ? num_dofs : 3 * positions.rows());
     for (size_t k = 0; k < fixed.nodes.size(); ++k) {
         const Index i = fixed.nodes[k];
         for (int axis = 0; axis < 3; ++axis)

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace bcid::simulation {
 
@@ -24,47 +25,57 @@ double max_violation(const constraints::ConstraintSet& set, const VecX& lambda) 
 
 namespace {
 
-// Potential energy Pi(u) = strain energy - f_ext . u (J).
-double potential(const fem::CorotationalModel& model, const VecX& f_ext, const MatX3& u) {
-    return model.evaluate(u, fem::Tangent::RotatedLinear, false).strain_energy - f_ext.dot(flat(u));
-}
-
-// Armijo backtracking on m(a) = Pi(u + a dx) - (1 - a) lambda^T g; m'(0) = -dx^T K dx < 0 for a
-// Newton step. Returns the step factor; 1 when the full step decreases the merit enough or when
-// the energy differences are at rounding level (close to equilibrium).
-double line_search(const fem::CorotationalModel& model, const VecX& f_ext, const MatX3& u,
-                   const constraints::ConstrainedStep& step, const constraints::ConstraintSet& set,
-                   double strain_energy, const VecX& r) {
-    const double pi0 = strain_energy - f_ext.dot(flat(u));
-    const double lg = set.size() ? step.lambda.dot(set.violation) : 0.0;
-    const double slope = -r.dot(step.dx) + lg;
-    const double scale = std::abs(strain_energy) + std::abs(f_ext.dot(flat(u))) + std::abs(lg);
-    if (!(slope < -1e-10 * scale)) return 1.0;  // not a clear descent, or at rounding level
-    double alpha = 1.0;
-    for (int k = 0; k < 12; ++k, alpha *= 0.5) {
-        MatX3 trial = u;
-        flat(trial) += alpha * step.dx;
-        const double merit = potential(model, f_ext, trial) - (1.0 - alpha) * lg;
-        if (merit <= pi0 - lg + 1e-4 * alpha * slope) return alpha;
-    }
-    return 1.0;  // no decrease found: take the Newton step
-}
+// Default proximal stiffness of extra dofs relative to the mean diagonal of K: small, so that a
+// body held by contacts settles by a factor of about k / (k + k_contact) per Newton iteration.
+constexpr double kDefaultProximal = 1e-3;
 
 double load_of(const VecX& f) {
     double total = 0.0;
     for (Index i = 0; i < f.size() / 3; ++i) total += f.segment<3>(3 * i).norm();
+    for (Index i = 3 * (f.size() / 3); i < f.size(); ++i) total += std::abs(f[i]);
     return total;
 }
+
+// [K 0; 0 diag(k)]: the mesh stiffness followed by the proximal stiffness of the extra dofs,
+// with explicit zeros coupling the extra dofs to the coupled nodes (so that the augmentation of
+// contact rows on rigid bodies adds into the pattern instead of changing it).
+void append_diagonal(const SparseMatrix& K, const VecX& k, const std::vector<Index>& coupled,
+                     SparseMatrix& out) {
+    const Index n = K.rows(), m = k.size();
+    std::vector<Triplet> t;
+    t.reserve(static_cast<size_t>(K.nonZeros() + m + 6 * m * static_cast<Index>(coupled.size())));
+    for (int c = 0; c < K.outerSize(); ++c)
+        for (SparseMatrix::InnerIterator it(K, c); it; ++it)
+            t.emplace_back(static_cast<int>(it.row()), c, it.value());
+    for (Index i = 0; i < m; ++i) {
+        const int e = static_cast<int>(n + i);
+        for (Index j = 0; j < m; ++j) t.emplace_back(e, static_cast<int>(n + j), i == j ? k[i] : 0.0);
+        for (const Index node : coupled)
+            for (int a = 0; a < 3; ++a) {
+                t.emplace_back(e, static_cast<int>(3 * node + a), 0.0);
+                t.emplace_back(static_cast<int>(3 * node + a), e, 0.0);
+            }
+    }
+    out.resize(n + m, n + m);
+    out.setFromTriplets(t.begin(), t.end());
+}
+
 }  // namespace
 
 StaticResult solve_static(const fem::CorotationalModel& model, const VecX& external_forces,
                           const ConstraintFunction& constraint_rows, const StaticOptions& options,
-                          const Logger& logger, const MatX3& initial_positions) {
+                          const Logger& logger, const MatX3& initial_positions,
+                          const ExtraDofs& extra) {
     BCID_ASSERT(external_forces.size() == model.num_dofs(), "external force size");
+    const Index n = model.num_dofs();
+    const Index ne = extra.initial.size();
+    BCID_ASSERT(extra.external_forces.size() == ne && extra.proximal_stiffness.size() == ne,
+                "extra dof sizes");
     StaticResult result;
     const MatX3& X = model.rest_positions();
     // The state is the displacement u (x = X + u), which keeps the digits of small motions.
     MatX3 u = initial_positions.rows() ? MatX3(initial_positions - X) : MatX3(MatX3::Zero(X.rows(), 3));
+    VecX e = extra.initial;
     const double diagonal = (X.colwise().maxCoeff() - X.colwise().minCoeff()).norm();
     const double violation_tol =
         options.violation_tolerance > 0.0 ? options.violation_tolerance : 1e-12 * diagonal;
@@ -73,15 +84,21 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
         std::min(csolver.gauss_seidel.violation_tolerance, 0.1 * violation_tol);
 
     linalg::SparseSolver solver(options.backend);
-    const double external_load = load_of(external_forces);
+    VecX f_all(n + ne);
+    f_all << external_forces, extra.external_forces;
+    const double external_load = load_of(f_all);
     VecX lambda;
     fem::ModelEvaluation eval;  // reused across iterations: no reallocation of K
+    SparseMatrix K_all;
+    VecX k_extra = extra.proximal_stiffness;
     for (Index k = 0;; ++k) {
-        const constraints::ConstraintSet set = constraint_rows(X + u);
+        const constraints::ConstraintSet set = constraint_rows(X + u, e);
+        BCID_ASSERT(set.size() == 0 || set.jacobian.cols() == n + ne, "constraint dof count");
         if (lambda.size() != set.size()) lambda = VecX::Zero(set.size());
         model.evaluate_into(u, options.tangent, true, eval);
-        const VecX r = eval.internal_forces + external_forces;
-        const VecX constraint_force = set.size() ? VecX(set.jacobian.transpose() * lambda) : VecX::Zero(r.size());
+        VecX r(n + ne);
+        r << eval.internal_forces + external_forces, extra.external_forces;
+        const VecX constraint_force = set.size() ? VecX(set.jacobian.transpose() * lambda) : VecX::Zero(n + ne);
         // With no external load (e.g. registration without gravity) the constraint forces set
         // the scale.
         result.load = external_load > 0.0 ? external_load : load_of(constraint_force);
@@ -114,14 +131,20 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
                 result.violation);
             break;
         }
-        constraints::ConstrainedStep step =
-            constraints::constrained_step(eval.stiffness, r, set, solver, csolver, lambda);
+        const auto take_step = [&]() {
+            if (ne == 0) return constraints::constrained_step(eval.stiffness, r, set, solver, csolver, lambda);
+            for (Index i = 0; i < ne; ++i)
+                if (!(k_extra[i] > 0.0)) k_extra[i] = kDefaultProximal * eval.stiffness.diagonal().mean();
+            append_diagonal(eval.stiffness, k_extra, extra.coupled_nodes, K_all);
+            return constraints::constrained_step(K_all, r, set, solver, csolver, lambda);
+        };
+        constraints::ConstrainedStep step = take_step();
         if (!step.factor.success && options.tangent == fem::Tangent::Consistent) {
             // The consistent tangent can be indefinite far from equilibrium (compressed
             // elements); the R K R^T tangent is positive semi-definite.
             record.fell_back_to_rkr = true;
             model.evaluate_into(u, fem::Tangent::RotatedLinear, true, eval);
-            step = constraints::constrained_step(eval.stiffness, r, set, solver, csolver, lambda);
+            step = take_step();
         }
         if (!step.factor.success) {
             result.history.push_back(record);
@@ -135,28 +158,28 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
             result.message = fmt::format("Newton iteration {}: the step is not finite", k);
             break;
         }
-        if (options.line_search) {
-            record.step_length = line_search(model, external_forces, u, step, set, eval.strain_energy, r);
-            step.dx *= record.step_length;
-        }
         record.step = step.dx.cwiseAbs().maxCoeff();
         record.constraint_iterations = step.report.iterations;
+        result.constraint_report = step.report;
         result.history.push_back(record);
         logger.info("newton {:3d}: residual {:.3e} N ({:.2e} of load), violation {:.2e} m, step "
-                    "{:.2e} m{}, constraint solver {} it{}",
+                    "{:.2e} m, constraint solver {} it{}",
                     k, result.residual, result.load > 0 ? result.residual / result.load : 0.0,
-                    result.violation, record.step,
-                    record.step_length < 1.0 ? fmt::format(" (x{:g})", record.step_length) : "",
-                    step.report.iterations, record.fell_back_to_rkr ? " (R K R^T tangent)" : "");
-        flat(u) += step.dx;
+                    result.violation, record.step, step.report.iterations,
+                    record.fell_back_to_rkr ? " (R K R^T tangent)" : "");
+        result.last_step = step.dx;
+        flat(u) += step.dx.head(n);
+        e += step.dx.tail(ne);
         lambda = step.lambda;
         result.iterations = k + 1;
     }
     result.displacements = u;
     result.positions = X + u;
-    result.constraint_forces = result.constraints.size()
-                                   ? constraints::nodal_forces(result.constraints, result.lambda)
-                                   : MatX3::Zero(model.num_nodes(), 3);
+    result.extra = e;
+    const VecX f_c = result.constraints.size() ? VecX(result.constraints.jacobian.transpose() * result.lambda)
+                                               : VecX::Zero(n + ne);
+    result.constraint_forces = as_rows(VecX(f_c.head(n)));
+    result.extra_constraint_forces = f_c.tail(ne);
     return result;
 }
 

@@ -24,10 +24,6 @@ struct StaticOptions {
     /// bounding-box diagonal.
     double violation_tolerance = 0.0;
     fem::Tangent tangent = fem::Tangent::Consistent;
-    /// Backtracking (Armijo) line search on the merit Pi(u + a dx) - (1 - a) lambda^T g, Pi the
-    /// potential energy and g the constraint values, linearised along the step. Off by default:
-    /// on the paper's beams the full Newton step converges in fewer iterations.
-    bool line_search = false;
     linalg::SparseBackend backend = linalg::default_sparse_backend();
     constraints::ConstraintSolverOptions constraints;
 };
@@ -38,7 +34,6 @@ struct IterationRecord {
     double residual = 0.0;       ///< |f_int + f_ext + J^T lambda|_2 before the step (N)
     double violation = 0.0;      ///< max constraint violation before the step (m)
     double step = 0.0;           ///< |dx|_inf of the step taken (m)
-    double step_length = 1.0;    ///< line-search factor applied to the Newton step
     Index constraint_iterations = 0;
     bool fell_back_to_rkr = false;  ///< the consistent tangent was not positive definite
 };
@@ -55,12 +50,32 @@ struct StaticResult {
     MatX3 displacements;          ///< (#V x 3) positions - rest positions (m)
     VecX lambda;                  ///< multipliers of the final constraint rows
     constraints::ConstraintSet constraints;  ///< the final constraint rows
-    MatX3 constraint_forces;      ///< (#V x 3) J^T lambda (N)
+    MatX3 constraint_forces;      ///< (#V x 3) J^T lambda on the nodes (N)
+    VecX extra;                   ///< final values of the extra dofs (m)
+    VecX last_step;               ///< the last Newton step over all dofs (m)
+    VecX extra_constraint_forces; ///< J^T lambda on the extra dofs (N)
+    constraints::ConstraintSolveReport constraint_report;  ///< of the last constraint solve
     std::vector<IterationRecord> history;
 };
 
-/// Constraint rows as a function of the current positions (#V x 3).
-using ConstraintFunction = std::function<constraints::ConstraintSet(const MatX3& positions)>;
+/// Constraint rows over the 3#V node dofs followed by the extra dofs, as a function of the
+/// current positions (#V x 3, m) and extra values.
+using ConstraintFunction =
+    std::function<constraints::ConstraintSet(const MatX3& positions, const VecX& extra)>;
+
+/// Extra unknowns beside the mesh (rigid-body translations): each has an external force and,
+/// having no stiffness of its own, a proximal stiffness k: a Newton step solves
+/// k d + f + (J^T lambda) = 0 for it, which is implicit Euler with the velocity reset (dynamic
+/// relaxation of the rigid bodies only). At the fixed point d = 0, so the bodies are in static
+/// equilibrium: f + J^T lambda = 0. k <= 0 means 1e-3 of the mean diagonal of the mesh stiffness.
+struct ExtraDofs {
+    VecX initial;
+    VecX external_forces;
+    VecX proximal_stiffness;
+    /// Nodes whose dofs constraint rows may couple with the extra dofs (contact candidates):
+    /// the stiffness pattern reserves those couplings, so it stays the same when rows change.
+    std::vector<Index> coupled_nodes;
+};
 
 /// Newton's method from `initial_positions` (empty: the rest positions); each step is one
 /// constrained_step with the tangent of options.tangent (falling back to R K R^T for a step whose
@@ -68,7 +83,8 @@ using ConstraintFunction = std::function<constraints::ConstraintSet(const MatX3&
 /// within max_iterations returns converged = false with a message; it does not throw.
 StaticResult solve_static(const fem::CorotationalModel& model, const VecX& external_forces,
                           const ConstraintFunction& constraint_rows, const StaticOptions& options,
-                          const Logger& logger = {}, const MatX3& initial_positions = {});
+                          const Logger& logger = {}, const MatX3& initial_positions = {},
+                          const ExtraDofs& extra = {});
 
 /// Largest violation of a constraint set at multipliers lambda: |g| on bilateral rows,
 /// max(0, -g) on unilateral rows (plus |g| where lambda > 0), in m.

@@ -43,7 +43,7 @@ TEST(StaticSolve, PatchTestReproducesAnAffineFieldInside) {
     ASSERT_LT(static_cast<Index>(fixed.nodes.size()), m.num_nodes());  // there are interior nodes
     StaticOptions opt;
     const StaticResult r = solve_static(model, VecX::Zero(model.num_dofs()),
-                                        [&](const MatX3& x) { return fixed_node_constraints(fixed, x); }, opt);
+                                        [&](const MatX3& x, const VecX&) { return fixed_node_constraints(fixed, x); }, opt);
     ASSERT_TRUE(r.converged) << r.message;
     double worst = 0.0;
     for (Index i = 0; i < m.num_nodes(); ++i) {
@@ -73,7 +73,7 @@ StaticResult solve_beam(const BeamCase& c, const fem::Material& mat, const Vec3&
     opt.tangent = tangent;
     opt.max_iterations = 100;
     return solve_static(model, model.gravity_forces(g),
-                        [&](const MatX3& x) { return fixed_node_constraints(c.fixed, x); }, opt);
+                        [&](const MatX3& x, const VecX&) { return fixed_node_constraints(c.fixed, x); }, opt);
 }
 
 TEST(StaticSolve, ScenarioOneReactionsCarryTheWeight) {
@@ -89,7 +89,9 @@ TEST(StaticSolve, ScenarioOneReactionsCarryTheWeight) {
     // Only fixed nodes carry constraint force.
     for (Index i = 0; i < c.mesh.num_nodes(); ++i) {
         const double z = c.mesh.rest_positions(i, 2);
-        if (z > 1e-9 && z < 0.06 - 1e-9) EXPECT_EQ(r.constraint_forces.row(i).norm(), 0.0);
+        if (z > 1e-9 && z < 0.06 - 1e-9) {
+            EXPECT_EQ(r.constraint_forces.row(i).norm(), 0.0);
+        }
     }
 }
 

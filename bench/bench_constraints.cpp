@@ -1,0 +1,59 @@
+// Constraint benchmarks: scenario 2 end to end; the Delassus operator W = J K^-1 J^T for 1k, 5k
+// and 10k rows on the ~100k-tet beam.
+#include "bench_support.hpp"
+
+#include <bcid/constraints/delassus.hpp>
+#include <bcid/fem/corotational_model.hpp>
+
+namespace bcid::bench {
+namespace {
+
+void BM_ScenarioTwoFullSolve(benchmark::State& state) {
+    const simulation::SimulationScene scene = scenario_two();
+    Index iterations = 0;
+    for (auto _ : state) {
+        const auto r = simulation::run_simulation(scene);
+        if (!r.solve.converged) state.SkipWithError("did not converge");
+        iterations = r.solve.iterations;
+    }
+    state.counters["newton_iterations"] = static_cast<double>(iterations);
+}
+
+// Contact-like rows: one unit normal row per node on the beam's surface nodes, cycling through
+// the three axes, on the 100k beam whose z = 0 face is held by rho J^T J.
+void BM_DelassusOperator(benchmark::State& state) {
+    const Index rows = state.range(0);
+    const mesh::TetMesh m = mesh::make_beam(kBeam100k, Vec3(0.01, 0.01, 0.06));
+    const fem::CorotationalModel model(m, fem::Material{5000.0, 0.45, 1000.0});
+    SparseMatrix K = model.linear_stiffness();
+    const double rho = 1000.0 * K.diagonal().mean();
+    for (Index i = 0; i < m.num_nodes(); ++i)
+        if (m.rest_positions(i, 2) < 1e-12)
+            for (int a = 0; a < 3; ++a) K.coeffRef(3 * i + a, 3 * i + a) += rho;
+    K.makeCompressed();
+    linalg::SparseSolver solver;
+    if (!solver.factorize(K).success) state.SkipWithError("factorisation failed");
+    std::vector<Triplet> t;
+    Index row = 0;
+    for (Index i = 0; i < m.num_nodes() && row < rows; ++i) {
+        const Vec3 x = m.rest_positions.row(i);
+        const bool surface = x.x() < 1e-9 || x.x() > 0.01 - 1e-9 || x.y() < 1e-9 || x.y() > 0.01 - 1e-9;
+        if (!surface) continue;
+        t.emplace_back(static_cast<int>(row), static_cast<int>(3 * i + row % 3), 1.0);
+        ++row;
+    }
+    SparseRowMatrix J(row, model.num_dofs());
+    J.setFromTriplets(t.begin(), t.end());
+    for (auto _ : state) {
+        MatX W = constraints::delassus_operator(solver, J);
+        benchmark::DoNotOptimize(W.data());
+    }
+    state.counters["rows"] = static_cast<double>(row);
+    state.counters["peak_rss_MiB"] = peak_rss_bytes() / (1024.0 * 1024.0);
+}
+
+BENCHMARK(BM_ScenarioTwoFullSolve)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DelassusOperator)->Arg(1000)->Arg(5000)->Arg(10000)->Unit(benchmark::kSecond)->Iterations(1);
+
+}  // namespace
+}  // namespace bcid::bench
