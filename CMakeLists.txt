@@ -36,6 +36,11 @@ if(BCID_WITH_GMSH)
     find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)
     find_library(GMSH_LIBRARY gmsh REQUIRED)
 endif()
+# Only the module bcid_gmsh links Gmsh; bcid loads it on first .msh use (src/bcid/mesh/io).
+include(GNUInstallDirs)
+set(BCID_GMSH_MODULE_FILE ${CMAKE_SHARED_MODULE_PREFIX}bcid_gmsh${CMAKE_SHARED_MODULE_SUFFIX})
+set(BCID_GMSH_MODULE_BUILD_PATH ${PROJECT_BINARY_DIR}/lib/${BCID_GMSH_MODULE_FILE})
+set(BCID_GMSH_MODULE_INSTALL_PATH ${CMAKE_INSTALL_FULL_LIBDIR}/bcid/${BCID_GMSH_MODULE_FILE})
 
 configure_file(src/bcid/config.hpp.in ${PROJECT_BINARY_DIR}/generated/bcid/config.hpp @ONLY)
 
@@ -52,11 +57,13 @@ if(BCID_BUILD_BENCHMARKS)
     add_subdirectory(bench)
 endif()
 
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS bcid EXPORT bcidTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+if(BCID_WITH_GMSH)
+    install(TARGETS bcid_gmsh LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/bcid)
+endif()
 install(DIRECTORY src/bcid DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
 install(FILES ${PROJECT_BINARY_DIR}/generated/bcid/config.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/bcid)
 install(EXPORT bcidTargets NAMESPACE bcid:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/bcid)

@@ -17,8 +17,8 @@ if(BCID_WITH_CHOLMOD)
     target_link_libraries(bcid PRIVATE ${CHOLMOD_LIBRARY})
 endif()
 if(BCID_WITH_GMSH)
-    target_include_directories(bcid PRIVATE ${GMSH_INCLUDE_DIR})
-    target_link_libraries(bcid PRIVATE ${GMSH_LIBRARY})
+    # Not libgmsh itself: the module bcid_gmsh (mesh/io) links it and bcid dlopens the module.
+    target_link_libraries(bcid PRIVATE ${CMAKE_DL_LIBS})
 endif()
 
 add_subdirectory(core)

@@ -60,7 +60,10 @@ class Info(unittest.TestCase):
         liver = os.path.join(ARGS.source, "..", "shared", "data", "sofa", "liver.msh")
         if not os.path.exists(liver):
             self.skipTest("shared data absent")
-        j = json.loads(run("info", liver, "--json", "--length-unit", "cm").stdout)
+        r = run("info", liver, "--json", "--length-unit", "cm")
+        if "without Gmsh" in r.stderr:
+            self.skipTest("built without Gmsh")
+        j = json.loads(r.stdout)
         extent = np.array(j["bounding_box_m"]["max"]) - np.array(j["bounding_box_m"]["min"])
         self.assertLess(abs(extent.max() - 0.065), 0.005)
 
@@ -82,6 +85,8 @@ class MeshBeam(unittest.TestCase):
         with tempfile.TemporaryDirectory() as d:
             out = os.path.join(d, "b.msh")
             r = run("mesh", "beam", "--nodes", 3, 4, 5, "--size", 1, 2, 3, "--length-unit", "cm", "-o", out)
+            if "without Gmsh" in r.stderr:
+                self.skipTest("built without Gmsh")
             self.assertEqual(r.returncode, 0, r.stderr)
             j = json.loads(run("info", out, "--json").stdout)
             self.assertEqual(j["nodes"], 60)

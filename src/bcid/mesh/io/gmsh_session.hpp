@@ -1,4 +1,4 @@
-// Private helpers of mesh I/O over the Gmsh SDK: reading and writing .msh files.
+// Private helpers of mesh I/O over the Gmsh SDK (through its module): reading and writing .msh.
 #pragma once
 
 #include <bcid/mesh/io/write_mesh.hpp>
@@ -10,7 +10,7 @@ namespace bcid::mesh::io::detail {
 
 /// All nodes of a .msh file in tag order (coordinates times `scale`) and its linear tets in
 /// element tag order; throws bcid::Error naming `path` on any Gmsh error, a 3D cell that is not
-/// a linear tet, or when bcid was built without Gmsh.
+/// a linear tet, or when bcid was built without Gmsh or cannot load its Gmsh module.
 TetMesh read_msh(const std::filesystem::path& path, double scale);
 
 /// Writes (#V x 3) positions and (#T x 4) tets to `temporary` as .msh (`options`); errors name

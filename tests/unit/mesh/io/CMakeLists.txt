@@ -1,4 +1,5 @@
 target_sources(bcid_tests PRIVATE
+    test_gmsh_loader.cpp
     test_read_mesh.cpp
     test_read_surface.cpp
     test_write_mesh.cpp
