@@ -45,7 +45,7 @@ void BM_DelassusOperator(benchmark::State& state) {
     SparseRowMatrix J(row, model.num_dofs());
     J.setFromTriplets(t.begin(), t.end());
     for (auto _ : state) {
-        MatX W = constraints::delassus_operator(solver, J);
+        MatX W = constraints::delassus_operator(solver, J, state.range(1));
         benchmark::DoNotOptimize(W.data());
     }
     state.counters["rows"] = static_cast<double>(row);
@@ -53,7 +53,7 @@ void BM_DelassusOperator(benchmark::State& state) {
 }
 
 BENCHMARK(BM_ScenarioTwoFullSolve)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_DelassusOperator)->Arg(1000)->Arg(5000)->Arg(10000)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_DelassusOperator)->Args({1000, 128})->Args({1000, 512})->Args({1000, 1000})->Args({5000, 128})->Args({5000, 512})->Args({10000, 512})->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace
 }  // namespace bcid::bench

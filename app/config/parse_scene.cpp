@@ -22,6 +22,12 @@ void parse_static_options(const JsonReader& r, simulation::StaticOptions& o) {
     else fail("{}: tangent must be 'consistent' or 'rkr', got '{}'", r.where(), tangent);
     o.backend = linalg::parse_sparse_backend(r.string("linear_solver", linalg::to_string(o.backend)));
     o.constraints.augmentation = r.number("augmentation", o.constraints.augmentation);
+    o.constraints.unilateral_augmentation =
+        r.number("unilateral_augmentation", o.constraints.unilateral_augmentation);
+    o.constraints.gauss_seidel.polish_after =
+        r.integer("polish_after", o.constraints.gauss_seidel.polish_after);
+    if (o.constraints.augmentation < 0.0 || o.constraints.unilateral_augmentation < 0.0)
+        fail("{}: augmentation factors must be non-negative", r.where());
     o.constraints.gauss_seidel.max_iterations =
         r.integer("constraint_max_iterations", o.constraints.gauss_seidel.max_iterations);
     o.constraints.gauss_seidel.relative_tolerance =

@@ -119,6 +119,34 @@ class Simulate(unittest.TestCase):
             self.assertEqual(len(surf.points), 632)
             self.assertLess(surf.points[:, 1].min(), -0.004)  # it sags, in metres
 
+    def test_scenario_two(self):
+        with tempfile.TemporaryDirectory() as d:
+            r = run("simulate", os.path.join(ARGS.source, "examples", "beam-on-plane-with-cube.json"), "--out", d)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            s = json.load(open(os.path.join(d, "summary.json")))
+            self.assertTrue(s["converged"])
+            self.assertGreater(s["contacts"], 20)
+            self.assertLess(s["max_penetration_m"], 1e-9)
+            self.assertIn("iterations", s["constraint_solver"])
+            self.assertIn("final_violation_m", s["constraint_solver"])
+            cube = s["rigid_bodies"][0]
+            self.assertEqual(cube["name"], "cube")
+            self.assertEqual(len(cube["center_m"]), 3)
+            self.assertEqual(cube["velocity_m_per_s"], [0.0, 0.0, 0.0])
+            self.assertLess(abs(cube["contact_force_N"][1] - cube["weight_N"]) / cube["weight_N"], 1e-6)
+            import meshio
+            m = meshio.read(os.path.join(d, "deformed.vtu"))
+            kind = m.point_data["constraint_kind"]
+            self.assertEqual(int((kind == 1).sum()), 36)
+            self.assertGreater(int((kind == 2).sum()), 20)
+            contact = m.point_data["contact_force"]
+            np.testing.assert_allclose(m.point_data["constraint_force"][kind == 2], contact[kind == 2])
+            # Supports (fixed face, plane) carry the beam and the cube.
+            total = s["total_weight_N"] + s["total_rigid_body_weight_N"]
+            fy = m.point_data["constraint_force"][:, 1]
+            supports = fy[kind == 1].sum() + fy[(kind == 2) & (fy > 0)].sum()
+            self.assertLess(abs(supports - total) / total, 1e-6)
+
     def test_quiet_silences_progress(self):
         with tempfile.TemporaryDirectory() as d:
             r = run("simulate", os.path.join(ARGS.source, "examples", "beam-fixed-both-ends.json"), "--out", d, "--quiet")
@@ -229,6 +257,29 @@ class BadInput(unittest.TestCase):
         s = scene(self.good_mesh())
         s["material"]["youngs"] = 1.0
         self.expect_failure(s, "material", "youngs")
+
+    def test_obstacle_errors(self):
+        s = scene(self.good_mesh(), obstacles=[{"plane": {"point": [0, -1, 0], "normal": [0, 1, 0], "colour": 1}}])
+        self.expect_failure(s, "obstacles[0]", "colour")
+        s = scene(self.good_mesh(), obstacles=[{"box": {"center": [0, 0, 0], "size": [1, 1, 1],
+                                                        "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, -1]]}}])
+        self.expect_failure(s, "obstacles[0]", "impossible box pose")
+        s = scene(self.good_mesh(), rigid_bodies=[{"name": "c", "mass": -1, "box": {"center": [0, 1, 0], "size": [1, 1, 1]}}])
+        self.expect_failure(s, "rigid_bodies[0]", "mass")
+
+    def test_body_that_never_rests(self):
+        s = json.load(open(os.path.join(ARGS.source, "examples", "beam-on-plane-with-cube.json")))
+        s["mesh"] = os.path.join(ARGS.source, "examples", "beam.vtu")
+        s["rigid_bodies"][0]["box"]["center"] = [0.05, 0.015, 0.045]
+        s["solver"] = {"max_iterations": 6}
+        path = os.path.join(self.d, "scene.json")
+        with open(path, "w") as f:
+            json.dump(s, f)
+        out = os.path.join(self.d, "out")
+        r = run("simulate", path, "--out", out)
+        self.assertEqual(r.returncode, 2)
+        self.assertIn("does not come to rest", r.stderr)
+        self.assertFalse(os.path.exists(os.path.join(out, "deformed.vtu")))
 
     def test_malformed_json(self):
         self.expect_failure('{"mesh": "ok.vtk", ', "scene.json", "invalid JSON")

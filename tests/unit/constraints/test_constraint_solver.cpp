@@ -81,3 +81,51 @@ TEST(ConstraintSolver, DelassusOperatorIsSymmetricPositiveDefinite) {
 
 }  // namespace
 }  // namespace bcid::constraints
+
+namespace bcid::constraints {
+namespace {
+
+// A plate of 45 x 45 nodes resting on y = 0: 2025 unilateral contact rows, nothing else holds it
+// vertically (rho J^T J of the augmented contact rows keeps K definite). Pure projected
+// Gauss-Seidel (no active-set polish) must converge and meet complementarity.
+TEST(ConstraintSolver, GaussSeidelConvergesWithTwoThousandContacts) {
+    const mesh::TetMesh m = mesh::make_beam({45, 2, 45}, Vec3(0.1, 0.004, 0.1));
+    const fem::CorotationalModel model(m, fem::Material{5000.0, 0.3, 1000.0});
+    SparseMatrix K = model.linear_stiffness();
+    const VecX f = model.gravity_forces(Vec3(0, -9.81, 0));
+    ConstraintSetBuilder b(model.num_dofs());
+    for (Index i = 0; i < m.num_nodes(); ++i) {
+        if (m.rest_positions(i, 1) > 1e-12) continue;
+        b.add_node_row(i, Vec3::UnitY(), 0.0, ConstraintKind::Unilateral);
+        // Rollers in x and z at one corner and along one edge remove the sliding modes.
+        if (i == 0) b.add_node_row(i, Vec3::UnitX(), 0.0, ConstraintKind::Bilateral);
+        if (m.rest_positions(i, 0) < 1e-12) b.add_node_row(i, Vec3::UnitZ(), 0.0, ConstraintKind::Bilateral);
+    }
+    const ConstraintSet c = b.build();
+    Index unilateral = 0;
+    for (const auto k : c.kinds) unilateral += k == ConstraintKind::Unilateral;
+    ASSERT_EQ(unilateral, 2025);
+    ConstraintSolverOptions opt;
+    opt.strategy = ConstraintStrategy::Assembled;
+    opt.gauss_seidel.polish_after = 0;
+    opt.gauss_seidel.violation_tolerance = 1e-12;
+    opt.gauss_seidel.relative_tolerance = 1e-10;
+    linalg::SparseSolver solver;
+    const ConstrainedStep s = constrained_step(K, f, c, solver, opt);
+    ASSERT_TRUE(s.factor.success);
+    EXPECT_TRUE(s.report.converged) << s.report.iterations << " sweeps, violation " << s.report.violation;
+    const VecX w = c.violation + c.jacobian * s.dx;
+    const double weight = -f.sum();
+    double total = 0.0;
+    for (Index k = 0; k < c.size(); ++k) {
+        if (c.kinds[static_cast<size_t>(k)] != ConstraintKind::Unilateral) continue;
+        EXPECT_GE(s.lambda[k], 0.0);
+        EXPECT_GE(w[k], -1e-11);
+        EXPECT_LE(std::abs(s.lambda[k] * w[k]), 1e-12 * weight);
+        total += s.lambda[k];
+    }
+    EXPECT_LT(std::abs(total - weight) / weight, 1e-8);
+}
+
+}  // namespace
+}  // namespace bcid::constraints

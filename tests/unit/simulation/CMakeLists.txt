@@ -1,4 +1,6 @@
 target_sources(bcid_tests PRIVATE
     test_static_solve.cpp
     test_node_selection.cpp
-    test_direct_simulation.cpp)
+    test_direct_simulation.cpp
+    test_obstacles.cpp
+    test_contact_simulation.cpp)

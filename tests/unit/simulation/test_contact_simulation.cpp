@@ -1,0 +1,171 @@
+// Contact scenes: a block resting on a plane, the paper's scenario 2, and the checks on them.
+#include <bcid/simulation/direct_simulation.hpp>
+
+#include <bcid/core/error.hpp>
+#include <bcid/mesh/beam_mesh.hpp>
+#include <bcid/mesh/extract_boundary.hpp>
+#include <bcid/simulation/contact_constraints.hpp>
+
+#include <gtest/gtest.h>
+
+#include <iostream>
+
+namespace bcid::simulation {
+namespace {
+
+constexpr double kBalanceTol = 1e-8;
+constexpr double kScenarioTol = 1e-6;
+constexpr double kPenetrationTol = 1e-6;  // of the body size
+const fem::Material kMaterial{5000.0, 0.3, 1000.0};
+
+// A block 0.02 x 0.01 x 0.02 m (height along y) on the plane y = 0 with frictionless rollers on
+// its x = 0 and z = 0 faces (symmetry planes), so that contact alone carries its weight.
+SimulationScene block_on_plane(int n, double poisson_ratio) {
+    SimulationScene s;
+    s.mesh = mesh::make_beam({n, n / 2 + 1, n}, Vec3(0.02, 0.01, 0.02));
+    s.material = fem::Material{5000.0, poisson_ratio, 1000.0};
+    s.gravity = Vec3(0, -9.81, 0);
+    s.obstacles.push_back(PlaneObstacle{Vec3::Zero(), Vec3::UnitY()});
+    s.obstacles.push_back(PlaneObstacle{Vec3::Zero(), Vec3::UnitX()});
+    s.obstacles.push_back(PlaneObstacle{Vec3::Zero(), Vec3::UnitZ()});
+    return s;
+}
+
+// Worst relative deviation from rho g h of the contact pressure at the interior base nodes (each
+// carries its share dx dz of the base).
+double worst_pressure_error(const SimulationScene& s, const SimulationResult& r, int n) {
+    const double dx = 0.02 / (n - 1), pressure = s.material.density * 9.81 * 0.01;
+    double worst = 0.0;
+    for (Index i = 0; i < s.mesh.num_nodes(); ++i) {
+        const Vec3 X = s.mesh.rest_positions.row(i);
+        if (X.y() > 1e-12 || X.x() < 1e-9 || X.z() < 1e-9 || X.x() > 0.02 - 1e-9 || X.z() > 0.02 - 1e-9) continue;
+        worst = std::max(worst, std::abs(r.contact_force(i, 1) / (dx * dx) - pressure) / pressure);
+    }
+    return worst;
+}
+
+TEST(ContactSimulation, BlockOnPlaneCarriesItsWeight) {
+    const SimulationScene s = block_on_plane(9, 0.3);
+    const SimulationResult r = run_simulation(s);
+    ASSERT_TRUE(r.solve.converged) << r.solve.message;
+    const double weight = s.material.density * 0.02 * 0.01 * 0.02 * 9.81;
+    EXPECT_NEAR(r.total_weight, weight, 1e-15);
+    // Vertical contact force = weight; the side planes carry nothing.
+    EXPECT_LT(std::abs(r.contact_force.col(1).sum() - weight) / weight, kBalanceTol);
+    EXPECT_LT(r.contact_force.col(0).cwiseAbs().sum(), kBalanceTol * weight);
+    // No penetration, no tension, complementarity on every row.
+    EXPECT_LT(r.max_penetration, kPenetrationTol * 0.02);
+    const auto& set = r.solve.constraints;
+    for (Index k = 0; k < set.size(); ++k) {
+        if (set.kinds[static_cast<size_t>(k)] != constraints::ConstraintKind::Unilateral) continue;
+        EXPECT_GE(r.solve.lambda[k], 0.0) << "row " << k;
+        EXPECT_GE(set.violation[k], -kPenetrationTol * 0.02) << "row " << k;
+        EXPECT_LE(std::abs(r.solve.lambda[k] * set.violation[k]), 1e-12 * weight * 0.02) << "row " << k;
+    }
+}
+
+// With nu = 0 the exact state is uniaxial, sigma_yy = -rho g (h - y), so the base pressure is
+// rho g h everywhere. (With nu > 0 it is not: the lateral expansion, larger at the bottom,
+// would curve the base, which the flat plane prevents, so the pressure peaks mid-base.)
+// Linear tets reproduce it to O(h): the error must fall under refinement and end below 1 %.
+TEST(ContactSimulation, BlockOnPlanePressureConvergesToRhoGH) {
+    double previous = 1.0;
+    for (const int n : {5, 9, 17}) {
+        const SimulationScene s = block_on_plane(n, 0.0);
+        const SimulationResult r = run_simulation(s);
+        ASSERT_TRUE(r.solve.converged) << r.solve.message;
+        const double error = worst_pressure_error(s, r, n);
+        std::cout << "block on plane, " << n << " nodes across: worst pressure error " << error << "\n";
+        EXPECT_LT(error, previous);
+        previous = error;
+    }
+    EXPECT_LT(previous, 0.01);
+}
+
+SimulationScene scenario_two() {
+    SimulationScene s;
+    s.mesh = mesh::make_paper_beam();
+    s.material = fem::Material{5000.0, 0.45, 1000.0};
+    s.gravity = Vec3(0, -9.81, 0);
+    s.fixed.push_back(BoxSelector{Vec3(-1, -1, 0), Vec3(1, 1, 0)});
+    s.obstacles.push_back(PlaneObstacle{Vec3(0, -0.001, 0), Vec3::UnitY()});
+    RigidBox cube;
+    cube.name = "cube";
+    cube.mass = 0.006;
+    cube.shape.center = Vec3(0.005, 0.015, 0.045);
+    cube.shape.half_extents = Vec3::Constant(0.004);
+    cube.free_axes = {false, true, false};
+    s.rigid_bodies.push_back(cube);
+    return s;
+}
+
+class ScenarioTwo : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() { s_result = new SimulationResult(run_simulation(scenario_two())); }
+    static void TearDownTestSuite() { delete s_result; }
+    static SimulationResult* s_result;
+};
+SimulationResult* ScenarioTwo::s_result = nullptr;
+
+TEST_F(ScenarioTwo, CubeIsAtRestAndCarriedByTheBeam) {
+    const SimulationResult& r = *s_result;
+    ASSERT_TRUE(r.solve.converged) << r.solve.message;
+    ASSERT_EQ(r.bodies.size(), 1u);
+    const RigidBodyState& cube = r.bodies[0];
+    EXPECT_LT(cube.last_step.norm(), 1e-9);
+    EXPECT_EQ(cube.velocity.norm(), 0.0);
+    EXPECT_LT(std::abs(cube.contact_force.y() - cube.weight) / cube.weight, kScenarioTol);
+    // It came down onto the sagging top face (which starts at y = 0.01).
+    EXPECT_LT(cube.center.y(), 0.014);
+    EXPECT_GT(cube.center.y(), 0.004);
+}
+
+TEST_F(ScenarioTwo, SupportsCarryTheWeightOfBeamAndCube) {
+    const SimulationResult& r = *s_result;
+    const double beam = r.total_weight, cube = r.total_body_weight;
+    // Forces on the mesh from fixed nodes and the plane (upwards), and from the cube (downwards).
+    Vec3 supports = r.fixed_force.colwise().sum().transpose();
+    Vec3 under_cube = Vec3::Zero();
+    for (Index i = 0; i < r.contact_force.rows(); ++i) {
+        if (r.contact_force(i, 1) > 0.0) supports += r.contact_force.row(i).transpose();
+        else under_cube += r.contact_force.row(i).transpose();
+    }
+    EXPECT_LT(std::abs(supports.y() - (beam + cube)) / (beam + cube), kScenarioTol);
+    EXPECT_LT(std::abs(-under_cube.y() - cube) / cube, kScenarioTol);
+    EXPECT_GT(r.contacts, 20);
+}
+
+TEST_F(ScenarioTwo, ContactNodesLieOnTheirObstacleWithoutTension) {
+    const SimulationResult& r = *s_result;
+    const auto& set = r.solve.constraints;
+    Index contacts = 0;
+    for (Index k = 0; k < set.size(); ++k) {
+        if (set.kinds[static_cast<size_t>(k)] != constraints::ConstraintKind::Unilateral) continue;
+        EXPECT_GE(r.solve.lambda[k], 0.0);
+        if (r.solve.lambda[k] > 0.0) {
+            ++contacts;
+            EXPECT_LT(std::abs(set.violation[k]), 1e-9) << "contact row " << k << " is not on its obstacle";
+        }
+    }
+    EXPECT_EQ(contacts, r.contacts);
+    EXPECT_LT(r.max_penetration, kPenetrationTol * 0.06);
+    EXPECT_GE(r.solve.positions.col(1).minCoeff(), -0.001 - 1e-9);  // nothing below the plane
+}
+
+TEST(ContactSimulation, BodyThatNeverComesToRestIsReported) {
+    SimulationScene s = scenario_two();
+    s.rigid_bodies[0].shape.center = Vec3(0.05, 0.015, 0.045);  // beside the beam: falls forever
+    s.solver.max_iterations = 8;
+    const SimulationResult r = run_simulation(s);
+    EXPECT_FALSE(r.solve.converged);
+    EXPECT_NE(r.solve.message.find("'cube' does not come to rest"), std::string::npos) << r.solve.message;
+}
+
+TEST(ContactSimulation, InvalidBodyIsAnError) {
+    SimulationScene s = scenario_two();
+    s.rigid_bodies[0].mass = 0.0;
+    EXPECT_THROW(run_simulation(s), Error);
+}
+
+}  // namespace
+}  // namespace bcid::simulation
