@@ -17,12 +17,13 @@ namespace bcid::test {
 /// `radius` (m) about the origin, faces outward.
 inline mesh::SurfaceMesh icosphere(int levels, double radius = 1.0) {
     const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-    std::vector<Vec3> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                           {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+    std::vector<Vec3> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
+                           {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
+                           {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
     std::vector<std::array<int, 3>> f = {
-        {0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+        {0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
         {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-        {3, 8, 9},  {4, 9, 5},  {2, 4, 11},  {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+        {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
     for (Vec3& p : v) p.normalize();
     for (int level = 0; level < levels; ++level) {
         std::map<std::pair<int, int>, int> midpoints;
@@ -50,7 +51,8 @@ inline mesh::SurfaceMesh icosphere(int levels, double radius = 1.0) {
     for (size_t i = 0; i < v.size(); ++i) s.positions.row(static_cast<Index>(i)) = radius * v[i];
     s.faces.resize(static_cast<Index>(f.size()), 3);
     for (size_t i = 0; i < f.size(); ++i)
-        for (int a = 0; a < 3; ++a) s.faces(static_cast<Index>(i), a) = f[i][static_cast<size_t>(a)];
+        for (int a = 0; a < 3; ++a)
+            s.faces(static_cast<Index>(i), a) = f[i][static_cast<size_t>(a)];
     return s;
 }
 

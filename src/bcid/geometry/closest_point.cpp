@@ -55,6 +55,8 @@ using Mat2 = Eigen::Matrix2d;
 // Sufficient decrease of the backtracking line search, and its number of halvings.
 constexpr double kArmijo = 1e-4;
 constexpr int kMaxHalvings = 60;
+// Newton steps shorter than this (barycentric units) skip the line search.
+constexpr double kShortStep = 1e-7;
 
 // In (u, v) = (w1, w2): inward normal of the constraint w_k >= 0 (w0 = 1 - u - v) and the
 // direction along the edge w_k = 0 (it leaves w_k unchanged exactly).
@@ -141,14 +143,17 @@ Solve projected_newton(const PnPatch& patch, const Vec3& q, const Vec3& start, i
             if (steepest == 0.0) return {w, f, it, true};
             d = newton_along(along, g, H, Hgn);
         } else if (zeros == 1) {
+            // On edge k: slide along it until stationary there, and only then leave it if the
+            // gradient points into the triangle (releasing earlier zigzags between edge and
+            // interior).
             int k = 0;
             w.minCoeff(&k);
-            if (kInward[k].dot(g) < 0) {  // -g points into the triangle: leave the edge
+            d = newton_along(kAlong[k], g, H, Hgn);
+            if (d.cwiseAbs().maxCoeff() <= tolerance) {
+                if (!(kInward[k].dot(g) < 0)) return {w, f, it, true};  // KKT point on the edge
                 d = newton_2d(g, H, Hgn);
                 if (!(kInward[k].dot(d) > 0))
                     d = -g / std::max(Hgn.trace(), std::numeric_limits<double>::min());
-            } else {
-                d = newton_along(kAlong[k], g, H, Hgn);
             }
         } else {
             d = newton_2d(g, H, Hgn);
@@ -162,15 +167,20 @@ Solve projected_newton(const PnPatch& patch, const Vec3& q, const Vec3& start, i
             const bool clamped = alpha == alpha_max;
             const Vec3 w_new = moved(w, d, alpha, clamped ? hit : -1);
             const double f_new = 0.5 * (patch_position(patch, w_new) - q).squaredNorm();
-            if (!(f_new <= f + kArmijo * alpha * slope)) continue;
+            // Short steps are taken whole: there the decrease of f is below its rounding, while
+            // the gradient, and so the Newton step, still has its digits.
+            const bool short_step = alpha * d.cwiseAbs().maxCoeff() <= kShortStep;
+            if (!(f_new <= f + kArmijo * alpha * slope) && !short_step) continue;
             accepted = true;
             const double step = (w_new - w).cwiseAbs().maxCoeff();
+            if (step == 0.0) return {w, f, it + 1, true};  // below the resolution of w
             w = w_new;
             jet = patch_jet(patch, w);
             r = jet.position - q;
             f = 0.5 * r.squaredNorm();
-            // A step onto a new edge or vertex continues there, however short it was.
-            if (step <= tolerance && !clamped) return {w, f, it + 1, true};
+            // Converged inside; on an edge or vertex the next pass checks whether to leave it,
+            // and a step onto a new edge or vertex continues there, however short it was.
+            if (step <= tolerance && !clamped && zeros == 0) return {w, f, it + 1, true};
         }
         if (!accepted) return {w, f, it + 1, true};  // no measurable decrease: rounding floor
     }

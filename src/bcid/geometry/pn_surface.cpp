@@ -11,7 +11,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <tuple>
+#include <cstdint>
+#include <utility>
 
 namespace bcid::geometry {
 
@@ -19,25 +20,27 @@ namespace {
 
 // Neighbour across each edge; edge k of a face is opposite its local vertex k (where w_k = 0).
 std::vector<std::array<int, 3>> edge_neighbours(const MatX3i& faces) {
-    std::vector<std::tuple<int, int, int, int>> edges;  // (low vertex, high vertex, face, k)
+    // (edge key from its two vertices, 3 face + k), sorted so that an edge's faces are adjacent.
+    std::vector<std::pair<std::uint64_t, Index>> edges;
     edges.reserve(static_cast<size_t>(faces.rows()) * 3);
     for (Index f = 0; f < faces.rows(); ++f)
         for (int k = 0; k < 3; ++k) {
-            const int a = faces(f, (k + 1) % 3), b = faces(f, (k + 2) % 3);
-            edges.emplace_back(std::min(a, b), std::max(a, b), static_cast<int>(f), k);
+            const auto a = static_cast<std::uint32_t>(faces(f, (k + 1) % 3));
+            const auto b = static_cast<std::uint32_t>(faces(f, (k + 2) % 3));
+            const std::uint64_t key = (std::uint64_t{std::min(a, b)} << 32) | std::max(a, b);
+            edges.emplace_back(key, 3 * f + k);
         }
     std::sort(edges.begin(), edges.end());
     std::vector<std::array<int, 3>> neighbours(static_cast<size_t>(faces.rows()), {-1, -1, -1});
     for (size_t i = 0; i < edges.size();) {
         size_t j = i;
-        while (j < edges.size() && std::get<0>(edges[j]) == std::get<0>(edges[i]) &&
-               std::get<1>(edges[j]) == std::get<1>(edges[i]))
-            ++j;
+        while (j < edges.size() && edges[j].first == edges[i].first) ++j;
         if (j - i == 2) {  // open (1) and non-manifold (> 2) edges keep -1
-            const auto [a0, b0, f0, k0] = edges[i];
-            const auto [a1, b1, f1, k1] = edges[i + 1];
-            neighbours[static_cast<size_t>(f0)][static_cast<size_t>(k0)] = f1;
-            neighbours[static_cast<size_t>(f1)][static_cast<size_t>(k1)] = f0;
+            const Index e0 = edges[i].second, e1 = edges[i + 1].second;
+            neighbours[static_cast<size_t>(e0 / 3)][static_cast<size_t>(e0 % 3)] =
+                static_cast<int>(e1 / 3);
+            neighbours[static_cast<size_t>(e1 / 3)][static_cast<size_t>(e1 % 3)] =
+                static_cast<int>(e0 / 3);
         }
         i = j;
     }
@@ -114,20 +117,23 @@ ClosestPoint PnSurface::closest_point(const Vec3& q) const {
     };
     m_bvh.nearest(q, [&](Index f, double& best_sq) {
         const auto fi = static_cast<size_t>(f);
-        const Vec3 p0 = corner(f, 0), p1 = corner(f, 1), p2 = corner(f, 2);
-        const TriangleClosestPoint flat = closest_point_on_triangle(q, p0, p1, p2);
         if (!pn) {
+            const TriangleClosestPoint flat =
+                closest_point_on_triangle(q, corner(f, 0), corner(f, 1), corner(f, 2));
             if (flat.squared_distance < best_sq) {
                 best_sq = flat.squared_distance;
                 record(f, flat.barycentric, flat.point);
             }
             return;
         }
+        const PnPatch& patch = m_patches[fi];  // its first three control points are p0, p1, p2
+        const TriangleClosestPoint flat =
+            closest_point_on_triangle(q, patch.control[0], patch.control[1], patch.control[2]);
         // |q - P(w)| >= |q - L(w)| - |P(w) - L(w)| >= flat distance - bulge: a lower bound.
         const double lower = std::sqrt(flat.squared_distance) - m_bulge[fi];
         if (lower > 0 && lower * lower >= best_sq) return;
         const PatchClosestPoint c =
-            closest_point_on_patch(m_patches[fi], q, flat.barycentric, m_options.newton);
+            closest_point_on_patch(patch, q, flat.barycentric, m_options.newton);
         if (c.squared_distance < best_sq) {
             best_sq = c.squared_distance;
             record(f, c.barycentric, c.point);

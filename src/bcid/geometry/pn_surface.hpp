@@ -67,8 +67,10 @@ public:
     /// leaves the surface unchanged.
     void update(const MatX3& positions);
 
-    /// Closest point on the surface of q (m); throws bcid::Error if q is not finite. Exact
-    /// over the faces: a face is skipped only if a lower bound on its distance exceeds the best.
+    /// Closest point on the surface of q (m); throws bcid::Error if q is not finite. A face is
+    /// skipped only if a lower bound on its patch's distance (its control-net box, then the
+    /// flat triangle's distance less the patch's bulge) is no better than the best found, so
+    /// the search is exact up to the patch Newton (closest_point_on_patch) on each candidate.
     [[nodiscard]] ClosestPoint closest_point(const Vec3& q) const;
 
     /// Closest points of the queries (#Q x 3, m), in parallel; the same as closest_point row by

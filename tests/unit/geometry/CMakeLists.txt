@@ -1,1 +1,9 @@
 # tests of bcid::geometry (PN surface, closest point, BVH)
+target_sources(bcid_tests PRIVATE
+    test_aabb.cpp
+    test_bvh.cpp
+    test_degenerate_triangle.cpp
+    test_vertex_normals.cpp
+    test_pn_triangle.cpp
+    test_closest_point.cpp
+    test_pn_surface.cpp)

@@ -35,8 +35,8 @@ TEST(Aabb, SquaredDistanceIsZeroInsideAndEuclideanOutside) {
     box.expand(Vec3(1, 2, 3));
     EXPECT_EQ(squared_distance(box, Vec3(0.5, 1, 1)), 0.0);
     EXPECT_EQ(squared_distance(box, Vec3(1, 2, 3)), 0.0);
-    EXPECT_NEAR(squared_distance(box, Vec3(2, 1, 1)), 1.0, kTol);        // face region
-    EXPECT_NEAR(squared_distance(box, Vec3(2, 3, 1)), 2.0, kTol);        // edge region
+    EXPECT_NEAR(squared_distance(box, Vec3(2, 1, 1)), 1.0, kTol);          // face region
+    EXPECT_NEAR(squared_distance(box, Vec3(2, 3, 1)), 2.0, kTol);          // edge region
     EXPECT_NEAR(squared_distance(box, Vec3(-1, -2, 5)), 1 + 4 + 4, kTol);  // corner region
 }
 

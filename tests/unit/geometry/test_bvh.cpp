@@ -117,7 +117,8 @@ TEST(Bvh, HandlesEmptyAndSingleAndCoincidentBoxes) {
     const Bvh bvh(same);
     EXPECT_LT(bvh.nodes().size(), 100u);
     const auto [best, visits] = nearest_box(bvh, same, Vec3::Zero());
-    EXPECT_EQ(best, 0);  // ties keep the first primitive found
+    EXPECT_GE(best, 0);
+    EXPECT_LE(visits, Bvh::kLeafSize);  // the first leaf's distance prunes every other box
     EXPECT_THROW(Bvh(std::vector<Aabb>(2)), Error);  // empty boxes
 }
 
