@@ -33,14 +33,21 @@ void BM_DelassusOperator(benchmark::State& state) {
     K.makeCompressed();
     linalg::SparseSolver solver;
     if (!solver.factorize(K).success) state.SkipWithError("factorisation failed");
+    // Rows on the boundary nodes, one axis each, a second and third axis per node once every
+    // boundary node has one (so 10k rows fit on the ~5k boundary nodes).
+    std::vector<Index> boundary;
+    for (Index i = 0; i < m.num_nodes(); ++i) {
+        const Vec3 x = m.rest_positions.row(i);
+        if (x.x() < 1e-9 || x.x() > 0.01 - 1e-9 || x.y() < 1e-9 || x.y() > 0.01 - 1e-9 ||
+            x.z() < 1e-9 || x.z() > 0.06 - 1e-9)
+            boundary.push_back(i);
+    }
     std::vector<Triplet> t;
     Index row = 0;
-    for (Index i = 0; i < m.num_nodes() && row < rows; ++i) {
-        const Vec3 x = m.rest_positions.row(i);
-        const bool surface = x.x() < 1e-9 || x.x() > 0.01 - 1e-9 || x.y() < 1e-9 || x.y() > 0.01 - 1e-9;
-        if (!surface) continue;
-        t.emplace_back(static_cast<int>(row), static_cast<int>(3 * i + row % 3), 1.0);
-        ++row;
+    for (; row < rows && row < 3 * static_cast<Index>(boundary.size()); ++row) {
+        const Index k = row % static_cast<Index>(boundary.size());
+        const Index axis = (row / static_cast<Index>(boundary.size()) + k) % 3;
+        t.emplace_back(static_cast<int>(row), static_cast<int>(3 * boundary[static_cast<size_t>(k)] + axis), 1.0);
     }
     SparseRowMatrix J(row, model.num_dofs());
     J.setFromTriplets(t.begin(), t.end());
@@ -53,7 +60,7 @@ void BM_DelassusOperator(benchmark::State& state) {
 }
 
 BENCHMARK(BM_ScenarioTwoFullSolve)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_DelassusOperator)->Args({1000, 128})->Args({1000, 512})->Args({1000, 1000})->Args({5000, 128})->Args({5000, 512})->Args({10000, 512})->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_DelassusOperator)->Args({1000, 128})->Args({1000, 512})->Args({5000, 512})->Args({10000, 512})->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace
 }  // namespace bcid::bench

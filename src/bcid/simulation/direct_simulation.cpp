@@ -134,6 +134,20 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
         out.total_body_weight += state.weight;
         out.bodies.push_back(state);
     }
+    if (!out.solve.converged)
+        for (Index b = 0; b < nb; ++b) {
+            // A body whose weight no contact balances has not come to rest: say which one.
+            const RigidBodyState& state = out.bodies[static_cast<size_t>(b)];
+            const Vec3 unbalanced = scene.rigid_bodies[static_cast<size_t>(b)].mass * scene.gravity + state.contact_force;
+            Vec3 free_unbalanced = unbalanced;
+            for (int a = 0; a < 3; ++a)
+                if (!scene.rigid_bodies[static_cast<size_t>(b)].free_axes[static_cast<size_t>(a)]) free_unbalanced[a] = 0.0;
+            if (free_unbalanced.norm() > 1e-3 * std::max(state.weight, 1e-300))
+                out.solve.message += fmt::format(
+                    "; rigid body '{}' does not come to rest: {:.3e} N of its {:.3e} N weight is not "
+                    "carried by contacts (last step {:.3e} m); is it above the mesh?",
+                    state.name, free_unbalanced.norm(), state.weight, state.last_step.norm());
+        }
     out.total_weight = (model.lumped_masses().sum() * scene.gravity).norm();
     out.total_constraint_force = out.constraint_force.colwise().sum().transpose();
     out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
