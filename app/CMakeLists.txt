@@ -5,10 +5,12 @@ find_package(spdlog REQUIRED)
 add_library(bcid_app_lib STATIC
     config/parse_scene.cpp
     config/json_reader.cpp
+    config/parse_registration.cpp
     commands/common.cpp
     commands/info.cpp
     commands/mesh.cpp
-    commands/simulate.cpp)
+    commands/simulate.cpp
+    commands/register.cpp)
 target_include_directories(bcid_app_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bcid_app_lib
     PUBLIC bcid::bcid nlohmann_json::nlohmann_json CLI11::CLI11 spdlog::spdlog

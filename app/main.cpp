@@ -36,7 +36,35 @@ int main(int argc, char** argv) {
     sim_cmd->add_option("--length-unit", simulate.length_unit, "Override the scene's length_unit")->check(units);
     sim_cmd->add_flag("-q,--quiet", simulate.quiet, "No progress on stderr");
 
+    RegisterOptions reg;
+    RegisterFlags& rf = reg.flags;
+    auto* reg_cmd = app.add_subcommand("register", "Register a tet mesh onto a target surface and identify its boundary conditions");
+    reg_cmd->add_option("config", rf.config, "Registration JSON file (flags override it)");
+    reg_cmd->add_option("--out", reg.out, "Output directory")->required();
+    reg_cmd->add_option("--source", rf.source, "Source tetrahedral mesh");
+    reg_cmd->add_option("--target", rf.target, "Target surface");
+    reg_cmd->add_option("--length-unit", rf.length_unit, "Unit of both files")->check(units);
+    reg_cmd->add_option("--source-length-unit", rf.source_length_unit, "Unit of the source")->check(units);
+    reg_cmd->add_option("--target-length-unit", rf.target_length_unit, "Unit of the target")->check(units);
+    reg_cmd->add_option("--young-modulus", rf.young_modulus, "E (Pa)");
+    reg_cmd->add_option("--poisson-ratio", rf.poisson_ratio, "nu");
+    reg_cmd->add_option("--density", rf.density, "rho (kg/m^3)");
+    reg_cmd->add_option("--gravity", rf.gravity, "Gravity GX GY GZ (m/s^2)")->expected(3);
+    reg_cmd->add_option("--method", rf.method, "constraint (default) or penalty")->check(CLI::IsMember({"constraint", "penalty"}));
+    reg_cmd->add_option("--penalty-stiffness", rf.penalty_stiffness, "Penalty stiffness per row (N/m)");
+    reg_cmd->add_option("--constraint", rf.constraint, "bilateral (default) or unilateral")->check(CLI::IsMember({"bilateral", "unilateral"}));
+    reg_cmd->add_option("--surface", rf.surface, "pn (default) or flat")->check(CLI::IsMember({"pn", "flat"}));
+    reg_cmd->add_option("--sharp-rule", rf.sharp_rule, "face_normals (default), vertex_normal or hold")
+        ->check(CLI::IsMember({"face_normals", "vertex_normal", "hold"}));
+    reg_cmd->add_option("--sharp-angle", rf.sharp_angle_deg, "Sharp-feature angle (degrees, default 45)");
+    reg_cmd->add_option("--control-stride", rf.control_stride, "Use every n-th target vertex");
+    reg_cmd->add_option("--compliance", rf.compliance, "Compliance of each row (m/N, default 0)");
+    reg_cmd->add_option("--max-iterations", rf.max_iterations, "Newton iteration cap");
+    reg_cmd->add_flag("--align", rf.align, "Rigid ICP pre-alignment of the target");
+    reg_cmd->add_flag("-q,--quiet", reg.quiet, "No progress on stderr");
+
     CLI11_PARSE(app, argc, argv);
+    if (reg_cmd->parsed()) return run_register(reg);
     if (info_cmd->parsed()) return run_info(info);
     if (beam_cmd->parsed()) return run_mesh_beam(beam);
     if (sim_cmd->parsed()) return run_simulate(simulate);

@@ -2,6 +2,8 @@
 // an exit code (see ExitCode in common.hpp).
 #pragma once
 
+#include "config/parse_registration.hpp"
+
 #include <array>
 #include <optional>
 #include <string>
@@ -35,5 +37,13 @@ struct SimulateOptions {
     bool quiet = false;
 };
 int run_simulate(const SimulateOptions& options);
+
+/// Options of `bcid register [CONFIG.json]`.
+struct RegisterOptions {
+    RegisterFlags flags;
+    std::string out;
+    bool quiet = false;
+};
+int run_register(const RegisterOptions& options);
 
 }  // namespace bcid::app

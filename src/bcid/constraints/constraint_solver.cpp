@@ -12,10 +12,6 @@ namespace bcid::constraints {
 
 namespace {
 
-bool is_rigid_bilateral(const ConstraintSet& set, Index i) {
-    return set.kinds[static_cast<size_t>(i)] == ConstraintKind::Bilateral &&
-           set.compliance_of(i) == 0.0;
-}
 
 // J^T diag(rho) J over the rows with rho_i > 0 (same pattern every time for the same rows).
 SparseMatrix augmentation_term(const ConstraintSet& set, const VecX& rho) {
@@ -43,14 +39,16 @@ void add_in_place(SparseMatrix& K, const SparseMatrix& B) {
 struct CgResult {
     VecX lambda;
     ConstraintSolveReport report;
+    double reduction = 1.0;  ///< final / initial residual norm
 };
 
 // Conjugate gradients on W x = rhs with W v = J K^-1 J^T v applied through the factorisation.
+// (W + diag(c)) x = rhs, with W v = J K^-1 J^T v applied through the factorisation.
 CgResult conjugate_gradient_on_w(const linalg::SparseSolver& solver, const SparseRowMatrix& J,
-                                 const VecX& rhs, const ConstraintSolverOptions& options,
-                                 const VecX& x0) {
+                                 const VecX& compliance, const VecX& rhs,
+                                 const ConstraintSolverOptions& options, const VecX& x0) {
     const auto apply_w = [&](const VecX& v) -> VecX {
-        return J * solver.solve(VecX(J.transpose() * v));
+        return J * solver.solve(VecX(J.transpose() * v)) + compliance.cwiseProduct(v);
     };
     CgResult out;
     out.lambda = x0.size() == rhs.size() ? x0 : VecX::Zero(rhs.size());
@@ -60,6 +58,9 @@ CgResult conjugate_gradient_on_w(const linalg::SparseSolver& solver, const Spars
     const double tol_v = options.gauss_seidel.violation_tolerance;
     const double tol_rel = options.gauss_seidel.relative_tolerance;
     out.report.violation = res.size() ? res.cwiseAbs().maxCoeff() : 0.0;
+    const double rr0 = rr;
+    double best_rr = rr;
+    Index since_best = 0;
     for (Index it = 1; it <= options.cg_max_iterations && rr > 0.0; ++it) {
         const VecX q = apply_w(p);
         const double pq = p.dot(q);
@@ -75,10 +76,19 @@ CgResult conjugate_gradient_on_w(const linalg::SparseSolver& solver, const Spars
             scale > 0.0 ? std::abs(alpha) * p.cwiseAbs().maxCoeff() / scale : 0.0;
         // As for Gauss-Seidel: the violation and the change of lambda must both be small.
         if (out.report.violation <= tol_v && out.report.relative_change <= tol_rel) break;
+        // Rows that contradict each other (an infeasible linearisation) leave a residual CG
+        // cannot remove: stop when it has not halved in 20 iterations.
+        if (rr_new < 0.25 * best_rr) {
+            best_rr = rr_new;
+            since_best = 0;
+        } else if (++since_best >= 20 && rr_new > 1e-24 * rr0) {
+            break;
+        }
         p = res + (rr_new / rr) * p;
         rr = rr_new;
     }
     out.report.converged = out.report.violation <= tol_v;
+    out.reduction = rr0 > 0.0 ? std::sqrt(res.squaredNorm() / rr0) : 0.0;
     return out;
 }
 
@@ -93,15 +103,22 @@ ConstrainedStep constrained_step(SparseMatrix& K, const VecX& r, const Constrain
     ConstrainedStep step;
     const Index m = set.size();
 
-    // Augment K with J^T D J and r with -J^T D g: adds J^T D (J dx + g) = J^T D w, which is
-    // zero on rigid bilateral rows and is folded into the multipliers of unilateral rows.
+    // Augment K with J^T D J and r with -J^T D g: adds J^T D (J dx + g) = J^T D w. The solver's
+    // multipliers are then lambda = lambda_true + D w: equal on rigid bilateral rows (w = 0),
+    // (1 - rho c) lambda_true on compliant rows (w = -c lambda_true, so they see the compliance
+    // c / (1 - rho c)), and projected as lambda_true on unilateral rows.
     const double scale = K.diagonal().mean();
     VecX rho = VecX::Zero(m);
+    VecX compliance = VecX::Zero(m);
     for (Index i = 0; i < m; ++i) {
-        if (is_rigid_bilateral(set, i)) rho[i] = options.augmentation * scale;
-        else if (set.kinds[static_cast<size_t>(i)] == ConstraintKind::Unilateral &&
-                 set.compliance_of(i) == 0.0 && set.violation[i] < options.augmentation_gap)
+        const double c = set.compliance_of(i);
+        if (set.kinds[static_cast<size_t>(i)] == ConstraintKind::Bilateral) {
+            rho[i] = options.augmentation * scale;
+            if (c > 0.0) rho[i] = std::min(rho[i], 0.5 / c);
+        } else if (c == 0.0 && set.violation[i] < options.augmentation_gap) {
             rho[i] = options.unilateral_augmentation * scale;
+        }
+        compliance[i] = c > 0.0 ? c / (1.0 - rho[i] * c) : 0.0;
     }
     VecX r_aug = r;
     if (m > 0 && rho.maxCoeff() > 0.0) {
@@ -124,20 +141,27 @@ ConstrainedStep constrained_step(SparseMatrix& K, const VecX& r, const Constrain
     std::vector<char> inactive;
     ConstraintStrategy strategy = options.strategy;
     if (strategy == ConstraintStrategy::Auto) {
-        bool all_rigid = true;
-        for (Index i = 0; i < m; ++i) all_rigid = all_rigid && is_rigid_bilateral(set, i);
-        strategy = all_rigid ? ConstraintStrategy::MatrixFree : ConstraintStrategy::Assembled;
+        bool all_bilateral = true;
+        for (Index i = 0; i < m; ++i)
+            all_bilateral = all_bilateral && set.kinds[static_cast<size_t>(i)] == ConstraintKind::Bilateral;
+        strategy = all_bilateral ? ConstraintStrategy::MatrixFree : ConstraintStrategy::Assembled;
     }
     if (strategy == ConstraintStrategy::MatrixFree) {
         for (Index i = 0; i < m; ++i)
-            if (!is_rigid_bilateral(set, i))
-                fail("the matrix-free constraint solver takes only bilateral rows without "
-                     "compliance (row {} is not)", i);
-        // 3-4. W lambda = -g_free by conjugate gradients (W symmetric positive definite).
-        CgResult cg = conjugate_gradient_on_w(solver, set.jacobian, -g_free, options, lambda_warm_start);
-        step.lambda = std::move(cg.lambda);
+            if (set.kinds[static_cast<size_t>(i)] != ConstraintKind::Bilateral)
+                fail("the matrix-free constraint solver takes only bilateral rows (row {} is not)", i);
+        // 3-4. (W + C) lambda = -g_free by conjugate gradients (symmetric positive definite).
+        CgResult cg = conjugate_gradient_on_w(solver, set.jacobian, compliance, -g_free, options,
+                                              lambda_warm_start);
         step.report = cg.report;
         step.matrix_free = true;
+        // If the rows cannot all be met (they contradict each other, as early bindings of a
+        // registration can), keep the warm-start multipliers: the step is then the exact
+        // solution of the rows softened by the augmentation (compliance 1 / rho) around them,
+        // and the multipliers move by -rho w below (an augmented-Lagrangian update).
+        const bool usable = cg.report.converged || cg.reduction <= 1e-8;
+        step.lambda = usable ? std::move(cg.lambda)
+                      : lambda_warm_start.size() == m ? lambda_warm_start : VecX::Zero(m);
     } else {
         // 3-4. Assembled W, projected Gauss-Seidel (augmented unilateral rows project
         // lambda - rho w onto >= 0).
@@ -145,7 +169,7 @@ ConstrainedStep constrained_step(SparseMatrix& K, const VecX& r, const Constrain
         for (Index i = 0; i < m; ++i)
             if (set.kinds[static_cast<size_t>(i)] == ConstraintKind::Unilateral) rho_unilateral[i] = rho[i];
         const MatX W = delassus_operator(solver, set.jacobian, options.delassus_block);
-        GaussSeidelResult gs = projected_gauss_seidel(W, g_free, set.kinds, set.compliance,
+        GaussSeidelResult gs = projected_gauss_seidel(W, g_free, set.kinds, compliance,
                                                       options.gauss_seidel, lambda_warm_start,
                                                       rho_unilateral);
         step.lambda = std::move(gs.lambda);
@@ -153,7 +177,7 @@ ConstrainedStep constrained_step(SparseMatrix& K, const VecX& r, const Constrain
         inactive = std::move(gs.active);
         for (char& a : inactive) a = !a;
     }
-    // 5. Corrective motion, then the physical multipliers lambda_true = lambda - rho w (exactly
+    // 5. Corrective motion, then the physical multipliers lambda_true = lambda - D w (exactly
     // zero on unilateral rows the solver left inactive).
     step.dx += corrective_motion(solver, set.jacobian, step.lambda);
     const VecX w = set.violation + set.jacobian * step.dx;

@@ -12,17 +12,18 @@
 namespace bcid::constraints {
 
 /// How the multipliers are found. Assembled: W built densely (delassus_operator) and solved by
-/// projected Gauss-Seidel (any rows). MatrixFree: conjugate gradients on W lambda = -g with one
-/// K^-1 solve per product (rigid bilateral rows only, any number of them). Auto picks
-/// MatrixFree when every row is bilateral without compliance, else Assembled.
+/// projected Gauss-Seidel (any rows). MatrixFree: conjugate gradients on (W + C) lambda = -g
+/// with one K^-1 solve per product (bilateral rows only, any number of them). Auto picks
+/// MatrixFree when every row is bilateral, else Assembled.
 enum class ConstraintStrategy { Auto, Assembled, MatrixFree };
 
 /// Options of constrained_step.
 struct ConstraintSolverOptions {
     ConstraintStrategy strategy = ConstraintStrategy::Auto;
-    /// rho = augmentation * mean(diag K): rigid bilateral rows add rho J^T J to K, which keeps K
-    /// positive definite when the constraints remove its rigid modes and makes W well
-    /// conditioned; the solution is the same (augmented Lagrangian identity). 0 disables it.
+    /// rho = augmentation * mean(diag K): bilateral rows add rho J^T J to K (rho <= 0.5 / c on
+    /// rows of compliance c), which keeps K positive definite when the constraints remove its
+    /// rigid modes and makes W well conditioned; the solution is the same (augmented
+    /// Lagrangian identity). 0 disables it.
     double augmentation = 1000.0;
     /// The same for unilateral rows without compliance whose gap g is below augmentation_gap:
     /// their multiplier becomes lambda_true + rho w, and Gauss-Seidel projects lambda_true (exact

@@ -106,6 +106,18 @@ Vec3 PnSurface::corner(Index face, int a) const {
 }
 
 ClosestPoint PnSurface::closest_point(const Vec3& q) const {
+    return closest_point_where(q, [](Index) { return true; });
+}
+
+ClosestPoint PnSurface::closest_point(const Vec3& q, const Vec3& normal,
+                                      double min_cosine) const {
+    return closest_point_where(q, [&](Index f) {
+        return m_face_normals[static_cast<size_t>(f)].dot(normal) >= min_cosine;
+    });
+}
+
+template <typename Accept>
+ClosestPoint PnSurface::closest_point_where(const Vec3& q, const Accept& accept) const {
     if (!q.allFinite()) fail("closest point: query ({}, {}, {}) is not finite", q[0], q[1], q[2]);
     const bool pn = m_options.kind == SurfaceKind::Pn;
     Index best_face = -1;
@@ -117,6 +129,7 @@ ClosestPoint PnSurface::closest_point(const Vec3& q) const {
     };
     m_bvh.nearest(q, [&](Index f, double& best_sq) {
         const auto fi = static_cast<size_t>(f);
+        if (!accept(f)) return;
         if (!pn) {
             const TriangleClosestPoint flat =
                 closest_point_on_triangle(q, corner(f, 0), corner(f, 1), corner(f, 2));
@@ -139,9 +152,8 @@ ClosestPoint PnSurface::closest_point(const Vec3& q) const {
             record(f, c.barycentric, c.point);
         }
     });
-    BCID_ASSERT(best_face >= 0, "closest point: the tree returned no face");
-
     ClosestPoint out;
+    if (best_face < 0) return out;  // no face accepted (face = -1)
     out.face = best_face;
     out.barycentric = best_w;
     out.point = best_point;
@@ -176,13 +188,21 @@ ClosestPoint PnSurface::closest_point(const Vec3& q) const {
 }
 
 std::vector<ClosestPoint> PnSurface::closest_points(const MatX3& queries) const {
+    return closest_points(queries, MatX3(), -2.0);
+}
+
+std::vector<ClosestPoint> PnSurface::closest_points(const MatX3& queries, const MatX3& normals,
+                                                    double min_cosine) const {
     for (Index i = 0; i < queries.rows(); ++i)
         if (!queries.row(i).allFinite()) fail("closest points: query {} is not finite", i);
+    const bool filtered = normals.rows() == queries.rows();
     std::vector<ClosestPoint> out(static_cast<size_t>(queries.rows()));
     tbb::parallel_for(tbb::blocked_range<Index>(0, queries.rows(), 64),
                       [&](const tbb::blocked_range<Index>& range) {
                           for (Index i = range.begin(); i != range.end(); ++i)
-                              out[static_cast<size_t>(i)] = closest_point(queries.row(i));
+                              out[static_cast<size_t>(i)] =
+                                  filtered ? closest_point(queries.row(i), normals.row(i), min_cosine)
+                                           : closest_point(queries.row(i));
                       });
     return out;
 }

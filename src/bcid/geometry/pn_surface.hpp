@@ -73,9 +73,19 @@ public:
     /// the search is exact up to the patch Newton (closest_point_on_patch) on each candidate.
     [[nodiscard]] ClosestPoint closest_point(const Vec3& q) const;
 
+    /// Closest point of q (m) among the faces whose flat unit normal n_f has n_f . normal >=
+    /// min_cosine (compatible orientation, as in normal-compatible ICP); face = -1 if none is.
+    [[nodiscard]] ClosestPoint closest_point(const Vec3& q, const Vec3& normal,
+                                             double min_cosine) const;
+
     /// Closest points of the queries (#Q x 3, m), in parallel; the same as closest_point row by
     /// row, whatever the number of threads.
     [[nodiscard]] std::vector<ClosestPoint> closest_points(const MatX3& queries) const;
+    /// The same with a normal per query (#Q x 3, unit): each restricted as closest_point(q,
+    /// normal, min_cosine) does. Without normals (0 rows), unrestricted.
+    [[nodiscard]] std::vector<ClosestPoint> closest_points(const MatX3& queries,
+                                                           const MatX3& normals,
+                                                           double min_cosine) const;
 
     /// The binding row J_i of a closest point, with the vertex normals held fixed: the PN
     /// control points are then linear in the three vertex positions (Flat: W_a = w_a I). The
@@ -106,6 +116,8 @@ public:
     [[nodiscard]] Index num_faces() const { return m_faces.rows(); }
 
 private:
+    template <typename Accept>
+    [[nodiscard]] ClosestPoint closest_point_where(const Vec3& q, const Accept& accept) const;
     void recompute(const MatX3& positions);
     [[nodiscard]] Vec3 corner(Index face, int a) const;
 

@@ -1,0 +1,124 @@
+// bcid register: constraint-based registration and identification of boundary conditions.
+#include "commands/commands.hpp"
+#include "commands/common.hpp"
+#include "config/parse_registration.hpp"
+
+#include <bcid/config.hpp>
+#include <bcid/core/error.hpp>
+#include <bcid/mesh/io/write_mesh.hpp>
+#include <bcid/mesh/io/write_surface.hpp>
+
+#include <chrono>
+
+namespace bcid::app {
+
+namespace {
+
+nlohmann::json vec_json(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+nlohmann::json regions_json(const registration::RegistrationResult& r,
+                            const registration::RegistrationOptions& o) {
+    nlohmann::json j;
+    j["threshold"] = {{"relative_to_max_force_density", o.regions.relative_threshold},
+                      {"absolute_Pa", o.regions.absolute_threshold},
+                      {"kind_fraction", o.regions.kind_fraction}};
+    j["resultant_N"] = vec_json(r.resultant);
+    nlohmann::json regions = nlohmann::json::array();
+    for (const auto& g : r.regions)
+        regions.push_back({{"nodes", g.nodes.size()}, {"area_m2", g.area}, {"centroid_m", vec_json(g.centroid)},
+                           {"resultant_N", vec_json(g.resultant)}, {"mean_pressure_Pa", g.mean_pressure},
+                           {"kind", g.kind}, {"node_ids", g.nodes}});
+    j["regions"] = regions;
+    return j;
+}
+
+nlohmann::json summary_json(const ParsedRegistration& p, const registration::RegistrationResult& r,
+                            double wall) {
+    const auto& s = r.solve;
+    nlohmann::json j;
+    j["bcid_version"] = config::kVersion;
+    j["source"] = p.source_path.string();
+    j["target"] = p.target_path.string();
+    j["method"] = p.options.method == registration::RegistrationMethod::Penalty ? "penalty" : "constraint";
+    if (p.options.method == registration::RegistrationMethod::Penalty) j["penalty_stiffness_N_per_m"] = r.penalty_stiffness;
+    j["constraint"] = p.options.constraint == registration::ConstraintMode::Bilateral ? "bilateral" : "unilateral";
+    j["surface"] = p.options.surface == geometry::SurfaceKind::Pn ? "pn" : "flat";
+    j["sharp_rule"] = registration::to_string(p.options.sharp.rule);
+    j["sharp_angle_deg"] = p.options.sharp.angle_deg;
+    j["nodes"] = p.problem.source.num_nodes();
+    j["elements"] = p.problem.source.num_tets();
+    j["control_points"] = r.control_points.positions.rows();
+    j["sharp_control_points"] = r.sharp_points;
+    j["constraint_rows"] = r.binding.rows.size();
+    j["converged"] = s.converged;
+    if (!s.converged) j["message"] = s.message;
+    j["iterations"] = s.iterations;
+    j["equilibrium_residual_N"] = s.residual;
+    j["relative_residual"] = s.load > 0 ? s.residual / s.load : 0.0;
+    j["max_constraint_violation_m"] = s.violation;
+    j["mean_control_point_distance_m"] = r.mean_distance;
+    j["max_control_point_distance_m"] = r.max_distance;
+    j["identified_resultant_N"] = vec_json(r.resultant);
+    j["total_weight_N"] = r.weight;
+    j["regions"] = r.regions.size();
+    if (r.alignment)
+        j["alignment"] = {{"rms_before_m", r.alignment->initial_rms_distance},
+                          {"rms_after_m", r.alignment->rms_distance},
+                          {"iterations", r.alignment->iterations},
+                          {"translation_m", vec_json(r.alignment->transform.translation)}};
+    j["wall_time_s"] = wall;
+    return j;
+}
+
+}  // namespace
+
+int run_register(const RegisterOptions& options) {
+    const auto start = std::chrono::steady_clock::now();
+    const std::filesystem::path out = options.out;
+    try {
+        const ParsedRegistration parsed = parse_registration(options.flags);
+        const Logger logger = make_stderr_logger(options.quiet);
+        prepare_output_dir(out);
+        remove_stale(out, {"registered.vtu", "control_points.vtp", "boundary_conditions.json", "summary.json"});
+        const registration::RegistrationResult r =
+            registration::register_mesh(parsed.problem, parsed.options, logger);
+        if (r.solve.converged) {
+            mesh::io::MeshArrays a;
+            a.point_arrays.push_back({"displacement", MatX(r.displacement), false});
+            a.point_arrays.push_back({"von_mises", MatX(r.von_mises.nodal), false});
+            a.point_arrays.push_back({"constraint_force", MatX(r.forces.force), false});
+            a.point_arrays.push_back({"force_density", MatX(r.forces.force_density), false});
+            a.cell_arrays.push_back({"von_mises", MatX(r.von_mises.element), false});
+            mesh::io::write_mesh(out / "registered.vtu", r.solve.positions, parsed.problem.source.tets, a);
+            const Index nc = r.control_points.positions.rows();
+            MatX normals(nc, 3);
+            VecX rows(nc);
+            for (Index i = 0; i < nc; ++i) {
+                normals.row(i) = r.binding.closest[static_cast<size_t>(i)].normal.transpose();
+                const auto& d = r.control_points.directions[static_cast<size_t>(i)];
+                rows[i] = d.empty() ? 1.0 : static_cast<double>(d.size());
+            }
+            mesh::io::write_point_cloud(out / "control_points.vtp", r.control_points.positions,
+                                        {{"lambda", MatX(r.point_lambda), false},
+                                         {"normal", normals, false},
+                                         {"force", MatX(r.point_force), false},
+                                         {"distance", MatX(r.point_distance), false},
+                                         {"rows", MatX(rows), true}});
+            write_json(out / "boundary_conditions.json", regions_json(r, parsed.options));
+        }
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        write_json(out / "summary.json", summary_json(parsed, r, wall));
+        if (!r.solve.converged) {
+            print_error(fmt::format("registration did not converge: {}", r.solve.message));
+            return kExitNotConverged;
+        }
+        logger.info("wrote {}/registered.vtu, control_points.vtp, boundary_conditions.json, summary.json ({:.3f} s)",
+                    out.string(), wall);
+        return kExitOk;
+    } catch (const Error& e) {
+        print_error(e.what());
+        return kExitError;
+    }
+}
+
+}  // namespace bcid::app

@@ -1,0 +1,130 @@
+// Registration config parsing: a JSON file, flags on top.
+#include "config/parse_registration.hpp"
+
+#include "config/json_reader.hpp"
+#include "config/parse_scene.hpp"
+
+#include <bcid/core/error.hpp>
+#include <bcid/mesh/io/read_mesh.hpp>
+#include <bcid/mesh/io/read_surface.hpp>
+
+namespace bcid::app {
+
+namespace {
+
+registration::RegistrationMethod parse_method(const std::string& s) {
+    if (s == "constraint") return registration::RegistrationMethod::Constraint;
+    if (s == "penalty") return registration::RegistrationMethod::Penalty;
+    fail("method must be 'constraint' or 'penalty', got '{}'", s);
+}
+registration::ConstraintMode parse_mode(const std::string& s) {
+    if (s == "bilateral") return registration::ConstraintMode::Bilateral;
+    if (s == "unilateral") return registration::ConstraintMode::Unilateral;
+    fail("constraint must be 'bilateral' or 'unilateral', got '{}'", s);
+}
+geometry::SurfaceKind parse_surface(const std::string& s) {
+    if (s == "pn") return geometry::SurfaceKind::Pn;
+    if (s == "flat") return geometry::SurfaceKind::Flat;
+    fail("surface must be 'pn' or 'flat', got '{}'", s);
+}
+
+}  // namespace
+
+ParsedRegistration parse_registration(const RegisterFlags& flags) {
+    ParsedRegistration out;
+    auto& problem = out.problem;
+    auto& o = out.options;
+    std::string source = flags.source, target = flags.target;
+    std::string source_unit = "m", target_unit = "m";
+    bool have_material = false;
+    if (!flags.config.empty()) {
+        const std::filesystem::path path = flags.config;
+        const nlohmann::json json = read_json_file(path.string());
+        const JsonReader r(json, path.string());
+        const auto resolve = [&](const std::string& file) {
+            const std::filesystem::path p = file;
+            return (p.is_absolute() ? p : path.parent_path() / p).string();
+        };
+        if (r.has("source")) source = resolve(r.string("source"));
+        if (r.has("target")) target = resolve(r.string("target"));
+        source_unit = target_unit = r.string("length_unit", "m");
+        source_unit = r.string("source_length_unit", source_unit);
+        target_unit = r.string("target_length_unit", target_unit);
+        if (r.has("material")) {
+            const JsonReader m = r.object("material");
+            problem.material.young_modulus = m.number("young_modulus");
+            problem.material.poisson_ratio = m.number("poisson_ratio");
+            problem.material.density = m.number("density");
+            m.reject_unknown_keys();
+            have_material = true;
+        }
+        problem.gravity = r.vec3("gravity", Vec3::Zero());
+        o.method = parse_method(r.string("method", "constraint"));
+        o.penalty_stiffness = r.number("penalty_stiffness", o.penalty_stiffness);
+        o.constraint = parse_mode(r.string("constraint", "bilateral"));
+        o.surface = parse_surface(r.string("surface", "pn"));
+        o.compliance = r.number("compliance", o.compliance);
+        o.align = r.boolean("align", o.align);
+        if (r.has("sharp_features")) {
+            const JsonReader s = r.object("sharp_features");
+            o.sharp.rule = registration::parse_sharp_rule(s.string("rule", "face_normals"));
+            o.sharp.angle_deg = s.number("angle_deg", o.sharp.angle_deg);
+            s.reject_unknown_keys();
+        }
+        if (r.has("control_points")) {
+            const JsonReader c = r.object("control_points");
+            o.control_stride = c.integer("stride", o.control_stride);
+            c.reject_unknown_keys();
+        }
+        if (r.has("regions")) {
+            const JsonReader g = r.object("regions");
+            o.regions.relative_threshold = g.number("relative_threshold", o.regions.relative_threshold);
+            o.regions.absolute_threshold = g.number("absolute_threshold_pa", o.regions.absolute_threshold);
+            o.regions.kind_fraction = g.number("kind_fraction", o.regions.kind_fraction);
+            g.reject_unknown_keys();
+        }
+        if (r.has("solver")) parse_static_options(r.object("solver"), o.solver);
+        r.reject_unknown_keys();
+    }
+    if (!flags.source.empty()) source = flags.source;
+    if (!flags.target.empty()) target = flags.target;
+    if (flags.length_unit) source_unit = target_unit = *flags.length_unit;
+    if (flags.source_length_unit) source_unit = *flags.source_length_unit;
+    if (flags.target_length_unit) target_unit = *flags.target_length_unit;
+    if (flags.young_modulus) problem.material.young_modulus = *flags.young_modulus;
+    if (flags.poisson_ratio) problem.material.poisson_ratio = *flags.poisson_ratio;
+    if (flags.density) problem.material.density = *flags.density;
+    have_material = have_material || (flags.young_modulus && flags.poisson_ratio && flags.density);
+    if (flags.gravity) {
+        if (flags.gravity->size() != 3) fail("--gravity takes three numbers");
+        problem.gravity = Vec3((*flags.gravity)[0], (*flags.gravity)[1], (*flags.gravity)[2]);
+    }
+    if (flags.method) o.method = parse_method(*flags.method);
+    if (flags.constraint) o.constraint = parse_mode(*flags.constraint);
+    if (flags.surface) o.surface = parse_surface(*flags.surface);
+    if (flags.sharp_rule) o.sharp.rule = registration::parse_sharp_rule(*flags.sharp_rule);
+    if (flags.sharp_angle_deg) o.sharp.angle_deg = *flags.sharp_angle_deg;
+    if (flags.penalty_stiffness) o.penalty_stiffness = *flags.penalty_stiffness;
+    if (flags.compliance) o.compliance = *flags.compliance;
+    if (flags.control_stride) o.control_stride = *flags.control_stride;
+    if (flags.max_iterations) o.solver.max_iterations = *flags.max_iterations;
+    if (flags.align) o.align = true;
+
+    if (source.empty()) fail("register: no source mesh (config 'source' or --source)");
+    if (target.empty()) fail("register: no target surface (config 'target' or --target)");
+    if (!have_material)
+        fail("register: the material is needed (config 'material' or --young-modulus, "
+             "--poisson-ratio and --density)");
+    fem::check_material(problem.material, flags.config.empty() ? "register" : flags.config);
+    if (o.control_stride < 1) fail("register: control point stride must be at least 1");
+    if (o.compliance < 0.0) fail("register: compliance must be non-negative");
+    out.source_path = source;
+    out.target_path = target;
+    problem.source = mesh::io::read_mesh(source, parse_length_unit(source_unit));
+    problem.source_name = source;
+    problem.target = mesh::io::read_surface(target, parse_length_unit(target_unit));
+    problem.target_name = target;
+    return out;
+}
+
+}  // namespace bcid::app

@@ -1,0 +1,39 @@
+// Registration config (bcid register CONFIG.json, or flags) to plain structs.
+#pragma once
+
+#include <bcid/registration/registration.hpp>
+
+#include <filesystem>
+#include <optional>
+#include <string>
+
+namespace bcid::app {
+
+/// Command-line values of `bcid register` that override or replace the config file.
+struct RegisterFlags {
+    std::string config;
+    std::string source, target;
+    std::optional<std::string> length_unit;         ///< both files
+    std::optional<std::string> source_length_unit;  ///< overrides length_unit for the source
+    std::optional<std::string> target_length_unit;
+    std::optional<double> young_modulus, poisson_ratio, density;
+    std::optional<std::vector<double>> gravity;
+    std::optional<std::string> method, constraint, surface, sharp_rule;
+    std::optional<double> sharp_angle_deg, penalty_stiffness, compliance;
+    std::optional<Index> control_stride, max_iterations;
+    bool align = false;
+};
+
+/// A parsed registration: problem, options and where the files came from.
+struct ParsedRegistration {
+    registration::RegistrationProblem problem;
+    registration::RegistrationOptions options;
+    std::filesystem::path source_path, target_path;
+};
+
+/// Reads the config (if given; paths in it are relative to it) and applies the flags; loads the
+/// source mesh and the target surface in their length units. Throws bcid::Error naming the file
+/// and key on any invalid input, or if a required value is missing from both.
+ParsedRegistration parse_registration(const RegisterFlags& flags);
+
+}  // namespace bcid::app

@@ -1,0 +1,7 @@
+target_sources(bcid PRIVATE
+    sharp_features.cpp
+    binding.cpp
+    mesh_features.cpp
+    force_identification.cpp
+    rigid_alignment.cpp
+    registration.cpp)

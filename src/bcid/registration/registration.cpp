@@ -1,0 +1,221 @@
+// The registration loop: bind, build the sliding rows, Newton step with the Schur-complement
+// constraint solve, re-bind, until equilibrium; then read the forces.
+#include <bcid/registration/registration.hpp>
+
+#include <bcid/core/error.hpp>
+#include <bcid/geometry/vertex_normals.hpp>
+#include <bcid/mesh/extract_boundary.hpp>
+
+#include <algorithm>
+#include <chrono>
+
+namespace bcid::registration {
+
+namespace {
+
+double mean_edge_length(const MatX3& x, const MatX3i& faces) {
+    double sum = 0.0;
+    for (Index f = 0; f < faces.rows(); ++f)
+        for (int k = 0; k < 3; ++k) sum += (x.row(faces(f, k)) - x.row(faces(f, (k + 1) % 3))).norm();
+    return sum / static_cast<double>(3 * faces.rows());
+}
+
+double diagonal_of(const MatX3& points) {
+    return (points.colwise().maxCoeff() - points.colwise().minCoeff()).norm();
+}
+
+// Refuses a target in other units or far from the source (unless it is to be aligned).
+void check_overlap(const RegistrationProblem& p, const MatX3& target, const mesh::SurfaceMesh& source,
+                   bool aligned) {
+    const double ds = diagonal_of(source.positions), dt = diagonal_of(target);
+    const double ratio = dt / ds;
+    if (ratio > 5.0 || ratio < 0.2)
+        fail("{}: the target is {:.3g} times the size of the source {} ({:.3g} m vs {:.3g} m): "
+             "are they in different length units? (set the length unit of each)",
+             p.target_name, ratio, p.source_name, dt, ds);
+    if (aligned) return;
+    geometry::PnSurfaceOptions flat;
+    flat.kind = geometry::SurfaceKind::Flat;
+    const geometry::PnSurface surface(source.positions, source.faces, flat);
+    double mean = 0.0;
+    for (const auto& cp : surface.closest_points(target)) mean += std::abs(cp.signed_distance);
+    mean /= static_cast<double>(target.rows());
+    if (mean > 0.25 * ds)
+        fail("{}: the target does not overlap the source {} (mean distance {:.3g} m for a source "
+             "of size {:.3g} m); align them first (align / --align) or check the frames",
+             p.target_name, p.source_name, mean, ds);
+}
+
+}  // namespace
+
+RegistrationResult register_mesh(const RegistrationProblem& problem,
+                                 const RegistrationOptions& options, const Logger& logger) {
+    const auto start = std::chrono::steady_clock::now();
+    mesh::check_closed_manifold(problem.target, problem.target_name);
+    const fem::CorotationalModel model(problem.source, problem.material, problem.source_name);
+    const MatX3& X = model.rest_positions();
+    RegistrationResult out;
+    const mesh::BoundarySurface boundary = mesh::extract_closed_boundary(X, problem.source.tets, problem.source_name);
+    out.boundary_faces = boundary.faces;
+    const mesh::SurfaceMesh source_surface = boundary.compact(X);
+
+    MatX3 target = problem.target.positions;
+    if (options.align) {
+        check_overlap(problem, target, source_surface, true);
+        out.alignment = align_rigidly(problem.target, source_surface);
+        target = out.alignment->transform.apply(target);
+        logger.info("rigid alignment: RMS distance {:.3e} m -> {:.3e} m in {} ICP iterations",
+                    out.alignment->initial_rms_distance, out.alignment->rms_distance,
+                    out.alignment->iterations);
+    }
+    check_overlap(problem, target, source_surface, false);
+
+    // Control points and the directions of their rows.
+    const auto directions = sharp_feature_directions(mesh::SurfaceMesh{target, problem.target.faces}, options.sharp);
+    const Index stride = std::max<Index>(1, options.control_stride);
+    ControlPoints& points = out.control_points;
+    points.positions.resize((target.rows() + stride - 1) / stride, 3);
+    const MatX3 target_normals = geometry::vertex_normals(target, problem.target.faces);
+    points.normals.resize(points.positions.rows(), 3);
+    for (Index i = 0, k = 0; i < target.rows(); i += stride, ++k) {
+        points.positions.row(k) = target.row(i);
+        points.normals.row(k) = target_normals.row(i);
+        points.directions.push_back(directions[static_cast<size_t>(i)]);
+        out.sharp_points += directions[static_cast<size_t>(i)].empty() ? 0 : 1;
+    }
+
+    // Penalty: every row is a spring of stiffness k_p (compliance 1 / k_p). Constraint: rows are
+    // exact (or of the compliance asked for).
+    const double k_rest = model.linear_stiffness().diagonal().mean();
+    const bool penalty = options.method == RegistrationMethod::Penalty;
+    if (penalty) out.penalty_stiffness = options.penalty_stiffness > 0.0 ? options.penalty_stiffness : 10.0 * k_rest;
+    logger.info("{} -> {}: {} nodes, {} tetrahedra, {} control points ({} on sharp features), {} method",
+                problem.source_name, problem.target_name, model.num_nodes(), problem.source.num_tets(),
+                points.positions.rows(), out.sharp_points, penalty ? "penalty" : "constraint");
+
+    geometry::PnSurfaceOptions surface_options;
+    surface_options.kind = options.surface;
+    geometry::PnSurface surface(X, boundary.faces, surface_options);
+    const MeshFeatures features = mesh_features(X, boundary.faces, options.sharp.angle_deg);
+    const double min_cosine = options.normal_compatibility_deg >= 180.0
+                                  ? -2.0
+                                  : std::cos(options.normal_compatibility_deg * 3.14159265358979323846 / 180.0);
+    const double max_correction = options.max_correction > 0.0
+                                      ? options.max_correction
+                                      : 0.25 * mean_edge_length(X, boundary.faces);
+    // Rows for positions x with compliance c; a row further than max_correction from its target
+    // corrects at most that much per Newton step, so that the surface approaches the target
+    // through several re-bindings.
+    const auto make_rows = [&](const MatX3& x, double c) {
+        surface.update(x);
+        out.binding = bind_control_points(surface, points, model.num_dofs(), options.constraint,
+                                          c, min_cosine, max_correction,
+                                          options.sharp.rule == SharpRule::VertexNormal ? nullptr : &features);
+        constraints::ConstraintSet set = out.binding.rows;
+        for (Index i = 0; i < set.size(); ++i)
+            set.violation[i] = std::clamp(set.violation[i], -max_correction, max_correction);
+        return set;
+    };
+    const VecX gravity = model.gravity_forces(problem.gravity);
+
+    // Approach: far from the target, closest-point bindings can contradict each other, which
+    // exact rows cannot absorb. Soft rows (springs of 10 mean diag K, or the penalty stiffness)
+    // always have a solution; iterate them to their equilibrium, close to the target.
+    const double approach_compliance = penalty ? 1.0 / out.penalty_stiffness : 1.0 / (100.0 * k_rest);
+    simulation::StaticOptions approach = options.solver;
+    if (!penalty) {
+        approach.relative_tolerance = std::max(options.solver.relative_tolerance, 1e-6);
+        approach.violation_tolerance = 1e-3 * max_correction;
+    }
+    // The approach binds the other way: every FE surface node slides onto the target surface,
+    // so that no part of the FE surface is left free to wrinkle while the bindings settle.
+    // The target as given (flat triangles), so that its sharp features stay sharp.
+    geometry::PnSurfaceOptions flat_options;
+    flat_options.kind = geometry::SurfaceKind::Flat;
+    const geometry::PnSurface target_surface(target, problem.target.faces, flat_options);
+    const double sharp_cosine = std::cos(options.sharp.angle_deg * 3.14159265358979323846 / 180.0);
+    const std::vector<Index> surface_nodes(boundary.nodes.data(), boundary.nodes.data() + boundary.nodes.size());
+    const auto approach_rows = [&](const MatX3& x, const VecX&) {
+        const MatX3 normals_all = geometry::vertex_normals(x, boundary.faces);
+        MatX3 normals(static_cast<Index>(surface_nodes.size()), 3);
+        for (size_t k = 0; k < surface_nodes.size(); ++k) normals.row(static_cast<Index>(k)) = normals_all.row(surface_nodes[k]);
+        const Binding b = bind_mesh_nodes(target_surface, x, surface_nodes, normals, model.num_dofs(),
+                                          approach_compliance, min_cosine, directions, sharp_cosine);
+        constraints::ConstraintSet set = b.rows;
+        for (Index i = 0; i < set.size(); ++i)
+            set.violation[i] = std::clamp(set.violation[i], -max_correction, max_correction);
+        return set;
+    };
+    logger.info("approach: the FE surface nodes slide onto the target (soft rows, compliance "
+                "{:.3e} m/N, at most {:.3e} m per row and step)",
+                approach_compliance, max_correction);
+    out.solve = simulation::solve_static(model, gravity, approach_rows, approach, logger);
+    out.approach_iterations = out.solve.iterations;
+    if (!penalty) {
+        // Exact rows from the approach's equilibrium, to full convergence.
+        const double c = options.compliance;
+        logger.info("exact rows{} from the approach ({} iterations)",
+                    c > 0.0 ? fmt::format(" (compliance {:.3e} m/N)", c) : "", out.approach_iterations);
+        const MatX3 from = out.solve.positions;
+        // Bindings at rest: once re-binding only flips between equivalent matches (the positions
+        // come back to where they were two iterations ago) or the rows are met to 1e-9 of the
+        // size, the bindings are frozen: each row keeps its points, weights and normal, so it
+        // is linear in x (g = g0 + J x) and Newton finishes without further flips.
+        MatX3 previous, before_previous;
+        std::optional<constraints::ConstraintSet> frozen;
+        VecX frozen_offset;
+        const double size = diagonal_of(X);
+        out.solve = simulation::solve_static(
+            model, gravity,
+            [&](const MatX3& x, const VecX&) {
+                if (frozen) {
+                    constraints::ConstraintSet set = *frozen;
+                    set.violation = frozen_offset + set.jacobian * flat(x);
+                    return set;
+                }
+                constraints::ConstraintSet set = make_rows(x, c);
+                const bool settled = set.size() > 0 && set.violation.cwiseAbs().maxCoeff() < 1e-9 * size;
+                const bool cycling = before_previous.rows() == x.rows() &&
+                                     (x - before_previous).cwiseAbs().maxCoeff() <
+                                         0.1 * (x - previous).cwiseAbs().maxCoeff();
+                before_previous = previous;
+                previous = x;
+                if (settled || cycling) {
+                    frozen = set;
+                    frozen_offset = set.violation - set.jacobian * flat(x);
+                    logger.info("bindings frozen ({})", settled ? "rows met" : "re-binding cycles");
+                }
+                return set;
+            },
+            options.solver, logger, from);
+    }
+    make_rows(out.solve.positions, penalty ? approach_compliance : options.compliance);  // final binding
+
+    // Per control point: its force on the body (lambda > 0 pushes along -n) and distance.
+    const Index nc = points.positions.rows();
+    out.point_lambda = VecX::Zero(nc);
+    out.point_force = MatX3::Zero(nc, 3);
+    out.point_distance.resize(nc);
+    const bool same_rows = out.solve.lambda.size() == static_cast<Index>(out.binding.row_info.size());
+    for (size_t r = 0; same_rows && r < out.binding.row_info.size(); ++r) {
+        const BindingRow& row = out.binding.row_info[r];
+        const double lambda = out.solve.lambda[static_cast<Index>(r)];
+        out.point_lambda[row.control_point] += lambda;
+        out.point_force.row(row.control_point) -= lambda * row.direction.transpose();
+    }
+    for (Index i = 0; i < nc; ++i)
+        out.point_distance[i] = (Vec3(points.positions.row(i)) - out.binding.closest[static_cast<size_t>(i)].point).norm();
+    out.mean_distance = nc ? out.point_distance.mean() : 0.0;
+    out.max_distance = nc ? out.point_distance.maxCoeff() : 0.0;
+
+    out.displacement = out.solve.displacements;
+    out.von_mises = model.von_mises_stress(out.solve.displacements);
+    out.forces = surface_forces(out.solve.positions, boundary.faces, out.solve.constraint_forces);
+    out.regions = identify_regions(out.forces, out.solve.positions, boundary.faces, options.regions);
+    out.resultant = out.solve.constraint_forces.colwise().sum().transpose();
+    out.weight = (model.lumped_masses().sum() * problem.gravity).norm();
+    out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return out;
+}
+
+}  // namespace bcid::registration

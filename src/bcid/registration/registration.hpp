@@ -1,0 +1,91 @@
+// Constraint-based registration of a tet mesh onto a target surface and identification of the
+// boundary conditions from the constraint forces at equilibrium (the paper, method.md).
+#pragma once
+
+#include <bcid/core/log.hpp>
+#include <bcid/fem/corotational_model.hpp>
+#include <bcid/geometry/pn_surface.hpp>
+#include <bcid/mesh/surface_mesh.hpp>
+#include <bcid/mesh/tet_mesh.hpp>
+#include <bcid/registration/binding.hpp>
+#include <bcid/registration/force_identification.hpp>
+#include <bcid/registration/rigid_alignment.hpp>
+#include <bcid/registration/sharp_features.hpp>
+#include <bcid/simulation/static_solve.hpp>
+
+#include <optional>
+#include <string>
+
+namespace bcid::registration {
+
+/// Constraint: Lagrange multipliers, the targets are met exactly (the paper). Penalty: springs
+/// of stiffness penalty_stiffness per row (the baseline the paper argues against).
+enum class RegistrationMethod { Constraint, Penalty };
+
+/// What to register, in SI units. Nothing about the boundary conditions that made the target
+/// is known: only the source mesh, the target surface and the physical parameters.
+struct RegistrationProblem {
+    mesh::TetMesh source;
+    std::string source_name = "source";
+    mesh::SurfaceMesh target;
+    std::string target_name = "target";
+    fem::Material material;
+    Vec3 gravity = Vec3::Zero();
+};
+
+/// Options of the registration (defaults are the paper's method).
+struct RegistrationOptions {
+    RegistrationMethod method = RegistrationMethod::Constraint;
+    /// Penalty stiffness per row (N/m); <= 0: 10 times the mean diagonal of the rest stiffness.
+    double penalty_stiffness = 0.0;
+    ConstraintMode constraint = ConstraintMode::Bilateral;
+    geometry::SurfaceKind surface = geometry::SurfaceKind::Pn;
+    SharpFeatureOptions sharp;
+    /// Control points: every control_stride-th target vertex (1: all).
+    Index control_stride = 1;
+    /// Compliance of each constraint row (m/N) for the constraint method; 0: exact.
+    double compliance = 0.0;
+    /// Rigid ICP alignment of the target onto the source surface first.
+    bool align = false;
+    /// A control point takes part only while the FE normal where it binds is within this angle
+    /// (degrees) of the target's normal at the point; >= 180 disables the rejection. At
+    /// convergence every point matches its own surface, so this only removes wrong-side
+    /// matches on the way (ICP pair rejection).
+    double normal_compatibility_deg = 60.0;
+    /// Largest correction of one row's violation per Newton step (m); <= 0: a quarter of the
+    /// mean edge length of the source surface. Converged states are not affected.
+    double max_correction = 0.0;
+    simulation::StaticOptions solver;
+    RegionOptions regions;
+};
+
+/// Outcome of a registration.
+struct RegistrationResult {
+    simulation::StaticResult solve;
+    std::optional<AlignmentResult> alignment;
+    ControlPoints control_points;       ///< the target points used (aligned when align is set)
+    Binding binding;                    ///< the final binding at equilibrium
+    VecX point_lambda;                  ///< (#C) sum of the point's multipliers (N); > 0 pushes in
+    MatX3 point_force;                  ///< (#C x 3) force of the point on the body (N)
+    VecX point_distance;                ///< (#C) final |q_i - q_s| (m)
+    double mean_distance = 0.0, max_distance = 0.0;  ///< of the control points to the surface (m)
+    MatX3 displacement;                 ///< (#V x 3) m
+    fem::VonMisesField von_mises;       ///< Pa
+    MatX3i boundary_faces;              ///< (#F x 3) volume node indices
+    SurfaceForces forces;               ///< nodal forces, areas, densities on the surface
+    std::vector<BoundaryRegion> regions;
+    Vec3 resultant = Vec3::Zero();      ///< sum of all identified forces (N)
+    double weight = 0.0;                ///< |sum m_i g| (N)
+    double penalty_stiffness = 0.0;     ///< the stiffness used by the penalty method (N/m)
+    Index sharp_points = 0;             ///< control points on sharp features
+    Index approach_iterations = 0;      ///< Newton iterations of the soft approach phase
+    double wall_time_s = 0.0;
+};
+
+/// Registers problem.source onto problem.target. Throws bcid::Error for invalid input: an open
+/// or non-manifold target, a NaN, an invalid mesh or material, or a target that does not
+/// overlap the source (unless align is set). Non-convergence is reported in result.solve.
+RegistrationResult register_mesh(const RegistrationProblem& problem,
+                                 const RegistrationOptions& options, const Logger& logger = {});
+
+}  // namespace bcid::registration
