@@ -65,6 +65,8 @@ ParsedRegistration parse_registration(const RegisterFlags& flags) {
         o.surface = parse_surface(r.string("surface", "pn"));
         o.compliance = r.number("compliance", o.compliance);
         o.align = r.boolean("align", o.align);
+        o.max_correction = r.number("max_correction", o.max_correction);
+        o.normal_compatibility_deg = r.number("normal_compatibility_deg", o.normal_compatibility_deg);
         if (r.has("sharp_features")) {
             const JsonReader s = r.object("sharp_features");
             o.sharp.rule = registration::parse_sharp_rule(s.string("rule", "face_normals"));

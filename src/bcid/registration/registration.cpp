@@ -46,6 +46,46 @@ void check_overlap(const RegistrationProblem& p, const MatX3& target, const mesh
              p.target_name, p.source_name, mean, ds);
 }
 
+// Wraps a re-binding rows function. Once re-binding only flips between equivalent matches (the
+// positions come back to where they were two iterations ago) or every row is met to `settled`
+// (m), the bindings are frozen: each row keeps its points, weights and normal, so it is linear in
+// x (g = g0 + J x) and Newton finishes without further flips ("bindings at rest").
+class FreezingRows {
+public:
+    FreezingRows(simulation::ConstraintFunction rows, double settled, std::string phase, const Logger& logger)
+        : m_rows(std::move(rows)), m_settled(settled), m_phase(std::move(phase)), m_logger(logger) {}
+
+    constraints::ConstraintSet operator()(const MatX3& x, const VecX& extra) {
+        if (m_frozen) {
+            constraints::ConstraintSet set = *m_frozen;
+            set.violation = m_offset + set.jacobian * flat(x);
+            return set;
+        }
+        constraints::ConstraintSet set = m_rows(x, extra);
+        const bool settled = set.size() > 0 && set.violation.cwiseAbs().maxCoeff() < m_settled;
+        const bool cycling = m_before_previous.rows() == x.rows() &&
+                             (x - m_before_previous).cwiseAbs().maxCoeff() <
+                                 0.1 * (x - m_previous).cwiseAbs().maxCoeff();
+        m_before_previous = m_previous;
+        m_previous = x;
+        if (settled || cycling) {
+            m_frozen = set;
+            m_offset = set.violation - set.jacobian * flat(x);
+            m_logger.info("{}: bindings frozen ({})", m_phase, settled ? "rows met" : "re-binding cycles");
+        }
+        return set;
+    }
+
+private:
+    simulation::ConstraintFunction m_rows;
+    double m_settled;
+    std::string m_phase;
+    const Logger& m_logger;
+    MatX3 m_previous, m_before_previous;
+    std::optional<constraints::ConstraintSet> m_frozen;
+    VecX m_offset;
+};
+
 }  // namespace
 
 RegistrationResult register_mesh(const RegistrationProblem& problem,
@@ -157,36 +197,10 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
         logger.info("exact rows{} from the approach ({} iterations)",
                     c > 0.0 ? fmt::format(" (compliance {:.3e} m/N)", c) : "", out.approach_iterations);
         const MatX3 from = out.solve.positions;
-        // Bindings at rest: once re-binding only flips between equivalent matches (the positions
-        // come back to where they were two iterations ago) or the rows are met to 1e-9 of the
-        // size, the bindings are frozen: each row keeps its points, weights and normal, so it
-        // is linear in x (g = g0 + J x) and Newton finishes without further flips.
-        MatX3 previous, before_previous;
-        std::optional<constraints::ConstraintSet> frozen;
-        VecX frozen_offset;
-        const double size = diagonal_of(X);
+        FreezingRows exact_rows([&](const MatX3& x, const VecX&) { return make_rows(x, c); },
+                                1e-9 * diagonal_of(X), "exact", logger);
         out.solve = simulation::solve_static(
-            model, gravity,
-            [&](const MatX3& x, const VecX&) {
-                if (frozen) {
-                    constraints::ConstraintSet set = *frozen;
-                    set.violation = frozen_offset + set.jacobian * flat(x);
-                    return set;
-                }
-                constraints::ConstraintSet set = make_rows(x, c);
-                const bool settled = set.size() > 0 && set.violation.cwiseAbs().maxCoeff() < 1e-9 * size;
-                const bool cycling = before_previous.rows() == x.rows() &&
-                                     (x - before_previous).cwiseAbs().maxCoeff() <
-                                         0.1 * (x - previous).cwiseAbs().maxCoeff();
-                before_previous = previous;
-                previous = x;
-                if (settled || cycling) {
-                    frozen = set;
-                    frozen_offset = set.violation - set.jacobian * flat(x);
-                    logger.info("bindings frozen ({})", settled ? "rows met" : "re-binding cycles");
-                }
-                return set;
-            },
+            model, gravity, [&](const MatX3& x, const VecX& e) { return exact_rows(x, e); },
             options.solver, logger, from);
     }
     make_rows(out.solve.positions, penalty ? approach_compliance : options.compliance);  // final binding
