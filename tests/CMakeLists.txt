@@ -13,6 +13,8 @@ add_subdirectory(unit/geometry)
 add_subdirectory(unit/fem)
 add_subdirectory(unit/constraints)
 add_subdirectory(unit/simulation)
+add_subdirectory(unit/registration)
+add_subdirectory(unit/metrics)
 
 # OMP_THREAD_LIMIT=1: see app/launcher.cpp (CHOLMOD starts 4 OpenMP threads for a trivial loop).
 gtest_discover_tests(bcid_tests DISCOVERY_TIMEOUT 60
