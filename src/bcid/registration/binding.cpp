@@ -89,7 +89,8 @@ Binding bind_mesh_nodes(const geometry::PnSurface& target, const MatX3& position
                         const std::vector<Index>& nodes, const MatX3& node_normals, Index num_dofs,
                         double compliance, double min_normal_cosine,
                         const std::vector<std::vector<Vec3>>& vertex_directions, double sharp_cosine,
-                        double snap_distance) {
+                        double snap_distance, const MeshFeatures* node_features,
+                        const MeshFeatures* target_features) {
     Binding out;
     MatX3 queries(static_cast<Index>(nodes.size()), 3);
     for (size_t k = 0; k < nodes.size(); ++k) queries.row(static_cast<Index>(k)) = positions.row(nodes[k]);
@@ -120,7 +121,26 @@ Binding bind_mesh_nodes(const geometry::PnSurface& target, const MatX3& position
                 snapped = t;
             }
         }
-        if (snapped >= 0) {
+        const bool by_feature = node_features && target_features;
+        const bool fe_corner = by_feature && node_features->is_corner[static_cast<size_t>(v)] &&
+                               !target_features->corners.empty();
+        const bool fe_edge = by_feature && !fe_corner && node_features->on_edge[static_cast<size_t>(v)] &&
+                             !target_features->edges.empty();
+        if (fe_corner) {
+            const Index c = closest_corner(*target_features, target.positions(), x);
+            const auto& d = vertex_directions[static_cast<size_t>(c)];
+            dirs.assign(d.begin(), d.end());
+            through = target.positions().row(c);
+        } else if (fe_edge) {
+            double t = 0.0;
+            const Index e = closest_edge_index(*target_features, target.positions(), x, t);
+            const auto& ends = target_features->edges[static_cast<size_t>(e)];
+            through = (1.0 - t) * Vec3(target.positions().row(ends[0])) + t * Vec3(target.positions().row(ends[1]));
+            const auto& normals = target_features->edge_normals[static_cast<size_t>(e)];
+            dirs = {normals[0], normals[1]};
+        } else if (by_feature) {
+            // a face node: one row along the normal where it binds
+        } else if (snapped >= 0) {
             const auto& d = vertex_directions[static_cast<size_t>(snapped)];
             dirs.assign(d.begin(), d.end());
             through = target.positions().row(snapped);
