@@ -66,6 +66,10 @@ ParsedRegistration parse_registration(const RegisterFlags& flags) {
         o.compliance = r.number("compliance", o.compliance);
         o.align = r.boolean("align", o.align);
         o.max_correction = r.number("max_correction", o.max_correction);
+        const std::string direction = r.string("binding", "target_to_mesh");
+        if (direction == "target_to_mesh") o.direction = registration::BindingDirection::TargetToMesh;
+        else if (direction == "mesh_to_target") o.direction = registration::BindingDirection::MeshToTarget;
+        else fail("{}: binding must be 'target_to_mesh' or 'mesh_to_target', got '{}'", path.string(), direction);
         o.normal_compatibility_deg = r.number("normal_compatibility_deg", o.normal_compatibility_deg);
         if (r.has("sharp_features")) {
             const JsonReader s = r.object("sharp_features");

@@ -161,12 +161,10 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
     // Approach: far from the target, closest-point bindings can contradict each other, which
     // exact rows cannot absorb. Soft rows (springs of 10 mean diag K, or the penalty stiffness)
     // always have a solution; iterate them to their equilibrium, close to the target.
-    const double approach_compliance = penalty ? 1.0 / out.penalty_stiffness : 1.0 / (100.0 * k_rest);
+    const double approach_compliance = 1.0 / (100.0 * k_rest);
     simulation::StaticOptions approach = options.solver;
-    if (!penalty) {
-        approach.relative_tolerance = std::max(options.solver.relative_tolerance, 1e-6);
-        approach.violation_tolerance = 1e-3 * max_correction;
-    }
+    approach.relative_tolerance = std::max(options.solver.relative_tolerance, 1e-6);
+    approach.violation_tolerance = 1e-3 * max_correction;
     // The approach binds the other way: every FE surface node slides onto the target surface,
     // so that no part of the FE surface is left free to wrinkle while the bindings settle.
     // The target as given (flat triangles), so that its sharp features stay sharp.
@@ -179,12 +177,12 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
     // unstable far from the target: an FE edge can take a wrong target edge. Off.
     const bool feature_binding = false;
     const std::vector<Index> surface_nodes(boundary.nodes.data(), boundary.nodes.data() + boundary.nodes.size());
-    const auto approach_rows = [&](const MatX3& x, const VecX&) {
+    const auto mesh_rows = [&](const MatX3& x, double c) {
         const MatX3 normals_all = geometry::vertex_normals(x, boundary.faces);
         MatX3 normals(static_cast<Index>(surface_nodes.size()), 3);
         for (size_t k = 0; k < surface_nodes.size(); ++k) normals.row(static_cast<Index>(k)) = normals_all.row(surface_nodes[k]);
         const Binding b = bind_mesh_nodes(target_surface, x, surface_nodes, normals, model.num_dofs(),
-                                          approach_compliance, min_cosine, directions, sharp_cosine,
+                                          c, min_cosine, directions, sharp_cosine,
                                           0.0, feature_binding ? &features : nullptr,
                                           feature_binding ? &target_features : nullptr);
         constraints::ConstraintSet set = b.rows;
@@ -192,24 +190,27 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
             set.violation[i] = std::clamp(set.violation[i], -max_correction, max_correction);
         return set;
     };
+    const auto approach_rows = [&](const MatX3& x, const VecX&) { return mesh_rows(x, approach_compliance); };
     logger.info("approach: the FE surface nodes slide onto the target (soft rows, compliance "
                 "{:.3e} m/N, at most {:.3e} m per row and step)",
                 approach_compliance, max_correction);
     out.solve = simulation::solve_static(model, gravity, approach_rows, approach, logger);
     out.approach_iterations = out.solve.iterations;
-    if (!penalty) {
-        // Exact rows from the approach's equilibrium, to full convergence.
-        const double c = options.compliance;
-        logger.info("exact rows{} from the approach ({} iterations)",
+    {
+        // The method's rows from the approach's state, to full convergence: exact (or of the
+        // compliance asked for), or the penalty springs.
+        const double c = penalty ? 1.0 / out.penalty_stiffness : options.compliance;
+        logger.info("{} rows{} from the approach ({} iterations)", penalty ? "penalty" : "exact",
                     c > 0.0 ? fmt::format(" (compliance {:.3e} m/N)", c) : "", out.approach_iterations);
         const MatX3 from = out.solve.positions;
-        FreezingRows exact_rows([&](const MatX3& x, const VecX&) { return make_rows(x, c); },
+        const bool reverse = options.direction == BindingDirection::MeshToTarget;
+        FreezingRows exact_rows([&](const MatX3& x, const VecX&) { return reverse ? mesh_rows(x, c) : make_rows(x, c); },
                                 1e-9 * diagonal_of(X), "exact", logger);
         out.solve = simulation::solve_static(
             model, gravity, [&](const MatX3& x, const VecX& e) { return exact_rows(x, e); },
             options.solver, logger, from);
     }
-    make_rows(out.solve.positions, penalty ? approach_compliance : options.compliance);  // final binding
+    make_rows(out.solve.positions, penalty ? 1.0 / out.penalty_stiffness : options.compliance);  // final binding
 
     // Per control point: its force on the body (lambda > 0 pushes along -n) and distance.
     const Index nc = points.positions.rows();

@@ -22,6 +22,11 @@ namespace bcid::registration {
 /// of stiffness penalty_stiffness per row (the baseline the paper argues against).
 enum class RegistrationMethod { Constraint, Penalty };
 
+/// Which points the rows hold in the exact phase. TargetToMesh (default, the paper): the target's
+/// vertices slide on the FE surface. MeshToTarget: the FE surface nodes slide on the target
+/// surface (always feasible, whatever the target's resolution).
+enum class BindingDirection { TargetToMesh, MeshToTarget };
+
 /// What to register, in SI units. Nothing about the boundary conditions that made the target
 /// is known: only the source mesh, the target surface and the physical parameters.
 struct RegistrationProblem {
@@ -39,6 +44,7 @@ struct RegistrationOptions {
     /// Penalty stiffness per row (N/m); <= 0: 10 times the mean diagonal of the rest stiffness.
     double penalty_stiffness = 0.0;
     ConstraintMode constraint = ConstraintMode::Bilateral;
+    BindingDirection direction = BindingDirection::TargetToMesh;
     geometry::SurfaceKind surface = geometry::SurfaceKind::Pn;
     SharpFeatureOptions sharp;
     /// Control points: every control_stride-th target vertex (1: all).

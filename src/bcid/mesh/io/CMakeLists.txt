@@ -1,5 +1,6 @@
 target_sources(bcid PRIVATE
     read_mesh.cpp
+    read_arrays.cpp
     read_surface.cpp
     write_mesh.cpp
     write_surface.cpp
