@@ -1,0 +1,87 @@
+#include <bcid/registration/registration.hpp>
+
+#include <bcid/core/error.hpp>
+#include <bcid/mesh/beam_mesh.hpp>
+#include <bcid/mesh/extract_boundary.hpp>
+
+#include <gtest/gtest.h>
+
+#include <limits>
+
+namespace bcid::registration {
+namespace {
+
+constexpr double kForceTol = 1e-9;  // N, for a body that needs no force
+
+RegistrationProblem beam_problem(const Vec3& gravity) {
+    RegistrationProblem p;
+    p.source = mesh::make_beam({3, 3, 7}, Vec3(0.01, 0.01, 0.06));
+    p.target = mesh::extract_boundary(p.source.tets, p.source.num_nodes()).compact(p.source.rest_positions);
+    p.material = fem::Material{5000.0, 0.45, 1000.0};
+    p.gravity = gravity;
+    return p;
+}
+
+TEST(Registration, OntoItsOwnSurfaceWithoutGravityNothingMoves) {
+    const RegistrationResult r = register_mesh(beam_problem(Vec3::Zero()), {});
+    ASSERT_TRUE(r.solve.converged) << r.solve.message;
+    EXPECT_LT(r.displacement.cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT(r.forces.force.cwiseAbs().maxCoeff(), kForceTol);
+    EXPECT_TRUE(r.regions.empty());
+    EXPECT_LT(r.max_distance, 1e-12);
+}
+
+TEST(Registration, OntoATranslatedCopyTheBodyFollowsWithoutForce) {
+    RegistrationProblem p = beam_problem(Vec3::Zero());
+    const Vec3 shift(0.0003, -0.0002, 0.0004);
+    p.target.positions.rowwise() += shift.transpose();
+    const RegistrationResult r = register_mesh(p, {});
+    ASSERT_TRUE(r.solve.converged) << r.solve.message;
+    for (Index i = 0; i < r.displacement.rows(); ++i)
+        EXPECT_LT((Vec3(r.displacement.row(i)) - shift).norm(), 1e-9);
+    EXPECT_LT(r.forces.force.cwiseAbs().maxCoeff(), kForceTol);
+}
+
+TEST(Registration, WithGravityTheForcesOnlyCarryTheWeight) {
+    const RegistrationResult r = register_mesh(beam_problem(Vec3(0, -9.81, 0)), {});
+    ASSERT_TRUE(r.solve.converged) << r.solve.message;
+    EXPECT_LT((r.resultant - Vec3(0, r.weight, 0)).norm(), 1e-9 * r.weight);
+    EXPECT_LT(r.mean_distance, 1e-9);
+}
+
+TEST(Registration, BadInputGivesClearErrors) {
+    const auto expect_error = [](const RegistrationProblem& p, const RegistrationOptions& o,
+                                 const std::string& needle) {
+        try {
+            register_mesh(p, o);
+            FAIL() << "no error for " << needle;
+        } catch (const Error& e) {
+            EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+        }
+    };
+    RegistrationProblem far = beam_problem(Vec3::Zero());
+    far.target_name = "far.stl";
+    far.target.positions.rowwise() += Eigen::RowVector3d(1.0, 0.0, 0.0);
+    expect_error(far, {}, "does not overlap");
+    RegistrationOptions align;
+    align.align = true;
+    EXPECT_NO_THROW(register_mesh(far, align));
+
+    RegistrationProblem open = beam_problem(Vec3::Zero());
+    open.target_name = "open.stl";
+    open.target.faces.conservativeResize(open.target.faces.rows() - 1, 3);
+    expect_error(open, {}, "open.stl");
+
+    RegistrationProblem nan = beam_problem(Vec3::Zero());
+    nan.target_name = "nan.stl";
+    nan.target.positions(3, 1) = std::numeric_limits<double>::quiet_NaN();
+    expect_error(nan, {}, "nan.stl");
+
+    RegistrationProblem units = beam_problem(Vec3::Zero());
+    units.target_name = "mm.stl";
+    units.target.positions *= 1000.0;  // the same surface in millimetres read as metres
+    expect_error(units, {}, "different length units");
+}
+
+}  // namespace
+}  // namespace bcid::registration
