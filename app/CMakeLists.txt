@@ -10,7 +10,8 @@ add_library(bcid_app_lib STATIC
     commands/info.cpp
     commands/mesh.cpp
     commands/simulate.cpp
-    commands/register.cpp)
+    commands/register.cpp
+    commands/evaluate.cpp)
 target_include_directories(bcid_app_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bcid_app_lib
     PUBLIC bcid::bcid nlohmann_json::nlohmann_json CLI11::CLI11 spdlog::spdlog

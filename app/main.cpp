@@ -63,10 +63,24 @@ int main(int argc, char** argv) {
     reg_cmd->add_flag("--align", rf.align, "Rigid ICP pre-alignment of the target");
     reg_cmd->add_flag("-q,--quiet", reg.quiet, "No progress on stderr");
 
+    EvaluateOptions evaluate;
+    auto* eval_cmd = app.add_subcommand("evaluate", "Compare a registration with the truth: metrics.json and figures");
+    eval_cmd->add_option("--truth", evaluate.truth, "Truth mesh with point arrays (deformed.vtu of bcid simulate)")->required();
+    eval_cmd->add_option("--registered", evaluate.registered, "Registered mesh with the same nodes (registered.vtu of bcid register)")->required();
+    eval_cmd->add_option("--out", evaluate.out, "Output directory")->required();
+    eval_cmd->add_option("--force-threshold", evaluate.force_threshold, "Significant nodal force: fraction of the largest of its field")
+        ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+    eval_cmd->add_option("--match-distance", evaluate.match_distance, "Distance (m) within which a significant node counts as found")
+        ->capture_default_str()->check(CLI::NonNegativeNumber);
+    eval_cmd->add_option("--spread-radius", evaluate.spread_radius, "Radius (m) of the force spreading before comparing directions")
+        ->capture_default_str()->check(CLI::NonNegativeNumber);
+    eval_cmd->add_flag("-q,--quiet", evaluate.quiet, "No progress on stderr");
+
     CLI11_PARSE(app, argc, argv);
     if (reg_cmd->parsed()) return run_register(reg);
     if (info_cmd->parsed()) return run_info(info);
     if (beam_cmd->parsed()) return run_mesh_beam(beam);
     if (sim_cmd->parsed()) return run_simulate(simulate);
+    if (eval_cmd->parsed()) return run_evaluate(evaluate);
     return 1;
 }

@@ -3,5 +3,6 @@ add_executable(bcid_benchmarks
     bench_main.cpp
     bench_fem.cpp
     bench_constraints.cpp
+    bench_registration.cpp
     bench_geometry.cpp)
 target_link_libraries(bcid_benchmarks PRIVATE bcid::bcid bcid::warnings benchmark::benchmark)

@@ -46,4 +46,16 @@ struct RegisterOptions {
 };
 int run_register(const RegisterOptions& options);
 
+/// Options of `bcid evaluate --truth TRUTH.vtu --registered REGISTERED.vtu --out DIR`.
+struct EvaluateOptions {
+    std::string truth;              ///< deformed.vtu of bcid simulate (or any mesh with the arrays)
+    std::string registered;         ///< registered.vtu of bcid register, same nodes
+    std::string out;                ///< output directory
+    double force_threshold = 0.05;  ///< significant: >= this fraction of the field's largest force
+    double match_distance = 0.002;  ///< m: a significant node counts as found within this distance
+    double spread_radius = 0.002;   ///< m: Gaussian spreading before comparing force directions
+    bool quiet = false;
+};
+int run_evaluate(const EvaluateOptions& options);
+
 }  // namespace bcid::app

@@ -1,0 +1,215 @@
+// bcid evaluate: metrics and figures of a registration against the truth (docs/metrics.md).
+#include "commands/commands.hpp"
+#include "commands/common.hpp"
+
+#include <bcid/config.hpp>
+#include <bcid/core/error.hpp>
+#include <bcid/mesh/extract_boundary.hpp>
+#include <bcid/mesh/io/read_arrays.hpp>
+#include <bcid/metrics/box_plot.hpp>
+#include <bcid/metrics/displacement_error.hpp>
+#include <bcid/metrics/force_comparison.hpp>
+#include <bcid/metrics/force_figure.hpp>
+#include <bcid/metrics/stress_figure.hpp>
+#include <bcid/metrics/surface_distance.hpp>
+#include <bcid/metrics/svg_document.hpp>
+#include <bcid/metrics/von_mises_error.hpp>
+
+#include <cmath>
+#include <functional>
+
+namespace bcid::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+using mesh::io::MeshWithArrays;
+
+constexpr double kViewAzimuthDeg = 30.0;
+constexpr double kViewElevationDeg = 25.0;
+
+nlohmann::json vec_json(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+// Runs `compute`; a bcid::Error it throws gets `context` (the file) in front.
+template <typename F>
+auto with_context(const std::string& context, F&& compute) {
+    try {
+        return compute();
+    } catch (const Error& e) {
+        fail("{}: {}", context, e.what());
+    }
+}
+
+void check_same_nodes(const MeshWithArrays& truth, const MeshWithArrays& registered) {
+    if (truth.mesh.num_nodes() != registered.mesh.num_nodes())
+        fail("{} has {} nodes but {} has {}: the meshes must share their nodes",
+             registered.source, registered.mesh.num_nodes(), truth.source,
+             truth.mesh.num_nodes());
+    if (truth.mesh.tets != registered.mesh.tets)
+        fail("{} and {} have different tetrahedra ({} and {}): the meshes must share their "
+             "connectivity",
+             registered.source, truth.source, registered.mesh.num_tets(), truth.mesh.num_tets());
+}
+
+// Von Mises stress is >= 0; the truth's may not vanish everywhere (errors relative to it).
+void check_von_mises(const MeshWithArrays& data, const VecX& s, bool is_truth) {
+    for (Index i = 0; i < s.size(); ++i)
+        if (s[i] < 0.0)
+            fail("{}: point array 'von_mises' is negative at node {} ({} Pa)", data.source, i, s[i]);
+    if (is_truth && (s.array() == 0.0).all())
+        fail("{}: point array 'von_mises' is zero at every node ({} nodes): the relative stress "
+             "error is undefined",
+             data.source, s.size());
+}
+
+MatX3 rows_of(const MatX3& m, const std::vector<Index>& rows) {
+    MatX3 out(static_cast<Index>(rows.size()), 3);
+    for (size_t k = 0; k < rows.size(); ++k) out.row(static_cast<Index>(k)) = m.row(rows[k]);
+    return out;
+}
+
+nlohmann::json summary_json(const metrics::VonMisesError& e) {
+    const auto& s = e.summary;
+    return {{"n", s.n}, {"mean", s.mean}, {"median", s.median}, {"min", s.min}, {"max", s.max},
+            {"q1", s.q1}, {"q3", s.q3}, {"iqr", s.q3 - s.q1},
+            {"outlier_threshold", s.outlier_threshold}, {"outliers", s.outliers},
+            {"lower_fence", s.lower_fence}, {"outliers_below", s.outliers_below},
+            {"whisker_low", s.whisker_low}, {"whisker_high", s.whisker_high},
+            {"zero_truth_nodes", e.zero_truth_nodes}};
+}
+
+nlohmann::json forces_json(const metrics::ForceComparison& c,
+                           const metrics::ForceComparisonOptions& o) {
+    const auto& l = c.localisation;
+    const auto& d = c.direction;
+    return {{"centre_m", vec_json(c.centre)},
+            {"truth_resultant_N", vec_json(c.truth.force)},
+            {"identified_resultant_N", vec_json(c.identified.force)},
+            {"resultant_rel_error", c.resultant_rel_error},
+            {"truth_moment_Nm", vec_json(c.truth.moment)},
+            {"identified_moment_Nm", vec_json(c.identified.moment)},
+            {"moment_rel_error", c.moment_rel_error},
+            {"moment_error_scaled", c.moment_error_scaled},
+            {"threshold_fraction", o.threshold_fraction},
+            {"truth_threshold_N", c.truth_threshold},
+            {"identified_threshold_N", c.identified_threshold},
+            {"localisation",
+             {{"match_distance_m", o.match_distance}, {"truth_nodes", l.truth_nodes},
+              {"identified_nodes", l.identified_nodes}, {"matched", l.matched},
+              {"recalled", l.recalled}, {"precision", l.precision}, {"recall", l.recall},
+              {"f1", l.f1}}},
+            {"direction",
+             {{"spread_radius_m", o.spread_radius}, {"compared_nodes", d.nodes.size()},
+              {"mean_angle_deg", d.mean_angle_deg}, {"median_angle_deg", d.median_angle_deg}}}};
+}
+
+}  // namespace
+
+int run_evaluate(const EvaluateOptions& options) {
+    const fs::path out = options.out;
+    const std::vector<const char*> outputs{"metrics.json", "boxplot.svg", "forces.svg",
+                                           "von_mises.png"};
+    bool writing = false;
+    try {
+        const Logger logger = make_stderr_logger(options.quiet);
+        const MeshWithArrays truth = mesh::io::read_arrays(options.truth);
+        const MeshWithArrays registered = mesh::io::read_arrays(options.registered);
+        check_same_nodes(truth, registered);
+        const MatX3& xt = truth.mesh.rest_positions;  // the files' points: deformed positions
+        const MatX3& xr = registered.mesh.rest_positions;
+        const VecX st = mesh::io::point_array(truth, "von_mises", 1).col(0);
+        const VecX sr = mesh::io::point_array(registered, "von_mises", 1).col(0);
+        const MatX3 ft = mesh::io::point_array(truth, "constraint_force", 3);
+        const MatX3 fr = mesh::io::point_array(registered, "constraint_force", 3);
+        check_von_mises(truth, st, true);
+        check_von_mises(registered, sr, false);
+        const std::string pair = fmt::format("{} vs {}", options.registered, options.truth);
+
+        const auto vm = with_context(pair, [&] { return metrics::von_mises_error(st, sr); });
+        const auto disp = metrics::displacement_error(xt, xr);
+        const mesh::BoundarySurface boundary = with_context(
+            options.truth, [&] { return mesh::extract_boundary(truth.mesh.tets, xt.rows()); });
+        const mesh::SurfaceMesh surface_t = boundary.compact(xt);
+        const mesh::SurfaceMesh surface_r = boundary.compact(xr);
+        const auto dist = with_context(pair, [&] { return metrics::surface_distance(surface_t, surface_r); });
+        metrics::ForceComparisonOptions fo;
+        fo.threshold_fraction = options.force_threshold;
+        fo.match_distance = options.match_distance;
+        fo.spread_radius = options.spread_radius;
+        const auto forces = with_context(pair, [&] {
+            return metrics::compare_forces(xt, boundary.faces, ft, xr, fr, fo);
+        });
+        logger.info("von Mises error: median {:.3g} %, {} outliers; position error: mean {:.3g} m",
+                    100 * vm.summary.median, vm.summary.outliers, disp.mean);
+
+        prepare_output_dir(out);
+        for (const char* name : outputs) remove_stale(out, {name});
+        writing = true;
+        // Box plot of the errors in percent.
+        std::vector<double> percent;
+        for (Index i = 0; i < vm.relative.size(); ++i)
+            if (!std::isnan(vm.relative[i])) percent.push_back(100.0 * vm.relative[i]);
+        metrics::BoxPlotLabels bl;
+        bl.title = "Nodal von Mises stress error of the registration";
+        bl.subtitle = fmt::format("e = |s_r - s_t| / s_t at {} nodes{}", percent.size(),
+                                  vm.zero_truth_nodes ? fmt::format(" ({} nodes with s_t = 0 left out)", vm.zero_truth_nodes) : "");
+        bl.y_label = "relative error e (%)";
+        bl.category = "nodes with s_t > 0";
+        bl.unit = "%";
+        metrics::write_text_file(out / "boxplot.svg", metrics::box_plot_svg(percent, bl));
+        // Forces on the truth surface, both fields at one scale.
+        const metrics::View view = metrics::choose_view(xt, ft, kViewAzimuthDeg, kViewElevationDeg);
+        metrics::ForceFigureInput fi;
+        fi.surface = surface_t;
+        fi.truth_points = rows_of(xt, forces.truth_significant);
+        fi.truth_forces = rows_of(ft, forces.truth_significant);
+        fi.identified_points = rows_of(xr, forces.identified_significant);
+        fi.identified_forces = rows_of(fr, forces.identified_significant);
+        fi.view = view;
+        fi.title = "Boundary forces: truth (red) and identified (green)";
+        fi.subtitle = fmt::format(
+            "nodal forces >= {:g} % of the largest of their field, arrows from the nodes; "
+            "seen at azimuth {:g} deg, elevation {:g} deg",
+            100 * fo.threshold_fraction, kViewAzimuthDeg, kViewElevationDeg);
+        metrics::write_text_file(out / "forces.svg", metrics::force_figure_svg(fi));
+        // von Mises stress of the registered surface, from above and below.
+        metrics::StressFigureInput si;
+        si.surface = surface_r;
+        si.stress.resize(boundary.nodes.size());
+        for (Index k = 0; k < boundary.nodes.size(); ++k) si.stress[k] = sr[boundary.nodes[k]];
+        si.panels = {{view, "seen from above"},
+                     {metrics::choose_view(xt, ft, kViewAzimuthDeg, -kViewElevationDeg), "seen from below"}};
+        si.title = "von Mises stress of the registered mesh";
+        si.subtitle = fmt::format("{} (max {:.4g} Pa on the surface)", fs::path(options.registered).filename().string(),
+                                  si.stress.maxCoeff());
+        metrics::write_png(out / "von_mises.png", metrics::stress_figure(si));
+
+        nlohmann::json j;
+        j["bcid_version"] = config::kVersion;
+        j["truth"] = options.truth;
+        j["registered"] = options.registered;
+        j["nodes"] = xt.rows();
+        j["elements"] = truth.mesh.num_tets();
+        j["surface_vertices"] = boundary.nodes.size();
+        j["von_mises_rel_error"] = summary_json(vm);
+        j["displacement_error_m"] = {{"n", disp.distance.size()}, {"mean", disp.mean},
+                                     {"rms", disp.rms}, {"max", disp.max},
+                                     {"max_node", disp.max_node}};
+        j["surface_distance_m"] = {
+            {"mean", dist.mean}, {"max", dist.hausdorff},
+            {"truth_to_registered", {{"mean", dist.truth_to_registered.mean}, {"max", dist.truth_to_registered.max}}},
+            {"registered_to_truth", {{"mean", dist.registered_to_truth.mean}, {"max", dist.registered_to_truth.max}}}};
+        j["forces"] = forces_json(forces, fo);
+        j["figures"] = {"boxplot.svg", "forces.svg", "von_mises.png"};
+        write_json(out / "metrics.json", j);
+        logger.info("wrote {}/metrics.json, boxplot.svg, forces.svg, von_mises.png", out.string());
+        return kExitOk;
+    } catch (const Error& e) {
+        if (writing)
+            for (const char* name : outputs) remove_stale(out, {name});
+        print_error(e.what());
+        return kExitError;
+    }
+}
+
+}  // namespace bcid::app
