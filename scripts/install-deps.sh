@@ -14,7 +14,7 @@ packages=(
   libvtk9-dev              # .vtu/.vtk/.vtp/.stl/.obj/.ply I/O (BSD)
   libgmsh-dev              # .msh I/O (BCID_WITH_GMSH; GPL)
   libgtest-dev libbenchmark-dev    # tests and benchmarks
-  python3-numpy python3-meshio     # checking outputs as a client would (/usr/bin/python3)
+  python3-numpy python3-meshio python3-vtk9  # checking outputs as a client would (/usr/bin/python3)
 )
 
 missing=()

@@ -4,7 +4,7 @@ if(NOT BCID_SYSTEM_PYTHON)
     message(WARNING "/usr/bin/python3 not found: CLI tests disabled")
     return()
 endif()
-foreach(suite Info MeshBeam Simulate BadInput)
+foreach(suite Info MeshBeam Simulate Register BadInput)
     add_test(NAME cli.${suite}
              COMMAND ${BCID_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.py
                      --bcid $<TARGET_FILE:bcid_cli> --source ${PROJECT_SOURCE_DIR} ${suite})

@@ -169,6 +169,72 @@ class Simulate(unittest.TestCase):
             self.assertFalse(json.load(open(os.path.join(out, "summary.json")))["converged"])
 
 
+class Register(unittest.TestCase):
+    def test_scenario_one_outputs(self):
+        with tempfile.TemporaryDirectory() as d:
+            truth = os.path.join(d, "truth")
+            self.assertEqual(run("simulate", os.path.join(ARGS.source, "examples", "beam-fixed-both-ends.json"),
+                                 "--out", truth, "-q").returncode, 0)
+            out = os.path.join(d, "reg")
+            r = run("register", "--source", os.path.join(ARGS.source, "examples", "beam.vtu"),
+                    "--target", os.path.join(truth, "surface.stl"), "--young-modulus", 5000,
+                    "--poisson-ratio", 0.45, "--density", 1000, "--gravity", 0, -9.81, 0, "--out", out)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertIn("newton", r.stderr)
+            s = json.load(open(os.path.join(out, "summary.json")))
+            self.assertTrue(s["converged"])
+            self.assertLess(s["mean_control_point_distance_m"], 1e-6)
+            self.assertLess(abs(s["identified_resultant_N"][1] - s["total_weight_N"]) / s["total_weight_N"], 0.01)
+            import meshio
+            m = meshio.read(os.path.join(out, "registered.vtu"))
+            for name, shape in (("displacement", (1080, 3)), ("constraint_force", (1080, 3)), ("force_density", (1080, 3))):
+                self.assertEqual(m.point_data[name].shape, shape)
+            self.assertEqual(m.point_data["von_mises"].size, 1080)
+            # meshio 5 reads no .vtp: check it with VTK's own reader (python3-vtk9).
+            import vtk
+            reader = vtk.vtkXMLPolyDataReader()
+            reader.SetFileName(os.path.join(out, "control_points.vtp"))
+            reader.Update()
+            cp = reader.GetOutput()
+            self.assertEqual(cp.GetNumberOfPoints(), 632)
+            for name in ("lambda", "normal", "force", "distance"):
+                self.assertIsNotNone(cp.GetPointData().GetArray(name), name)
+            bc = json.load(open(os.path.join(out, "boundary_conditions.json")))
+            self.assertGreaterEqual(len(bc["regions"]), 2)
+            for region in bc["regions"]:
+                self.assertIn(region["kind"], ("push", "pull", "mixed"))
+                for key in ("nodes", "area_m2", "centroid_m", "resultant_N", "mean_pressure_Pa"):
+                    self.assertIn(key, region)
+            # The two largest regions sit at the two fixed ends.
+            ends = sorted(region["centroid_m"][2] for region in bc["regions"][:2])
+            self.assertLess(ends[0], 0.005)
+            self.assertGreater(ends[1], 0.055)
+
+    def test_errors(self):
+        with tempfile.TemporaryDirectory() as d:
+            beam = os.path.join(ARGS.source, "examples", "beam.vtu")
+            r = run("register", "--source", beam, "--target", os.path.join(d, "none.stl"), "--out", d,
+                    "--young-modulus", 5000, "--poisson-ratio", 0.45, "--density", 1000)
+            self.assertEqual(r.returncode, 1)
+            self.assertIn("none.stl", r.stderr)
+            r = run("register", "--source", beam, "--target", beam, "--out", d)
+            self.assertEqual(r.returncode, 1)
+            self.assertIn("material", r.stderr)
+            # A target 1 m away does not overlap the source.
+            truth = os.path.join(d, "t")
+            run("simulate", os.path.join(ARGS.source, "examples", "beam-fixed-both-ends.json"), "--out", truth, "-q")
+            import meshio
+            surf = meshio.read(os.path.join(truth, "surface.stl"))
+            surf.points[:, 0] += 1.0
+            far = os.path.join(d, "far.stl")
+            meshio.write(far, surf)
+            r = run("register", "--source", beam, "--target", far, "--out", os.path.join(d, "o"),
+                    "--young-modulus", 5000, "--poisson-ratio", 0.45, "--density", 1000)
+            self.assertEqual(r.returncode, 1)
+            self.assertIn("does not overlap", r.stderr)
+            self.assertFalse(os.path.exists(os.path.join(d, "o", "registered.vtu")))
+
+
 class BadInput(unittest.TestCase):
     """Each bad input: non-zero exit, a message naming the file and the problem, no results."""
 
