@@ -1,1 +1,18 @@
 # sources of bcid::metrics
+target_sources(bcid PRIVATE
+    statistics.cpp
+    von_mises_error.cpp
+    displacement_error.cpp
+    surface_distance.cpp
+    force_localisation.cpp
+    force_direction.cpp
+    force_comparison.cpp
+    axis_ticks.cpp
+    bitmap_font.cpp
+    colour_map.cpp
+    raster_image.cpp
+    svg_document.cpp
+    figure_view.cpp
+    box_plot.cpp
+    force_figure.cpp
+    stress_figure.cpp)

@@ -23,8 +23,9 @@ DirectedDistance directed_surface_distance(const mesh::SurfaceMesh& from,
     Index q = 0;
     for (Index v = 0; v < from.num_vertices(); ++v)
         if (used[static_cast<size_t>(v)]) queries.row(q++) = from.positions.row(v);
-    const geometry::PnSurface surface(to.positions, to.faces,
-                                      geometry::PnSurfaceOptions{geometry::SurfaceKind::Flat});
+    geometry::PnSurfaceOptions options;
+    options.kind = geometry::SurfaceKind::Flat;  // the triangles themselves
+    const geometry::PnSurface surface(to.positions, to.faces, options);
     const std::vector<geometry::ClosestPoint> closest = surface.closest_points(queries);
     DirectedDistance out;
     out.distance.resize(queries.rows());

@@ -52,8 +52,10 @@ void check_overlap(const RegistrationProblem& p, const MatX3& target, const mesh
 // x (g = g0 + J x) and Newton finishes without further flips ("bindings at rest").
 class FreezingRows {
 public:
-    FreezingRows(simulation::ConstraintFunction rows, double settled, std::string phase, const Logger& logger)
-        : m_rows(std::move(rows)), m_settled(settled), m_phase(std::move(phase)), m_logger(logger) {}
+    FreezingRows(simulation::ConstraintFunction rows, double settled, double creep, std::string phase,
+                 const Logger& logger)
+        : m_rows(std::move(rows)), m_settled(settled), m_creep(creep), m_phase(std::move(phase)),
+          m_logger(logger) {}
 
     constraints::ConstraintSet operator()(const MatX3& x, const VecX& extra) {
         if (m_frozen) {
@@ -66,12 +68,19 @@ public:
         const bool cycling = m_before_previous.rows() == x.rows() &&
                              (x - m_before_previous).cwiseAbs().maxCoeff() <
                                  0.1 * (x - m_previous).cwiseAbs().maxCoeff();
+        // Or creeping: re-binding keeps the state moving by tiny steps without settling.
+        if (m_previous.rows() == x.rows() && (x - m_previous).cwiseAbs().maxCoeff() < m_creep)
+            ++m_creeping;
+        else
+            m_creeping = 0;
+        const bool creeping = m_creeping >= 5;
         m_before_previous = m_previous;
         m_previous = x;
-        if (settled || cycling) {
+        if (settled || cycling || creeping) {
             m_frozen = set;
             m_offset = set.violation - set.jacobian * flat(x);
-            m_logger.info("{}: bindings frozen ({})", m_phase, settled ? "rows met" : "re-binding cycles");
+            m_logger.info("{}: bindings frozen ({})", m_phase,
+                          settled ? "rows met" : cycling ? "re-binding cycles" : "re-binding creeps");
         }
         return set;
     }
@@ -79,6 +88,8 @@ public:
 private:
     simulation::ConstraintFunction m_rows;
     double m_settled;
+    double m_creep;
+    Index m_creeping = 0;
     std::string m_phase;
     const Logger& m_logger;
     MatX3 m_previous, m_before_previous;
@@ -205,7 +216,7 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
         const MatX3 from = out.solve.positions;
         const bool reverse = options.direction == BindingDirection::MeshToTarget;
         FreezingRows exact_rows([&](const MatX3& x, const VecX&) { return reverse ? mesh_rows(x, c) : make_rows(x, c); },
-                                1e-9 * diagonal_of(X), "exact", logger);
+                                1e-9 * diagonal_of(X), 1e-3 * max_correction, "exact", logger);
         out.solve = simulation::solve_static(
             model, gravity, [&](const MatX3& x, const VecX& e) { return exact_rows(x, e); },
             options.solver, logger, from);
