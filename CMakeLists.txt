@@ -26,7 +26,7 @@ list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(bcid_warnings)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel FiltersCore IOXML IOLegacy IOGeometry IOPLY)
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel FiltersCore IOXML IOLegacy IOGeometry IOPLY IOImage)
 find_package(TBB REQUIRED)
 if(BCID_WITH_CHOLMOD)
     find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)

@@ -109,8 +109,12 @@ int run_evaluate(const EvaluateOptions& options) {
     const fs::path out = options.out;
     const std::vector<const char*> outputs{"metrics.json", "boxplot.svg", "forces.svg",
                                            "von_mises.png"};
-    bool writing = false;
+    // A failed run leaves none of these, not even from an earlier run.
+    const auto remove_outputs = [&] {
+        for (const char* name : outputs) remove_stale(out, {name});
+    };
     try {
+        remove_outputs();
         const Logger logger = make_stderr_logger(options.quiet);
         const MeshWithArrays truth = mesh::io::read_arrays(options.truth);
         const MeshWithArrays registered = mesh::io::read_arrays(options.registered);
@@ -143,15 +147,13 @@ int run_evaluate(const EvaluateOptions& options) {
                     100 * vm.summary.median, vm.summary.outliers, disp.mean);
 
         prepare_output_dir(out);
-        for (const char* name : outputs) remove_stale(out, {name});
-        writing = true;
         // Box plot of the errors in percent.
         std::vector<double> percent;
         for (Index i = 0; i < vm.relative.size(); ++i)
             if (!std::isnan(vm.relative[i])) percent.push_back(100.0 * vm.relative[i]);
         metrics::BoxPlotLabels bl;
         bl.title = "Nodal von Mises stress error of the registration";
-        bl.subtitle = fmt::format("e = |s_r - s_t| / s_t at {} nodes{}", percent.size(),
+        bl.subtitle = fmt::format("e = |s_r - s_t| / s_t, s: nodal von Mises stress, registered (r) and truth (t); {} nodes{}", percent.size(),
                                   vm.zero_truth_nodes ? fmt::format(" ({} nodes with s_t = 0 left out)", vm.zero_truth_nodes) : "");
         bl.y_label = "relative error e (%)";
         bl.category = "nodes with s_t > 0";
@@ -205,8 +207,7 @@ int run_evaluate(const EvaluateOptions& options) {
         logger.info("wrote {}/metrics.json, boxplot.svg, forces.svg, von_mises.png", out.string());
         return kExitOk;
     } catch (const Error& e) {
-        if (writing)
-            for (const char* name : outputs) remove_stale(out, {name});
+        remove_outputs();
         print_error(e.what());
         return kExitError;
     }

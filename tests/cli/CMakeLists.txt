@@ -10,3 +10,9 @@ foreach(suite Info MeshBeam Simulate Register BadInput)
                      --bcid $<TARGET_FILE:bcid_cli> --source ${PROJECT_SOURCE_DIR} ${suite})
     set_tests_properties(cli.${suite} PROPERTIES TIMEOUT 300)
 endforeach()
+foreach(suite Evaluate EvaluateBadInput)
+    add_test(NAME cli.evaluate.${suite}
+             COMMAND ${BCID_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_evaluate.py
+                     --bcid $<TARGET_FILE:bcid_cli> --source ${PROJECT_SOURCE_DIR} ${suite})
+    set_tests_properties(cli.evaluate.${suite} PROPERTIES TIMEOUT 300)
+endforeach()

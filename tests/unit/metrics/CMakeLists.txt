@@ -1,1 +1,23 @@
-# tests of bcid::metrics
+# tests of bcid::metrics (suites Statistics, VonMisesError, MetricsDisplacementError,
+# SurfaceDistance, Force*, Figure*)
+target_sources(bcid_tests PRIVATE
+    test_statistics.cpp
+    test_von_mises_error.cpp
+    test_displacement_error.cpp
+    test_surface_distance.cpp
+    test_force_localisation.cpp
+    test_force_direction.cpp
+    test_force_comparison.cpp
+    test_axis_ticks.cpp
+    test_bitmap_font.cpp
+    test_colour_map.cpp
+    test_raster_image.cpp
+    test_svg_document.cpp
+    test_figure_view.cpp
+    test_box_plot.cpp
+    test_force_figure.cpp
+    test_stress_figure.cpp
+    # The test of mesh/io/read_arrays (new with the metrics); its line belongs in
+    # tests/unit/mesh/io/CMakeLists.txt, which is edited elsewhere for now.
+    ../mesh/io/test_read_arrays.cpp)
+target_link_libraries(bcid_tests PRIVATE ${VTK_LIBRARIES})

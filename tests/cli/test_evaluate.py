@@ -1,0 +1,254 @@
+"""End-to-end tests of `bcid evaluate`: metrics.json against numpy on the same files, zero error
+for identical inputs, a known perturbation, the figures, and bad input."""
+import argparse
+import json
+import os
+import struct
+import subprocess
+import sys
+import tempfile
+import unittest
+import xml.etree.ElementTree as ET
+
+import numpy as np
+
+ARGS = None
+PNG_SIZE = (1200, 860)  # von_mises.png (metrics::kStressFigureWidth, kStressFigureHeight)
+SVG_SIZES = {"boxplot.svg": (720, 600), "forces.svg": (1000, 720)}
+TOLERANCE = 1e-12  # relative, for statistics recomputed from the same files
+
+
+def run(*args, cwd=None):
+    return subprocess.run([ARGS.bcid, *map(str, args)], capture_output=True, text=True, cwd=cwd)
+
+
+def simulate(scene, out):
+    r = run("simulate", os.path.join(ARGS.source, "examples", scene), "--out", out, "-q")
+    assert r.returncode == 0, r.stderr
+    return os.path.join(out, "deformed.vtu")
+
+
+def register(truth_dir, out):
+    r = run("register", "--source", os.path.join(ARGS.source, "examples", "beam.vtu"),
+            "--target", os.path.join(truth_dir, "surface.stl"), "--young-modulus", 5000,
+            "--poisson-ratio", 0.45, "--density", 1000, "--gravity", 0, -9.81, 0, "--out", out, "-q")
+    assert r.returncode == 0, r.stderr
+    return os.path.join(out, "registered.vtu")
+
+
+def png_size(path):
+    with open(path, "rb") as f:
+        header = f.read(24)
+    assert header[:8] == b"\x89PNG\r\n\x1a\n", "not a PNG"
+    return struct.unpack(">II", header[16:24])
+
+
+def write_copy(mesh, path, drop=(), **changes):
+    """Writes `mesh` (meshio) to `path` with point arrays replaced (changes) or dropped."""
+    import meshio
+    point_data = {k: v for k, v in mesh.point_data.items() if k not in drop}
+    points = changes.pop("points", mesh.points)
+    point_data.update(changes)
+    meshio.write(path, meshio.Mesh(points, mesh.cells, point_data=point_data, cell_data=mesh.cell_data))
+    return path
+
+
+class Evaluate(unittest.TestCase):
+    """Scenario 1 (beam fixed at both ends) simulated, registered and evaluated."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.dir = tempfile.TemporaryDirectory()
+        d = cls.dir.name
+        cls.truth = simulate("beam-fixed-both-ends.json", os.path.join(d, "s1"))
+        cls.registered = register(os.path.join(d, "s1"), os.path.join(d, "r1"))
+        cls.out = os.path.join(d, "e1")
+        cls.result = run("evaluate", "--truth", cls.truth, "--registered", cls.registered, "--out", cls.out)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.dir.cleanup()
+
+    def metrics(self, out=None):
+        with open(os.path.join(out or self.out, "metrics.json")) as f:
+            return json.load(f)
+
+    def evaluate(self, truth, registered, name, *extra):
+        out = os.path.join(self.dir.name, name)
+        r = run("evaluate", "--truth", truth, "--registered", registered, "--out", out, "-q", *extra)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(r.stderr, "")  # -q
+        return self.metrics(out)
+
+    def test_exit_code_progress_and_keys(self):
+        self.assertEqual(self.result.returncode, 0, self.result.stderr)
+        self.assertIn("metrics.json", self.result.stderr)  # progress on stderr
+        m = self.metrics()
+        self.assertEqual(m["nodes"], 1080)
+        for key in ("n", "mean", "median", "max", "q1", "q3", "outlier_threshold", "outliers", "zero_truth_nodes"):
+            self.assertIn(key, m["von_mises_rel_error"])
+        for key in ("mean", "max"):
+            self.assertIn(key, m["displacement_error_m"])
+            self.assertIn(key, m["surface_distance_m"])
+        f = m["forces"]
+        for key in ("truth_resultant_N", "identified_resultant_N", "truth_moment_Nm", "identified_moment_Nm"):
+            self.assertEqual(len(f[key]), 3)
+        for key in ("resultant_rel_error", "moment_rel_error", "threshold_fraction"):
+            self.assertIn(key, f)
+        for key in ("precision", "recall", "f1", "match_distance_m"):
+            self.assertIn(key, f["localisation"])
+        for key in ("mean_angle_deg", "spread_radius_m", "compared_nodes"):
+            self.assertIn(key, f["direction"])
+
+    def test_statistics_match_numpy_on_the_same_files(self):
+        import meshio
+        t, r = meshio.read(self.truth), meshio.read(self.registered)
+        st, sr = t.point_data["von_mises"], r.point_data["von_mises"]
+        e = np.abs(sr - st) / st
+        q1, med, q3 = np.quantile(e, [0.25, 0.5, 0.75])
+        v = self.metrics()["von_mises_rel_error"]
+        self.assertEqual(v["n"], 1080)
+        for key, expected in (("mean", e.mean()), ("median", med), ("max", e.max()), ("q1", q1), ("q3", q3),
+                              ("outlier_threshold", q3 + 1.5 * (q3 - q1))):
+            self.assertAlmostEqual(v[key], expected, delta=TOLERANCE * max(1.0, abs(expected)), msg=key)
+        self.assertEqual(v["outliers"], int((e > q3 + 1.5 * (q3 - q1)).sum()))
+        d = np.linalg.norm(r.points - t.points, axis=1)
+        self.assertAlmostEqual(self.metrics()["displacement_error_m"]["mean"], d.mean(), delta=1e-15)
+        self.assertAlmostEqual(self.metrics()["displacement_error_m"]["max"], d.max(), delta=1e-15)
+        ft, fr = t.point_data["constraint_force"], r.point_data["constraint_force"]
+        f = self.metrics()["forces"]
+        np.testing.assert_allclose(f["truth_resultant_N"], ft.sum(axis=0), atol=1e-15)
+        np.testing.assert_allclose(f["identified_resultant_N"], fr.sum(axis=0), atol=1e-15)
+        self.assertAlmostEqual(f["truth_threshold_N"], 0.05 * np.linalg.norm(ft, axis=1).max(), delta=1e-15)
+
+    def test_scenario_one_is_well_registered(self):
+        m = self.metrics()
+        self.assertLess(m["von_mises_rel_error"]["median"], 0.02)
+        self.assertLess(m["displacement_error_m"]["max"], 1e-3)
+        self.assertLess(m["surface_distance_m"]["max"], 1e-4)
+        f = m["forces"]
+        self.assertLess(f["resultant_rel_error"], 1e-6)  # both carry the weight
+        self.assertGreater(f["localisation"]["precision"], 0.9)
+        self.assertGreater(f["localisation"]["recall"], 0.9)
+        self.assertLess(f["direction"]["mean_angle_deg"], 30.0)
+
+    def test_figures_exist_with_their_sizes(self):
+        self.assertEqual(png_size(os.path.join(self.out, "von_mises.png")), PNG_SIZE)
+        self.assertGreater(os.path.getsize(os.path.join(self.out, "von_mises.png")), 20000)
+        for name, (w, h) in SVG_SIZES.items():
+            root = ET.parse(os.path.join(self.out, name)).getroot()
+            self.assertEqual(root.tag, "{http://www.w3.org/2000/svg}svg")
+            self.assertEqual((int(root.get("width")), int(root.get("height"))), (w, h))
+            self.assertGreater(len(list(root.iter())), 50, name)
+        box = open(os.path.join(self.out, "boxplot.svg")).read()
+        self.assertEqual(box.count("<circle"), self.metrics()["von_mises_rel_error"]["outliers"] + 1)  # + key
+        forces = open(os.path.join(self.out, "forces.svg")).read()
+        self.assertIn("truth (", forces)
+        self.assertIn("identified (", forces)
+
+    def test_identical_inputs_give_zero_error(self):
+        m = self.evaluate(self.truth, self.truth, "same")
+        v = m["von_mises_rel_error"]
+        self.assertEqual((v["max"], v["median"], v["outliers"]), (0.0, 0.0, 0))
+        self.assertEqual(m["displacement_error_m"]["max"], 0.0)
+        self.assertEqual(m["surface_distance_m"]["max"], 0.0)
+        f = m["forces"]
+        self.assertEqual(f["resultant_rel_error"], 0.0)
+        self.assertEqual(f["moment_rel_error"], 0.0)
+        self.assertEqual((f["localisation"]["precision"], f["localisation"]["recall"], f["localisation"]["f1"]), (1.0, 1.0, 1.0))
+        self.assertEqual(f["direction"]["mean_angle_deg"], 0.0)
+
+    def test_known_perturbation(self):
+        """Stress and forces 10 % higher, every node 1 mm higher (along the supports' resultant,
+        so the moment also grows by exactly 10 %)."""
+        import meshio
+        t = meshio.read(self.truth)
+        path = write_copy(t, os.path.join(self.dir.name, "perturbed.vtu"), points=t.points + [0.0, 1e-3, 0.0],
+                          von_mises=1.1 * t.point_data["von_mises"],
+                          constraint_force=1.1 * t.point_data["constraint_force"])
+        m = self.evaluate(self.truth, path, "perturbed")
+        v = m["von_mises_rel_error"]
+        for key in ("mean", "median", "max", "q1", "q3", "outlier_threshold"):
+            self.assertAlmostEqual(v[key], 0.1, delta=1e-12, msg=key)
+        self.assertEqual(v["outliers"], 0)
+        self.assertAlmostEqual(m["displacement_error_m"]["mean"], 1e-3, delta=1e-15)
+        self.assertAlmostEqual(m["displacement_error_m"]["max"], 1e-3, delta=1e-15)
+        self.assertAlmostEqual(m["surface_distance_m"]["max"], 1e-3, delta=2e-5)
+        f = m["forces"]
+        self.assertAlmostEqual(f["resultant_rel_error"], 0.1, delta=1e-9)
+        self.assertAlmostEqual(f["moment_rel_error"], 0.1, delta=1e-6)
+        self.assertEqual(f["localisation"]["f1"], 1.0)
+        self.assertAlmostEqual(f["direction"]["mean_angle_deg"], 0.0, delta=1e-6)
+
+    def test_options_reach_the_metrics(self):
+        m = self.evaluate(self.truth, self.registered, "options", "--force-threshold", 0.2,
+                          "--match-distance", 0.0, "--spread-radius", 0.004)
+        f = m["forces"]
+        self.assertEqual(f["threshold_fraction"], 0.2)
+        self.assertEqual(f["localisation"]["match_distance_m"], 0.0)
+        self.assertEqual(f["direction"]["spread_radius_m"], 0.004)
+        self.assertLess(f["localisation"]["truth_nodes"], self.metrics()["forces"]["localisation"]["truth_nodes"])
+
+
+class EvaluateBadInput(unittest.TestCase):
+    """Each bad input: non-zero exit, a message naming the file and the problem, no metrics.json
+    (not even one left from an earlier run)."""
+
+    @classmethod
+    def setUpClass(cls):
+        import meshio
+        cls.dir = tempfile.TemporaryDirectory()
+        cls.truth = simulate("beam-fixed-both-ends.json", os.path.join(cls.dir.name, "s1"))
+        cls.mesh = meshio.read(cls.truth)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.dir.cleanup()
+
+    def expect_failure(self, truth, registered, *needles, extra=()):
+        out = os.path.join(self.dir.name, "out")
+        os.makedirs(out, exist_ok=True)
+        with open(os.path.join(out, "metrics.json"), "w") as f:
+            f.write("{}")  # stale
+        r = run("evaluate", "--truth", truth, "--registered", registered, "--out", out, *extra)
+        self.assertNotEqual(r.returncode, 0, r.stderr)
+        for needle in needles:
+            self.assertIn(needle, r.stderr)
+        self.assertFalse(os.path.exists(os.path.join(out, "metrics.json")))
+        return r
+
+    def test_mismatched_node_counts(self):
+        small = os.path.join(self.dir.name, "small.vtu")
+        self.assertEqual(run("mesh", "beam", "--nodes", 3, 3, 3, "-o", small).returncode, 0)
+        self.expect_failure(self.truth, small, "small.vtu", "27 nodes", "1080", "share their nodes")
+
+    def test_missing_arrays(self):
+        path = write_copy(self.mesh, os.path.join(self.dir.name, "noforce.vtu"), drop=("constraint_force",))
+        self.expect_failure(self.truth, path, "noforce.vtu", "missing point array 'constraint_force'")
+        path = write_copy(self.mesh, os.path.join(self.dir.name, "nostress.vtu"), drop=("von_mises",))
+        self.expect_failure(path, self.truth, "nostress.vtu", "missing point array 'von_mises'")
+
+    def test_wrong_array_width(self):
+        path = write_copy(self.mesh, os.path.join(self.dir.name, "wide.vtu"),
+                          von_mises=np.repeat(self.mesh.point_data["von_mises"][:, None], 3, axis=1))
+        self.expect_failure(self.truth, path, "wide.vtu", "'von_mises' has 3 components")
+
+    def test_zero_stress_everywhere(self):
+        path = write_copy(self.mesh, os.path.join(self.dir.name, "zero.vtu"),
+                          von_mises=np.zeros(len(self.mesh.points)))
+        self.expect_failure(path, self.truth, "zero.vtu", "zero at every node")
+
+    def test_missing_file(self):
+        self.expect_failure(self.truth, os.path.join(self.dir.name, "nothere.vtu"), "nothere.vtu", "no such file")
+
+    def test_bad_options(self):
+        self.expect_failure(self.truth, self.truth, "--force-threshold", extra=("--force-threshold", 2))
+        self.expect_failure(self.truth, self.truth, "--match-distance", extra=("--match-distance", -1))
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--bcid", required=True)
+    parser.add_argument("--source", required=True)
+    ARGS, rest = parser.parse_known_args()
+    unittest.main(argv=[sys.argv[0], *rest], verbosity=2)
