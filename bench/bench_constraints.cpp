@@ -52,7 +52,9 @@ void BM_DelassusOperator(benchmark::State& state) {
     SparseRowMatrix J(row, model.num_dofs());
     J.setFromTriplets(t.begin(), t.end());
     for (auto _ : state) {
-        MatX W = constraints::delassus_operator(solver, J, state.range(1));
+        // Block size 0: the trailing-block method (no solves, its own factorisation).
+        MatX W = state.range(1) > 0 ? constraints::delassus_operator(solver, J, state.range(1))
+                                    : constraints::delassus_operator_node_rows(K, J);
         benchmark::DoNotOptimize(W.data());
     }
     state.counters["rows"] = static_cast<double>(row);
@@ -60,7 +62,7 @@ void BM_DelassusOperator(benchmark::State& state) {
 }
 
 BENCHMARK(BM_ScenarioTwoFullSolve)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_DelassusOperator)->Args({1000, 128})->Args({1000, 512})->Args({5000, 512})->Args({10000, 512})->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK(BM_DelassusOperator)->Args({1000, 128})->Args({1000, 512})->Args({5000, 512})->Args({1000, 0})->Args({5000, 0})->Args({10000, 0})->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace
 }  // namespace bcid::bench

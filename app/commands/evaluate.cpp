@@ -28,7 +28,9 @@ using mesh::io::MeshWithArrays;
 constexpr double kViewAzimuthDeg = 30.0;
 constexpr double kViewElevationDeg = 25.0;
 
-nlohmann::json vec_json(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+nlohmann::json vec_json(const Vec3& v) {
+    return {v.x(), v.y(), v.z()};
+}
 
 // Runs `compute`; a bcid::Error it throws gets `context` (the file) in front.
 template <typename F>
@@ -42,24 +44,26 @@ auto with_context(const std::string& context, F&& compute) {
 
 void check_same_nodes(const MeshWithArrays& truth, const MeshWithArrays& registered) {
     if (truth.mesh.num_nodes() != registered.mesh.num_nodes())
-        fail("{} has {} nodes but {} has {}: the meshes must share their nodes",
-             registered.source, registered.mesh.num_nodes(), truth.source,
-             truth.mesh.num_nodes());
+        fail("{} has {} nodes but {} has {}: the meshes must share their nodes", registered.source,
+             registered.mesh.num_nodes(), truth.source, truth.mesh.num_nodes());
     if (truth.mesh.tets != registered.mesh.tets)
-        fail("{} and {} have different tetrahedra ({} and {}): the meshes must share their "
-             "connectivity",
-             registered.source, truth.source, registered.mesh.num_tets(), truth.mesh.num_tets());
+        fail(
+            "{} and {} have different tetrahedra ({} and {}): the meshes must share their "
+            "connectivity",
+            registered.source, truth.source, registered.mesh.num_tets(), truth.mesh.num_tets());
 }
 
 // Von Mises stress is >= 0; the truth's may not vanish everywhere (errors relative to it).
 void check_von_mises(const MeshWithArrays& data, const VecX& s, bool is_truth) {
     for (Index i = 0; i < s.size(); ++i)
         if (s[i] < 0.0)
-            fail("{}: point array 'von_mises' is negative at node {} ({} Pa)", data.source, i, s[i]);
+            fail("{}: point array 'von_mises' is negative at node {} ({} Pa)", data.source, i,
+                 s[i]);
     if (is_truth && (s.array() == 0.0).all())
-        fail("{}: point array 'von_mises' is zero at every node ({} nodes): the relative stress "
-             "error is undefined",
-             data.source, s.size());
+        fail(
+            "{}: point array 'von_mises' is zero at every node ({} nodes): the relative stress "
+            "error is undefined",
+            data.source, s.size());
 }
 
 MatX3 rows_of(const MatX3& m, const std::vector<Index>& rows) {
@@ -70,11 +74,20 @@ MatX3 rows_of(const MatX3& m, const std::vector<Index>& rows) {
 
 nlohmann::json summary_json(const metrics::VonMisesError& e) {
     const auto& s = e.summary;
-    return {{"n", s.n}, {"mean", s.mean}, {"median", s.median}, {"min", s.min}, {"max", s.max},
-            {"q1", s.q1}, {"q3", s.q3}, {"iqr", s.q3 - s.q1},
-            {"outlier_threshold", s.outlier_threshold}, {"outliers", s.outliers},
-            {"lower_fence", s.lower_fence}, {"outliers_below", s.outliers_below},
-            {"whisker_low", s.whisker_low}, {"whisker_high", s.whisker_high},
+    return {{"n", s.n},
+            {"mean", s.mean},
+            {"median", s.median},
+            {"min", s.min},
+            {"max", s.max},
+            {"q1", s.q1},
+            {"q3", s.q3},
+            {"iqr", s.q3 - s.q1},
+            {"outlier_threshold", s.outlier_threshold},
+            {"outliers", s.outliers},
+            {"lower_fence", s.lower_fence},
+            {"outliers_below", s.outliers_below},
+            {"whisker_low", s.whisker_low},
+            {"whisker_high", s.whisker_high},
             {"zero_truth_nodes", e.zero_truth_nodes}};
 }
 
@@ -94,13 +107,19 @@ nlohmann::json forces_json(const metrics::ForceComparison& c,
             {"truth_threshold_N", c.truth_threshold},
             {"identified_threshold_N", c.identified_threshold},
             {"localisation",
-             {{"match_distance_m", o.match_distance}, {"truth_nodes", l.truth_nodes},
-              {"identified_nodes", l.identified_nodes}, {"matched", l.matched},
-              {"recalled", l.recalled}, {"precision", l.precision}, {"recall", l.recall},
+             {{"match_distance_m", o.match_distance},
+              {"truth_nodes", l.truth_nodes},
+              {"identified_nodes", l.identified_nodes},
+              {"matched", l.matched},
+              {"recalled", l.recalled},
+              {"precision", l.precision},
+              {"recall", l.recall},
               {"f1", l.f1}}},
             {"direction",
-             {{"spread_radius_m", o.spread_radius}, {"compared_nodes", d.nodes.size()},
-              {"mean_angle_deg", d.mean_angle_deg}, {"median_angle_deg", d.median_angle_deg}}}};
+             {{"spread_radius_m", o.spread_radius},
+              {"compared_nodes", d.nodes.size()},
+              {"mean_angle_deg", d.mean_angle_deg},
+              {"median_angle_deg", d.median_angle_deg}}}};
 }
 
 }  // namespace
@@ -135,14 +154,14 @@ int run_evaluate(const EvaluateOptions& options) {
             options.truth, [&] { return mesh::extract_boundary(truth.mesh.tets, xt.rows()); });
         const mesh::SurfaceMesh surface_t = boundary.compact(xt);
         const mesh::SurfaceMesh surface_r = boundary.compact(xr);
-        const auto dist = with_context(pair, [&] { return metrics::surface_distance(surface_t, surface_r); });
+        const auto dist =
+            with_context(pair, [&] { return metrics::surface_distance(surface_t, surface_r); });
         metrics::ForceComparisonOptions fo;
         fo.threshold_fraction = options.force_threshold;
         fo.match_distance = options.match_distance;
         fo.spread_radius = options.spread_radius;
-        const auto forces = with_context(pair, [&] {
-            return metrics::compare_forces(xt, boundary.faces, ft, xr, fr, fo);
-        });
+        const auto forces = with_context(
+            pair, [&] { return metrics::compare_forces(xt, boundary.faces, ft, xr, fr, fo); });
         logger.info("von Mises error: median {:.3g} %, {} outliers; position error: mean {:.3g} m",
                     100 * vm.summary.median, vm.summary.outliers, disp.mean);
 
@@ -153,8 +172,13 @@ int run_evaluate(const EvaluateOptions& options) {
             if (!std::isnan(vm.relative[i])) percent.push_back(100.0 * vm.relative[i]);
         metrics::BoxPlotLabels bl;
         bl.title = "Nodal von Mises stress error of the registration";
-        bl.subtitle = fmt::format("e = |s_r - s_t| / s_t, s: nodal von Mises stress, registered (r) and truth (t); {} nodes{}", percent.size(),
-                                  vm.zero_truth_nodes ? fmt::format(" ({} nodes with s_t = 0 left out)", vm.zero_truth_nodes) : "");
+        bl.subtitle = fmt::format(
+            "e = |s_r - s_t| / s_t, s: nodal von Mises stress, registered (r) and truth (t); {} "
+            "nodes{}",
+            percent.size(),
+            vm.zero_truth_nodes
+                ? fmt::format(" ({} nodes with s_t = 0 left out)", vm.zero_truth_nodes)
+                : "");
         bl.y_label = "relative error e (%)";
         bl.category = "nodes with s_t > 0";
         bl.unit = "%";
@@ -179,11 +203,13 @@ int run_evaluate(const EvaluateOptions& options) {
         si.surface = surface_r;
         si.stress.resize(boundary.nodes.size());
         for (Index k = 0; k < boundary.nodes.size(); ++k) si.stress[k] = sr[boundary.nodes[k]];
-        si.panels = {{view, "seen from above"},
-                     {metrics::choose_view(xt, ft, kViewAzimuthDeg, -kViewElevationDeg), "seen from below"}};
+        si.panels = {
+            {view, "seen from above"},
+            {metrics::choose_view(xt, ft, kViewAzimuthDeg, -kViewElevationDeg), "seen from below"}};
         si.title = "von Mises stress of the registered mesh";
-        si.subtitle = fmt::format("{} (max {:.4g} Pa on the surface)", fs::path(options.registered).filename().string(),
-                                  si.stress.maxCoeff());
+        si.subtitle =
+            fmt::format("{} (max {:.4g} Pa on the surface)",
+                        fs::path(options.registered).filename().string(), si.stress.maxCoeff());
         metrics::write_png(out / "von_mises.png", metrics::stress_figure(si));
 
         nlohmann::json j;
@@ -194,13 +220,18 @@ int run_evaluate(const EvaluateOptions& options) {
         j["elements"] = truth.mesh.num_tets();
         j["surface_vertices"] = boundary.nodes.size();
         j["von_mises_rel_error"] = summary_json(vm);
-        j["displacement_error_m"] = {{"n", disp.distance.size()}, {"mean", disp.mean},
-                                     {"rms", disp.rms}, {"max", disp.max},
+        j["displacement_error_m"] = {{"n", disp.distance.size()},
+                                     {"mean", disp.mean},
+                                     {"rms", disp.rms},
+                                     {"max", disp.max},
                                      {"max_node", disp.max_node}};
         j["surface_distance_m"] = {
-            {"mean", dist.mean}, {"max", dist.hausdorff},
-            {"truth_to_registered", {{"mean", dist.truth_to_registered.mean}, {"max", dist.truth_to_registered.max}}},
-            {"registered_to_truth", {{"mean", dist.registered_to_truth.mean}, {"max", dist.registered_to_truth.max}}}};
+            {"mean", dist.mean},
+            {"max", dist.hausdorff},
+            {"truth_to_registered",
+             {{"mean", dist.truth_to_registered.mean}, {"max", dist.truth_to_registered.max}}},
+            {"registered_to_truth",
+             {{"mean", dist.registered_to_truth.mean}, {"max", dist.registered_to_truth.max}}}};
         j["forces"] = forces_json(forces, fo);
         j["figures"] = {"boxplot.svg", "forces.svg", "von_mises.png"};
         write_json(out / "metrics.json", j);

@@ -205,11 +205,12 @@ class EvaluateBadInput(unittest.TestCase):
     def tearDownClass(cls):
         cls.dir.cleanup()
 
-    def expect_failure(self, truth, registered, *needles, extra=()):
+    def expect_failure(self, truth, registered, *needles, extra=(), stale=True):
         out = os.path.join(self.dir.name, "out")
         os.makedirs(out, exist_ok=True)
-        with open(os.path.join(out, "metrics.json"), "w") as f:
-            f.write("{}")  # stale
+        if stale:
+            with open(os.path.join(out, "metrics.json"), "w") as f:
+                f.write("{}")
         r = run("evaluate", "--truth", truth, "--registered", registered, "--out", out, *extra)
         self.assertNotEqual(r.returncode, 0, r.stderr)
         for needle in needles:
@@ -242,8 +243,9 @@ class EvaluateBadInput(unittest.TestCase):
         self.expect_failure(self.truth, os.path.join(self.dir.name, "nothere.vtu"), "nothere.vtu", "no such file")
 
     def test_bad_options(self):
-        self.expect_failure(self.truth, self.truth, "--force-threshold", extra=("--force-threshold", 2))
-        self.expect_failure(self.truth, self.truth, "--match-distance", extra=("--match-distance", -1))
+        # Rejected while parsing the arguments, before the command touches anything.
+        self.expect_failure(self.truth, self.truth, "--force-threshold", extra=("--force-threshold", 2), stale=False)
+        self.expect_failure(self.truth, self.truth, "--match-distance", extra=("--match-distance", -1), stale=False)
 
 
 if __name__ == "__main__":

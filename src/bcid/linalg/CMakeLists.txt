@@ -1,4 +1,5 @@
 target_sources(bcid PRIVATE
     polar_decomposition.cpp
     sparse_solver.cpp
-    assembly_pattern.cpp)
+    assembly_pattern.cpp
+    inverse_block.cpp)

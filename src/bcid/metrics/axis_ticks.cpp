@@ -18,7 +18,10 @@ std::vector<double> nice_ticks(double lo, double hi, int target) {
     const double raw = (hi - lo) / std::max(1, target);
     const double magnitude = std::pow(10.0, std::floor(std::log10(raw)));
     const double fraction = raw / magnitude;
-    const double step = (fraction <= 1.0 ? 1.0 : fraction <= 2.0 ? 2.0 : fraction <= 5.0 ? 5.0 : 10.0) *
+    const double step = (fraction <= 1.0   ? 1.0
+                         : fraction <= 2.0 ? 2.0
+                         : fraction <= 5.0 ? 5.0
+                                           : 10.0) *
                         magnitude;
     // Small tolerance so that a bound already on a tick does not add an interval.
     const double first = std::floor(lo / step + 1e-9) * step;

@@ -30,7 +30,9 @@ struct ScreenFit {
     double y0 = 0.0;     ///< pixel y of view y = 0
 
     /// Pixel (x, y) of view coordinates v (m); the depth v.z is dropped.
-    [[nodiscard]] Vec2 pixel(const Vec3& v) const { return {x0 + scale * v.x(), y0 - scale * v.y()}; }
+    [[nodiscard]] Vec2 pixel(const Vec3& v) const {
+        return {x0 + scale * v.x(), y0 - scale * v.y()};
+    }
 };
 
 /// The largest ScreenFit that puts the view box [lo, hi] (m, x and y used) centred in the pixel

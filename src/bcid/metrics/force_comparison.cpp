@@ -51,9 +51,10 @@ ForceComparison compare_forces(const MatX3& truth_positions, const MatX3i& truth
     const Index nv = truth_positions.rows();
     if (truth_forces.rows() != nv || registered_positions.rows() != nv ||
         identified_forces.rows() != nv)
-        fail("force comparison needs one row per node: {} truth positions, {} truth forces, {} "
-             "registered positions, {} identified forces",
-             nv, truth_forces.rows(), registered_positions.rows(), identified_forces.rows());
+        fail(
+            "force comparison needs one row per node: {} truth positions, {} truth forces, {} "
+            "registered positions, {} identified forces",
+            nv, truth_forces.rows(), registered_positions.rows(), identified_forces.rows());
     if (!(options.spread_radius >= 0.0))
         fail("spread radius {} m is negative", options.spread_radius);
     ForceComparison c;
@@ -66,7 +67,8 @@ ForceComparison compare_forces(const MatX3& truth_positions, const MatX3i& truth
     c.moment_rel_error = relative(moment_error, c.truth.moment.norm());
     double moment_scale = 0.0;  // what the moment would be if no arm cancelled another
     for (Index i = 0; i < nv; ++i)
-        moment_scale += (Vec3(truth_positions.row(i)) - c.centre).norm() * truth_forces.row(i).norm();
+        moment_scale +=
+            (Vec3(truth_positions.row(i)) - c.centre).norm() * truth_forces.row(i).norm();
     c.moment_error_scaled = relative(moment_error, moment_scale);
 
     c.truth_significant = significant_nodes(truth_forces, options.threshold_fraction);
@@ -81,9 +83,9 @@ ForceComparison compare_forces(const MatX3& truth_positions, const MatX3i& truth
     std::sort(surface_nodes.begin(), surface_nodes.end());
     surface_nodes.erase(std::unique(surface_nodes.begin(), surface_nodes.end()),
                         surface_nodes.end());
-    c.direction = compare_directions(truth_positions, surface_nodes, truth_forces,
-                                     identified_forces, options.spread_radius,
-                                     options.threshold_fraction);
+    c.direction =
+        compare_directions(truth_positions, surface_nodes, truth_forces, identified_forces,
+                           options.spread_radius, options.threshold_fraction);
     return c;
 }
 

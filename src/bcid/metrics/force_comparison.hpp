@@ -35,15 +35,15 @@ struct ForceComparison {
     Vec3 centre = Vec3::Zero();  ///< truth boundary centroid, centre of the moments (m)
     ForceResultant truth;
     ForceResultant identified;
-    double resultant_rel_error = 0.0;  ///< |R_i - R_t| / |R_t|; NaN if R_t = 0
-    double moment_rel_error = 0.0;     ///< |M_i - M_t| / |M_t|; NaN if M_t = 0
-    double moment_error_scaled = 0.0;  ///< |M_i - M_t| / sum_i |x_i - c| |F_t,i|; NaN if 0
-    double truth_threshold = 0.0;      ///< significance threshold of the truth (N)
-    double identified_threshold = 0.0; ///< significance threshold of the identification (N)
-    std::vector<Index> truth_significant;       ///< significant_nodes of the truth
+    double resultant_rel_error = 0.0;      ///< |R_i - R_t| / |R_t|; NaN if R_t = 0
+    double moment_rel_error = 0.0;         ///< |M_i - M_t| / |M_t|; NaN if M_t = 0
+    double moment_error_scaled = 0.0;      ///< |M_i - M_t| / sum_i |x_i - c| |F_t,i|; NaN if 0
+    double truth_threshold = 0.0;          ///< significance threshold of the truth (N)
+    double identified_threshold = 0.0;     ///< significance threshold of the identification (N)
+    std::vector<Index> truth_significant;  ///< significant_nodes of the truth
     std::vector<Index> identified_significant;  ///< significant_nodes of the identification
-    LocalisationScores localisation;  ///< over the truth positions
-    DirectionComparison direction;    ///< over the truth boundary nodes and positions
+    LocalisationScores localisation;            ///< over the truth positions
+    DirectionComparison direction;              ///< over the truth boundary nodes and positions
 };
 
 /// Compares identified nodal forces (#V x 3, N; at registered positions, #V x 3, m) with the

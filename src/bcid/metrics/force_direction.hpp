@@ -17,9 +17,9 @@ MatX3 spread_forces(const MatX3& positions, const std::vector<Index>& nodes, con
 
 /// Angles between two spread force fields.
 struct DirectionComparison {
-    std::vector<Index> nodes;     ///< nodes where both spread fields are significant
-    VecX angle_deg;               ///< (nodes) angle between the two spread forces (degrees)
-    double mean_angle_deg = 0.0;  ///< NaN if `nodes` is empty
+    std::vector<Index> nodes;       ///< nodes where both spread fields are significant
+    VecX angle_deg;                 ///< (nodes) angle between the two spread forces (degrees)
+    double mean_angle_deg = 0.0;    ///< NaN if `nodes` is empty
     double median_angle_deg = 0.0;  ///< NaN if `nodes` is empty
 };
 

@@ -52,9 +52,10 @@ std::string force_figure_svg(const ForceFigureInput& in) {
     for (Index i = 0; i < s.num_vertices(); ++i) v.row(i) = to_view(view, s.positions.row(i));
     Vec3 lo = v.colwise().minCoeff(), hi = v.colwise().maxCoeff();
     const double extent = std::max((hi - lo).head<2>().maxCoeff(), 1e-12);
-    const double fmax = std::max({in.truth_forces.rows() ? in.truth_forces.rowwise().norm().maxCoeff() : 0.0,
-                                  in.identified_forces.rows() ? in.identified_forces.rowwise().norm().maxCoeff() : 0.0,
-                                  1e-300});
+    const double fmax = std::max(
+        {in.truth_forces.rows() ? in.truth_forces.rowwise().norm().maxCoeff() : 0.0,
+         in.identified_forces.rows() ? in.identified_forces.rowwise().norm().maxCoeff() : 0.0,
+         1e-300});
     const double metres_per_newton = kArrowFraction * extent / fmax;
     for (const auto* pf : {&in.truth_points, &in.identified_points}) {  // arrows fit too
         const MatX3& f = pf == &in.truth_points ? in.truth_forces : in.identified_forces;
@@ -74,7 +75,9 @@ std::string force_figure_svg(const ForceFigureInput& in) {
     // Surface: far triangles first, shaded by how squarely they face the viewer.
     std::vector<Index> order(static_cast<size_t>(s.num_faces()));
     std::iota(order.begin(), order.end(), Index{0});
-    const auto depth = [&](Index f) { return v(s.faces(f, 0), 2) + v(s.faces(f, 1), 2) + v(s.faces(f, 2), 2); };
+    const auto depth = [&](Index f) {
+        return v(s.faces(f, 0), 2) + v(s.faces(f, 1), 2) + v(s.faces(f, 2), 2);
+    };
     std::sort(order.begin(), order.end(), [&](Index a, Index b) { return depth(a) < depth(b); });
     for (const Index f : order) {
         const Vec3 p0 = s.positions.row(s.faces(f, 0)), p1 = s.positions.row(s.faces(f, 1)),
@@ -108,7 +111,8 @@ std::string force_figure_svg(const ForceFigureInput& in) {
     svg.add(arrow({lx, ly}, {lx + 36, ly}, kTruthColour, 3.0));
     svg.text(lx + 44, ly + 5, fmt::format("truth ({} nodes)", in.truth_points.rows()), 14);
     svg.add(arrow({lx + 230, ly}, {lx + 266, ly}, kIdentifiedColour, 1.6));
-    svg.text(lx + 274, ly + 5, fmt::format("identified ({} nodes)", in.identified_points.rows()), 14);
+    svg.text(lx + 274, ly + 5, fmt::format("identified ({} nodes)", in.identified_points.rows()),
+             14);
     svg.add(arrow({lx + 500, ly}, {lx + 500 + scale_px, ly}, "#404040", 2.0));
     svg.text(lx + 510 + scale_px, ly + 5,
              fmt::format("= {} N (arrow length scale)", format_tick(scale_force, scale_force)), 14);
@@ -118,14 +122,17 @@ std::string force_figure_svg(const ForceFigureInput& in) {
         const Vec3 axis = to_view(view, Vec3::Unit(k));
         const Vec2 end = origin + 36.0 * Vec2(axis.x(), -axis.y());
         svg.line(origin.x(), origin.y(), end.x(), end.y(), R"(stroke="black" stroke-width="1.5")");
-        svg.text(end.x() + 4 * axis.x(), end.y() - 4 * axis.y() + 4, std::string(1, "xyz"[k]), 13, "middle");
+        svg.text(end.x() + 4 * axis.x(), end.y() - 4 * axis.y() + 4, std::string(1, "xyz"[k]), 13,
+                 "middle");
     }
     const double bar_m = nice_below(0.25 * extent);
     const double bar_px = bar_m * fit.scale;
     const double bx = kForceFigureWidth - 60 - bar_px, by = kForceFigureHeight - 35;
     svg.line(bx, by, bx + bar_px, by, R"(stroke="black" stroke-width="2")");
-    for (const double x : {bx, bx + bar_px}) svg.line(x, by - 5, x, by + 5, R"(stroke="black" stroke-width="2")");
-    svg.text(bx + 0.5 * bar_px, by - 10, fmt::format("{} mm", format_tick(1000 * bar_m, 1000 * bar_m)), 13, "middle");
+    for (const double x : {bx, bx + bar_px})
+        svg.line(x, by - 5, x, by + 5, R"(stroke="black" stroke-width="2")");
+    svg.text(bx + 0.5 * bar_px, by - 10,
+             fmt::format("{} mm", format_tick(1000 * bar_m, 1000 * bar_m)), 13, "middle");
     return svg.str();
 }
 

@@ -15,12 +15,12 @@ inline constexpr int kForceFigureHeight = 720;  ///< pixels
 
 /// What the force figure shows.
 struct ForceFigureInput {
-    mesh::SurfaceMesh surface;    ///< drawn translucent (m)
-    MatX3 truth_points;           ///< (#A x 3) where the true forces act (m)
-    MatX3 truth_forces;           ///< (#A x 3) true nodal forces (N), drawn red
-    MatX3 identified_points;      ///< (#B x 3) where the identified forces act (m)
-    MatX3 identified_forces;      ///< (#B x 3) identified nodal forces (N), drawn green
-    View view;                    ///< orthographic camera
+    mesh::SurfaceMesh surface;  ///< drawn translucent (m)
+    MatX3 truth_points;         ///< (#A x 3) where the true forces act (m)
+    MatX3 truth_forces;         ///< (#A x 3) true nodal forces (N), drawn red
+    MatX3 identified_points;    ///< (#B x 3) where the identified forces act (m)
+    MatX3 identified_forces;    ///< (#B x 3) identified nodal forces (N), drawn green
+    View view;                  ///< orthographic camera
     std::string title;
     std::string subtitle;
 };

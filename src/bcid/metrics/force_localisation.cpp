@@ -53,17 +53,18 @@ LocalisationScores localisation_scores(const MatX3& positions, const std::vector
     s.identified_nodes = static_cast<Index>(identified.size());
     s.matched = count_within(positions, identified, truth, match_distance);
     s.recalled = count_within(positions, truth, identified, match_distance);
-    s.precision = identified.empty() ? kNaN
-                                     : static_cast<double>(s.matched) /
-                                           static_cast<double>(s.identified_nodes);
-    s.recall = truth.empty() ? kNaN
-                             : static_cast<double>(s.recalled) / static_cast<double>(s.truth_nodes);
-    if (std::isnan(s.precision) || std::isnan(s.recall))
-        s.f1 = kNaN;
-    else if (s.precision + s.recall > 0.0)
-        s.f1 = 2.0 * s.precision * s.recall / (s.precision + s.recall);
-    else
+    s.precision = identified.empty()
+                      ? kNaN
+                      : static_cast<double>(s.matched) / static_cast<double>(s.identified_nodes);
+    s.recall =
+        truth.empty() ? kNaN : static_cast<double>(s.recalled) / static_cast<double>(s.truth_nodes);
+    // Nothing found (or nothing right) scores 0 even if the other ratio is undefined.
+    if (s.precision == 0.0 || s.recall == 0.0)
         s.f1 = 0.0;
+    else if (std::isnan(s.precision) || std::isnan(s.recall))
+        s.f1 = kNaN;
+    else
+        s.f1 = 2.0 * s.precision * s.recall / (s.precision + s.recall);
     return s;
 }
 

@@ -20,7 +20,7 @@ struct LocalisationScores {
     Index recalled = 0;          ///< true nodes with an identified node within the distance
     double precision = 0.0;      ///< matched / |I|; NaN if I is empty
     double recall = 0.0;         ///< recalled / |T|; NaN if T is empty
-    double f1 = 0.0;             ///< 2 P R / (P + R); 0 if P + R = 0, NaN if either is NaN
+    double f1 = 0.0;             ///< 2 P R / (P + R); 0 if P or R is 0, else NaN if one is NaN
 };
 
 /// Scores of identified nodes against true nodes (indices into positions, #V x 3, m): a node of
@@ -28,7 +28,6 @@ struct LocalisationScores {
 /// With match_distance = 0 this is the plain set intersection. Throws bcid::Error for a negative
 /// distance or an index out of range.
 LocalisationScores localisation_scores(const MatX3& positions, const std::vector<Index>& truth,
-                                       const std::vector<Index>& identified,
-                                       double match_distance);
+                                       const std::vector<Index>& identified, double match_distance);
 
 }  // namespace bcid::metrics

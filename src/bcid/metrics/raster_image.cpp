@@ -66,11 +66,12 @@ void draw_line(RgbImage& image, double x0, double y0, double x1, double y1, doub
 
 int text_width(const std::string& text, int scale) {
     // One blank font column between glyphs, none after the last.
-    return text.empty() ? 0
-                        : scale * (static_cast<int>(text.size()) * (kGlyphWidth + 1) - 1);
+    return text.empty() ? 0 : scale * (static_cast<int>(text.size()) * (kGlyphWidth + 1) - 1);
 }
 
-int text_height(int scale) { return scale * kGlyphHeight; }
+int text_height(int scale) {
+    return scale * kGlyphHeight;
+}
 
 void draw_text(RgbImage& image, int x, int y, const std::string& text, int scale, Rgb colour) {
     for (size_t k = 0; k < text.size(); ++k) {
@@ -113,9 +114,10 @@ RgbImage downsample(const RgbImage& image, int factor) {
                     sum[1] += c.g;
                     sum[2] += c.b;
                 }
-            out.set(x, y, {static_cast<std::uint8_t>((sum[0] + n / 2) / n),
-                           static_cast<std::uint8_t>((sum[1] + n / 2) / n),
-                           static_cast<std::uint8_t>((sum[2] + n / 2) / n)});
+            out.set(x, y,
+                    {static_cast<std::uint8_t>((sum[0] + n / 2) / n),
+                     static_cast<std::uint8_t>((sum[1] + n / 2) / n),
+                     static_cast<std::uint8_t>((sum[2] + n / 2) / n)});
         }
     return out;
 }

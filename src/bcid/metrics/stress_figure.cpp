@@ -33,8 +33,8 @@ void render_panel(RgbImage& image, std::vector<float>& depth, const mesh::Surfac
     MatX3 v(surface.num_vertices(), 3);
     for (Index i = 0; i < surface.num_vertices(); ++i)
         v.row(i) = to_view(view, surface.positions.row(i));
-    const ScreenFit fit = fit_to_rectangle(v.colwise().minCoeff(), v.colwise().maxCoeff(), left,
-                                           top, width, height);
+    const ScreenFit fit =
+        fit_to_rectangle(v.colwise().minCoeff(), v.colwise().maxCoeff(), left, top, width, height);
     const double edge_px = 0.9 * kSuper;  // darkened band along triangle edges (the mesh shows)
     for (Index f = 0; f < surface.num_faces(); ++f) {
         Vec2 p[3];
@@ -45,16 +45,25 @@ void render_panel(RgbImage& image, std::vector<float>& depth, const mesh::Surfac
             z[k] = v(i, 2);
             s[k] = stress[i];
         }
-        const double area = (p[1] - p[0]).x() * (p[2] - p[0]).y() - (p[1] - p[0]).y() * (p[2] - p[0]).x();
+        const double area =
+            (p[1] - p[0]).x() * (p[2] - p[0]).y() - (p[1] - p[0]).y() * (p[2] - p[0]).x();
         if (std::abs(area) < 1e-12) continue;
-        const Vec3 n = (Vec3(surface.positions.row(surface.faces(f, 1))) - Vec3(surface.positions.row(surface.faces(f, 0))))
-                           .cross(Vec3(surface.positions.row(surface.faces(f, 2))) - Vec3(surface.positions.row(surface.faces(f, 0))))
+        const Vec3 n = (Vec3(surface.positions.row(surface.faces(f, 1))) -
+                        Vec3(surface.positions.row(surface.faces(f, 0))))
+                           .cross(Vec3(surface.positions.row(surface.faces(f, 2))) -
+                                  Vec3(surface.positions.row(surface.faces(f, 0))))
                            .normalized();
         const double shade = 0.72 + 0.28 * std::abs(n.dot(view.toward));
-        const int x0 = std::max(left, static_cast<int>(std::floor(std::min({p[0].x(), p[1].x(), p[2].x()}))));
-        const int x1 = std::min(left + width - 1, static_cast<int>(std::ceil(std::max({p[0].x(), p[1].x(), p[2].x()}))));
-        const int y0 = std::max(top, static_cast<int>(std::floor(std::min({p[0].y(), p[1].y(), p[2].y()}))));
-        const int y1 = std::min(top + height - 1, static_cast<int>(std::ceil(std::max({p[0].y(), p[1].y(), p[2].y()}))));
+        const int x0 =
+            std::max(left, static_cast<int>(std::floor(std::min({p[0].x(), p[1].x(), p[2].x()}))));
+        const int x1 =
+            std::min(left + width - 1,
+                     static_cast<int>(std::ceil(std::max({p[0].x(), p[1].x(), p[2].x()}))));
+        const int y0 =
+            std::max(top, static_cast<int>(std::floor(std::min({p[0].y(), p[1].y(), p[2].y()}))));
+        const int y1 =
+            std::min(top + height - 1,
+                     static_cast<int>(std::ceil(std::max({p[0].y(), p[1].y(), p[2].y()}))));
         double edge_len[3];
         for (int k = 0; k < 3; ++k) edge_len[k] = (p[(k + 2) % 3] - p[(k + 1) % 3]).norm();
         for (int y = y0; y <= y1; ++y)
@@ -72,7 +81,8 @@ void render_panel(RgbImage& image, std::vector<float>& depth, const mesh::Surfac
                 zb = static_cast<float>(zq);
                 const double sq = w[0] * s[0] + w[1] * s[1] + w[2] * s[2];
                 double edge = std::numeric_limits<double>::max();  // distance to the nearest edge
-                for (int k = 0; k < 3; ++k) edge = std::min(edge, w[k] * std::abs(area) / edge_len[k]);
+                for (int k = 0; k < 3; ++k)
+                    edge = std::min(edge, w[k] * std::abs(area) / edge_len[k]);
                 const double light = shade * (edge < edge_px ? 0.86 : 1.0);
                 image.set(x, y, scaled(viridis((sq - lo) / (hi - lo)), light));
             }
@@ -117,22 +127,26 @@ RgbImage stress_figure(const StressFigureInput& in) {
         const int top = (ptop + k * pheight) * S;
         render_panel(image, depth, in.surface, in.stress, in.panels[static_cast<size_t>(k)].view,
                      lo, hi, 110 * S, top + 24 * S, 870 * S, (pheight - 30) * S);
-        draw_text(image, 24 * S, top + 4 * S, in.panels[static_cast<size_t>(k)].caption, 2 * S, kDark);
+        draw_text(image, 24 * S, top + 4 * S, in.panels[static_cast<size_t>(k)].caption, 2 * S,
+                  kDark);
     }
 
     // Colour bar with ticks in Pa.
     const int bx = 1010 * S, bw = 32 * S, by0 = 140 * S, by1 = 790 * S;
     for (int y = by0; y < by1; ++y)
-        fill_rect(image, bx, y, bw, 1, viridis(1.0 - static_cast<double>(y - by0) / (by1 - by0 - 1)));
+        fill_rect(image, bx, y, bw, 1,
+                  viridis(1.0 - static_cast<double>(y - by0) / (by1 - by0 - 1)));
     for (const int y : {by0, by1}) draw_line(image, bx, y, bx + bw, y, S, kBlack);
     for (const int x : {bx, bx + bw}) draw_line(image, x, by0, x, by1, S, kBlack);
     for (const double t : ticks) {
         const double y = by1 - (t - lo) / (hi - lo) * (by1 - by0);
         draw_line(image, bx + bw, y, bx + bw + 8 * S, y, 1.5 * S, kBlack);
-        draw_text(image, bx + bw + 12 * S, static_cast<int>(y) - 7 * S, format_tick(t, step), 2 * S, kBlack);
+        draw_text(image, bx + bw + 12 * S, static_cast<int>(y) - 7 * S, format_tick(t, step), 2 * S,
+                  kBlack);
     }
     const std::string label = "von Mises stress (Pa)";
-    draw_text_vertical(image, 1150 * S, (by0 + by1) / 2 - text_width(label, 2 * S) / 2, label, 2 * S, kBlack);
+    draw_text_vertical(image, 1150 * S, (by0 + by1) / 2 - text_width(label, 2 * S) / 2, label,
+                       2 * S, kBlack);
     return downsample(image, kSuper);
 }
 

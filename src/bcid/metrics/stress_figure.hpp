@@ -23,8 +23,8 @@ struct StressPanel {
 
 /// What the stress figure shows.
 struct StressFigureInput {
-    mesh::SurfaceMesh surface;  ///< (m)
-    VecX stress;                ///< (#V of surface) nodal von Mises stress (Pa), >= 0
+    mesh::SurfaceMesh surface;        ///< (m)
+    VecX stress;                      ///< (#V of surface) nodal von Mises stress (Pa), >= 0
     std::vector<StressPanel> panels;  ///< stacked from top to bottom (1 or more)
     std::string title;
     std::string subtitle;

@@ -16,12 +16,23 @@ std::string xml_escape(const std::string& text) {
     out.reserve(text.size());
     for (const char c : text) {
         switch (c) {
-            case '&': out += "&amp;"; break;
-            case '<': out += "&lt;"; break;
-            case '>': out += "&gt;"; break;
-            case '"': out += "&quot;"; break;
-            case '\'': out += "&apos;"; break;
-            default: out += c;
+            case '&':
+                out += "&amp;";
+                break;
+            case '<':
+                out += "&lt;";
+                break;
+            case '>':
+                out += "&gt;";
+                break;
+            case '"':
+                out += "&quot;";
+                break;
+            case '\'':
+                out += "&apos;";
+                break;
+            default:
+                out += c;
         }
     }
     return out;
@@ -31,11 +42,13 @@ SvgDocument::SvgDocument(int width, int height) : m_width(width), m_height(heigh
     rect(0, 0, width, height, R"(fill="white")");
 }
 
-void SvgDocument::add(const std::string& markup) { m_body += markup + "\n"; }
+void SvgDocument::add(const std::string& markup) {
+    m_body += markup + "\n";
+}
 
 void SvgDocument::line(double x0, double y0, double x1, double y1, const std::string& style) {
-    add(fmt::format(R"(<line x1="{:.2f}" y1="{:.2f}" x2="{:.2f}" y2="{:.2f}" {}/>)", x0, y0, x1,
-                    y1, style));
+    add(fmt::format(R"(<line x1="{:.2f}" y1="{:.2f}" x2="{:.2f}" y2="{:.2f}" {}/>)", x0, y0, x1, y1,
+                    style));
 }
 
 void SvgDocument::rect(double x, double y, double width, double height, const std::string& style) {
@@ -46,9 +59,9 @@ void SvgDocument::rect(double x, double y, double width, double height, const st
 void SvgDocument::text(double x, double y, const std::string& text, double size,
                        const std::string& anchor, const std::string& style, double rotate_deg) {
     const std::string rotate =
-        rotate_deg == 0.0 ? ""
-                          : fmt::format(R"~( transform="rotate({:.1f} {:.2f} {:.2f})")~", rotate_deg,
-                                        x, y);
+        rotate_deg == 0.0
+            ? ""
+            : fmt::format(R"~( transform="rotate({:.1f} {:.2f} {:.2f})")~", rotate_deg, x, y);
     add(fmt::format(
         R"(<text x="{:.2f}" y="{:.2f}" font-family="DejaVu Sans, Helvetica, Arial, sans-serif" font-size="{:.1f}" text-anchor="{}"{} {}>{}</text>)",
         x, y, size, anchor, rotate, style, xml_escape(text)));

@@ -39,9 +39,10 @@ VonMisesError von_mises_error(const VecX& truth, const VecX& registered) {
         sample.push_back(out.relative[i]);
     }
     if (sample.empty())
-        fail("truth von Mises stress is zero at every node ({} nodes): the relative error is "
-             "undefined",
-             truth.size());
+        fail(
+            "truth von Mises stress is zero at every node ({} nodes): the relative error is "
+            "undefined",
+            truth.size());
     out.summary = summarize(std::move(sample));
     return out;
 }

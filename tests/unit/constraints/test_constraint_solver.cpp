@@ -1,6 +1,10 @@
 #include <bcid/constraints/constraint_solver.hpp>
 
 #include <bcid/constraints/delassus.hpp>
+#include <bcid/core/error.hpp>
+#include <bcid/linalg/inverse_block.hpp>
+
+#include <random>
 #include <bcid/fem/corotational_model.hpp>
 #include <bcid/mesh/beam_mesh.hpp>
 
@@ -125,6 +129,39 @@ TEST(ConstraintSolver, GaussSeidelConvergesWithTwoThousandContacts) {
         total += s.lambda[k];
     }
     EXPECT_LT(std::abs(total - weight) / weight, 1e-8);
+}
+
+}  // namespace
+}  // namespace bcid::constraints
+
+namespace bcid::constraints {
+namespace {
+
+// The trailing-block Delassus operator equals the one from solves, rows of one, two and three
+// directions per node included.
+TEST(ConstraintSolver, NodeRowDelassusMatchesTheSolvedOne) {
+    if (!linalg::inverse_block_available()) GTEST_SKIP() << "needs CHOLMOD";
+    const Problem p;
+    std::mt19937 rng{4};
+    std::normal_distribution<double> n(0.0, 1.0);
+    ConstraintSetBuilder b(p.model.num_dofs());
+    for (Index i = 0; i < p.model.num_nodes(); i += 2) {
+        const int rows = 1 + static_cast<int>(i % 3);
+        for (int k = 0; k < rows; ++k)
+            b.add_node_row(i, Vec3(n(rng), n(rng), n(rng)).normalized(), 0.0, ConstraintKind::Unilateral);
+    }
+    const ConstraintSet c = concatenate(p.fixed(), b.build());
+    SparseMatrix K = p.K + SparseMatrix(p.fixed().jacobian.transpose()) * p.fixed().jacobian * 100.0;
+    K.makeCompressed();
+    linalg::SparseSolver solver;
+    ASSERT_TRUE(solver.factorize(K).success);
+    const MatX reference = delassus_operator(solver, c.jacobian);
+    const MatX W = delassus_operator_node_rows(K, c.jacobian);
+    EXPECT_LT((W - reference).cwiseAbs().maxCoeff(), 1e-9 * reference.cwiseAbs().maxCoeff());
+    SparseRowMatrix two_nodes(1, p.model.num_dofs());
+    two_nodes.insert(0, 0) = 1.0;
+    two_nodes.insert(0, 5) = 1.0;
+    EXPECT_THROW(delassus_operator_node_rows(K, two_nodes), Error);
 }
 
 }  // namespace

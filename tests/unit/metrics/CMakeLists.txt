@@ -16,8 +16,6 @@ target_sources(bcid_tests PRIVATE
     test_figure_view.cpp
     test_box_plot.cpp
     test_force_figure.cpp
-    test_stress_figure.cpp
-    # The test of mesh/io/read_arrays (new with the metrics); its line belongs in
-    # tests/unit/mesh/io/CMakeLists.txt, which is edited elsewhere for now.
-    ../mesh/io/test_read_arrays.cpp)
+    test_stress_figure.cpp)
+
 target_link_libraries(bcid_tests PRIVATE ${VTK_LIBRARIES})

@@ -14,7 +14,8 @@ namespace bcid::metrics::test {
 /// Number of occurrences of `needle` in `text`.
 inline int count(const std::string& text, const std::string& needle) {
     int n = 0;
-    for (size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) ++n;
+    for (size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1))
+        ++n;
     return n;
 }
 

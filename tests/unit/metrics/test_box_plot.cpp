@@ -29,7 +29,8 @@ TEST(FigureBoxPlot, MarksEachOutlierOnce) {
     // q1 2.5, q3 8.5, threshold 17.5: one outlier (100); the key has one more circle.
     EXPECT_EQ(test::count(box_plot_svg({7, 1, 3, 10, 2, 100, 4}, labels()), "<circle"), 2);
     // Two above, one below (-50): -50 0 1 2 3 4 5 6 20 30 -> q1 1.25, q3 5.75.
-    EXPECT_EQ(test::count(box_plot_svg({0, 1, 2, 3, 4, 5, 6, -50, 20, 30}, labels()), "<circle"), 4);
+    EXPECT_EQ(test::count(box_plot_svg({0, 1, 2, 3, 4, 5, 6, -50, 20, 30}, labels()), "<circle"),
+              4);
     EXPECT_EQ(test::count(box_plot_svg({1, 2, 3, 4}, labels()), "<circle"), 1);
 }
 
@@ -41,7 +42,9 @@ TEST(FigureBoxPlot, ListsTheStatistics) {
     EXPECT_NE(svg.find(">4.00 %<"), std::string::npos);  // median
 }
 
-TEST(FigureBoxPlot, EmptySampleThrows) { EXPECT_THROW(box_plot_svg({}, labels()), Error); }
+TEST(FigureBoxPlot, EmptySampleThrows) {
+    EXPECT_THROW(box_plot_svg({}, labels()), Error);
+}
 
 }  // namespace
 }  // namespace bcid::metrics

@@ -8,7 +8,9 @@
 namespace bcid::metrics {
 namespace {
 
-double luminance(Rgb c) { return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b; }
+double luminance(Rgb c) {
+    return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b;
+}
 
 TEST(FigureColourMap, EndsClampingAndMonotoneLuminance) {
     const Rgb lo = viridis(0.0), hi = viridis(1.0);
@@ -21,7 +23,8 @@ TEST(FigureColourMap, EndsClampingAndMonotoneLuminance) {
     EXPECT_EQ(viridis(-3.0).g, lo.g);
     EXPECT_EQ(viridis(7.0).g, hi.g);
     EXPECT_EQ(viridis(std::nan("")).r, 128);
-    for (int k = 0; k < 100; ++k) EXPECT_LT(luminance(viridis(k / 100.0)), luminance(viridis((k + 1) / 100.0)));
+    for (int k = 0; k < 100; ++k)
+        EXPECT_LT(luminance(viridis(k / 100.0)), luminance(viridis((k + 1) / 100.0)));
 }
 
 }  // namespace

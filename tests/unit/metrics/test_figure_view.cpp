@@ -23,7 +23,8 @@ TEST(FigureView, BeamAlongZLoadedAlongYIsSeenFromTheSide) {
     EXPECT_NEAR(v.up.dot(Vec3::UnitY()), 1.0, kTolerance);
     EXPECT_NEAR(v.toward.dot(-Vec3::UnitX()), 1.0, kTolerance);
     // Supports pulling down turn the picture over.
-    EXPECT_NEAR(choose_view(beam.rest_positions, -f, 0.0, 0.0).up.dot(Vec3::UnitY()), -1.0, kTolerance);
+    EXPECT_NEAR(choose_view(beam.rest_positions, -f, 0.0, 0.0).up.dot(Vec3::UnitY()), -1.0,
+                kTolerance);
     // Raised by 25 degrees: the viewer is above (toward has a +y part).
     EXPECT_GT(choose_view(beam.rest_positions, f, 30.0, 25.0).toward.y(), 0.4);
 }

@@ -51,6 +51,9 @@ TEST(ForceComparison, ResultantAndMomentByHand) {
     EXPECT_TRUE(r.moment.isApprox(Vec3(0, 0, 2)));  // a couple: (1,0,0) x (0,1,0) twice
     r = force_resultant(x, f, Vec3(0, 0, 5));       // a couple is the same about any point
     EXPECT_TRUE(r.moment.isApprox(Vec3(0, 0, 2)));
+    // One force: the moment depends on the centre, (x - c) x F = (-1, 0, 0) x (0, 1, 0).
+    r = force_resultant(x.topRows(1), f.topRows(1), Vec3(2, 0, 0));
+    EXPECT_TRUE(r.moment.isApprox(Vec3(0, 0, -1)));
 }
 
 TEST(ForceComparison, CentroidOfACubeSurfaceIsItsCentre) {
@@ -91,7 +94,8 @@ TEST(ForceComparison, TenPercentLargerForcesGiveTenPercentErrors) {
 TEST(ForceComparison, OptionsAndShapesAreChecked) {
     const Beam beam = small_beam();
     const MatX3 f = surface_forces(beam);
-    EXPECT_THROW(compare_forces(beam.positions, beam.faces, f, beam.positions, f.topRows(3)), Error);
+    EXPECT_THROW(compare_forces(beam.positions, beam.faces, f, beam.positions, f.topRows(3)),
+                 Error);
     ForceComparisonOptions bad;
     bad.threshold_fraction = 2.0;
     EXPECT_THROW(compare_forces(beam.positions, beam.faces, f, beam.positions, f, bad), Error);

@@ -3,8 +3,8 @@
 
 #include <bcid/core/error.hpp>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include <cmath>
 #include <numbers>
@@ -38,7 +38,7 @@ TEST(ForceDirection, HandComputedGaussianWeights) {
     f(0, 1) = 1.0;
     const MatX3 s = spread_forces(x, {0, 1, 2}, f, 0.002);
     const double w1 = std::exp(-0.5), w2 = std::exp(-2.0);  // d = 1 mm and d = 2 mm
-    EXPECT_NEAR(s(0, 1), 1.0 / (1.0 + w1), kTolerance);  // node 2 is 3 mm away: left out
+    EXPECT_NEAR(s(0, 1), 1.0 / (1.0 + w1), kTolerance);     // node 2 is 3 mm away: left out
     EXPECT_NEAR(s(1, 1), w1 / (1.0 + w1 + w2), kTolerance);
     EXPECT_NEAR(s(2, 1), 0.0, kTolerance);  // its only neighbour, node 1, carries nothing
     EXPECT_THROW(spread_forces(x, {0, 1, 2}, f, -1.0), Error);
@@ -63,7 +63,8 @@ TEST(ForceDirection, RotatedFieldHasTheRotationAngle) {
     MatX3 f(5, 3);
     for (Index i = 0; i < f.size(); ++i) f.data()[i] = n(rng);
     // Rotating every force by 30 degrees about one axis rotates every spread force the same way.
-    const Mat3 r = Eigen::AngleAxisd(std::numbers::pi / 6.0, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+    const Mat3 r =
+        Eigen::AngleAxisd(std::numbers::pi / 6.0, Vec3(1, 2, 3).normalized()).toRotationMatrix();
     const MatX3 g = f * r.transpose();
     const DirectionComparison d = compare_directions(x, {0, 1, 2, 3, 4}, f, g, 0.002, 0.0);
     EXPECT_EQ(d.nodes.size(), 5u);
@@ -72,7 +73,8 @@ TEST(ForceDirection, RotatedFieldHasTheRotationAngle) {
     const MatX3 sf = spread_forces(x, {0, 1, 2, 3, 4}, f, 0.002);
     for (size_t k = 0; k < d.nodes.size(); ++k) {
         const Vec3 a = sf.row(d.nodes[k]).normalized(), b = r * a;
-        const double expected = std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180.0 / std::numbers::pi;
+        const double expected =
+            std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * 180.0 / std::numbers::pi;
         EXPECT_NEAR(d.angle_deg[static_cast<Index>(k)], expected, 1e-6);
         EXPECT_LE(d.angle_deg[static_cast<Index>(k)], 30.0 + 1e-9);
     }

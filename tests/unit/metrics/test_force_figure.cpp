@@ -35,7 +35,7 @@ TEST(FigureForces, IsAWellFormedSvgOfTheExpectedSize) {
     test::expect_svg_of_size(svg, kForceFigureWidth, kForceFigureHeight);
     EXPECT_EQ(test::count(svg, "<polygon"), in.surface.num_faces());
     EXPECT_NE(svg.find("truth &amp; identified"), std::string::npos);
-    EXPECT_NE(svg.find(" mm<"), std::string::npos);   // length scale bar
+    EXPECT_NE(svg.find(" mm<"), std::string::npos);       // length scale bar
     EXPECT_NE(svg.find(" N (arrow"), std::string::npos);  // force scale
 }
 

@@ -12,10 +12,10 @@ namespace {
 
 constexpr double kTolerance = 1e-12;
 
-// Nodes on the x axis, 1 mm apart.
-MatX3 line_of_nodes(Index n) {
+// Nodes on the x axis, `spacing` (m) apart.
+MatX3 line_of_nodes(Index n, double spacing = 0.001) {
     MatX3 x = MatX3::Zero(n, 3);
-    for (Index i = 0; i < n; ++i) x(i, 0) = 0.001 * static_cast<double>(i);
+    for (Index i = 0; i < n; ++i) x(i, 0) = spacing * static_cast<double>(i);
     return x;
 }
 
@@ -25,7 +25,7 @@ TEST(ForceLocalisation, ThresholdIsAFractionOfTheLargestForce) {
     f(2, 0) = 0.04;   // below
     f(3, 2) = -0.05;  // on the threshold: significant
     f(4, 0) = 0.3;
-    f(4, 1) = 0.4;    // 0.5 N
+    f(4, 1) = 0.4;  // 0.5 N
     EXPECT_EQ(significant_nodes(f, 0.05), (std::vector<Index>{1, 3, 4}));
     EXPECT_EQ(significant_nodes(f, 0.0), (std::vector<Index>{1, 2, 3, 4}));  // every loaded node
     EXPECT_EQ(significant_nodes(f, 1.0), (std::vector<Index>{1}));
@@ -35,11 +35,11 @@ TEST(ForceLocalisation, ThresholdIsAFractionOfTheLargestForce) {
 }
 
 TEST(ForceLocalisation, HandComputedScores) {
-    const MatX3 x = line_of_nodes(8);
+    const MatX3 x = line_of_nodes(8, 1.0);  // 1 m apart: distances are exact integers
     const std::vector<Index> truth{0, 1, 2}, identified{2, 3, 6};
-    // Within 1 mm: identified 2 (itself) and 3 (next to 2) are found, 6 is not; true 1 and 2
-    // are recalled (2 is 1 mm from 1), 0 is not (2 mm from 2).
-    LocalisationScores s = localisation_scores(x, truth, identified, 0.001 + 1e-12);
+    // Within 1 m (a node exactly at the distance counts): identified 2 (itself) and 3 (next to
+    // 2) are found, 6 is not; true 1 and 2 are recalled (2 is 1 m from 1), 0 is not (2 m from 2).
+    LocalisationScores s = localisation_scores(x, truth, identified, 1.0);
     EXPECT_EQ(s.matched, 2);
     EXPECT_EQ(s.recalled, 2);
     EXPECT_NEAR(s.precision, 2.0 / 3.0, kTolerance);
@@ -68,11 +68,21 @@ TEST(ForceLocalisation, IdenticalSetsScoreOneAndDisjointFarSetsZero) {
     EXPECT_EQ(far.f1, 0.0);
 }
 
-TEST(ForceLocalisation, EmptySetsGiveNaN) {
+TEST(ForceLocalisation, EmptySets) {
     const MatX3 x = line_of_nodes(3);
-    const LocalisationScores s = localisation_scores(x, {0}, {}, 0.002);
+    // Nothing identified: precision undefined, recall and F1 zero.
+    LocalisationScores s = localisation_scores(x, {0}, {}, 0.002);
     EXPECT_TRUE(std::isnan(s.precision));
     EXPECT_EQ(s.recall, 0.0);
+    EXPECT_EQ(s.f1, 0.0);
+    // Nothing to find: recall undefined; with something identified precision is zero.
+    s = localisation_scores(x, {}, {1}, 0.002);
+    EXPECT_EQ(s.precision, 0.0);
+    EXPECT_TRUE(std::isnan(s.recall));
+    EXPECT_EQ(s.f1, 0.0);
+    s = localisation_scores(x, {}, {}, 0.002);
+    EXPECT_TRUE(std::isnan(s.precision));
+    EXPECT_TRUE(std::isnan(s.recall));
     EXPECT_TRUE(std::isnan(s.f1));
     EXPECT_THROW(localisation_scores(x, {0}, {5}, 0.002), Error);
     EXPECT_THROW(localisation_scores(x, {0}, {1}, -1.0), Error);

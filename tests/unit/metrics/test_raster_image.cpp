@@ -79,7 +79,9 @@ TEST(FigureRasterImage, PngHasTheImageSizeAndPixels) {
     unsigned char header[24];
     in.read(reinterpret_cast<char*>(header), 24);
     EXPECT_EQ(header[1], 'P');
-    const auto be32 = [&](int o) { return (header[o] << 24) | (header[o + 1] << 16) | (header[o + 2] << 8) | header[o + 3]; };
+    const auto be32 = [&](int o) {
+        return (header[o] << 24) | (header[o + 1] << 16) | (header[o + 2] << 8) | header[o + 3];
+    };
     EXPECT_EQ(be32(16), 37);
     EXPECT_EQ(be32(20), 21);
     auto reader = vtkSmartPointer<vtkPNGReader>::New();

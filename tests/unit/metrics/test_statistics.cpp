@@ -31,7 +31,8 @@ TEST(Statistics, QuantilesMatchNumpyLinear) {
     EXPECT_NEAR(quantile_of_sorted(four, 0.9), 3.7, kTolerance);
     EXPECT_EQ(quantile_of_sorted({5.0}, 0.3), 5.0);
     // numpy.round(default_rng(0).lognormal(0, 1, 11), 3), sorted.
-    std::vector<double> x{1.134, 0.876, 1.897, 1.111, 0.585, 1.436, 3.684, 2.578, 0.495, 0.282, 0.536};
+    std::vector<double> x{1.134, 0.876, 1.897, 1.111, 0.585, 1.436,
+                          3.684, 2.578, 0.495, 0.282, 0.536};
     std::sort(x.begin(), x.end());
     EXPECT_NEAR(quantile_of_sorted(x, 0.25), 0.5605, kTolerance);
     EXPECT_NEAR(quantile_of_sorted(x, 0.5), 1.111, kTolerance);

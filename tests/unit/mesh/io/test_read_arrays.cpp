@@ -63,7 +63,8 @@ TEST_F(ReadArrays, MissingArrayNamesTheFileTheArrayAndWhatThereIs) {
     const std::string message = error_message([&] { point_array(data, "constraint_force", 3); });
     EXPECT_NE(message.find("m.vtu"), std::string::npos) << message;
     EXPECT_NE(message.find("'constraint_force'"), std::string::npos) << message;
-    EXPECT_NE(message.find("displacement, von_mises, constraint_kind"), std::string::npos) << message;
+    EXPECT_NE(message.find("displacement, von_mises, constraint_kind"), std::string::npos)
+        << message;
     const std::string width = error_message([&] { point_array(data, "displacement", 1); });
     EXPECT_NE(width.find("has 3 components, expected 1"), std::string::npos) << width;
 }
@@ -81,9 +82,7 @@ TEST_F(ReadArrays, BadFilesNameThemselves) {
               std::string::npos);
     EXPECT_NE(error_message([&] { read_arrays(dir / "mesh.msh"); }).find("unknown extension"),
               std::string::npos);
-    {
-        std::ofstream(dir / "junk.vtu") << "<VTKFile type=\"UnstructuredGrid\"";
-    }
+    { std::ofstream(dir / "junk.vtu") << "<VTKFile type=\"UnstructuredGrid\""; }
     EXPECT_NE(error_message([&] { read_arrays(dir / "junk.vtu"); }).find("junk.vtu"),
               std::string::npos);
 }
