@@ -51,7 +51,7 @@ def main():
                 "scenario": scenario, "method": method,
                 "mean": 100 * vm["mean"], "max": 100 * vm["max"], "outliers": vm["outliers"],
                 "threshold": 100 * vm["outlier_threshold"], "n": vm["n"],
-                "resultant_error": f["resultant_relative_error"],
+                "resultant_error": f["resultant_rel_error"],
                 "precision": f["localisation"]["precision"], "recall": f["localisation"]["recall"],
                 "angle": f["direction"]["mean_angle_deg"],
                 "distance": s["mean_control_point_distance_m"],
