@@ -88,9 +88,7 @@ Binding bind_control_points(const geometry::PnSurface& surface, const ControlPoi
 Binding bind_mesh_nodes(const geometry::PnSurface& target, const MatX3& positions,
                         const std::vector<Index>& nodes, const MatX3& node_normals, Index num_dofs,
                         double compliance, double min_normal_cosine,
-                        const std::vector<std::vector<Vec3>>& vertex_directions, double sharp_cosine,
-                        double snap_distance, const MeshFeatures* node_features,
-                        const MeshFeatures* target_features) {
+                        const std::vector<std::vector<Vec3>>& vertex_directions, double sharp_cosine) {
     Binding out;
     MatX3 queries(static_cast<Index>(nodes.size()), 3);
     for (size_t k = 0; k < nodes.size(); ++k) queries.row(static_cast<Index>(k)) = positions.row(nodes[k]);
@@ -108,43 +106,9 @@ Binding bind_mesh_nodes(const geometry::PnSurface& target, const MatX3& position
         }
         // The directions of this node's rows: the normal, or the faces' normals at a feature.
         std::vector<Vec3> dirs;
-        Vec3 through = cp.point;
         const MatX3i& faces = target.faces();
         const Vec3 x = positions.row(v);
-        int snapped = -1;
-        double nearest = snap_distance;
-        for (int a = 0; a < 3; ++a) {
-            const int t = faces(cp.face, a);
-            const double d = (Vec3(target.positions().row(t)) - x).norm();
-            if (!vertex_directions[static_cast<size_t>(t)].empty() && d < nearest) {
-                nearest = d;
-                snapped = t;
-            }
-        }
-        const bool by_feature = node_features && target_features;
-        const bool fe_corner = by_feature && node_features->is_corner[static_cast<size_t>(v)] &&
-                               !target_features->corners.empty();
-        const bool fe_edge = by_feature && !fe_corner && node_features->on_edge[static_cast<size_t>(v)] &&
-                             !target_features->edges.empty();
-        if (fe_corner) {
-            const Index c = closest_corner(*target_features, target.positions(), x);
-            const auto& d = vertex_directions[static_cast<size_t>(c)];
-            dirs.assign(d.begin(), d.end());
-            through = target.positions().row(c);
-        } else if (fe_edge) {
-            double t = 0.0;
-            const Index e = closest_edge_index(*target_features, target.positions(), x, t);
-            const auto& ends = target_features->edges[static_cast<size_t>(e)];
-            through = (1.0 - t) * Vec3(target.positions().row(ends[0])) + t * Vec3(target.positions().row(ends[1]));
-            const auto& normals = target_features->edge_normals[static_cast<size_t>(e)];
-            dirs = {normals[0], normals[1]};
-        } else if (by_feature) {
-            // a face node: one row along the normal where it binds
-        } else if (snapped >= 0) {
-            const auto& d = vertex_directions[static_cast<size_t>(snapped)];
-            dirs.assign(d.begin(), d.end());
-            through = target.positions().row(snapped);
-        } else if (cp.feature == geometry::Feature::Vertex) {
+        if (cp.feature == geometry::Feature::Vertex) {
             int a = 0;
             cp.barycentric.maxCoeff(&a);
             const auto& d = vertex_directions[static_cast<size_t>(faces(cp.face, a))];
@@ -167,7 +131,7 @@ Binding bind_mesh_nodes(const geometry::PnSurface& target, const MatX3& position
         if (dirs.empty()) dirs.push_back(cp.normal);
         for (const Vec3& n : dirs) {
             builder.add_row({{3 * v, -n.x()}, {3 * v + 1, -n.y()}, {3 * v + 2, -n.z()}},
-                            n.dot(through - x),
+                            n.dot(cp.point - x),
                             constraints::ConstraintKind::Bilateral, compliance);
             out.row_info.push_back({static_cast<Index>(k), n});
         }

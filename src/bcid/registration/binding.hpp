@@ -63,18 +63,10 @@ Binding bind_control_points(const geometry::PnSurface& surface, const ControlPoi
 /// (exact: x_v is a node). Where p is a sharp feature of the target, the node takes one row per
 /// face normal there instead: on an edge between faces whose normals differ by more than
 /// acos(sharp_cosine), both; on a vertex, its `vertex_directions` (sharp_feature_directions).
-/// A node within snap_distance (m) of a sharp vertex t of its closest face takes t's directions,
-/// through t (the feature's planes meet there), so that it does not alternate between a face and
-/// the feature from one binding to the next. With the features of the FE surface (at rest) and
-/// of the target, binding goes feature to feature instead: an FE corner to the nearest target
-/// corner (its directions, through it), an FE sharp-edge node to the nearest point of the target's
-/// sharp edges (the edge's two face normals), every other node to a face (one row). Nodes with
-/// no compatible face get an empty row.
+/// Nodes with no compatible face get an empty row.
 Binding bind_mesh_nodes(const geometry::PnSurface& target, const MatX3& positions,
                         const std::vector<Index>& nodes, const MatX3& node_normals, Index num_dofs,
                         double compliance, double min_normal_cosine,
-                        const std::vector<std::vector<Vec3>>& vertex_directions, double sharp_cosine,
-                        double snap_distance = 0.0, const MeshFeatures* node_features = nullptr,
-                        const MeshFeatures* target_features = nullptr);
+                        const std::vector<std::vector<Vec3>>& vertex_directions, double sharp_cosine);
 
 }  // namespace bcid::registration

@@ -24,34 +24,19 @@ MeshFeatures mesh_features(const MatX3& positions, const MatX3i& faces, double a
     };
     const double cos_limit = std::cos(angle_deg * std::numbers::pi / 180.0);
     std::map<Index, int> degree;
-    out.on_edge.assign(static_cast<size_t>(positions.rows()), 0);
-    out.is_corner.assign(static_cast<size_t>(positions.rows()), 0);
     for (const auto& [edge, fs] : edge_faces) {
         if (fs.size() != 2 || normal(fs[0]).dot(normal(fs[1])) >= cos_limit) continue;
         out.edges.push_back({edge.first, edge.second});
-        out.edge_normals.push_back({normal(fs[0]), normal(fs[1])});
         ++degree[edge.first];
         ++degree[edge.second];
-        out.on_edge[static_cast<size_t>(edge.first)] = out.on_edge[static_cast<size_t>(edge.second)] = 1;
     }
     for (const auto& [node, d] : degree)
-        if (d >= 3) {
-            out.corners.push_back(node);
-            out.is_corner[static_cast<size_t>(node)] = 1;
-        }
+        if (d >= 3) out.corners.push_back(node);
     return out;
 }
 
 bool closest_on_edges(const MeshFeatures& features, const MatX3& positions, const Vec3& q,
                       std::array<Index, 2>& edge, double& t) {
-    const Index k = closest_edge_index(features, positions, q, t);
-    if (k < 0) return false;
-    edge = features.edges[static_cast<size_t>(k)];
-    return true;
-}
-
-Index closest_edge_index(const MeshFeatures& features, const MatX3& positions, const Vec3& q,
-                         double& t) {
     Index best_k = -1;
     double best = std::numeric_limits<double>::infinity();
     for (size_t k = 0; k < features.edges.size(); ++k) {
@@ -66,7 +51,9 @@ Index closest_edge_index(const MeshFeatures& features, const MatX3& positions, c
             t = s;
         }
     }
-    return best_k;
+    if (best_k < 0) return false;
+    edge = features.edges[static_cast<size_t>(best_k)];
+    return true;
 }
 
 Index closest_corner(const MeshFeatures& features, const MatX3& positions, const Vec3& q) {

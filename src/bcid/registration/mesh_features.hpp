@@ -12,10 +12,7 @@ namespace bcid::registration {
 /// Sharp edges and corners of a boundary surface (volume node indices).
 struct MeshFeatures {
     std::vector<std::array<Index, 2>> edges;  ///< boundary edges with a dihedral angle above the limit
-    std::vector<std::array<Vec3, 2>> edge_normals;  ///< unit normals of each edge's two faces (at the positions given)
     std::vector<Index> corners;               ///< nodes where three or more sharp edges meet
-    std::vector<char> on_edge;                ///< per node: on a sharp edge (corners too)
-    std::vector<char> is_corner;              ///< per node
 };
 
 /// Features of the boundary faces (#F x 3, volume node indices) at positions (#V x 3): an edge
@@ -26,10 +23,6 @@ MeshFeatures mesh_features(const MatX3& positions, const MatX3i& faces, double a
 /// of b (p = (1 - t) x_a + t x_b). Returns false if there are no sharp edges.
 bool closest_on_edges(const MeshFeatures& features, const MatX3& positions, const Vec3& q,
                       std::array<Index, 2>& edge, double& t);
-
-/// As closest_on_edges, returning the index of the edge in features.edges (-1 if none).
-Index closest_edge_index(const MeshFeatures& features, const MatX3& positions, const Vec3& q,
-                         double& t);
 
 /// The corner closest to q (m), or -1 if there is none.
 Index closest_corner(const MeshFeatures& features, const MatX3& positions, const Vec3& q);

@@ -183,19 +183,14 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
     flat_options.kind = geometry::SurfaceKind::Flat;
     const geometry::PnSurface target_surface(target, problem.target.faces, flat_options);
     const double sharp_cosine = std::cos(options.sharp.angle_deg * 3.14159265358979323846 / 180.0);
-    const MeshFeatures target_features = mesh_features(target, problem.target.faces, options.sharp.angle_deg);
-    // Feature-to-feature binding in the approach (FE edges to target edges) was tried and is
-    // unstable far from the target: an FE edge can take a wrong target edge. Off.
-    const bool feature_binding = false;
+
     const std::vector<Index> surface_nodes(boundary.nodes.data(), boundary.nodes.data() + boundary.nodes.size());
     const auto mesh_rows = [&](const MatX3& x, double c) {
         const MatX3 normals_all = geometry::vertex_normals(x, boundary.faces);
         MatX3 normals(static_cast<Index>(surface_nodes.size()), 3);
         for (size_t k = 0; k < surface_nodes.size(); ++k) normals.row(static_cast<Index>(k)) = normals_all.row(surface_nodes[k]);
         const Binding b = bind_mesh_nodes(target_surface, x, surface_nodes, normals, model.num_dofs(),
-                                          c, min_cosine, directions, sharp_cosine,
-                                          0.0, feature_binding ? &features : nullptr,
-                                          feature_binding ? &target_features : nullptr);
+                                          c, min_cosine, directions, sharp_cosine);
         constraints::ConstraintSet set = b.rows;
         for (Index i = 0; i < set.size(); ++i)
             set.violation[i] = std::clamp(set.violation[i], -max_correction, max_correction);

@@ -4,4 +4,5 @@ target_sources(bcid PRIVATE
     obstacles.cpp
     contact_constraints.cpp
     static_solve.cpp
-    direct_simulation.cpp)
+    direct_simulation.cpp
+    paper_scenarios.cpp)

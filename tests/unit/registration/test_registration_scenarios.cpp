@@ -5,6 +5,7 @@
 #include <bcid/mesh/beam_mesh.hpp>
 #include <bcid/mesh/extract_boundary.hpp>
 #include <bcid/simulation/direct_simulation.hpp>
+#include <bcid/simulation/paper_scenarios.hpp>
 
 #include <gtest/gtest.h>
 
@@ -26,27 +27,9 @@ constexpr double kCubeForce = 0.10;            // forces under the cube vs its w
 constexpr double kLocalisation = 0.8;          // precision and recall
 constexpr double kMatchDistance = 0.002;       // m
 
-const fem::Material kMaterial{5000.0, 0.45, 1000.0};
 
 simulation::SimulationScene scene(bool scenario_two) {
-    simulation::SimulationScene s;
-    s.mesh = mesh::make_paper_beam();
-    s.material = kMaterial;
-    s.gravity = Vec3(0, -9.81, 0);
-    s.fixed.push_back(simulation::BoxSelector{Vec3(-1, -1, 0), Vec3(1, 1, 0)});
-    if (!scenario_two) {
-        s.fixed.push_back(simulation::BoxSelector{Vec3(-1, -1, 0.06), Vec3(1, 1, 0.06)});
-        return s;
-    }
-    s.obstacles.push_back(simulation::PlaneObstacle{Vec3(0, -0.001, 0), Vec3::UnitY()});
-    simulation::RigidBox cube;
-    cube.name = "cube";
-    cube.mass = 0.006;
-    cube.shape.center = Vec3(0.005, 0.015, 0.045);
-    cube.shape.half_extents = Vec3::Constant(0.004);
-    cube.free_axes = {false, true, false};
-    s.rigid_bodies.push_back(cube);
-    return s;
+    return scenario_two ? simulation::paper_scenario_two() : simulation::paper_scenario_one();
 }
 
 struct ScenarioRun {
@@ -63,7 +46,7 @@ ScenarioRun run(bool scenario_two) {
     p.source = s.mesh;
     p.target = mesh::extract_boundary(s.mesh.tets, s.mesh.num_nodes()).compact(r.truth.solve.positions);
     p.target.positions = p.target.positions.cast<float>().cast<double>();  // as surface.stl
-    p.material = kMaterial;
+    p.material = s.material;
     p.gravity = s.gravity;
     r.registered = register_mesh(p, {});
     const VecX& st = r.truth.von_mises.nodal;

@@ -5,6 +5,7 @@
 #include <bcid/mesh/beam_mesh.hpp>
 #include <bcid/mesh/extract_boundary.hpp>
 #include <bcid/simulation/contact_constraints.hpp>
+#include <bcid/simulation/paper_scenarios.hpp>
 
 #include <gtest/gtest.h>
 
@@ -82,22 +83,7 @@ TEST(ContactSimulation, BlockOnPlanePressureConvergesToRhoGH) {
     EXPECT_LT(previous, 0.01);
 }
 
-SimulationScene scenario_two() {
-    SimulationScene s;
-    s.mesh = mesh::make_paper_beam();
-    s.material = fem::Material{5000.0, 0.45, 1000.0};
-    s.gravity = Vec3(0, -9.81, 0);
-    s.fixed.push_back(BoxSelector{Vec3(-1, -1, 0), Vec3(1, 1, 0)});
-    s.obstacles.push_back(PlaneObstacle{Vec3(0, -0.001, 0), Vec3::UnitY()});
-    RigidBox cube;
-    cube.name = "cube";
-    cube.mass = 0.006;
-    cube.shape.center = Vec3(0.005, 0.015, 0.045);
-    cube.shape.half_extents = Vec3::Constant(0.004);
-    cube.free_axes = {false, true, false};
-    s.rigid_bodies.push_back(cube);
-    return s;
-}
+SimulationScene scenario_two() { return paper_scenario_two(); }
 
 class ScenarioTwo : public ::testing::Test {
 protected:
