@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build git
   libeigen3-dev            # linear algebra (MPL2)
-  libsuitesparse-dev       # CHOLMOD sparse Cholesky (BCID_WITH_CHOLMOD; GPL supernodal module)
+  libsuitesparse-dev liblapack-dev  # CHOLMOD sparse Cholesky (BCID_WITH_CHOLMOD; GPL supernodal module), LAPACK
   libopenblas0-serial      # optimised single-threaded BLAS for CHOLMOD's supernodal factorisation
   libtbb-dev               # threads for batch queries
   libfmt-dev libspdlog-dev # formatting and logging

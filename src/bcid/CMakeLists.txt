@@ -14,7 +14,7 @@ target_link_libraries(bcid
     PRIVATE $<BUILD_INTERFACE:bcid::warnings> TBB::tbb ${VTK_LIBRARIES})
 if(BCID_WITH_CHOLMOD)
     target_include_directories(bcid PRIVATE ${CHOLMOD_INCLUDE_DIR})
-    target_link_libraries(bcid PRIVATE ${CHOLMOD_LIBRARY})
+    target_link_libraries(bcid PRIVATE ${CHOLMOD_LIBRARY} LAPACK::LAPACK)
 endif()
 if(BCID_WITH_GMSH)
     # Not libgmsh itself: the module bcid_gmsh (mesh/io) links it and bcid dlopens the module.

@@ -6,6 +6,9 @@
 
 #if BCID_WITH_CHOLMOD
 #include <Eigen/CholmodSupport>
+
+// LAPACK's inverse from a Cholesky factor (the optimised LAPACK CHOLMOD's BLAS comes with).
+extern "C" void dpotri_(const char* uplo, const int* n, double* a, const int* lda, int* info);
 #endif
 
 namespace bcid::linalg {
@@ -74,10 +77,13 @@ MatX inverse_block(const SparseMatrix& A, const std::vector<Index>& dofs) {
             }
         }
     }
-    // (L22 L22^T)^-1 = L22^-T L22^-1.
-    const MatX Li = L22.triangularView<Eigen::Lower>().solve(MatX::Identity(m, m));
-    MatX inv_slots(m, m);
-    inv_slots.noalias() = Li.transpose() * Li;
+    // (L22 L22^T)^-1 by LAPACK's dpotri on the factor (lower triangle), then symmetrised.
+    MatX& inv_slots = L22;
+    const int size = static_cast<int>(m);
+    int info = 0;
+    dpotri_("L", &size, inv_slots.data(), &size, &info);
+    if (info != 0) fail("inverse_block: LAPACK dpotri failed (info {})", info);
+    inv_slots.triangularView<Eigen::StrictlyUpper>() = inv_slots.transpose();
     MatX out(m, m);
     for (Index a = 0; a < m; ++a)
         for (Index b = 0; b < m; ++b)
