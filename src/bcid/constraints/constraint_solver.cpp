@@ -3,6 +3,7 @@
 
 #include <bcid/constraints/delassus.hpp>
 #include <bcid/core/error.hpp>
+#include <bcid/linalg/inverse_block.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -168,7 +169,12 @@ ConstrainedStep constrained_step(SparseMatrix& K, const VecX& r, const Constrain
         VecX rho_unilateral = VecX::Zero(m);
         for (Index i = 0; i < m; ++i)
             if (set.kinds[static_cast<size_t>(i)] == ConstraintKind::Unilateral) rho_unilateral[i] = rho[i];
-        const MatX W = delassus_operator(solver, set.jacobian, options.delassus_block);
+        // Many rows on single nodes (contacts, fixed nodes): W from the trailing block of a
+        // factor with those dofs last beats one solve per row (bench/RESULTS.md).
+        const bool trailing = m >= options.trailing_block_rows && linalg::inverse_block_available() &&
+                              rows_act_on_single_nodes(set.jacobian);
+        const MatX W = trailing ? delassus_operator_node_rows(K, set.jacobian)
+                                : delassus_operator(solver, set.jacobian, options.delassus_block);
         GaussSeidelResult gs = projected_gauss_seidel(W, g_free, set.kinds, compliance,
                                                       options.gauss_seidel, lambda_warm_start,
                                                       rho_unilateral);

@@ -34,6 +34,9 @@ struct ConstraintSolverOptions {
     GaussSeidelOptions gauss_seidel;
     Index cg_max_iterations = 500;
     Index delassus_block = 128;
+    /// From this many rows, all on single nodes, W comes from the trailing block of a factor
+    /// (delassus_operator_node_rows) rather than from one solve per row.
+    Index trailing_block_rows = 1000;
 };
 
 /// Result of one constrained step.
