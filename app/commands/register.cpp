@@ -42,7 +42,9 @@ nlohmann::json summary_json(const ParsedRegistration& p, const registration::Reg
     j["method"] = p.options.method == registration::RegistrationMethod::Penalty ? "penalty" : "constraint";
     if (p.options.method == registration::RegistrationMethod::Penalty) j["penalty_stiffness_N_per_m"] = r.penalty_stiffness;
     j["constraint"] = p.options.constraint == registration::ConstraintMode::Bilateral ? "bilateral" : "unilateral";
-    j["surface"] = p.options.surface == geometry::SurfaceKind::Pn ? "pn" : "flat";
+    j["surface"] = r.surface == geometry::SurfaceKind::Pn ? "pn" : "flat";
+    j["dense_target"] = r.dense_target;
+    j["row_compliance_m_per_N"] = r.compliance;
     j["sharp_rule"] = registration::to_string(p.options.sharp.rule);
     j["sharp_angle_deg"] = p.options.sharp.angle_deg;
     j["nodes"] = p.problem.source.num_nodes();

@@ -146,6 +146,16 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
 
     geometry::PnSurfaceOptions surface_options;
     surface_options.kind = options.surface;
+    double exact_compliance = options.compliance;
+    out.dense_target = points.positions.rows() > boundary.nodes.size();
+    if (out.dense_target && options.adapt_to_dense_targets) {
+        surface_options.kind = geometry::SurfaceKind::Flat;
+        if (exact_compliance == 0.0) exact_compliance = 1.0 / (1000.0 * k_rest);
+        logger.info("the target is denser than the FE surface ({} control points, {} FE surface "
+                    "nodes): rows on the flat FE surface, compliance {:.3e} m/N",
+                    points.positions.rows(), boundary.nodes.size(), exact_compliance);
+    }
+    out.surface = surface_options.kind;
     geometry::PnSurface surface(X, boundary.faces, surface_options);
     const MeshFeatures features = mesh_features(X, boundary.faces, options.sharp.angle_deg);
     const double min_cosine = options.normal_compatibility_deg >= 180.0
@@ -205,7 +215,8 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
     {
         // The method's rows from the approach's state, to full convergence: exact (or of the
         // compliance asked for), or the penalty springs.
-        const double c = penalty ? 1.0 / out.penalty_stiffness : options.compliance;
+        const double c = penalty ? 1.0 / out.penalty_stiffness : exact_compliance;
+        out.compliance = c;
         logger.info("{} rows{} from the approach ({} iterations)", penalty ? "penalty" : "exact",
                     c > 0.0 ? fmt::format(" (compliance {:.3e} m/N)", c) : "", out.approach_iterations);
         const MatX3 from = out.solve.positions;
@@ -216,7 +227,7 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
             model, gravity, [&](const MatX3& x, const VecX& e) { return exact_rows(x, e); },
             options.solver, logger, from);
     }
-    make_rows(out.solve.positions, penalty ? 1.0 / out.penalty_stiffness : options.compliance);  // final binding
+    make_rows(out.solve.positions, out.compliance);  // the final binding
 
     // Per control point: its force on the body (lambda > 0 pushes along -n) and distance.
     const Index nc = points.positions.rows();

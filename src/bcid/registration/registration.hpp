@@ -58,6 +58,12 @@ struct RegistrationOptions {
     /// convergence every point matches its own surface, so this only removes wrong-side
     /// matches on the way (ICP pair rejection).
     double normal_compatibility_deg = 60.0;
+    /// A target denser than the FE surface (more control points than FE surface nodes) gives
+    /// more rows than the FE surface can meet exactly; then, if set, its rows slide on the flat FE
+    /// surface (exactly linear in the nodes: the PN shape's dependence on the vertex normals,
+    /// which the rows hold fixed, makes Newton diverge with several points per triangle) and are
+    /// met in the least-squares sense (compliance 1 / (1000 mean diag K) unless one is given).
+    bool adapt_to_dense_targets = true;
     /// Largest correction of one row's violation per Newton step (m); <= 0: a quarter of the
     /// mean edge length of the source surface. Converged states are not affected.
     double max_correction = 0.0;
@@ -85,6 +91,9 @@ struct RegistrationResult {
     double penalty_stiffness = 0.0;     ///< the stiffness used by the penalty method (N/m)
     Index sharp_points = 0;             ///< control points on sharp features
     Index approach_iterations = 0;      ///< Newton iterations of the soft approach phase
+    bool dense_target = false;          ///< the target was denser than the FE surface (see options)
+    double compliance = 0.0;            ///< the rows' compliance used (m/N)
+    geometry::SurfaceKind surface = geometry::SurfaceKind::Pn;  ///< the FE surface used
     double wall_time_s = 0.0;
 };
 

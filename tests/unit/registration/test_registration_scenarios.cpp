@@ -9,7 +9,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <iostream>
+#include <map>
 
 namespace bcid::registration {
 namespace {
@@ -32,13 +34,41 @@ simulation::SimulationScene scene(bool scenario_two) {
     return scenario_two ? simulation::paper_scenario_two() : simulation::paper_scenario_one();
 }
 
+// The same surface split 1-to-4 at its edge midpoints (shared midpoints merged): the shape is
+// unchanged, the triangulation, vertex count and numbering are not.
+mesh::SurfaceMesh subdivided(const mesh::SurfaceMesh& s) {
+    std::map<std::pair<int, int>, int> midpoint;
+    std::vector<Vec3> points;
+    for (Index v = 0; v < s.num_vertices(); ++v) points.emplace_back(s.positions.row(v));
+    const auto mid = [&](int a, int b) {
+        const auto key = std::minmax(a, b);
+        const auto it = midpoint.find(key);
+        if (it != midpoint.end()) return it->second;
+        points.push_back(0.5 * (points[static_cast<size_t>(a)] + points[static_cast<size_t>(b)]));
+        return midpoint[key] = static_cast<int>(points.size() - 1);
+    };
+    mesh::SurfaceMesh out;
+    out.faces.resize(4 * s.num_faces(), 3);
+    for (Index f = 0; f < s.num_faces(); ++f) {
+        const int a = s.faces(f, 0), b = s.faces(f, 1), c = s.faces(f, 2);
+        const int ab = mid(a, b), bc = mid(b, c), ca = mid(c, a);
+        out.faces.row(4 * f) << a, ab, ca;
+        out.faces.row(4 * f + 1) << ab, b, bc;
+        out.faces.row(4 * f + 2) << ca, bc, c;
+        out.faces.row(4 * f + 3) << ab, bc, ca;
+    }
+    out.positions.resize(static_cast<Index>(points.size()), 3);
+    for (size_t k = 0; k < points.size(); ++k) out.positions.row(static_cast<Index>(k)) = points[k];
+    return out;
+}
+
 struct ScenarioRun {
     simulation::SimulationResult truth;
     RegistrationResult registered;
     VecX errors;  // nodal von Mises relative errors
 };
 
-ScenarioRun run(bool scenario_two) {
+ScenarioRun run(bool scenario_two, bool retriangulated = false) {
     ScenarioRun r;
     const simulation::SimulationScene s = scene(scenario_two);
     r.truth = simulation::run_simulation(s);
@@ -46,13 +76,15 @@ ScenarioRun run(bool scenario_two) {
     p.source = s.mesh;
     p.target = mesh::extract_boundary(s.mesh.tets, s.mesh.num_nodes()).compact(r.truth.solve.positions);
     p.target.positions = p.target.positions.cast<float>().cast<double>();  // as surface.stl
+    if (retriangulated) p.target = subdivided(p.target);
     p.material = s.material;
     p.gravity = s.gravity;
     r.registered = register_mesh(p, {});
     const VecX& st = r.truth.von_mises.nodal;
     const VecX& sr = r.registered.von_mises.nodal;
     r.errors = ((sr - st).cwiseAbs().array() / st.array()).matrix();
-    std::cout << (scenario_two ? "scenario 2" : "scenario 1") << ": von Mises error mean "
+    std::cout << (scenario_two ? "scenario 2" : "scenario 1") << (retriangulated ? " (re-triangulated target)" : "")
+              << ": von Mises error mean "
               << 100 * r.errors.mean() << " %, max " << 100 * r.errors.maxCoeff() << " %\n";
     return r;
 }
@@ -62,16 +94,40 @@ protected:
     static void SetUpTestSuite() {
         s_one = new ScenarioRun(run(false));
         s_two = new ScenarioRun(run(true));
+        s_one_fine = new ScenarioRun(run(false, true));
+        s_two_fine = new ScenarioRun(run(true, true));
     }
     static void TearDownTestSuite() {
         delete s_one;
         delete s_two;
+        delete s_one_fine;
+        delete s_two_fine;
     }
     static ScenarioRun* s_one;
     static ScenarioRun* s_two;
+    static ScenarioRun* s_one_fine;
+    static ScenarioRun* s_two_fine;
 };
 ScenarioRun* RegistrationScenario::s_one = nullptr;
 ScenarioRun* RegistrationScenario::s_two = nullptr;
+ScenarioRun* RegistrationScenario::s_one_fine = nullptr;
+ScenarioRun* RegistrationScenario::s_two_fine = nullptr;
+
+// A re-triangulated target (4 times the triangles, 2522 control points for 632 FE surface
+// nodes) still converges and stays within twice the acceptance figures.
+TEST_F(RegistrationScenario, ReTriangulatedTargetsConvergeWithinTwiceTheErrors) {
+    for (const ScenarioRun* r : {s_one_fine, s_two_fine}) {
+        ASSERT_TRUE(r->registered.solve.converged) << r->registered.solve.message;
+        EXPECT_TRUE(r->registered.dense_target);
+        EXPECT_LE(r->registered.mean_distance, 2 * kMeanControlDistance);
+        EXPECT_LT((r->registered.resultant - Vec3(0, r->truth.total_weight, 0)).norm(),
+                  2 * kBalance * r->truth.total_weight);
+    }
+    EXPECT_LE(s_one_fine->errors.mean(), 2 * kS1MeanError);
+    EXPECT_LE(s_one_fine->errors.maxCoeff(), 2 * kS1MaxError);
+    EXPECT_LE(s_two_fine->errors.mean(), 2 * kS2MeanError);
+    EXPECT_LE(s_two_fine->errors.maxCoeff(), 2 * kS2MaxError);
+}
 
 TEST_F(RegistrationScenario, OneMeetsTheTargetAndBalancesTheWeight) {
     const ScenarioRun& r = *s_one;
