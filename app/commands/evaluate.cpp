@@ -177,7 +177,7 @@ int run_evaluate(const EvaluateOptions& options) {
             "nodes{}",
             percent.size(),
             vm.zero_truth_nodes
-                ? fmt::format(" ({} nodes with s_t = 0 left out)", vm.zero_truth_nodes)
+                ? fmt::format(" ({} nodes with zero truth stress left out)", vm.zero_truth_nodes)
                 : "");
         bl.y_label = "relative error e (%)";
         bl.category = "nodes with s_t > 0";

@@ -30,8 +30,9 @@ VonMisesError von_mises_error(const VecX& truth, const VecX& registered) {
     out.relative = VecX::Constant(truth.size(), std::numeric_limits<double>::quiet_NaN());
     std::vector<double> sample;
     sample.reserve(static_cast<size_t>(truth.size()));
+    const double zero = kZeroStressFraction * (truth.size() ? truth.maxCoeff() : 0.0);
     for (Index i = 0; i < truth.size(); ++i) {
-        if (truth[i] == 0.0) {
+        if (truth[i] <= zero) {
             ++out.zero_truth_nodes;
             continue;
         }

@@ -72,6 +72,19 @@ TEST(VonMisesError, ZeroTruthNodesAreCountedApart) {
     EXPECT_NEAR(e.summary.max, 0.5, kTolerance);
 }
 
+// Rounding-level truth stress (a node whose elements are all held) is zero too.
+TEST(VonMisesError, RoundingLevelTruthStressCountsAsZero) {
+    VecX t(4), r(4);
+    t << 2.3e-18, 100, 1e-6, 50;
+    r << 1.0, 110, 2e-6, 50;
+    const VonMisesError e = von_mises_error(t, r);
+    EXPECT_EQ(e.zero_truth_nodes, 1);
+    EXPECT_TRUE(std::isnan(e.relative[0]));
+    EXPECT_NEAR(e.relative[2], 1.0, kTolerance);  // 1e-8 of the largest: a real stress
+    EXPECT_NEAR(e.summary.max, 1.0, kTolerance);
+    EXPECT_NEAR(e.summary.mean, (0.1 + 1.0 + 0.0) / 3.0, kTolerance);
+}
+
 TEST(VonMisesError, ZeroStressEverywhereThrows) {
     try {
         von_mises_error(VecX::Zero(7), VecX::Ones(7));
