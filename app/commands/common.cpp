@@ -3,6 +3,7 @@
 
 #include <bcid/core/error.hpp>
 
+#include <spdlog/cfg/env.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
@@ -16,6 +17,7 @@ Logger make_stderr_logger(bool quiet) {
     if (!logger) {
         logger = spdlog::stderr_color_mt("bcid");
         logger->set_pattern("[%T.%e] %^%l%$ %v");
+        spdlog::cfg::load_env_levels();  // SPDLOG_LEVEL=debug shows the solvers' details
     }
     return Logger([logger](LogLevel level, std::string_view message) {
         switch (level) {

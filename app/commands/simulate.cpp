@@ -59,6 +59,8 @@ nlohmann::json summary_json(const ParsedScene& parsed, const simulation::Simulat
     j["total_constraint_force_N"] = vec_json(r.total_constraint_force);
     j["max_displacement_m"] = r.displacement.rowwise().norm().maxCoeff();
     j["max_von_mises_Pa"] = r.von_mises.nodal.maxCoeff();
+    j["strain_energy_J"] = r.strain_energy;
+    j["potential_energy_J"] = r.potential_energy;
     j["wall_time_s"] = wall_time_s;
     nlohmann::json history = nlohmann::json::array();
     for (const auto& h : s.history)

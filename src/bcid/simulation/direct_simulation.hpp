@@ -61,6 +61,8 @@ struct SimulationResult {
     double max_penetration = 0.0;       ///< m, over every surface node and obstacle
     std::vector<RigidBodyState> bodies;
     double total_weight = 0.0;          ///< |sum m_i g| of the mesh (N)
+    double strain_energy = 0.0;         ///< of the mesh at equilibrium (J)
+    double potential_energy = 0.0;      ///< strain energy - work of gravity on the mesh, f . u (J)
     double total_body_weight = 0.0;     ///< sum of the rigid bodies' weights (N)
     Vec3 total_constraint_force = Vec3::Zero();  ///< sum of constraint forces on the mesh (N)
     double wall_time_s = 0.0;

@@ -32,6 +32,19 @@ TEST(DirectSimulation, ScenarioOneBalancesAndMarksFixedNodes) {
     EXPECT_LT(sag, 0.012);
 }
 
+// Clapeyron's theorem in the linear range: at equilibrium under a dead load f the strain energy is
+// half the work f . u, so the potential energy is minus the strain energy.
+TEST(DirectSimulation, SmallLoadEnergiesObeyClapeyron) {
+    SimulationScene s = scenario_one();
+    s.gravity *= 1e-4;
+    const SimulationResult r = run_simulation(s);
+    ASSERT_TRUE(r.solve.converged) << r.solve.message;
+    const double work = r.strain_energy - r.potential_energy;  // f . u
+    ASSERT_GT(r.strain_energy, 0.0);
+    EXPECT_NEAR(r.strain_energy / (0.5 * work), 1.0, 1e-4);
+    EXPECT_NEAR(r.potential_energy / -r.strain_energy, 1.0, 1e-4);
+}
+
 TEST(DirectSimulation, SelectorThatSelectsNothingIsAnError) {
     SimulationScene s = scenario_one();
     s.fixed.push_back(BoxSelector{Vec3(5, 5, 5), Vec3(6, 6, 6)});
