@@ -62,6 +62,8 @@ nlohmann::json summary_json(const ParsedRegistration& p, const registration::Reg
     j["max_control_point_distance_m"] = r.max_distance;
     j["identified_resultant_N"] = vec_json(r.resultant);
     j["total_weight_N"] = r.weight;
+    j["strain_energy_J"] = r.strain_energy;
+    j["potential_energy_J"] = r.potential_energy;
     j["regions"] = r.regions.size();
     if (r.alignment)
         j["alignment"] = {{"rms_before_m", r.alignment->initial_rms_distance},

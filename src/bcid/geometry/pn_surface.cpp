@@ -116,6 +116,17 @@ ClosestPoint PnSurface::closest_point(const Vec3& q, const Vec3& normal,
     });
 }
 
+ClosestPoint PnSurface::closest_point(const Vec3& q, const std::vector<Vec3>& normals,
+                                      double min_cosine) const {
+    if (normals.empty()) return closest_point(q);
+    return closest_point_where(q, [&](Index f) {
+        const Vec3& nf = m_face_normals[static_cast<size_t>(f)];
+        for (const Vec3& n : normals)
+            if (nf.dot(n) >= min_cosine) return true;
+        return false;
+    });
+}
+
 template <typename Accept>
 ClosestPoint PnSurface::closest_point_where(const Vec3& q, const Accept& accept) const {
     if (!q.allFinite()) fail("closest point: query ({}, {}, {}) is not finite", q[0], q[1], q[2]);
@@ -203,6 +214,23 @@ std::vector<ClosestPoint> PnSurface::closest_points(const MatX3& queries, const 
                               out[static_cast<size_t>(i)] =
                                   filtered ? closest_point(queries.row(i), normals.row(i), min_cosine)
                                            : closest_point(queries.row(i));
+                      });
+    return out;
+}
+
+std::vector<ClosestPoint> PnSurface::closest_points(const MatX3& queries,
+                                                    const std::vector<std::vector<Vec3>>& normals,
+                                                    double min_cosine) const {
+    if (normals.size() != static_cast<size_t>(queries.rows()))
+        fail("closest points: {} normal sets for {} queries", normals.size(), queries.rows());
+    for (Index i = 0; i < queries.rows(); ++i)
+        if (!queries.row(i).allFinite()) fail("closest points: query {} is not finite", i);
+    std::vector<ClosestPoint> out(static_cast<size_t>(queries.rows()));
+    tbb::parallel_for(tbb::blocked_range<Index>(0, queries.rows(), 64),
+                      [&](const tbb::blocked_range<Index>& range) {
+                          for (Index i = range.begin(); i != range.end(); ++i)
+                              out[static_cast<size_t>(i)] =
+                                  closest_point(queries.row(i), normals[static_cast<size_t>(i)], min_cosine);
                       });
     return out;
 }

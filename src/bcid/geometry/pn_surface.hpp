@@ -87,6 +87,16 @@ public:
                                                            const MatX3& normals,
                                                            double min_cosine) const;
 
+    /// Closest point of q (m) among the faces compatible with any of `normals` (unit): n_f . n
+    /// >= min_cosine for at least one n. The normals of the faces around a point on a crease, a
+    /// corner or a spike describe its orientation where one averaged normal does not; empty
+    /// `normals`: unrestricted.
+    [[nodiscard]] ClosestPoint closest_point(const Vec3& q, const std::vector<Vec3>& normals,
+                                             double min_cosine) const;
+    /// The same in parallel, one set of normals per query (#Q sets).
+    [[nodiscard]] std::vector<ClosestPoint> closest_points(
+        const MatX3& queries, const std::vector<std::vector<Vec3>>& normals, double min_cosine) const;
+
     /// The binding row J_i of a closest point, with the vertex normals held fixed: the PN
     /// control points are then linear in the three vertex positions (Flat: W_a = w_a I). The
     /// normals' own dependence on the positions and the sliding of the barycentric coordinates

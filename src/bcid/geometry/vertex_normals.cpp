@@ -26,6 +26,14 @@ std::vector<Vec3> face_normals(const MatX3& positions, const MatX3i& faces) {
     return normals;
 }
 
+std::vector<std::vector<Vec3>> incident_face_normals(const MatX3& positions, const MatX3i& faces) {
+    const std::vector<Vec3> normals = face_normals(positions, faces);
+    std::vector<std::vector<Vec3>> out(static_cast<size_t>(positions.rows()));
+    for (Index f = 0; f < faces.rows(); ++f)
+        for (int a = 0; a < 3; ++a) out[static_cast<size_t>(faces(f, a))].push_back(normals[static_cast<size_t>(f)]);
+    return out;
+}
+
 MatX3 vertex_normals(const MatX3& positions, const MatX3i& faces) {
     check_triangles(positions, faces);
     MatX3 normals = MatX3::Zero(positions.rows(), 3);

@@ -22,4 +22,9 @@ std::vector<Vec3> face_normals(const MatX3& positions, const MatX3i& faces);
 /// weighted normals cancel.
 MatX3 vertex_normals(const MatX3& positions, const MatX3i& faces);
 
+/// The unit normals of the faces incident to each vertex (#V sets; empty for vertices used by
+/// no face): the orientation of a vertex on a crease, corner or spike, where the averaged
+/// normal can point away from every face. Throws like face_normals.
+std::vector<std::vector<Vec3>> incident_face_normals(const MatX3& positions, const MatX3i& faces);
+
 }  // namespace bcid::geometry

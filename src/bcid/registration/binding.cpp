@@ -11,7 +11,9 @@ Binding bind_control_points(const geometry::PnSurface& surface, const ControlPoi
                             const MeshFeatures* features) {
     Binding out;
     // Normal-compatible closest points: only faces oriented like the point's own surface.
-    out.closest = surface.closest_points(points.positions, points.normals, min_normal_cosine);
+    out.closest = points.normal_cones.empty()
+                      ? surface.closest_points(points.positions, points.normals, min_normal_cosine)
+                      : surface.closest_points(points.positions, points.normal_cones, min_normal_cosine);
     out.active.assign(static_cast<size_t>(points.positions.rows()), 1);
     constraints::ConstraintSetBuilder builder(num_dofs);
     const auto kind = mode == ConstraintMode::Bilateral ? constraints::ConstraintKind::Bilateral
@@ -54,7 +56,13 @@ Binding bind_control_points(const geometry::PnSurface& surface, const ControlPoi
             } else {
                 std::array<Index, 2> e{};
                 double t = 0.0;
-                if (closest_on_edges(*features, x, q, e, t)) nodes = {{e[0], 1.0 - t}, {e[1], t}};
+                // Past the end of an FE crease the target's crease has no FE crease to slide
+                // on (it is sharper in the target than the FE surface ever was): bound at the
+                // chain's end node its rows could not close the gap along the crease, so it takes
+                // the surface's closest point below instead.
+                const bool past_end = closest_on_edges(*features, x, q, e, t) &&
+                                      ((t == 0.0 && features->is_end(e[0])) || (t == 1.0 && features->is_end(e[1])));
+                if (!features->edges.empty() && !past_end) nodes = {{e[0], 1.0 - t}, {e[1], t}};
             }
             Vec3 p = Vec3::Zero();
             for (const auto& [node, w] : nodes) p += w * Vec3(x.row(node));
@@ -86,7 +94,8 @@ Binding bind_control_points(const geometry::PnSurface& surface, const ControlPoi
 }
 
 Binding bind_mesh_nodes(const geometry::PnSurface& target, const MatX3& positions,
-                        const std::vector<Index>& nodes, const MatX3& node_normals, Index num_dofs,
+                        const std::vector<Index>& nodes, const std::vector<std::vector<Vec3>>& node_normals,
+                        Index num_dofs,
                         double compliance, double min_normal_cosine,
                         const std::vector<std::vector<Vec3>>& vertex_directions, double sharp_cosine) {
     Binding out;

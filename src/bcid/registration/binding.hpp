@@ -21,6 +21,9 @@ struct ControlPoints {
     MatX3 positions;                               ///< (#C x 3) q_i (m)
     std::vector<std::vector<Vec3>> directions;     ///< (#C) unit directions, or empty
     MatX3 normals;                                 ///< (#C x 3) unit target normals, or empty
+    /// (#C) the unit normals of the target faces around each point; when given, a point binds
+    /// to faces compatible with any of them instead of with its averaged normal
+    std::vector<std::vector<Vec3>> normal_cones;
 };
 
 /// One constraint row: its control point and direction (unit, pointing out of the FE body).
@@ -58,14 +61,15 @@ Binding bind_control_points(const geometry::PnSurface& surface, const ControlPoi
                             const MeshFeatures* features = nullptr);
 
 /// The reverse binding, used to approach the target: each FE surface node x_v (`nodes`, with
-/// unit outward normals `node_normals` #nodes x 3) binds to its closest point p on the target
-/// surface among faces oriented like it, one row g = dot(p - x_v, n_p), J = -n_p^T at the node
+/// the unit normals of its incident FE faces `node_normals`, #nodes sets) binds to its closest
+/// point p on the target surface among faces oriented like one of them, one row g = dot(p - x_v, n_p), J = -n_p^T at the node
 /// (exact: x_v is a node). Where p is a sharp feature of the target, the node takes one row per
 /// face normal there instead: on an edge between faces whose normals differ by more than
 /// acos(sharp_cosine), both; on a vertex, its `vertex_directions` (sharp_feature_directions).
 /// Nodes with no compatible face get an empty row.
 Binding bind_mesh_nodes(const geometry::PnSurface& target, const MatX3& positions,
-                        const std::vector<Index>& nodes, const MatX3& node_normals, Index num_dofs,
+                        const std::vector<Index>& nodes, const std::vector<std::vector<Vec3>>& node_normals,
+                        Index num_dofs,
                         double compliance, double min_normal_cosine,
                         const std::vector<std::vector<Vec3>>& vertex_directions, double sharp_cosine);
 

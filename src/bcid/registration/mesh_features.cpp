@@ -30,10 +30,14 @@ MeshFeatures mesh_features(const MatX3& positions, const MatX3i& faces, double a
         ++degree[edge.first];
         ++degree[edge.second];
     }
-    for (const auto& [node, d] : degree)
+    for (const auto& [node, d] : degree) {
         if (d >= 3) out.corners.push_back(node);
+        if (d == 1) out.ends.push_back(node);
+    }
     return out;
 }
+
+bool MeshFeatures::is_end(Index node) const { return std::binary_search(ends.begin(), ends.end(), node); }
 
 bool closest_on_edges(const MeshFeatures& features, const MatX3& positions, const Vec3& q,
                       std::array<Index, 2>& edge, double& t) {

@@ -13,6 +13,9 @@ namespace bcid::registration {
 struct MeshFeatures {
     std::vector<std::array<Index, 2>> edges;  ///< boundary edges with a dihedral angle above the limit
     std::vector<Index> corners;               ///< nodes where three or more sharp edges meet
+    std::vector<Index> ends;                  ///< nodes where a chain of sharp edges ends (one edge), sorted
+    /// True if node is the end of a chain of sharp edges.
+    [[nodiscard]] bool is_end(Index node) const;
 };
 
 /// Features of the boundary faces (#F x 3, volume node indices) at positions (#V x 3): an edge

@@ -13,6 +13,9 @@ namespace bcid::registration {
 
 namespace {
 
+// FE creases count from this fraction of the target's sharp angle.
+constexpr double kFeatureHysteresis = 0.8;
+
 double mean_edge_length(const MatX3& x, const MatX3i& faces) {
     double sum = 0.0;
     for (Index f = 0; f < faces.rows(); ++f)
@@ -47,15 +50,16 @@ void check_overlap(const RegistrationProblem& p, const MatX3& target, const mesh
 }
 
 // Wraps a re-binding rows function. Once re-binding only flips between equivalent matches (the
-// positions come back to where they were two iterations ago) or every row is met to `settled`
-// (m), the bindings are frozen: each row keeps its points, weights and normal, so it is linear in
-// x (g = g0 + J x) and Newton finishes without further flips ("bindings at rest").
+// positions come back to where they were two to four iterations ago), keeps the state creeping
+// by tiny steps, has had `budget` re-bindings, or every row is met to `settled` (m), the bindings
+// are frozen: each row keeps its points, weights and normal, so it is linear in x (g = g0 + J x)
+// and Newton finishes without further flips ("bindings at rest").
 class FreezingRows {
 public:
-    FreezingRows(simulation::ConstraintFunction rows, double settled, double creep, std::string phase,
-                 const Logger& logger)
-        : m_rows(std::move(rows)), m_settled(settled), m_creep(creep), m_phase(std::move(phase)),
-          m_logger(logger) {}
+    FreezingRows(simulation::ConstraintFunction rows, double settled, double creep, Index budget,
+                 std::string phase, const Logger& logger)
+        : m_rows(std::move(rows)), m_settled(settled), m_creep(creep), m_budget(budget),
+          m_phase(std::move(phase)), m_logger(logger) {}
 
     constraints::ConstraintSet operator()(const MatX3& x, const VecX& extra) {
         if (m_frozen) {
@@ -65,22 +69,26 @@ public:
         }
         constraints::ConstraintSet set = m_rows(x, extra);
         const bool settled = set.size() > 0 && set.violation.cwiseAbs().maxCoeff() < m_settled;
-        const bool cycling = m_before_previous.rows() == x.rows() &&
-                             (x - m_before_previous).cwiseAbs().maxCoeff() <
-                                 0.1 * (x - m_previous).cwiseAbs().maxCoeff();
-        // Or creeping: re-binding keeps the state moving by tiny steps without settling.
-        if (m_previous.rows() == x.rows() && (x - m_previous).cwiseAbs().maxCoeff() < m_creep)
-            ++m_creeping;
-        else
-            m_creeping = 0;
+        bool cycling = false;
+        if (!m_history.empty()) {
+            const double step = (x - m_history.back()).cwiseAbs().maxCoeff();
+            for (size_t j = 2; j <= m_history.size(); ++j)
+                cycling = cycling || (x - m_history[m_history.size() - j]).cwiseAbs().maxCoeff() < 0.1 * step;
+            // Or creeping: re-binding keeps the state moving by tiny steps without settling.
+            m_creeping = step < m_creep ? m_creeping + 1 : 0;
+        }
         const bool creeping = m_creeping >= 5;
-        m_before_previous = m_previous;
-        m_previous = x;
-        if (settled || cycling || creeping) {
+        const bool spent = ++m_bindings >= m_budget;
+        m_history.push_back(x);
+        if (m_history.size() > 4) m_history.erase(m_history.begin());
+        if (settled || cycling || creeping || spent) {
             m_frozen = set;
             m_offset = set.violation - set.jacobian * flat(x);
             m_logger.info("{}: bindings frozen ({})", m_phase,
-                          settled ? "rows met" : cycling ? "re-binding cycles" : "re-binding creeps");
+                          settled   ? "rows met"
+                          : cycling ? "re-binding cycles"
+                          : creeping ? "re-binding creeps"
+                                     : fmt::format("after {} re-bindings", m_bindings));
         }
         return set;
     }
@@ -89,10 +97,12 @@ private:
     simulation::ConstraintFunction m_rows;
     double m_settled;
     double m_creep;
+    Index m_budget;
     Index m_creeping = 0;
+    Index m_bindings = 0;
     std::string m_phase;
     const Logger& m_logger;
-    MatX3 m_previous, m_before_previous;
+    std::vector<MatX3> m_history;  // the last four states
     std::optional<constraints::ConstraintSet> m_frozen;
     VecX m_offset;
 };
@@ -128,9 +138,11 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
     points.positions.resize((target.rows() + stride - 1) / stride, 3);
     const MatX3 target_normals = geometry::vertex_normals(target, problem.target.faces);
     points.normals.resize(points.positions.rows(), 3);
+    const auto target_cones = geometry::incident_face_normals(target, problem.target.faces);
     for (Index i = 0, k = 0; i < target.rows(); i += stride, ++k) {
         points.positions.row(k) = target.row(i);
         points.normals.row(k) = target_normals.row(i);
+        points.normal_cones.push_back(target_cones[static_cast<size_t>(i)]);
         points.directions.push_back(directions[static_cast<size_t>(i)]);
         out.sharp_points += directions[static_cast<size_t>(i)].empty() ? 0 : 1;
     }
@@ -157,7 +169,10 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
     }
     out.surface = surface_options.kind;
     geometry::PnSurface surface(X, boundary.faces, surface_options);
-    const MeshFeatures features = mesh_features(X, boundary.faces, options.sharp.angle_deg);
+    // The FE surface's creases are found at a lower angle than the target's (hysteresis), so
+    // that a target crease whose dihedral angle grew past the threshold in the deformation
+    // still finds the FE crease it came from.
+    const MeshFeatures features = mesh_features(X, boundary.faces, kFeatureHysteresis * options.sharp.angle_deg);
     const double min_cosine = options.normal_compatibility_deg >= 180.0
                                   ? -2.0
                                   : std::cos(options.normal_compatibility_deg * 3.14159265358979323846 / 180.0);
@@ -173,6 +188,18 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
                                           c, min_cosine, max_correction,
                                           options.sharp.rule == SharpRule::VertexNormal ? nullptr : &features);
         constraints::ConstraintSet set = out.binding.rows;
+        if (logger.enabled() && set.size() > 0) {
+            Index worst = 0;
+            set.violation.cwiseAbs().maxCoeff(&worst);
+            const BindingRow& r = out.binding.row_info[static_cast<size_t>(worst)];
+            const geometry::ClosestPoint& cp = out.binding.closest[static_cast<size_t>(r.control_point)];
+            logger.debug("exact: largest gap {:.3e} m at control point {} ({} directions; bound to FE face {}, {})",
+                         set.violation[worst], r.control_point,
+                         points.directions[static_cast<size_t>(r.control_point)].size(), cp.face,
+                         cp.feature == geometry::Feature::Face   ? "inside"
+                         : cp.feature == geometry::Feature::Edge ? "edge"
+                                                                 : "vertex");
+        }
         for (Index i = 0; i < set.size(); ++i)
             set.violation[i] = std::clamp(set.violation[i], -max_correction, max_correction);
         return set;
@@ -196,12 +223,23 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
 
     const std::vector<Index> surface_nodes(boundary.nodes.data(), boundary.nodes.data() + boundary.nodes.size());
     const auto mesh_rows = [&](const MatX3& x, double c) {
-        const MatX3 normals_all = geometry::vertex_normals(x, boundary.faces);
-        MatX3 normals(static_cast<Index>(surface_nodes.size()), 3);
-        for (size_t k = 0; k < surface_nodes.size(); ++k) normals.row(static_cast<Index>(k)) = normals_all.row(surface_nodes[k]);
+        const auto cones = geometry::incident_face_normals(x, boundary.faces);
+        std::vector<std::vector<Vec3>> normals(surface_nodes.size());
+        for (size_t k = 0; k < surface_nodes.size(); ++k) normals[k] = cones[static_cast<size_t>(surface_nodes[k])];
         const Binding b = bind_mesh_nodes(target_surface, x, surface_nodes, normals, model.num_dofs(),
                                           c, min_cosine, directions, sharp_cosine);
         constraints::ConstraintSet set = b.rows;
+        if (logger.enabled() && set.size() > 0) {
+            Index worst = 0;
+            set.violation.cwiseAbs().maxCoeff(&worst);
+            const BindingRow& r = b.row_info[static_cast<size_t>(worst)];
+            const geometry::ClosestPoint& cp = b.closest[static_cast<size_t>(r.control_point)];
+            logger.debug("approach: largest gap {:.3e} m at node {} (bound to target face {}, {})",
+                         set.violation[worst], surface_nodes[static_cast<size_t>(r.control_point)], cp.face,
+                         cp.feature == geometry::Feature::Face   ? "inside"
+                         : cp.feature == geometry::Feature::Edge ? "edge"
+                                                                 : "vertex");
+        }
         for (Index i = 0; i < set.size(); ++i)
             set.violation[i] = std::clamp(set.violation[i], -max_correction, max_correction);
         return set;
@@ -222,7 +260,8 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
         const MatX3 from = out.solve.positions;
         const bool reverse = options.direction == BindingDirection::MeshToTarget;
         FreezingRows exact_rows([&](const MatX3& x, const VecX&) { return reverse ? mesh_rows(x, c) : make_rows(x, c); },
-                                1e-9 * diagonal_of(X), 1e-3 * max_correction, "exact", logger);
+                                1e-9 * diagonal_of(X), 1e-3 * max_correction,
+                                std::max<Index>(1, options.solver.max_iterations / 2), "exact", logger);
         out.solve = simulation::solve_static(
             model, gravity, [&](const MatX3& x, const VecX& e) { return exact_rows(x, e); },
             options.solver, logger, from);
@@ -248,6 +287,8 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
 
     out.displacement = out.solve.displacements;
     out.von_mises = model.von_mises_stress(out.solve.displacements);
+    out.strain_energy = model.evaluate(out.solve.displacements, fem::Tangent::Consistent, false).strain_energy;
+    out.potential_energy = out.strain_energy - gravity.dot(flat(out.solve.displacements));
     out.forces = surface_forces(out.solve.positions, boundary.faces, out.solve.constraint_forces);
     out.regions = identify_regions(out.forces, out.solve.positions, boundary.faces, options.regions);
     out.resultant = out.solve.constraint_forces.colwise().sum().transpose();

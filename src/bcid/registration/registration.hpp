@@ -79,8 +79,10 @@ struct RegistrationResult {
     Binding binding;                    ///< the final binding at equilibrium
     VecX point_lambda;                  ///< (#C) sum of the point's multipliers (N); > 0 pushes in
     MatX3 point_force;                  ///< (#C x 3) force of the point on the body (N)
-    VecX point_distance;                ///< (#C) final |q_i - q_s| (m)
-    double mean_distance = 0.0, max_distance = 0.0;  ///< of the control points to the surface (m)
+    /// (#C) final |q_i - q_s| (m): the distance of q_i to the registered surface at the point it
+    /// is bound to (on a PN patch, or on an FE crease for a point on a sharp feature).
+    VecX point_distance;
+    double mean_distance = 0.0, max_distance = 0.0;  ///< of point_distance (m)
     MatX3 displacement;                 ///< (#V x 3) m
     fem::VonMisesField von_mises;       ///< Pa
     MatX3i boundary_faces;              ///< (#F x 3) volume node indices
@@ -88,6 +90,8 @@ struct RegistrationResult {
     std::vector<BoundaryRegion> regions;
     Vec3 resultant = Vec3::Zero();      ///< sum of all identified forces (N)
     double weight = 0.0;                ///< |sum m_i g| (N)
+    double strain_energy = 0.0;         ///< of the registered state (J)
+    double potential_energy = 0.0;      ///< strain energy - work of gravity, f . u (J)
     double penalty_stiffness = 0.0;     ///< the stiffness used by the penalty method (N/m)
     Index sharp_points = 0;             ///< control points on sharp features
     Index approach_iterations = 0;      ///< Newton iterations of the soft approach phase

@@ -24,16 +24,18 @@ std::string to_string(SharpRule rule);
 /// Options of the sharp-feature rule.
 struct SharpFeatureOptions {
     SharpRule rule = SharpRule::FaceNormals;
-    /// A vertex is sharp when two of its incident face normals differ by more than this angle
+    /// An edge is sharp when the normals of its two faces differ by more than this angle
     /// (degrees): the dihedral angle of the surface there departs from flat by that much.
     double angle_deg = 45.0;
 };
 
 /// Per target vertex, the directions (unit, world frame) of its constraint rows; empty for a
-/// smooth vertex, which takes one row along the PN normal where it binds. Incident faces are
-/// grouped into clusters whose normals lie within angle_deg of the cluster's area-weighted
-/// mean; a vertex with more than one cluster is sharp. With FaceNormals, a vertex with more than
-/// three clusters is held (x, y, z), since three directions already pin it.
+/// smooth vertex, which takes one row along the PN normal where it binds. The faces around a
+/// vertex are split into sectors by its sharp edges (the same edges mesh_features finds on the
+/// FE surface); a vertex with two or more sectors is sharp and gets each sector's area-weighted
+/// normal. With FaceNormals, a vertex with more than three sectors is held (x, y, z), since
+/// three directions already pin it. A curved fan without sharp edges stays smooth, however far
+/// its normals spread.
 std::vector<std::vector<Vec3>> sharp_feature_directions(const mesh::SurfaceMesh& target,
                                                         const SharpFeatureOptions& options);
 

@@ -3,4 +3,5 @@ target_sources(bcid_tests PRIVATE
     test_force_identification.cpp
     test_rigid_alignment.cpp
     test_registration.cpp
-    test_registration_scenarios.cpp)
+    test_registration_scenarios.cpp
+    test_registration_organs.cpp)
