@@ -25,6 +25,8 @@ double max_violation(const constraints::ConstraintSet& set, const VecX& lambda) 
 
 namespace {
 
+constexpr double kDivergedStep = 10.0;  // a step beyond this many body diagonals is divergence
+
 // Default proximal stiffness of extra dofs relative to the mean diagonal of K: small, so that a
 // body held by contacts settles by a factor of about k / (k + k_contact) per Newton iteration.
 constexpr double kDefaultProximal = 1e-3;
@@ -162,6 +164,15 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
         record.constraint_iterations = step.report.iterations;
         result.constraint_report = step.report;
         result.history.push_back(record);
+        if (record.step > kDivergedStep * diagonal) {
+            // No quasi-static step moves a node by ten times the body's size: Newton diverged.
+            result.message = fmt::format(
+                "Newton diverged at iteration {}: a step of {:.3e} m, {:.0f} times the body's "
+                "bounding-box diagonal (residual {:.3e} N = {:.2e} of the load)",
+                k, record.step, record.step / diagonal, result.residual,
+                result.load > 0 ? result.residual / result.load : 0.0);
+            break;
+        }
         logger.info("newton {:3d}: residual {:.3e} N ({:.2e} of load), violation {:.2e} m, step "
                     "{:.2e} m, constraint solver {} it{}",
                     k, result.residual, result.load > 0 ? result.residual / result.load : 0.0,

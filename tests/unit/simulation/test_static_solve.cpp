@@ -95,6 +95,18 @@ TEST(StaticSolve, ScenarioOneReactionsCarryTheWeight) {
     }
 }
 
+// A Newton step that moves a node by more than ten body diagonals (here asked for by rows that
+// put the fixed nodes 100 m away) stops the solve as diverged, naming the step, rather than
+// iterating on to overflow.
+TEST(StaticSolve, StepOfManyBodySizesIsReportedAsDivergence) {
+    BeamCase c = clamped_beam({3, 3, 6}, Vec3(0.01, 0.01, 0.06), false);
+    c.fixed.targets.col(0).array() += 100.0;
+    const StaticResult r = solve_beam(c, kMaterial, Vec3(0, -9.81, 0), fem::Tangent::Consistent);
+    EXPECT_FALSE(r.converged);
+    EXPECT_NE(r.message.find("diverged at iteration 0"), std::string::npos) << r.message;
+    EXPECT_EQ(r.iterations, 0);
+}
+
 TEST(StaticSolve, ConsistentTangentConvergesQuadraticallyAndRkrOnlyLinearly) {
     // A cantilever whose tip sags by about 7 % of its length: rotations matter.
     const BeamCase c = clamped_beam({4, 4, 16}, Vec3(0.01, 0.01, 0.06), false);
