@@ -1,0 +1,99 @@
+#!/usr/bin/python3
+"""Registration on real organ meshes: the SOFA livers of ../shared/data/sofa (coarse, irregular
+surfaces, unlike the paper's beam). Each case holds the liver on one side (a half-space of fixed
+nodes) under gravity, makes the truth with `bcid simulate`, registers the rest mesh onto the
+truth's surface.stl with `bcid register` and scores it with `bcid evaluate`. Prints the table and
+writes it into bench/RESULTS.md between the markers below. A case that does not converge is
+reported as such, not skipped. Usage:
+    bench/organ_table.py [--bcid build/bcid] [--data ../shared/data] [--out out/organ_table]"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BEGIN, END = "<!-- organ table: begin -->", "<!-- organ table: end -->"
+# (name, mesh file, E (Pa), gravity (m/s^2), fixed half-space point and normal (cm))
+CASES = [
+    ("liver, E 3 kPa", "liver.msh", 3000.0, [0, -9.81, 0], [0, 4.6, 0], [0, -1, 0]),
+    ("liver2, E 1 kPa", "liver2.msh", 1000.0, [0, 0, -9.81], [0, 0, 0.3], [0, 0, -1]),
+    ("liver2, E 300 Pa", "liver2.msh", 300.0, [0, 0, -9.81], [0, 0, 0.3], [0, 0, -1]),
+    ("liver2, E 100 Pa", "liver2.msh", 100.0, [0, 0, -9.81], [0, 0, 0.3], [0, 0, -1]),
+]
+
+
+def run(cmd):
+    start = time.perf_counter()
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    return r.returncode, time.perf_counter() - start, r.stderr
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--bcid", default=os.path.join(ROOT, "build", "bcid"))
+    parser.add_argument("--data", default=os.environ.get("BCID_DATA_DIR", os.path.join(ROOT, "..", "shared", "data")))
+    parser.add_argument("--out", default=os.path.join(ROOT, "out", "organ_table"))
+    args = parser.parse_args()
+    lines = [
+        "| case | nodes / tetrahedra | max sag | converged | median / mean von Mises error | "
+        "localisation P / R | resultant error | mean / max control distance | "
+        "potential energy, registered vs truth | direct / registration wall time |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name, mesh_file, young, gravity, point, normal in CASES:
+        mesh = os.path.abspath(os.path.join(args.data, "sofa", mesh_file))
+        if not os.path.exists(mesh):
+            sys.exit(f"{mesh}: not found (set --data or BCID_DATA_DIR)")
+        base = os.path.join(args.out, f"{mesh_file.split('.')[0]}_E{int(young)}")
+        os.makedirs(base, exist_ok=True)
+        material = {"young_modulus": young, "poisson_ratio": 0.45, "density": 1000.0}
+        scene = os.path.join(base, "scene.json")
+        with open(scene, "w") as f:
+            json.dump({"mesh": mesh, "length_unit": "cm", "material": material, "gravity": gravity,
+                       "fixed": [{"half_space": {"point": point, "normal": normal}}]}, f, indent=1)
+        truth, reg, ev = (os.path.join(base, d) for d in ("truth", "registered", "evaluation"))
+        rc, t_direct, err = run([args.bcid, "simulate", scene, "--out", truth, "-q"])
+        if rc != 0:
+            sys.exit(f"{name}: the direct run failed ({rc}):\n{err}")
+        rc, t_reg, err = run([args.bcid, "register", "--source", mesh, "--source-length-unit", "cm",
+                              "--target", os.path.join(truth, "surface.stl"),
+                              "--young-modulus", str(young), "--poisson-ratio", "0.45",
+                              "--density", "1000", "--gravity", *map(str, gravity),
+                              "--out", reg, "-q"])
+        t = json.load(open(os.path.join(truth, "summary.json")))
+        s = json.load(open(os.path.join(reg, "summary.json")))
+        size = f"{t['nodes']} / {t['elements']}"
+        sag = f"{1000 * t['max_displacement_m']:.2f} mm"
+        if rc != 0:
+            lines.append(f"| {name} | {size} | {sag} | **no** (exit {rc}: {s.get('message', '')}) | | | | | | "
+                         f"{t_direct:.2f} s / {t_reg:.2f} s |")
+            continue
+        rc, _, err = run([args.bcid, "evaluate", "--truth", os.path.join(truth, "deformed.vtu"),
+                          "--registered", os.path.join(reg, "registered.vtu"), "--out", ev, "-q"])
+        if rc != 0:
+            sys.exit(f"{name}: the evaluation failed ({rc}):\n{err}")
+        m = json.load(open(os.path.join(ev, "metrics.json")))
+        vm, f = m["von_mises_rel_error"], m["forces"]
+        lines.append(
+            f"| {name} | {size} | {sag} | yes, {s['iterations']} it | {100 * vm['median']:.1f} % / {100 * vm['mean']:.1f} % | "
+            f"{f['localisation']['precision']:.2f} / {f['localisation']['recall']:.2f} | "
+            f"{f['resultant_rel_error']:.1e} | {s['mean_control_point_distance_m']:.1e} m / "
+            f"{s['max_control_point_distance_m']:.1e} m | {s['potential_energy_J']:.4g} J vs "
+            f"{t['potential_energy_J']:.4g} J | {t_direct:.2f} s / {t_reg:.2f} s |")
+    table = "\n".join(lines)
+    print(table)
+    results = os.path.join(ROOT, "bench", "RESULTS.md")
+    text = open(results).read() if os.path.exists(results) else ""
+    block = f"{BEGIN}\n{table}\n{END}"
+    if BEGIN in text and END in text:
+        text = text[:text.index(BEGIN)] + block + text[text.index(END) + len(END):]
+    else:
+        text += "\n## Real organ meshes (bench/organ_table.py)\n\n" + block + "\n"
+    with open(results, "w") as out:
+        out.write(text)
+
+
+if __name__ == "__main__":
+    main()
