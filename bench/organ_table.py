@@ -13,8 +13,9 @@ import subprocess
 import sys
 import time
 
+from results_block import write_block
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-BEGIN, END = "<!-- organ table: begin -->", "<!-- organ table: end -->"
 # (name, mesh file, E (Pa), gravity (m/s^2), fixed half-space point and normal (cm))
 CASES = [
     ("liver, E 3 kPa", "liver.msh", 3000.0, [0, -9.81, 0], [0, 4.6, 0], [0, -1, 0]),
@@ -84,16 +85,7 @@ def main():
             f"{t['potential_energy_J']:.4g} J | {t_direct:.2f} s / {t_reg:.2f} s |")
     table = "\n".join(lines)
     print(table)
-    results = os.path.join(ROOT, "bench", "RESULTS.md")
-    text = open(results).read() if os.path.exists(results) else ""
-    block = f"{BEGIN}\n{table}\n{END}"
-    if BEGIN in text and END in text:
-        text = text[:text.index(BEGIN)] + block + text[text.index(END) + len(END):]
-    else:
-        text += "\n## Real organ meshes (bench/organ_table.py)\n\n" + block + "\n"
-    with open(results, "w") as out:
-        out.write(text)
-
+    write_block("organ table", "Real organ meshes (bench/organ_table.py)", table)
 
 if __name__ == "__main__":
     main()

@@ -10,8 +10,9 @@ import subprocess
 import sys
 import time
 
+from results_block import write_block
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-BEGIN, END = "<!-- paper table: begin -->", "<!-- paper table: end -->"
 PAPER = {1: (0.1, 14.6, "139 above 2.7 %"), 2: (8.5, 117.3, "62 above 23.8 %")}
 SCENES = {1: "beam-fixed-both-ends.json", 2: "beam-on-plane-with-cube.json"}
 MATERIAL = ["--young-modulus", "5000", "--poisson-ratio", "0.45", "--density", "1000",
@@ -72,16 +73,7 @@ def main():
             f"{r['t_direct']:.2f} s / {r['t_reg']:.2f} s |")
     table = "\n".join(lines)
     print(table)
-    results = os.path.join(ROOT, "bench", "RESULTS.md")
-    text = open(results).read() if os.path.exists(results) else ""
-    block = f"{BEGIN}\n{table}\n{END}"
-    if BEGIN in text and END in text:
-        text = text[:text.index(BEGIN)] + block + text[text.index(END) + len(END):]
-    else:
-        text += "\n## The paper's table (bench/paper_table.py)\n\n" + block + "\n"
-    with open(results, "w") as out:
-        out.write(text)
-
+    write_block("paper table", "The paper's table (bench/paper_table.py)", table)
 
 if __name__ == "__main__":
     main()
