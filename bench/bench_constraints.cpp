@@ -8,15 +8,14 @@
 namespace bcid::bench {
 namespace {
 
-void BM_ScenarioTwoFullSolve(benchmark::State& state) {
-    const simulation::SimulationScene scene = scenario_two();
-    Index iterations = 0;
-    for (auto _ : state) {
-        const auto r = simulation::run_simulation(scene);
-        if (!r.solve.converged) state.SkipWithError("did not converge");
-        iterations = r.solve.iterations;
-    }
-    state.counters["newton_iterations"] = static_cast<double>(iterations);
+void BM_ScenarioTwoFullSolve(benchmark::State& state) { time_simulation(state, scenario_two()); }
+
+// The same with Coulomb friction: mu 0.5 on the plane, 0.3 under the cube.
+void BM_ScenarioTwoWithFriction(benchmark::State& state) {
+    simulation::SimulationScene scene = scenario_two();
+    scene.obstacle_friction = {0.5};
+    scene.rigid_bodies[0].friction = 0.3;
+    time_simulation(state, scene);
 }
 
 // Contact-like rows: one unit normal row per node on the beam's surface nodes, cycling through
@@ -62,6 +61,7 @@ void BM_DelassusOperator(benchmark::State& state) {
 }
 
 BENCHMARK(BM_ScenarioTwoFullSolve)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ScenarioTwoWithFriction)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_DelassusOperator)->Args({1000, 128})->Args({1000, 512})->Args({5000, 512})->Args({1000, 0})->Args({5000, 0})->Args({10000, 0})->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace

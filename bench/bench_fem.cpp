@@ -51,17 +51,7 @@ void BM_NewtonStep(benchmark::State& state) {
     }
 }
 
-void BM_ScenarioOneFullSolve(benchmark::State& state) {
-    const simulation::SimulationScene scene = scenario_one(nodes_of(state));
-    Index iterations = 0;
-    for (auto _ : state) {
-        const auto r = simulation::run_simulation(scene);
-        if (!r.solve.converged) state.SkipWithError("did not converge");
-        iterations = r.solve.iterations;
-    }
-    state.counters["newton_iterations"] = static_cast<double>(iterations);
-    state.counters["peak_rss_MiB"] = peak_rss_bytes() / (1024.0 * 1024.0);
-}
+void BM_ScenarioOneFullSolve(benchmark::State& state) { time_simulation(state, scenario_one(nodes_of(state))); }
 
 BENCHMARK(BM_Assembly)->Arg(0)->Arg(1)->ArgName("beam100k")->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_NewtonStep)->Arg(0)->Arg(1)->ArgName("beam100k")->Unit(benchmark::kMillisecond);

@@ -26,6 +26,18 @@ inline simulation::SimulationScene scenario_one(const std::array<int, 3>& nodes 
 /// The paper's scenario 2.
 inline simulation::SimulationScene scenario_two() { return simulation::paper_scenario_two(); }
 
+/// Times run_simulation(scene) end to end; counters: Newton iterations and peak memory.
+inline void time_simulation(benchmark::State& state, const simulation::SimulationScene& scene) {
+    Index iterations = 0;
+    for (auto _ : state) {
+        const auto r = simulation::run_simulation(scene);
+        if (!r.solve.converged) state.SkipWithError("did not converge");
+        iterations = r.solve.iterations;
+    }
+    state.counters["newton_iterations"] = static_cast<double>(iterations);
+    state.counters["peak_rss_MiB"] = peak_rss_bytes() / (1024.0 * 1024.0);
+}
+
 /// The refined beam of about 100k tets: 16 x 16 x 76 nodes (101250 tets), same size as the paper's.
 inline constexpr std::array<int, 3> kBeam100k{16, 16, 76};
 

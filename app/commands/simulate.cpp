@@ -38,6 +38,8 @@ nlohmann::json summary_json(const ParsedScene& parsed, const simulation::Simulat
     j["max_constraint_violation_m"] = s.violation;
     j["fixed_nodes"] = r.fixed_nodes.size();
     j["contacts"] = r.contacts;
+    j["sticking_contacts"] = r.sticking_contacts;
+    j["slipping_contacts"] = r.slipping_contacts;
     j["max_penetration_m"] = r.max_penetration;
     j["constraint_solver"] = {{"iterations", s.constraint_report.iterations},
                               {"final_violation_m", s.constraint_report.violation},
@@ -77,6 +79,7 @@ mesh::io::MeshArrays result_arrays(const simulation::SimulationResult& r) {
     a.point_arrays.push_back({"von_mises", MatX(r.von_mises.nodal), false});
     a.point_arrays.push_back({"constraint_force", MatX(r.constraint_force), false});
     a.point_arrays.push_back({"contact_force", MatX(r.contact_force), false});
+    a.point_arrays.push_back({"friction_force", MatX(r.friction_force), false});
     a.point_arrays.push_back({"constraint_kind", MatX(r.constraint_kind.cast<double>()), true});
     a.cell_arrays.push_back({"von_mises", MatX(r.von_mises.element), false});
     return a;

@@ -8,6 +8,9 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
+#include <cmath>
+
 namespace bcid::app {
 
 void parse_static_options(const JsonReader& r, simulation::StaticOptions& o) {
@@ -104,8 +107,17 @@ simulation::BoxObstacle parse_box(const JsonReader& r, double unit) {
     return box;
 }
 
-simulation::Obstacle parse_obstacle(const nlohmann::json& j, const std::string& where, double unit) {
+double parse_friction(const JsonReader& r, const std::string& where) {
+    const double mu = r.number("friction", 0.0);
+    if (!(mu >= 0.0) || !std::isfinite(mu))
+        fail("{}: friction (the Coulomb coefficient) must be finite and non-negative, got {}", where, mu);
+    return mu;
+}
+
+simulation::Obstacle parse_obstacle(const nlohmann::json& j, const std::string& where, double unit,
+                                    double& friction) {
     const JsonReader r(j, where);
+    friction = parse_friction(r, where);
     int kinds = 0;
     simulation::Obstacle out;
     if (r.has("plane")) {
@@ -138,6 +150,7 @@ simulation::RigidBox parse_rigid_body(const nlohmann::json& j, const std::string
     body.name = r.string("name", "body");
     body.shape = parse_box(r.object("box"), unit);
     body.mass = r.number("mass");
+    body.friction = parse_friction(r, where);
     if (!(body.mass > 0.0)) fail("{}: mass must be positive (kg), got {}", where, body.mass);
     if (r.has("free_axes")) {
         body.free_axes = {false, false, false};
@@ -185,8 +198,13 @@ ParsedScene parse_scene(const std::filesystem::path& scene_path,
     s.selection_tolerance = r.number("selection_tolerance", 0.0) * unit;
     if (r.has("obstacles")) {
         const auto& obstacles = r.array("obstacles");
-        for (size_t i = 0; i < obstacles.size(); ++i)
-            s.obstacles.push_back(parse_obstacle(obstacles[i], fmt::format("{}: obstacles[{}]", name, i), unit));
+        for (size_t i = 0; i < obstacles.size(); ++i) {
+            double mu = 0.0;
+            s.obstacles.push_back(parse_obstacle(obstacles[i], fmt::format("{}: obstacles[{}]", name, i), unit, mu));
+            s.obstacle_friction.push_back(mu);
+        }
+        if (std::all_of(s.obstacle_friction.begin(), s.obstacle_friction.end(), [](double mu) { return mu == 0.0; }))
+            s.obstacle_friction.clear();
     }
     if (r.has("rigid_bodies")) {
         const auto& bodies = r.array("rigid_bodies");

@@ -147,6 +147,26 @@ class Simulate(unittest.TestCase):
             supports = fy[kind == 1].sum() + fy[(kind == 2) & (fy > 0)].sum()
             self.assertLess(abs(supports - total) / total, 1e-6)
 
+    def test_scenario_two_with_friction(self):
+        with tempfile.TemporaryDirectory() as d:
+            r = run("simulate", os.path.join(ARGS.source, "examples", "beam-on-plane-with-cube-friction.json"), "--out", d)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            s = json.load(open(os.path.join(d, "summary.json")))
+            self.assertTrue(s["converged"])
+            self.assertGreater(s["sticking_contacts"], 0)
+            self.assertEqual(s["sticking_contacts"] + s["slipping_contacts"] <= s["contacts"], True)
+            import meshio
+            m = meshio.read(os.path.join(d, "deformed.vtu"))
+            friction = m.point_data["friction_force"]
+            contact = m.point_data["contact_force"]
+            self.assertEqual(friction.shape, (1080, 3))
+            self.assertGreater(np.abs(friction).max(), 0.0)
+            # The friction is the tangential part (x, z on the plane y = const) of the contact force
+            # on the plane's nodes, inside the cone of mu = 0.5.
+            on_plane = (m.point_data["constraint_kind"] == 2) & (contact[:, 1] > 0)
+            tangential = np.hypot(contact[on_plane, 0], contact[on_plane, 2])
+            self.assertTrue(np.all(tangential <= 0.5 * contact[on_plane, 1] * (1 + 1e-9) + 1e-15))
+
     def test_quiet_silences_progress(self):
         with tempfile.TemporaryDirectory() as d:
             r = run("simulate", os.path.join(ARGS.source, "examples", "beam-fixed-both-ends.json"), "--out", d, "--quiet")
@@ -332,6 +352,11 @@ class BadInput(unittest.TestCase):
         self.expect_failure(s, "obstacles[0]", "impossible box pose")
         s = scene(self.good_mesh(), rigid_bodies=[{"name": "c", "mass": -1, "box": {"center": [0, 1, 0], "size": [1, 1, 1]}}])
         self.expect_failure(s, "rigid_bodies[0]", "mass")
+        s = scene(self.good_mesh(), obstacles=[{"plane": {"point": [0, -1, 0], "normal": [0, 1, 0]}, "friction": -0.2}])
+        self.expect_failure(s, "obstacles[0]", "friction")
+        s = scene(self.good_mesh(), rigid_bodies=[{"name": "c", "mass": 1, "friction": "high",
+                                                   "box": {"center": [0, 1, 0], "size": [1, 1, 1]}}])
+        self.expect_failure(s, "rigid_bodies[0]", "friction")
 
     def test_body_that_never_rests(self):
         s = json.load(open(os.path.join(ARGS.source, "examples", "beam-on-plane-with-cube.json")))

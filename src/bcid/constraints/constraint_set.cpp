@@ -3,6 +3,8 @@
 
 #include <bcid/core/error.hpp>
 
+#include <algorithm>
+
 namespace bcid::constraints {
 
 Index ConstraintSetBuilder::add_row(const std::vector<std::pair<Index, double>>& entries,
@@ -15,7 +17,45 @@ Index ConstraintSetBuilder::add_row(const std::vector<std::pair<Index, double>>&
     m_violation.push_back(violation);
     m_kinds.push_back(kind);
     m_compliance.push_back(compliance);
+    if (!m_friction_normal.empty()) {
+        m_friction_normal.push_back(-1);
+        m_friction.push_back(0.0);
+    }
     return row;
+}
+
+Index ConstraintSetBuilder::add_friction_row(const std::vector<std::pair<Index, double>>& entries,
+                                             double violation, Index normal_row, double mu) {
+    BCID_ASSERT(normal_row >= 0 && normal_row < size() &&
+                    m_kinds[static_cast<size_t>(normal_row)] == ConstraintKind::Unilateral,
+                "a friction row needs an earlier unilateral normal row");
+    BCID_ASSERT(mu >= 0.0, "friction coefficient must be non-negative");
+    if (m_friction_normal.empty()) {
+        m_friction_normal.assign(static_cast<size_t>(size()), -1);
+        m_friction.assign(static_cast<size_t>(size()), 0.0);
+    }
+    const Index row = add_row(entries, violation, ConstraintKind::Friction);
+    m_friction_normal.back() = normal_row;
+    m_friction.back() = mu;
+    return row;
+}
+
+Index ConstraintSet::friction_group_end(Index first) const {
+    Index last = first;
+    while (last + 1 < size() && kinds[static_cast<size_t>(last + 1)] == ConstraintKind::Friction &&
+           friction_normal[static_cast<size_t>(last + 1)] == friction_normal[static_cast<size_t>(first)])
+        ++last;
+    return last;
+}
+
+double friction_violation(const VecX& lambda_t, double bound, const VecX& w) {
+    const double norm = lambda_t.norm();
+    if (norm < bound * (1.0 - 1e-9)) return w.cwiseAbs().maxCoeff();  // sticks
+    if (norm == 0.0) return 0.0;                                       // open contact
+    // Slips: w must point along -lambda_t.
+    const VecX d = lambda_t / norm;
+    const double along = w.dot(d);
+    return std::max((w - along * d).cwiseAbs().maxCoeff(), std::max(0.0, along));
 }
 
 Index ConstraintSetBuilder::add_node_row(Index node, const Vec3& direction, double violation,
@@ -32,6 +72,8 @@ ConstraintSet ConstraintSetBuilder::build() const {
     set.violation = Eigen::Map<const VecX>(m_violation.data(), size());
     set.kinds = m_kinds;
     set.compliance = Eigen::Map<const VecX>(m_compliance.data(), size());
+    set.friction_normal = m_friction_normal;
+    if (!m_friction.empty()) set.friction = Eigen::Map<const VecX>(m_friction.data(), size());
     return set;
 }
 
@@ -57,6 +99,19 @@ ConstraintSet concatenate(const ConstraintSet& a, const ConstraintSet& b) {
     out.compliance = VecX::Zero(out.jacobian.rows());
     for (Index i = 0; i < a.size(); ++i) out.compliance[i] = a.compliance_of(i);
     for (Index i = 0; i < b.size(); ++i) out.compliance[a.size() + i] = b.compliance_of(i);
+    if (a.has_friction() || b.has_friction()) {
+        out.friction_normal.assign(static_cast<size_t>(out.size()), -1);
+        out.friction = VecX::Zero(out.size());
+        for (const auto* part : {&a, &b}) {
+            if (!part->has_friction()) continue;
+            const Index offset = part == &a ? 0 : a.size();
+            for (Index i = 0; i < part->size(); ++i) {
+                const Index k = part->friction_normal[static_cast<size_t>(i)];
+                out.friction_normal[static_cast<size_t>(offset + i)] = k < 0 ? -1 : offset + k;
+                out.friction[offset + i] = part->friction[i];
+            }
+        }
+    }
     return out;
 }
 

@@ -10,8 +10,12 @@
 namespace bcid::constraints {
 
 /// Bilateral rows hold g(x) = 0 with a multiplier of any sign; unilateral rows hold g(x) >= 0,
-/// lambda >= 0 and g lambda = 0.
-enum class ConstraintKind { Bilateral, Unilateral };
+/// lambda >= 0 and g lambda = 0. Friction rows come in groups (two tangent directions of one
+/// contact, consecutive rows) tied to the contact's unilateral normal row: the group's
+/// multipliers lambda_t (the tangential force, N) stay in the Coulomb disk |lambda_t| <= mu
+/// lambda_n; inside it the contact sticks (g_t = 0), on its rim it slips (g_t != 0, opposite to
+/// lambda_t).
+enum class ConstraintKind { Bilateral, Unilateral, Friction };
 
 /// m constraint rows over 3#V dofs, linearised as g(x + dx) = g(x) + J dx; each row's force
 /// on the nodes is J^T lambda (N), so lambda is a force (N) for rows of unit norm.
@@ -20,8 +24,16 @@ struct ConstraintSet {
     VecX violation;                      ///< (m) g(x) (m)
     std::vector<ConstraintKind> kinds;   ///< (m)
     VecX compliance;                     ///< (m) c >= 0 (m/N): rows hold g + c lambda = 0; empty = 0
+    /// (m) per friction row, the index of its contact's normal row, -1 for other rows; empty:
+    /// no friction rows.
+    std::vector<Index> friction_normal;
+    VecX friction;                       ///< (m) Coulomb coefficient mu of friction rows; empty = none
 
     [[nodiscard]] Index size() const { return violation.size(); }
+    [[nodiscard]] bool has_friction() const { return !friction_normal.empty(); }
+    /// The last row of the friction group that starts at row `first` (consecutive friction rows
+    /// with the same normal row).
+    [[nodiscard]] Index friction_group_end(Index first) const;
     [[nodiscard]] bool has_compliance() const { return compliance.size() > 0 && compliance.maxCoeff() > 0.0; }
     [[nodiscard]] double compliance_of(Index row) const {
         return compliance.size() > 0 ? compliance[row] : 0.0;
@@ -40,6 +52,10 @@ public:
     /// lambda in N along it).
     Index add_node_row(Index node, const Vec3& direction, double violation, ConstraintKind kind,
                        double compliance = 0.0);
+    /// Appends a friction row of the contact whose normal row is `normal_row` (appended
+    /// before), with coefficient mu >= 0; a contact's friction rows must be appended together.
+    Index add_friction_row(const std::vector<std::pair<Index, double>>& entries, double violation,
+                           Index normal_row, double mu);
     /// Rows appended so far.
     [[nodiscard]] Index size() const { return static_cast<Index>(m_violation.size()); }
     /// The assembled set.
@@ -51,10 +67,18 @@ private:
     std::vector<double> m_violation;
     std::vector<ConstraintKind> m_kinds;
     std::vector<double> m_compliance;
+    std::vector<Index> m_friction_normal;
+    std::vector<double> m_friction;
 };
 
 /// Concatenates the rows of a and b (same dof count).
 ConstraintSet concatenate(const ConstraintSet& a, const ConstraintSet& b);
+
+/// The Coulomb residual of one friction group (m): with lambda_t its tangential multipliers (N),
+/// bound = mu lambda_n (N) and w its row residuals (m): inside the disk (sticking) the largest
+/// |w_k|; on the rim (slipping) the part of w not opposite to lambda_t; 0 for an open contact
+/// (bound = 0, lambda_t = 0).
+double friction_violation(const VecX& lambda_t, double bound, const VecX& w);
 
 /// Nodal constraint forces J^T lambda as (#V x 3) rows (N).
 MatX3 nodal_forces(const ConstraintSet& set, const VecX& lambda);

@@ -116,6 +116,8 @@ ConstrainedStep constrained_step(SparseMatrix& K, const VecX& r, const Constrain
         if (set.kinds[static_cast<size_t>(i)] == ConstraintKind::Bilateral) {
             rho[i] = options.augmentation * scale;
             if (c > 0.0) rho[i] = std::min(rho[i], 0.5 / c);
+        } else if (set.kinds[static_cast<size_t>(i)] == ConstraintKind::Friction) {
+            rho[i] = rho[set.friction_normal[static_cast<size_t>(i)]];  // as its contact's normal row
         } else if (c == 0.0 && set.violation[i] < options.augmentation_gap) {
             rho[i] = options.unilateral_augmentation * scale;
         }
@@ -168,7 +170,7 @@ ConstrainedStep constrained_step(SparseMatrix& K, const VecX& r, const Constrain
         // lambda - rho w onto >= 0).
         VecX rho_unilateral = VecX::Zero(m);
         for (Index i = 0; i < m; ++i)
-            if (set.kinds[static_cast<size_t>(i)] == ConstraintKind::Unilateral) rho_unilateral[i] = rho[i];
+            if (set.kinds[static_cast<size_t>(i)] != ConstraintKind::Bilateral) rho_unilateral[i] = rho[i];
         // Many rows on single nodes (contacts, fixed nodes): W from the trailing block of a
         // factor with those dofs last beats one solve per row (bench/RESULTS.md).
         const bool trailing = m >= options.trailing_block_rows && linalg::inverse_block_available() &&
@@ -177,7 +179,7 @@ ConstrainedStep constrained_step(SparseMatrix& K, const VecX& r, const Constrain
                                 : delassus_operator(solver, set.jacobian, options.delassus_block);
         GaussSeidelResult gs = projected_gauss_seidel(W, g_free, set.kinds, compliance,
                                                       options.gauss_seidel, lambda_warm_start,
-                                                      rho_unilateral);
+                                                      rho_unilateral, set.friction_normal, set.friction);
         step.lambda = std::move(gs.lambda);
         step.report = gs.report;
         inactive = std::move(gs.active);
@@ -190,6 +192,11 @@ ConstrainedStep constrained_step(SparseMatrix& K, const VecX& r, const Constrain
     step.lambda -= rho.cwiseProduct(w);
     for (Index i = 0; i < static_cast<Index>(inactive.size()); ++i)
         if (inactive[static_cast<size_t>(i)]) step.lambda[i] = 0.0;
+    // Friction rows of an open contact carry nothing (exactly, not lambda - rho w's rounding).
+    for (Index i = 0; set.has_friction() && i < m; ++i)
+        if (set.kinds[static_cast<size_t>(i)] == ConstraintKind::Friction && !inactive.empty() &&
+            inactive[static_cast<size_t>(set.friction_normal[static_cast<size_t>(i)])])
+            step.lambda[i] = 0.0;
     return step;
 }
 

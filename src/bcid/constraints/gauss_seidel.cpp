@@ -4,6 +4,7 @@
 
 #include <bcid/core/error.hpp>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
 #include <algorithm>
@@ -44,6 +45,179 @@ bool solve_active_set(const MatX& W, const VecX& b, const VecX& compliance, cons
     return true;
 }
 
+// The exact solution of one friction group with the other rows frozen. The group's residual is
+// w = w0 + Wgg (lambda - old); its physical force lambda_t = lambda - rho w must stick (w = 0,
+// |lambda_t| <= R) or slip on the rim (|lambda_t| = R, w = -alpha lambda_t, alpha > 0). With
+// Wgg = V diag(e) V^T and q = Wgg old - w0, lambda_t(alpha) = V diag(1 / (e + alpha (1 - rho e)))
+// V^T q, whose norm falls with alpha: alpha = 0 is the sticking solution, else Newton's method
+// on |lambda_t(alpha)|^2 = R^2 (convex and decreasing, so it converges monotonically from 0).
+// Returns the solver's lambda = lambda_t + rho w = (1 - rho alpha) lambda_t.
+VecX friction_group_update(const MatX& Wgg, const VecX& old, const VecX& w0, double R, double rho) {
+    const Index g = old.size();
+    const Eigen::SelfAdjointEigenSolver<MatX> eig(Wgg);
+    const VecX e = eig.eigenvalues().cwiseMax(0.0);
+    const MatX& V = eig.eigenvectors();
+    const VecX c = V.transpose() * (Wgg * old - w0);
+    const double e_max = std::max(e.maxCoeff(), 1e-300);
+    bool bounded = true;  // the sticking solution exists
+    for (Index k = 0; k < g; ++k) bounded = bounded && (e[k] > 1e-14 * e_max || c[k] == 0.0);
+    if (bounded) {
+        VecX stick(g);
+        for (Index k = 0; k < g; ++k) stick[k] = e[k] > 1e-14 * e_max ? c[k] / e[k] : 0.0;
+        if (stick.norm() <= R) return V * stick;
+    }
+    const auto denominator = [&](Index k, double alpha) { return e[k] + alpha * std::max(0.0, 1.0 - rho * e[k]); };
+    if (!(R > 0.0)) {
+        // No normal force: lambda_t = 0, and lambda = rho w with w = w0 + Wgg (lambda - old).
+        const MatX M = MatX::Identity(g, g) - rho * Wgg;
+        const Eigen::PartialPivLU<MatX> lu(M);
+        if (rho > 0.0 && std::abs(lu.determinant()) > 1e-9) {
+            const VecX lambda = lu.solve(VecX(rho * (w0 - Wgg * old)));
+            if (lambda.allFinite()) return lambda;
+        }
+        return VecX::Zero(g);
+    }
+    double alpha = 0.0;
+    for (int it = 0; it < 100; ++it) {
+        double f = -R * R, df = 0.0;
+        for (Index k = 0; k < g; ++k) {
+            const double d = std::max(denominator(k, alpha), 1e-300);
+            f += c[k] * c[k] / (d * d);
+            df -= 2.0 * c[k] * c[k] * std::max(0.0, 1.0 - rho * e[k]) / (d * d * d);
+        }
+        if (f <= 1e-15 * R * R || !(df < 0.0)) break;
+        const double next = alpha - f / df;
+        if (!(next > alpha) || !std::isfinite(next)) break;
+        alpha = next;
+    }
+    VecX slip(g);
+    for (Index k = 0; k < g; ++k) slip[k] = c[k] / std::max(denominator(k, alpha), 1e-300);
+    const double norm = slip.norm();
+    if (norm > R && norm > 0.0) slip *= R / norm;  // a mode nothing holds (the body slides away)
+    return (1.0 - rho * alpha) * (V * slip);
+}
+
+// The exact solve of the rows' equations for given contact states, with friction: normal rows
+// active (w = 0) or inactive (lambda_true = 0), friction groups sticking (w_t = 0), slipping
+// (lambda_t,true = mu lambda_n d, d fixed) or unloaded (lambda_t,true = 0), lambda_true = lambda
+// - rho w on augmented rows. The states are corrected (release pulling and hold penetrating
+// normals; a sticking force outside its disk slips along itself; a slip along its force sticks;
+// d follows -w_t) until they hold to `tolerance` (m). Returns false, leaving lambda and active alone, if they do
+// not settle in 4 passes or a system is singular.
+bool polish_with_friction(const MatX& W, const VecX& b, const std::vector<ConstraintKind>& kinds,
+                          const VecX& compliance, const VecX& rho, const std::vector<Index>& normal,
+                          const VecX& mu, double tolerance, std::vector<char>& active_out,
+                          VecX& lambda_out) {
+    const Index m = b.size();
+    const auto rho_of = [&](Index i) { return rho.size() > 0 ? rho[i] : 0.0; };
+    const auto c_of = [&](Index i) { return compliance.size() > 0 ? compliance[i] : 0.0; };
+    std::vector<char> active = active_out;  // normal rows
+    for (Index i = 0; i < m; ++i)
+        if (kinds[static_cast<size_t>(i)] != ConstraintKind::Unilateral) active[static_cast<size_t>(i)] = 1;
+    // Friction state per row: 0 sticks, 1 slips along direction[i] (the force's direction).
+    std::vector<char> slips(static_cast<size_t>(m), 0);
+    VecX direction = VecX::Zero(m);
+    {
+        const VecX w = W * lambda_out + b;
+        for (Index i = 0; i < m; ++i) {
+            if (kinds[static_cast<size_t>(i)] != ConstraintKind::Friction) continue;
+            Index last = i;
+            while (last + 1 < m && kinds[static_cast<size_t>(last + 1)] == ConstraintKind::Friction &&
+                   normal[static_cast<size_t>(last + 1)] == normal[static_cast<size_t>(i)])
+                ++last;
+            const Index k = normal[static_cast<size_t>(i)];
+            const VecX lt = lambda_out.segment(i, last - i + 1) - rho_of(i) * w.segment(i, last - i + 1);
+            const double bound = mu[i] * (lambda_out[k] - rho_of(k) * w[k]);
+            if (lt.norm() >= bound * (1.0 - 1e-9) && lt.norm() > 0.0)
+                for (Index a = i; a <= last; ++a) {
+                    slips[static_cast<size_t>(a)] = 1;
+                    direction[a] = lt[a - i] / lt.norm();
+                }
+            i = last;
+        }
+    }
+    for (int pass = 0; pass < 4; ++pass) {
+        MatX M = MatX::Zero(m, m);
+        VecX rhs = -b;
+        for (Index i = 0; i < m; ++i) {
+            const auto kind = kinds[static_cast<size_t>(i)];
+            const Index k = kind == ConstraintKind::Friction ? normal[static_cast<size_t>(i)] : i;
+            const bool loaded = active[static_cast<size_t>(k)] != 0;
+            if (kind == ConstraintKind::Friction && loaded && !slips[static_cast<size_t>(i)]) {
+                M.row(i) = W.row(i);  // sticks: w_t = 0
+            } else if (!loaded || kind == ConstraintKind::Friction) {
+                // lambda - rho w = (slipping: mu d lambda_n; else 0), with w = W lambda + b.
+                M.row(i) = -rho_of(i) * W.row(i);
+                M(i, i) += 1.0;
+                rhs[i] = rho_of(i) * b[i];
+                if (kind == ConstraintKind::Friction) M(i, k) -= mu[i] * direction[i];
+            } else {
+                M.row(i) = W.row(i);  // bilateral or active normal: w + c lambda = 0
+                M(i, i) += c_of(i);
+            }
+        }
+        const Eigen::PartialPivLU<MatX> lu(M);
+        const VecX x = lu.solve(rhs);
+        if (!x.allFinite() || (M * x - rhs).cwiseAbs().maxCoeff() > 1e-9 * (rhs.cwiseAbs().maxCoeff() + 1e-300))
+            return false;
+        const VecX w = W * x + b;
+        bool changed = false;
+        for (Index i = 0; i < m; ++i) {
+            const auto kind = kinds[static_cast<size_t>(i)];
+            if (kind == ConstraintKind::Unilateral) {
+                char& a = active[static_cast<size_t>(i)];
+                if (a && x[i] < 0.0) { a = 0; changed = true; }        // pulls: release
+                else if (!a && w[i] < 0.0) { a = 1; changed = true; }  // penetrates: hold
+                continue;
+            }
+            if (kind != ConstraintKind::Friction) continue;
+            Index last = i;
+            while (last + 1 < m && kinds[static_cast<size_t>(last + 1)] == ConstraintKind::Friction &&
+                   normal[static_cast<size_t>(last + 1)] == normal[static_cast<size_t>(i)])
+                ++last;
+            const Index k = normal[static_cast<size_t>(i)];
+            const Index g = last - i + 1;
+            if (active[static_cast<size_t>(k)]) {
+                const double bound = mu[i] * x[k];
+                const VecX lt = x.segment(i, g) - rho_of(i) * w.segment(i, g);
+                const VecX wt = w.segment(i, g);
+                if (!slips[static_cast<size_t>(i)]) {
+                    if (lt.norm() > bound * (1.0 + 1e-9) && lt.norm() > 0.0) {  // outside the disk: slip
+                        for (Index a = i; a <= last; ++a) {
+                            slips[static_cast<size_t>(a)] = 1;
+                            direction[a] = lt[a - i] / lt.norm();
+                        }
+                        changed = true;
+                    }
+                } else {
+                    const VecX d = direction.segment(i, g);
+                    // A contact on the rim with (almost) no slip is both sticking and slipping:
+                    // within the tolerance it stays as it is.
+                    if (wt.dot(d) > tolerance || bound <= 0.0) {  // slides along its force: stick
+                        for (Index a = i; a <= last; ++a) slips[static_cast<size_t>(a)] = 0;
+                        changed = true;
+                    } else if (wt.norm() > tolerance) {
+                        const VecX next = -wt / wt.norm();
+                        if ((next - d).cwiseAbs().maxCoeff() * wt.norm() > tolerance) {
+                            direction.segment(i, g) = next;
+                            changed = true;
+                        }
+                    }
+                }
+            }
+            i = last;
+        }
+        if (!changed) {
+            lambda_out = x;
+            for (Index i = 0; i < m; ++i)
+                active_out[static_cast<size_t>(i)] = kinds[static_cast<size_t>(i)] == ConstraintKind::Unilateral
+                                                         ? active[static_cast<size_t>(i)] : 1;
+            return true;
+        }
+    }
+    return false;
+}
+
 }  // namespace
 
 double complementarity_violation(const MatX& W, const VecX& b, const VecX& lambda,
@@ -52,14 +226,16 @@ double complementarity_violation(const MatX& W, const VecX& b, const VecX& lambd
     if (compliance.size() > 0) r += compliance.cwiseProduct(lambda);
     double worst = 0.0;
     for (Index i = 0; i < b.size(); ++i)
-        worst = std::max(worst, row_violation(r[i], lambda[i], kinds[static_cast<size_t>(i)]));
+        if (kinds[static_cast<size_t>(i)] != ConstraintKind::Friction)
+            worst = std::max(worst, row_violation(r[i], lambda[i], kinds[static_cast<size_t>(i)]));
     return worst;
 }
 
 GaussSeidelResult projected_gauss_seidel(const MatX& W, const VecX& b,
                                          const std::vector<ConstraintKind>& kinds,
                                          const VecX& compliance, const GaussSeidelOptions& options,
-                                         const VecX& lambda0, const VecX& augmentation) {
+                                         const VecX& lambda0, const VecX& augmentation,
+                                         const std::vector<Index>& friction_normal, const VecX& friction) {
     const Index m = b.size();
     BCID_ASSERT(W.rows() == m && W.cols() == m, "W size");
     BCID_ASSERT(static_cast<Index>(kinds.size()) == m, "kinds size");
@@ -79,9 +255,64 @@ GaussSeidelResult projected_gauss_seidel(const MatX& W, const VecX& b,
     // update; the violation is measured accordingly, so rounding in lambda - rho w on a row far
     // from contact never reads as a complementarity error.
     out.active.assign(static_cast<size_t>(m), 1);
+    const bool has_friction = !friction_normal.empty();
+    BCID_ASSERT(!has_friction || (static_cast<Index>(friction_normal.size()) == m && friction.size() == m),
+                "friction sizes");
+    // The last row of the friction group starting at `first`.
+    const auto group_end = [&](Index first) {
+        Index last = first;
+        while (last + 1 < m && kinds[static_cast<size_t>(last + 1)] == ConstraintKind::Friction &&
+               friction_normal[static_cast<size_t>(last + 1)] == friction_normal[static_cast<size_t>(first)])
+            ++last;
+        return last;
+    };
+    // The Coulomb bound mu lambda_n of friction row i's contact (lambda_n physical).
+    const auto bound_of = [&](Index i) {
+        const Index k = friction_normal[static_cast<size_t>(i)];
+        if (!out.active[static_cast<size_t>(k)]) return 0.0;
+        const double c = compliance.size() > 0 ? compliance[k] : 0.0;
+        return std::max(0.0, friction[i] * true_lambda(k, out.lambda[k], r[k] + c * out.lambda[k]));
+    };
+    // The worst row residual of the current iterate (m).
+    const auto current_violation = [&]() {
+            double violation = 0.0;
+            for (Index i = 0; i < m; ++i) {
+                const double c = compliance.size() > 0 ? compliance[i] : 0.0;
+                const double w = r[i] + c * out.lambda[i];
+                if (kinds[static_cast<size_t>(i)] == ConstraintKind::Friction) {
+                    const Index last = group_end(i);
+                    const Index g = last - i + 1;
+                    VecX lambda_t(g);
+                    for (Index a = 0; a < g; ++a) lambda_t[a] = true_lambda(i + a, out.lambda[i + a], r[i + a]);
+                    violation = std::max(violation, friction_violation(lambda_t, bound_of(i), r.segment(i, g)));
+                    i = last;
+                } else if (kinds[static_cast<size_t>(i)] == ConstraintKind::Bilateral)
+                    violation = std::max(violation, std::abs(w));
+                else if (out.active[static_cast<size_t>(i)])
+                    violation = std::max({violation, std::abs(w), -true_lambda(i, out.lambda[i], w)});
+                else
+                    violation = std::max(violation, -w);
+            }
+        return violation;
+    };
     for (Index it = 1; it <= options.max_iterations; ++it) {
         double change = 0.0;
         for (Index i = 0; i < m; ++i) {
+            if (kinds[static_cast<size_t>(i)] == ConstraintKind::Friction) {
+                const Index last = group_end(i);
+                const Index g = last - i + 1;
+                const VecX old = out.lambda.segment(i, g);
+                const VecX value = friction_group_update(W.block(i, i, g, g), old, r.segment(i, g),
+                                                         bound_of(i), rho_of(i));
+                const VecX delta = value - old;
+                if (delta.cwiseAbs().maxCoeff() > 0.0) {
+                    out.lambda.segment(i, g) = value;
+                    r.noalias() += W.middleCols(i, g) * delta;
+                    change = std::max(change, delta.cwiseAbs().maxCoeff());
+                }
+                i = last;
+                continue;
+            }
             if (diag[i] == 0.0) continue;
             const double c = compliance.size() > 0 ? compliance[i] : 0.0;
             const double old = out.lambda[i];
@@ -106,24 +337,14 @@ GaussSeidelResult projected_gauss_seidel(const MatX& W, const VecX& b,
         const double scale = out.lambda.cwiseAbs().maxCoeff();
         out.report.iterations = it;
         out.report.relative_change = scale > 0.0 ? change / scale : change;
-        double violation = 0.0;
-        for (Index i = 0; i < m; ++i) {
-            const double c = compliance.size() > 0 ? compliance[i] : 0.0;
-            const double w = r[i] + c * out.lambda[i];
-            if (kinds[static_cast<size_t>(i)] == ConstraintKind::Bilateral)
-                violation = std::max(violation, std::abs(w));
-            else if (out.active[static_cast<size_t>(i)])
-                violation = std::max({violation, std::abs(w), -true_lambda(i, out.lambda[i], w)});
-            else
-                violation = std::max(violation, -w);
-        }
+        const double violation = current_violation();
         out.report.violation = violation;
         // Converged when the rows are satisfied and lambda has settled; a small violation alone
         // is not enough, since lambda ~ W^-1 g can still be far off where W is small.
         out.report.converged = violation <= options.violation_tolerance &&
                                out.report.relative_change <= options.relative_tolerance;
         if (out.report.converged) break;
-        if (options.polish_after > 0 && it == options.polish_after) {
+        if (options.polish_after > 0 && it == options.polish_after && !has_friction) {
             // Exact solve on the active set, with primal-dual active-set corrections.
             std::vector<char> active = out.active;
             for (Index i = 0; i < m; ++i)
@@ -157,6 +378,19 @@ GaussSeidelResult projected_gauss_seidel(const MatX& W, const VecX& b,
                 }
             }
             r = W * out.lambda + b;  // resume Gauss-Seidel from where it was (or the polish)
+        }
+        // With friction: at polish_after, 4x and 16x that many sweeps (each attempt is dense).
+        const bool polish_now = options.polish_after > 0 && (it == options.polish_after ||
+                                                             it == 4 * options.polish_after ||
+                                                             it == 16 * options.polish_after);
+        if (polish_now && has_friction &&
+            polish_with_friction(W, b, kinds, compliance, augmentation, friction_normal, friction,
+                                 options.violation_tolerance, out.active, out.lambda)) {
+            r = W * out.lambda + b;
+            out.report.violation = current_violation();
+            out.report.relative_change = 0.0;
+            out.report.converged = out.report.violation <= options.violation_tolerance;
+            if (out.report.converged) return out;
         }
     }
     return out;

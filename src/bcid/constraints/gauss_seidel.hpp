@@ -37,6 +37,7 @@ struct GaussSeidelResult {
 
 /// Row residual violation of lambda: bilateral |r|, unilateral max(0, -r) if lambda = 0 else |r|,
 /// where r = (W lambda + b + c lambda)_i; also counts a negative unilateral lambda as violation.
+/// Friction rows are not judged here (friction_violation judges a friction group).
 double complementarity_violation(const MatX& W, const VecX& b, const VecX& lambda,
                                  const std::vector<ConstraintKind>& kinds, const VecX& compliance);
 
@@ -47,9 +48,18 @@ double complementarity_violation(const MatX& W, const VecX& b, const VecX& lambd
 /// `augmentation` (empty: none) gives rho_i >= 0 for unilateral rows whose rho J_i^T J_i was
 /// added to K (see constrained_step): their variable is lambda_i = lambda_true + rho_i w_i, and
 /// the projection keeps lambda_true >= 0 _|_ w >= 0 (exact for any rho_i).
+/// Friction rows (`friction_normal`, `friction`: as in ConstraintSet; empty: none) are updated a
+/// group at a time: the group's sticking solution (its block of W solved exactly), kept if it
+/// lies in the Coulomb disk of radius mu lambda_n (lambda_n the normal row's physical
+/// multiplier), else returned radially onto the rim (slipping). They may be augmented like
+/// unilateral rows (lambda_t,true = lambda - rho w). With friction rows the polish solves the
+/// stick / slip states instead (at polish_after, 4x and 16x that many sweeps), and the sweeps
+/// go on from its result.
 GaussSeidelResult projected_gauss_seidel(const MatX& W, const VecX& b,
                                          const std::vector<ConstraintKind>& kinds,
                                          const VecX& compliance, const GaussSeidelOptions& options,
-                                         const VecX& lambda0 = {}, const VecX& augmentation = {});
+                                         const VecX& lambda0 = {}, const VecX& augmentation = {},
+                                         const std::vector<Index>& friction_normal = {},
+                                         const VecX& friction = {});
 
 }  // namespace bcid::constraints

@@ -1,9 +1,12 @@
-// Frictionless node-to-obstacle contact rows: g = signed distance >= 0, lambda >= 0 (N).
+// Node-to-obstacle contact rows: g = signed distance >= 0, lambda >= 0 (N), and optional Coulomb
+// friction rows anchored where the contact was made.
 #pragma once
 
 #include <bcid/constraints/constraint_set.hpp>
 #include <bcid/simulation/obstacles.hpp>
 
+#include <map>
+#include <tuple>
 #include <vector>
 
 namespace bcid::simulation {
@@ -15,10 +18,20 @@ struct ContactPair {
     int body = -1;      ///< index into the rigid bodies, or -1
 };
 
-/// Contact rows and the pair behind each row.
+/// Contact rows and the pair behind each row (a contact with friction has three rows: its normal
+/// row, then two friction rows).
 struct ContactRows {
     constraints::ConstraintSet rows;
-    std::vector<ContactPair> pairs;
+    std::vector<ContactPair> pairs;  ///< per row
+};
+
+/// Where each frictional contact was made, for its friction rows: the point on the obstacle
+/// (for a rigid body, relative to the body's centre), set the first time the node comes within
+/// the touch distance and kept while the node stays within the margin (a single quasi-static
+/// load step: a sticking node stays at its anchor, a slipping one is pulled back towards it by
+/// mu lambda_n).
+struct FrictionAnchors {
+    std::map<std::tuple<Index, int, int>, Vec3> points;  ///< (node, obstacle, body) -> anchor (m)
 };
 
 /// Where the contact problem stands: the nodes that may touch, the obstacles, the rigid bodies
@@ -29,14 +42,24 @@ struct ContactGeometry {
     const std::vector<RigidBox>* bodies = nullptr;
     Index num_dofs = 0;
     Index body_dof_offset = 0;
+    /// Coulomb coefficient per obstacle (null or empty: frictionless); a rigid body's is its own.
+    const std::vector<double>* obstacle_friction = nullptr;
+    /// A frictional contact is anchored once its node is this close (m).
+    double touch_distance = 0.0;
 };
 
 /// One unilateral row per (surface node, obstacle or body) pair closer than `margin` (m):
 /// g = phi(x_i) with J = n^T on the node (and -n^T on the body's translation), so that lambda
 /// is the normal contact force (N) pushing the node out. `body_centers` (3 per body) are the
-/// bodies' current centres.
+/// bodies' current centres. With `anchors` and a positive friction coefficient, an anchored pair
+/// adds two friction rows g_k = t_k . (x_i - a) (t_1, t_2 an orthonormal tangent basis of the
+/// normal, a the anchor; -t_k on the body's translation), lambda_k the tangential force (N).
 ContactRows contact_constraints(const ContactGeometry& geometry, const MatX3& positions,
-                                const VecX& body_centers, double margin);
+                                const VecX& body_centers, double margin,
+                                FrictionAnchors* anchors = nullptr);
+
+/// An orthonormal pair of unit tangents of the unit normal n (a fixed function of n).
+std::pair<Vec3, Vec3> tangent_basis(const Vec3& n);
 
 /// Largest penetration max(0, -phi) over every surface node and every obstacle and body (m).
 double max_penetration(const ContactGeometry& geometry, const MatX3& positions,

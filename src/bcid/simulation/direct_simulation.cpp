@@ -1,4 +1,5 @@
-// Direct simulation: fixed nodes, gravity, frictionless contacts with obstacles and rigid bodies.
+// Direct simulation: fixed nodes, gravity, contacts (frictionless or Coulomb) with obstacles and
+// rigid bodies.
 #include <bcid/simulation/direct_simulation.hpp>
 
 #include <bcid/core/error.hpp>
@@ -8,6 +9,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 namespace bcid::simulation {
 
@@ -16,6 +18,10 @@ namespace {
 // Contact candidates: surface nodes closer than this fraction of the model size to an obstacle.
 // Rows are rebuilt every Newton iteration, so a node that moves closer joins the next one.
 constexpr double kDefaultMargin = 0.02;
+// A frictional contact is anchored once its node is within this fraction of the margin.
+constexpr double kTouchFraction = 1e-3;
+// A frictional contact slips when its tangential force is within this fraction of mu lambda_n.
+constexpr double kRimTolerance = 1e-6;
 
 FixedNodes select_fixed(const SimulationScene& scene, const MatX3& X, double tol) {
     FixedNodes fixed;
@@ -69,8 +75,20 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
     const Index n = model.num_dofs();
     const Index nb = static_cast<Index>(scene.rigid_bodies.size());
     const Index num_dofs = n + 3 * nb;
-    const ContactGeometry geometry{&surface, &scene.obstacles, &scene.rigid_bodies, num_dofs, n};
+    if (!scene.obstacle_friction.empty() && scene.obstacle_friction.size() != scene.obstacles.size())
+        fail("{} friction coefficients for {} obstacles", scene.obstacle_friction.size(), scene.obstacles.size());
+    for (size_t o = 0; o < scene.obstacle_friction.size(); ++o)
+        if (!(scene.obstacle_friction[o] >= 0.0) || !std::isfinite(scene.obstacle_friction[o]))
+            fail("obstacles[{}]: the friction coefficient must be finite and non-negative, got {}", o,
+                 scene.obstacle_friction[o]);
+    for (size_t b = 0; b < scene.rigid_bodies.size(); ++b)
+        if (!(scene.rigid_bodies[b].friction >= 0.0) || !std::isfinite(scene.rigid_bodies[b].friction))
+            fail("rigid_bodies[{}]: the friction coefficient must be finite and non-negative, got {}", b,
+                 scene.rigid_bodies[b].friction);
     const double margin = scene.contact_margin > 0.0 ? scene.contact_margin : kDefaultMargin * diagonal;
+    const ContactGeometry geometry{&surface, &scene.obstacles, &scene.rigid_bodies, num_dofs, n,
+                                   &scene.obstacle_friction, kTouchFraction * margin};
+    FrictionAnchors anchors;
     logger.info("{}: {} nodes, {} tetrahedra, {} fixed nodes, {} obstacles, {} rigid bodies",
                 scene.mesh_source, model.num_nodes(), scene.mesh.num_tets(), fixed.nodes.size(),
                 scene.obstacles.size(), nb);
@@ -89,7 +107,7 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
     const auto rows = [&](const MatX3& x, const VecX& centers) {
         const constraints::ConstraintSet fixed_set = fixed_node_constraints(fixed, x, num_dofs);
         fixed_rows = fixed_set.size();
-        ContactRows contact = contact_constraints(geometry, x, centers, margin);
+        ContactRows contact = contact_constraints(geometry, x, centers, margin, &anchors);
         pairs = std::move(contact.pairs);
         return concatenate(concatenate(fixed_set, contact.rows), body_locks(scene, centers, num_dofs, n));
     };
@@ -103,16 +121,31 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
     out.potential_energy = out.strain_energy - f_ext.dot(flat(out.solve.displacements));
     out.fixed_force = MatX3::Zero(model.num_nodes(), 3);
     out.contact_force = MatX3::Zero(model.num_nodes(), 3);
+    out.friction_force = MatX3::Zero(model.num_nodes(), 3);
     const constraints::ConstraintSet& set = out.solve.constraints;
     const VecX& lambda = out.solve.lambda;
     for (Index r = 0; r < set.size(); ++r) {
         const bool is_contact = r >= fixed_rows && r < fixed_rows + static_cast<Index>(pairs.size());
-        if (is_contact && lambda[r] > 0.0) ++out.contacts;
+        const auto kind = set.kinds[static_cast<size_t>(r)];
+        if (is_contact && kind == constraints::ConstraintKind::Unilateral && lambda[r] > 0.0) ++out.contacts;
         for (SparseRowMatrix::InnerIterator it(set.jacobian, r); it; ++it) {
             if (it.col() >= n) continue;
             MatX3& target = is_contact ? out.contact_force : out.fixed_force;
             target(it.col() / 3, it.col() % 3) += it.value() * lambda[r];
+            if (kind == constraints::ConstraintKind::Friction)
+                out.friction_force(it.col() / 3, it.col() % 3) += it.value() * lambda[r];
         }
+    }
+    // One count per frictional contact that carries load: inside its disk or on the rim.
+    for (Index r = 0; r < set.size(); ++r) {
+        if (set.kinds[static_cast<size_t>(r)] != constraints::ConstraintKind::Friction) continue;
+        const Index last = set.friction_group_end(r);
+        const double bound = set.friction[r] * std::max(0.0, lambda[set.friction_normal[static_cast<size_t>(r)]]);
+        if (bound > 0.0) {
+            const double tangential = lambda.segment(r, last - r + 1).norm();
+            ++(tangential < bound * (1.0 - kRimTolerance) ? out.sticking_contacts : out.slipping_contacts);
+        }
+        r = last;
     }
     out.constraint_force = out.fixed_force + out.contact_force;
     out.constraint_kind = VecXi::Zero(model.num_nodes());

@@ -23,7 +23,10 @@ struct SimulationScene {
     Vec3 gravity = Vec3(0.0, -9.81, 0.0);
     std::vector<NodeSelector> fixed;   ///< each selector must select at least one node
     double selection_tolerance = 0.0;  ///< m; <= 0: 1e-9 of the bounding-box diagonal
-    std::vector<Obstacle> obstacles;   ///< fixed rigid obstacles (frictionless contact)
+    std::vector<Obstacle> obstacles;   ///< fixed rigid obstacles
+    /// Coulomb friction coefficient per obstacle (empty: all frictionless); rigid bodies carry
+    /// their own (RigidBox::friction).
+    std::vector<double> obstacle_friction;
     std::vector<RigidBox> rigid_bodies;  ///< rigid boxes with mass, under gravity
     /// Surface nodes closer than this to an obstacle or body get a contact row each Newton
     /// iteration (m); <= 0: 2 % of the bounding-box diagonal.
@@ -53,11 +56,14 @@ struct SimulationResult {
     MatX3 displacement;                 ///< (#V x 3) m
     fem::VonMisesField von_mises;       ///< Pa
     MatX3 fixed_force;                  ///< (#V x 3) reactions of fixed nodes (N)
-    MatX3 contact_force;                ///< (#V x 3) contact forces on the mesh (N)
+    MatX3 contact_force;                ///< (#V x 3) contact forces on the mesh, normal + friction (N)
+    MatX3 friction_force;               ///< (#V x 3) the friction part of contact_force (N)
     MatX3 constraint_force;             ///< (#V x 3) fixed + contact (N), zero elsewhere
     VecXi constraint_kind;              ///< (#V) NodeConstraintKind
     std::vector<Index> fixed_nodes;
-    Index contacts = 0;                 ///< contact rows with lambda > 0
+    Index contacts = 0;                 ///< contacts (normal rows) with lambda > 0
+    Index sticking_contacts = 0;        ///< frictional contacts inside their Coulomb disk
+    Index slipping_contacts = 0;        ///< frictional contacts on its rim
     double max_penetration = 0.0;       ///< m, over every surface node and obstacle
     std::vector<RigidBodyState> bodies;
     double total_weight = 0.0;          ///< |sum m_i g| of the mesh (N)

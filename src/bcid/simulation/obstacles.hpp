@@ -51,6 +51,7 @@ struct RigidBox {
     BoxObstacle shape;                         ///< shape.center is the initial centre (m)
     double mass = 1.0;                         ///< kg
     std::array<bool, 3> free_axes{true, true, true};  ///< world x, y, z translations allowed
+    double friction = 0.0;                     ///< Coulomb coefficient of its contacts (0: none)
 };
 
 /// A short description for messages ("plane", "box", "sphere").

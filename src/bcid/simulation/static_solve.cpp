@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace bcid::simulation {
@@ -13,7 +14,16 @@ double max_violation(const constraints::ConstraintSet& set, const VecX& lambda) 
     double worst = 0.0;
     for (Index i = 0; i < set.size(); ++i) {
         const double g = set.violation[i] + set.compliance_of(i) * (lambda.size() ? lambda[i] : 0.0);
-        if (set.kinds[static_cast<size_t>(i)] == constraints::ConstraintKind::Bilateral) {
+        if (set.kinds[static_cast<size_t>(i)] == constraints::ConstraintKind::Friction) {
+            // Sticking contacts must not have moved from their anchor; slipping ones slide
+            // against their friction force.
+            const Index last = set.friction_group_end(i);
+            const Index k = set.friction_normal[static_cast<size_t>(i)];
+            const double bound = lambda.size() ? set.friction[i] * std::max(0.0, lambda[k]) : 0.0;
+            const VecX lambda_t = lambda.size() ? VecX(lambda.segment(i, last - i + 1)) : VecX::Zero(last - i + 1);
+            worst = std::max(worst, constraints::friction_violation(lambda_t, bound, set.violation.segment(i, last - i + 1)));
+            i = last;
+        } else if (set.kinds[static_cast<size_t>(i)] == constraints::ConstraintKind::Bilateral) {
             worst = std::max(worst, std::abs(g));
         } else {
             worst = std::max(worst, std::max(0.0, -g));
@@ -26,6 +36,7 @@ double max_violation(const constraints::ConstraintSet& set, const VecX& lambda) 
 namespace {
 
 constexpr double kDivergedStep = 10.0;  // a step beyond this many body diagonals is divergence
+constexpr Index kStalledIterations = 5;  // see `stalled` below
 
 // Default proximal stiffness of extra dofs relative to the mean diagonal of K: small, so that a
 // body held by contacts settles by a factor of about k / (k + k_contact) per Newton iteration.
@@ -93,6 +104,8 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
     fem::ModelEvaluation eval;  // reused across iterations: no reallocation of K
     SparseMatrix K_all;
     VecX k_extra = extra.proximal_stiffness;
+    Index stalled = 0;  // successive iterations whose frictional rows the solver could not meet
+    double previous_violation = std::numeric_limits<double>::infinity();
     for (Index k = 0;; ++k) {
         const constraints::ConstraintSet set = constraint_rows(X + u, e);
         BCID_ASSERT(set.size() == 0 || set.jacobian.cols() == n + ne, "constraint dof count");
@@ -164,6 +177,19 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
         record.constraint_iterations = step.report.iterations;
         result.constraint_report = step.report;
         result.history.push_back(record);
+        // With friction, rows the constraint solver cannot meet iteration after iteration mean
+        // that no static equilibrium holds the body (it slides): stop rather than run on.
+        stalled = set.has_friction() && !step.report.converged && result.violation >= 0.9 * previous_violation
+                      ? stalled + 1 : 0;
+        previous_violation = result.violation;
+        if (stalled >= kStalledIterations) {
+            result.message = fmt::format(
+                "Newton iteration {}: the contact and friction rows have not been met for {} "
+                "iterations (violation {:.3e} m; the constraint solver stopped at {:.3e} m after {} "
+                "iterations): the friction cannot hold the body in static equilibrium (it slides)",
+                k, kStalledIterations, result.violation, step.report.violation, step.report.iterations);
+            break;
+        }
         if (record.step > kDivergedStep * diagonal) {
             // No quasi-static step moves a node by ten times the body's size: Newton diverged.
             result.message = fmt::format(

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <iostream>
 #include <random>
 
 namespace bcid::constraints {
@@ -79,6 +80,82 @@ TEST(GaussSeidel, ReportsNonConvergenceWithinTheCap) {
     const auto r = projected_gauss_seidel(W, b, {ConstraintKind::Bilateral, ConstraintKind::Bilateral}, {}, opt);
     EXPECT_FALSE(r.report.converged);
     EXPECT_EQ(r.report.iterations, 50);
+}
+
+// One contact (normal row 0, friction rows 1 and 2) with W = I: lambda_n = -b_0, and the sticking
+// tangential force -b_t if it lies in the Coulomb disk, else mu lambda_n along it (slipping, the
+// tangential residual then points against the force).
+TEST(GaussSeidel, FrictionSticksInsideTheDiskAndSlipsOnItsRim) {
+    const MatX W = MatX::Identity(3, 3);
+    const VecX b = (VecX(3) << -1.0, 0.3, -0.4).finished();  // |b_t| = 0.5
+    const std::vector<ConstraintKind> kinds{ConstraintKind::Unilateral, ConstraintKind::Friction,
+                                            ConstraintKind::Friction};
+    const std::vector<Index> normal{-1, 0, 0};
+    for (const double mu : {0.6, 0.2}) {
+        const VecX friction = (VecX(3) << 0.0, mu, mu).finished();
+        const auto r = projected_gauss_seidel(W, b, kinds, {}, {}, {}, {}, normal, friction);
+        ASSERT_TRUE(r.report.converged) << "mu " << mu;
+        EXPECT_NEAR(r.lambda[0], 1.0, kTol);
+        const Vec3 expected = mu > 0.5 ? Vec3(1.0, -0.3, 0.4) : Vec3(1.0, -0.3 * 0.4, 0.4 * 0.4);
+        for (int k = 0; k < 3; ++k) EXPECT_NEAR(r.lambda[k], expected[k], kTol) << "mu " << mu << " row " << k;
+        const VecX w = W * r.lambda + b;
+        EXPECT_NEAR(w[0], 0.0, kTol);
+        if (mu > 0.5) {
+            EXPECT_NEAR(w.tail(2).norm(), 0.0, kTol);  // sticks
+        } else {
+            EXPECT_NEAR(r.lambda.tail(2).norm(), mu * r.lambda[0], kTol);  // on the rim
+            EXPECT_LT(w.tail(2).dot(r.lambda.tail(2)), 0.0);              // slips against the force
+            EXPECT_LE(friction_violation(r.lambda.tail(2), mu * r.lambda[0], w.tail(2)), kTol);
+        }
+    }
+}
+
+// Several coupled contacts, some separated: every group ends in its disk, sticking or slipping
+// against its force, and the normal rows meet complementarity.
+TEST(GaussSeidel, CoupledFrictionalContactsMeetCoulombAndComplementarity) {
+    std::mt19937 rng{3};
+    std::normal_distribution<double> n(0.0, 1.0);
+    const Index contacts = 12, m = 3 * contacts;
+    MatX A(m, m);
+    for (Index i = 0; i < A.size(); ++i) A.data()[i] = n(rng);
+    const MatX W = A * A.transpose() / m + 0.5 * MatX::Identity(m, m);
+    VecX b(m), friction = VecX::Zero(m);
+    std::vector<ConstraintKind> kinds;
+    std::vector<Index> normal;
+    for (Index c = 0; c < contacts; ++c) {
+        kinds.insert(kinds.end(), {ConstraintKind::Unilateral, ConstraintKind::Friction, ConstraintKind::Friction});
+        normal.insert(normal.end(), {-1, 3 * c, 3 * c});
+        b[3 * c] = c % 4 == 3 ? 0.5 : -1.0;  // every fourth contact is open
+        b[3 * c + 1] = 0.5 * n(rng);
+        b[3 * c + 2] = 0.5 * n(rng);
+        friction[3 * c + 1] = friction[3 * c + 2] = 0.3;
+    }
+    GaussSeidelOptions opt;
+    opt.violation_tolerance = 1e-10;
+    opt.relative_tolerance = 1e-10;
+    const auto r = projected_gauss_seidel(W, b, kinds, {}, opt, {}, {}, normal, friction);
+    ASSERT_TRUE(r.report.converged) << r.report.iterations << " sweeps, violation " << r.report.violation;
+    const VecX w = W * r.lambda + b;
+    Index sticking = 0, slipping = 0;
+    for (Index c = 0; c < contacts; ++c) {
+        const double ln = r.lambda[3 * c];
+        EXPECT_GE(ln, 0.0);
+        EXPECT_GE(w[3 * c], -1e-10);
+        EXPECT_LE(std::abs(ln * w[3 * c]), 1e-9);
+        const VecX lt = r.lambda.segment(3 * c + 1, 2);
+        EXPECT_LE(lt.norm(), 0.3 * ln + 1e-12) << "contact " << c;
+        EXPECT_LE(friction_violation(lt, 0.3 * ln, w.segment(3 * c + 1, 2)), 1e-9) << "contact " << c;
+        if (ln > 0.0) ++(lt.norm() < 0.3 * ln * (1 - 1e-9) ? sticking : slipping);
+    }
+    EXPECT_GT(sticking + slipping, 0);
+    // An exact solve of the stick / slip states tried from a rough start (2 sweeps) that does not
+    // settle leaves the sweeps to find the same solution.
+    opt.polish_after = 2;
+    const auto polished = projected_gauss_seidel(W, b, kinds, {}, opt, {}, {}, normal, friction);
+    ASSERT_TRUE(polished.report.converged);
+    EXPECT_LT((polished.lambda - r.lambda).cwiseAbs().maxCoeff(), 1e-8);
+    std::cout << "coupled contacts: " << sticking << " sticking, " << slipping << " slipping, "
+              << r.report.iterations << " sweeps\n";
 }
 
 }  // namespace

@@ -3,4 +3,5 @@ target_sources(bcid_tests PRIVATE
     test_node_selection.cpp
     test_direct_simulation.cpp
     test_obstacles.cpp
-    test_contact_simulation.cpp)
+    test_contact_simulation.cpp
+    test_friction.cpp)
