@@ -73,6 +73,7 @@ ConstraintSet ConstraintSetBuilder::build() const {
     set.kinds = m_kinds;
     set.compliance = Eigen::Map<const VecX>(m_compliance.data(), size());
     set.friction_normal = m_friction_normal;
+    set.curvature = m_curvature;
     if (!m_friction.empty()) set.friction = Eigen::Map<const VecX>(m_friction.data(), size());
     return set;
 }
@@ -99,6 +100,11 @@ ConstraintSet concatenate(const ConstraintSet& a, const ConstraintSet& b) {
     out.compliance = VecX::Zero(out.jacobian.rows());
     for (Index i = 0; i < a.size(); ++i) out.compliance[i] = a.compliance_of(i);
     for (Index i = 0; i < b.size(); ++i) out.compliance[a.size() + i] = b.compliance_of(i);
+    out.curvature = a.curvature;
+    for (RowCurvature c : b.curvature) {
+        c.row += a.size();
+        out.curvature.push_back(c);
+    }
     if (a.has_friction() || b.has_friction()) {
         out.friction_normal.assign(static_cast<size_t>(out.size()), -1);
         out.friction = VecX::Zero(out.size());

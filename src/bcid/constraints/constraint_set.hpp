@@ -17,6 +17,17 @@ namespace bcid::constraints {
 /// lambda_t).
 enum class ConstraintKind { Bilateral, Unilateral, Friction };
 
+/// The second derivative of a row on one node (and a rigid body it touches): d2g/dx_a2 = H on
+/// the node's dofs a..a+2, and with a body's translation dofs b..b+2 (g depending on x_a - x_b)
+/// -H on (a, b) and (b, a) and H on (b, b). Newton adds -lambda H to the stiffness (the
+/// geometric stiffness of a contact on a curved obstacle).
+struct RowCurvature {
+    Index row = 0;
+    Index node_dof = 0;   ///< a
+    Index body_dof = -1;  ///< b, or -1
+    Mat3 hessian = Mat3::Zero();
+};
+
 /// m constraint rows over 3#V dofs, linearised as g(x + dx) = g(x) + J dx; each row's force
 /// on the nodes is J^T lambda (N), so lambda is a force (N) for rows of unit norm.
 struct ConstraintSet {
@@ -28,6 +39,7 @@ struct ConstraintSet {
     /// no friction rows.
     std::vector<Index> friction_normal;
     VecX friction;                       ///< (m) Coulomb coefficient mu of friction rows; empty = none
+    std::vector<RowCurvature> curvature; ///< rows with a non-zero second derivative
 
     [[nodiscard]] Index size() const { return violation.size(); }
     [[nodiscard]] bool has_friction() const { return !friction_normal.empty(); }
@@ -56,6 +68,10 @@ public:
     /// before), with coefficient mu >= 0; a contact's friction rows must be appended together.
     Index add_friction_row(const std::vector<std::pair<Index, double>>& entries, double violation,
                            Index normal_row, double mu);
+    /// Records the second derivative of row `row` (see RowCurvature).
+    void add_curvature(Index row, Index node_dof, Index body_dof, const Mat3& hessian) {
+        m_curvature.push_back({row, node_dof, body_dof, hessian});
+    }
     /// Rows appended so far.
     [[nodiscard]] Index size() const { return static_cast<Index>(m_violation.size()); }
     /// The assembled set.
@@ -69,6 +85,7 @@ private:
     std::vector<double> m_compliance;
     std::vector<Index> m_friction_normal;
     std::vector<double> m_friction;
+    std::vector<RowCurvature> m_curvature;
 };
 
 /// Concatenates the rows of a and b (same dof count).

@@ -52,6 +52,9 @@ ContactRows contact_constraints(const ContactGeometry& geometry, const MatX3& po
         if (d.distance >= margin) return;
         const Index normal_row = builder.add_row(row_entries(pair, d.normal), d.distance,
                                                  constraints::ConstraintKind::Unilateral);
+        if (d.hessian.cwiseAbs().maxCoeff() > 0.0)
+            builder.add_curvature(normal_row, 3 * pair.node,
+                                  pair.body >= 0 ? geometry.body_dof_offset + 3 * pair.body : -1, d.hessian);
         out.pairs.push_back(pair);
         const double mu = pair.body >= 0 ? (*geometry.bodies)[static_cast<size_t>(pair.body)].friction
                           : geometry.obstacle_friction && !geometry.obstacle_friction->empty()

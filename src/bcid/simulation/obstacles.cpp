@@ -21,7 +21,13 @@ SignedDistance box_distance(const BoxObstacle& box, const Vec3& x) {
         Vec3 n_local = Vec3::Zero();
         for (int a = 0; a < 3; ++a)
             n_local[a] = outside[a] > 0.0 ? std::copysign(outside[a], local[a]) : 0.0;
-        out.normal = box.rotation * (n_local / out.distance);
+        n_local /= out.distance;
+        out.normal = box.rotation * n_local;
+        // Over the axes with excess the distance is the Euclidean norm of the excess: a plane
+        // beyond a face (no curvature), a cylinder around an edge, a sphere around a corner.
+        Mat3 P = Mat3::Zero();
+        for (int a = 0; a < 3; ++a) P(a, a) = outside[a] > 0.0 ? 1.0 : 0.0;
+        out.hessian = box.rotation * ((P - n_local * n_local.transpose()) / out.distance) * box.rotation.transpose();
     } else {
         // Inside: the nearest face decides.
         int axis = 0;
@@ -44,7 +50,9 @@ SignedDistance signed_distance(const Obstacle& obstacle, const Vec3& x) {
     const auto& sphere = std::get<SphereObstacle>(obstacle);
     const Vec3 d = x - sphere.center;
     const double len = d.norm();
-    return {len - sphere.radius, len > 0.0 ? Vec3(d / len) : Vec3(Vec3::UnitY())};
+    if (!(len > 0.0)) return {-sphere.radius, Vec3::UnitY(), Mat3::Zero()};
+    const Vec3 n = d / len;
+    return {len - sphere.radius, n, (Mat3::Identity() - n * n.transpose()) / len};
 }
 
 void check_obstacle(const Obstacle& obstacle, const std::string& where) {

@@ -34,7 +34,8 @@ using Obstacle = std::variant<PlaneObstacle, BoxObstacle, SphereObstacle>;
 /// obstacle's surface at the closest point (the direction in which the distance grows).
 struct SignedDistance {
     double distance = 0.0;
-    Vec3 normal = Vec3::UnitY();
+    Vec3 normal = Vec3::UnitY();      ///< the gradient of the distance
+    Mat3 hessian = Mat3::Zero();      ///< its second derivative (1/m): the obstacle's curvature
 };
 
 /// Signed distance of point x (m) to the obstacle.

@@ -36,7 +36,6 @@ double max_violation(const constraints::ConstraintSet& set, const VecX& lambda) 
 namespace {
 
 constexpr double kDivergedStep = 10.0;  // a step beyond this many body diagonals is divergence
-constexpr Index kStalledIterations = 5;  // see `stalled` below
 
 // Default proximal stiffness of extra dofs relative to the mean diagonal of K: small, so that a
 // body held by contacts settles by a factor of about k / (k + k_contact) per Newton iteration.
@@ -104,8 +103,6 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
     fem::ModelEvaluation eval;  // reused across iterations: no reallocation of K
     SparseMatrix K_all;
     VecX k_extra = extra.proximal_stiffness;
-    Index stalled = 0;  // successive iterations whose frictional rows the solver could not meet
-    double previous_violation = std::numeric_limits<double>::infinity();
     for (Index k = 0;; ++k) {
         const constraints::ConstraintSet set = constraint_rows(X + u, e);
         BCID_ASSERT(set.size() == 0 || set.jacobian.cols() == n + ne, "constraint dof count");
@@ -144,13 +141,40 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
                 options.max_iterations, result.residual,
                 result.load > 0 ? result.residual / result.load : 0.0, options.relative_tolerance,
                 result.violation);
+            if (set.has_friction() && !result.constraint_report.converged)
+                result.message += fmt::format(
+                    "; the friction rows were not met either (the constraint solver stopped at "
+                    "{:.3e} m): friction that cannot hold a body leaves no static equilibrium (it "
+                    "slides)", result.constraint_report.violation);
             break;
         }
+        // The rows' curvature, with the multipliers of the last step when the rows are the same:
+        // K - lambda H (a contact pressed on a convex obstacle softens tangentially).
+        const auto add_curvature = [&](SparseMatrix& K) {
+            if (set.curvature.empty() || lambda.size() != set.size()) return;
+            for (const constraints::RowCurvature& c : set.curvature) {
+                const double l = lambda[c.row];
+                if (l == 0.0) continue;
+                for (int i = 0; i < 3; ++i)
+                    for (int j = 0; j < 3; ++j) {
+                        const double v = -l * c.hessian(i, j);
+                        K.coeffRef(c.node_dof + i, c.node_dof + j) += v;
+                        if (c.body_dof < 0) continue;
+                        K.coeffRef(c.node_dof + i, c.body_dof + j) -= v;
+                        K.coeffRef(c.body_dof + i, c.node_dof + j) -= v;
+                        K.coeffRef(c.body_dof + i, c.body_dof + j) += v;
+                    }
+            }
+        };
         const auto take_step = [&]() {
-            if (ne == 0) return constraints::constrained_step(eval.stiffness, r, set, solver, csolver, lambda);
+            if (ne == 0) {
+                add_curvature(eval.stiffness);
+                return constraints::constrained_step(eval.stiffness, r, set, solver, csolver, lambda);
+            }
             for (Index i = 0; i < ne; ++i)
                 if (!(k_extra[i] > 0.0)) k_extra[i] = kDefaultProximal * eval.stiffness.diagonal().mean();
             append_diagonal(eval.stiffness, k_extra, extra.coupled_nodes, K_all);
+            add_curvature(K_all);
             return constraints::constrained_step(K_all, r, set, solver, csolver, lambda);
         };
         constraints::ConstrainedStep step = take_step();
@@ -177,19 +201,6 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
         record.constraint_iterations = step.report.iterations;
         result.constraint_report = step.report;
         result.history.push_back(record);
-        // With friction, rows the constraint solver cannot meet iteration after iteration mean
-        // that no static equilibrium holds the body (it slides): stop rather than run on.
-        stalled = set.has_friction() && !step.report.converged && result.violation >= 0.9 * previous_violation
-                      ? stalled + 1 : 0;
-        previous_violation = result.violation;
-        if (stalled >= kStalledIterations) {
-            result.message = fmt::format(
-                "Newton iteration {}: the contact and friction rows have not been met for {} "
-                "iterations (violation {:.3e} m; the constraint solver stopped at {:.3e} m after {} "
-                "iterations): the friction cannot hold the body in static equilibrium (it slides)",
-                k, kStalledIterations, result.violation, step.report.violation, step.report.iterations);
-            break;
-        }
         if (record.step > kDivergedStep * diagonal) {
             // No quasi-static step moves a node by ten times the body's size: Newton diverged.
             result.message = fmt::format(

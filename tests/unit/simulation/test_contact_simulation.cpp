@@ -138,6 +138,28 @@ TEST_F(ScenarioTwo, ContactNodesLieOnTheirObstacleWithoutTension) {
     EXPECT_GE(r.solve.positions.col(1).minCoeff(), -0.001 - 1e-9);  // nothing below the plane
 }
 
+// A cantilever whose free end rests on a sphere: with the sphere's curvature in the tangent
+// (geometric stiffness of the contacts) Newton ends quadratically; without it, linearly (a
+// ratio of about 0.4 per iteration on this case).
+TEST(ContactSimulation, ContactOnACurvedObstacleConvergesQuadratically) {
+    SimulationScene s;
+    s.mesh = mesh::make_paper_beam();
+    s.material = fem::Material{1e5, 0.3, 1000.0};  // stiff enough to rest on the ball, not slide off
+    s.gravity = Vec3(0, -9.81, 0);
+    s.fixed.push_back(BoxSelector{Vec3(-1, -1, 0), Vec3(1, 1, 0)});
+    s.obstacles.push_back(SphereObstacle{Vec3(0.005, -0.0105, 0.05), 0.01});
+    s.solver.max_iterations = 100;
+    const SimulationResult r = run_simulation(s);
+    ASSERT_TRUE(r.solve.converged) << r.solve.message;
+    EXPECT_GT(r.contacts, 0);
+    const auto& h = r.solve.history;
+    ASSERT_GE(h.size(), 3u);
+    const double last = h[h.size() - 1].residual, before = h[h.size() - 2].residual, earlier = h[h.size() - 3].residual;
+    std::cout << "sphere contact: residuals " << earlier << ", " << before << ", " << last << "\n";
+    EXPECT_LT(before / earlier, 0.01);
+    EXPECT_LT(r.max_penetration, kPenetrationTol * 0.06);
+}
+
 TEST(ContactSimulation, BodyThatNeverComesToRestIsReported) {
     SimulationScene s = scenario_two();
     s.rigid_bodies[0].shape.center = Vec3(0.05, 0.015, 0.045);  // beside the beam: falls forever

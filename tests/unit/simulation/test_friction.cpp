@@ -65,9 +65,12 @@ TEST(Friction, BlockOnAnInclineSticksWhenTheSlopeIsBelowTheFrictionAngle) {
 }
 
 TEST(Friction, BlockOnAnInclineSteeperThanTheFrictionAngleFindsNoEquilibrium) {
-    const SimulationResult r = run_simulation(block_on_incline(0.2));
+    SimulationScene s = block_on_incline(0.2);
+    s.solver.max_iterations = 8;
+    const SimulationResult r = run_simulation(s);
     EXPECT_FALSE(r.solve.converged);
-    EXPECT_NE(r.solve.message.find("cannot hold the body in static equilibrium"), std::string::npos)
+    EXPECT_NE(r.solve.message.find("friction that cannot hold a body leaves no static equilibrium"),
+              std::string::npos)
         << r.solve.message;
 }
 

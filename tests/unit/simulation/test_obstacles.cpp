@@ -61,6 +61,30 @@ TEST(Obstacles, NormalIsTheGradientOfTheDistance) {
     }
 }
 
+// The curvature (Hessian) is the derivative of the normal: zero beyond a face and inside,
+// cylindrical near a box edge, spherical near a corner and for a sphere.
+TEST(Obstacles, HessianIsTheGradientOfTheNormal) {
+    BoxObstacle box;
+    box.rotation = Eigen::AngleAxisd(0.3, Vec3::UnitY()).toRotationMatrix();
+    box.half_extents = Vec3(0.5, 0.4, 0.3);
+    std::mt19937 rng{1};
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    int curved = 0;
+    for (const Obstacle& o : {Obstacle{box}, Obstacle{SphereObstacle{Vec3(0.1, 0, 0), 0.4}},
+                              Obstacle{PlaneObstacle{Vec3::Zero(), Vec3(0, 0.6, 0.8)}}}) {
+        for (int trial = 0; trial < 30; ++trial) {
+            const VecX x = Vec3(u(rng), u(rng), u(rng));
+            const auto f = [&](const VecX& y) { return VecX(signed_distance(o, Vec3(y)).normal); };
+            const MatX fd = test::central_difference_jacobian(f, x, 1e-7);
+            const Mat3 H = signed_distance(o, Vec3(x)).hessian;
+            EXPECT_LT((fd - MatX(H)).norm(), 1e-5 * (1.0 + H.norm())) << obstacle_kind(o) << " at " << x.transpose();
+            EXPECT_LT((H - H.transpose()).norm(), 1e-12);
+            curved += H.norm() > 1e-9 ? 1 : 0;
+        }
+    }
+    EXPECT_GT(curved, 30);  // the sphere everywhere, and some box edges and corners
+}
+
 TEST(Obstacles, ImpossiblePosesAreErrors) {
     BoxObstacle box;
     box.rotation = Mat3::Identity();
