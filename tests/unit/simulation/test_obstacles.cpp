@@ -45,13 +45,18 @@ TEST(Obstacles, RotatedBoxFacesEdgesCornersAndInside) {
     EXPECT_LT((d.normal + box.rotation.col(2)).norm(), 1e-12);
 }
 
-TEST(Obstacles, NormalIsTheGradientOfTheDistance) {
+// A box tilted about y, for the derivative checks.
+BoxObstacle tilted_box() {
     BoxObstacle box;
     box.rotation = Eigen::AngleAxisd(0.3, Vec3::UnitY()).toRotationMatrix();
     box.half_extents = Vec3(0.5, 0.4, 0.3);
+    return box;
+}
+
+TEST(Obstacles, NormalIsTheGradientOfTheDistance) {
     std::mt19937 rng{0};
     std::uniform_real_distribution<double> u(-1.0, 1.0);
-    for (const Obstacle& o : {Obstacle{box}, Obstacle{SphereObstacle{Vec3(0.1, 0, 0), 0.4}}}) {
+    for (const Obstacle& o : {Obstacle{tilted_box()}, Obstacle{SphereObstacle{Vec3(0.1, 0, 0), 0.4}}}) {
         for (int trial = 0; trial < 20; ++trial) {
             const VecX x = Vec3(u(rng), u(rng), u(rng));
             const auto f = [&](const VecX& y) { return VecX::Constant(1, signed_distance(o, Vec3(y)).distance); };
@@ -64,13 +69,10 @@ TEST(Obstacles, NormalIsTheGradientOfTheDistance) {
 // The curvature (Hessian) is the derivative of the normal: zero beyond a face and inside,
 // cylindrical near a box edge, spherical near a corner and for a sphere.
 TEST(Obstacles, HessianIsTheGradientOfTheNormal) {
-    BoxObstacle box;
-    box.rotation = Eigen::AngleAxisd(0.3, Vec3::UnitY()).toRotationMatrix();
-    box.half_extents = Vec3(0.5, 0.4, 0.3);
     std::mt19937 rng{1};
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     int curved = 0;
-    for (const Obstacle& o : {Obstacle{box}, Obstacle{SphereObstacle{Vec3(0.1, 0, 0), 0.4}},
+    for (const Obstacle& o : {Obstacle{tilted_box()}, Obstacle{SphereObstacle{Vec3(0.1, 0, 0), 0.4}},
                               Obstacle{PlaneObstacle{Vec3::Zero(), Vec3(0, 0.6, 0.8)}}}) {
         for (int trial = 0; trial < 30; ++trial) {
             const VecX x = Vec3(u(rng), u(rng), u(rng));
