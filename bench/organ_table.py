@@ -16,12 +16,15 @@ import time
 from results_block import write_block
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-# (name, mesh file, E (Pa), gravity (m/s^2), fixed half-space point and normal (cm))
+# (name, mesh file, E (Pa), gravity (m/s^2), fixed half-space point and normal (cm), target
+# re-triangulated 1-to-4 by scripts/subdivide_surface.py)
 CASES = [
-    ("liver, E 3 kPa", "liver.msh", 3000.0, [0, -9.81, 0], [0, 4.6, 0], [0, -1, 0]),
-    ("liver2, E 1 kPa", "liver2.msh", 1000.0, [0, 0, -9.81], [0, 0, 0.3], [0, 0, -1]),
-    ("liver2, E 300 Pa", "liver2.msh", 300.0, [0, 0, -9.81], [0, 0, 0.3], [0, 0, -1]),
-    ("liver2, E 100 Pa", "liver2.msh", 100.0, [0, 0, -9.81], [0, 0, 0.3], [0, 0, -1]),
+    ("liver, E 3 kPa", "liver.msh", 3000.0, [0, -9.81, 0], [0, 4.6, 0], [0, -1, 0], False),
+    ("liver2, E 1 kPa", "liver2.msh", 1000.0, [0, 0, -9.81], [0, 0, 0.3], [0, 0, -1], False),
+    ("liver2, E 300 Pa", "liver2.msh", 300.0, [0, 0, -9.81], [0, 0, 0.3], [0, 0, -1], False),
+    ("liver2, E 100 Pa", "liver2.msh", 100.0, [0, 0, -9.81], [0, 0, 0.3], [0, 0, -1], False),
+    ("liver, E 3 kPa, target split 1-to-4", "liver.msh", 3000.0, [0, -9.81, 0], [0, 4.6, 0], [0, -1, 0], True),
+    ("liver2, E 300 Pa, target split 1-to-4", "liver2.msh", 300.0, [0, 0, -9.81], [0, 0, 0.3], [0, 0, -1], True),
 ]
 
 
@@ -43,11 +46,11 @@ def main():
         "potential energy, registered vs truth | direct / registration wall time |",
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
-    for name, mesh_file, young, gravity, point, normal in CASES:
+    for name, mesh_file, young, gravity, point, normal, split in CASES:
         mesh = os.path.abspath(os.path.join(args.data, "sofa", mesh_file))
         if not os.path.exists(mesh):
             sys.exit(f"{mesh}: not found (set --data or BCID_DATA_DIR)")
-        base = os.path.join(args.out, f"{mesh_file.split('.')[0]}_E{int(young)}")
+        base = os.path.join(args.out, f"{mesh_file.split('.')[0]}_E{int(young)}{'_split' if split else ''}")
         os.makedirs(base, exist_ok=True)
         material = {"young_modulus": young, "poisson_ratio": 0.45, "density": 1000.0}
         scene = os.path.join(base, "scene.json")
@@ -58,8 +61,16 @@ def main():
         rc, t_direct, err = run([args.bcid, "simulate", scene, "--out", truth, "-q"])
         if rc != 0:
             sys.exit(f"{name}: the direct run failed ({rc}):\n{err}")
+        target = os.path.join(truth, "surface.stl")
+        if split:
+            fine = os.path.join(truth, "surface_split.stl")
+            r = subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "scripts", "subdivide_surface.py"), target, fine],
+                               capture_output=True, text=True)
+            if r.returncode != 0:
+                sys.exit(f"{name}: subdividing the target failed:\n{r.stderr}")
+            target = fine
         rc, t_reg, err = run([args.bcid, "register", "--source", mesh, "--source-length-unit", "cm",
-                              "--target", os.path.join(truth, "surface.stl"),
+                              "--target", target,
                               "--young-modulus", str(young), "--poisson-ratio", "0.45",
                               "--density", "1000", "--gravity", *map(str, gravity),
                               "--out", reg, "-q"])
