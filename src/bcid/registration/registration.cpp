@@ -244,12 +244,28 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
             set.violation[i] = std::clamp(set.violation[i], -max_correction, max_correction);
         return set;
     };
-    const auto approach_rows = [&](const MatX3& x, const VecX&) { return mesh_rows(x, approach_compliance); };
+    // The approach ends early when re-binding only cycles (the state comes back to where it was
+    // two to four iterations ago): more iterations would not bring it closer.
+    std::vector<MatX3> approach_history;
+    bool approach_cycles = false;
+    const auto approach_rows = [&](const MatX3& x, const VecX&) {
+        if (!approach_history.empty()) {
+            const double step = (x - approach_history.back()).cwiseAbs().maxCoeff();
+            for (size_t j = 2; j <= approach_history.size(); ++j)
+                approach_cycles = approach_cycles ||
+                                  (x - approach_history[approach_history.size() - j]).cwiseAbs().maxCoeff() < 0.1 * step;
+        }
+        approach_history.push_back(x);
+        if (approach_history.size() > 4) approach_history.erase(approach_history.begin());
+        return mesh_rows(x, approach_compliance);
+    };
+    approach.stop = [&]() { return approach_cycles; };
     logger.info("approach: the FE surface nodes slide onto the target (soft rows, compliance "
                 "{:.3e} m/N, at most {:.3e} m per row and step)",
                 approach_compliance, max_correction);
     out.solve = simulation::solve_static(model, gravity, approach_rows, approach, logger);
     out.approach_iterations = out.solve.iterations;
+    if (approach_cycles) logger.info("approach: re-binding cycles; ended after {} iterations", out.approach_iterations);
     {
         // The method's rows from the approach's state, to full convergence: exact (or of the
         // compliance asked for), or the penalty springs.

@@ -133,6 +133,11 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
                         result.violation);
             break;
         }
+        if (options.stop && options.stop()) {
+            result.history.push_back(record);
+            result.message = "stopped";
+            break;
+        }
         if (k == options.max_iterations) {
             result.history.push_back(record);
             result.message = fmt::format(

@@ -26,6 +26,9 @@ struct StaticOptions {
     fem::Tangent tangent = fem::Tangent::Consistent;
     linalg::SparseBackend backend = linalg::default_sparse_backend();
     constraints::ConstraintSolverOptions constraints;
+    /// Asked after each iteration's rows are built; true ends the solve there, unconverged,
+    /// with the message "stopped" (a caller's own stopping rule). Empty: never.
+    std::function<bool()> stop;
 };
 
 /// One Newton iteration's figures.
