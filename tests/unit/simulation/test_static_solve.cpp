@@ -107,6 +107,21 @@ TEST(StaticSolve, StepOfManyBodySizesIsReportedAsDivergence) {
     EXPECT_EQ(r.iterations, 0);
 }
 
+// A caller's stopping rule ends the solve where it says, unconverged, with the message "stopped".
+TEST(StaticSolve, StopRuleEndsTheSolveWhereItSays) {
+    const BeamCase c = clamped_beam({3, 3, 6}, Vec3(0.01, 0.01, 0.06), false);
+    const fem::CorotationalModel model(c.mesh, kMaterial);
+    StaticOptions opt;
+    Index calls = 0;
+    opt.stop = [&]() { return ++calls == 3; };  // asked once per iteration, after its rows
+    const StaticResult r = solve_static(model, model.gravity_forces(Vec3(0, -9.81, 0)),
+                                        [&](const MatX3& x, const VecX&) { return fixed_node_constraints(c.fixed, x); }, opt);
+    EXPECT_FALSE(r.converged);
+    EXPECT_EQ(r.message, "stopped");
+    EXPECT_EQ(r.iterations, 2);
+    EXPECT_EQ(calls, 3);
+}
+
 TEST(StaticSolve, ConsistentTangentConvergesQuadraticallyAndRkrOnlyLinearly) {
     // A cantilever whose tip sags by about 7 % of its length: rotations matter.
     const BeamCase c = clamped_beam({4, 4, 16}, Vec3(0.01, 0.01, 0.06), false);
