@@ -15,6 +15,7 @@
 #include <bcid/metrics/svg_document.hpp>
 #include <bcid/metrics/von_mises_error.hpp>
 
+#include <chrono>
 #include <cmath>
 #include <functional>
 
@@ -126,8 +127,9 @@ nlohmann::json forces_json(const metrics::ForceComparison& c,
 
 int run_evaluate(const EvaluateOptions& options) {
     const fs::path out = options.out;
+    const auto start = std::chrono::steady_clock::now();
     const std::vector<const char*> outputs{"metrics.json", "boxplot.svg", "forces.svg",
-                                           "von_mises.png"};
+                                           "von_mises.png", "summary.json"};
     // A failed run leaves none of these, not even from an earlier run.
     const auto remove_outputs = [&] {
         for (const char* name : outputs) remove_stale(out, {name});
@@ -235,7 +237,26 @@ int run_evaluate(const EvaluateOptions& options) {
         j["forces"] = forces_json(forces, fo);
         j["figures"] = {"boxplot.svg", "forces.svg", "von_mises.png"};
         write_json(out / "metrics.json", j);
-        logger.info("wrote {}/metrics.json, boxplot.svg, forces.svg, von_mises.png", out.string());
+        // The run's summary, as every command writes one: the headline figures of metrics.json.
+        nlohmann::json summary;
+        summary["bcid_version"] = config::kVersion;
+        summary["command"] = "evaluate";
+        summary["truth"] = options.truth;
+        summary["registered"] = options.registered;
+        summary["nodes"] = xt.rows();
+        summary["von_mises_rel_error_mean"] = vm.summary.mean;
+        summary["von_mises_rel_error_median"] = vm.summary.median;
+        summary["von_mises_rel_error_max"] = vm.summary.max;
+        summary["von_mises_outliers"] = vm.summary.outliers;
+        summary["displacement_error_max_m"] = disp.max;
+        summary["hausdorff_distance_m"] = dist.hausdorff;
+        summary["resultant_rel_error"] = j["forces"]["resultant_rel_error"];
+        summary["localisation_precision"] = j["forces"]["localisation"]["precision"];
+        summary["localisation_recall"] = j["forces"]["localisation"]["recall"];
+        summary["outputs"] = {"metrics.json", "boxplot.svg", "forces.svg", "von_mises.png"};
+        summary["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        write_json(out / "summary.json", summary);
+        logger.info("wrote {}/metrics.json, boxplot.svg, forces.svg, von_mises.png, summary.json", out.string());
         return kExitOk;
     } catch (const Error& e) {
         remove_outputs();

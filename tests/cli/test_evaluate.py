@@ -99,6 +99,17 @@ class Evaluate(unittest.TestCase):
             self.assertIn(key, f["localisation"])
         for key in ("mean_angle_deg", "spread_radius_m", "compared_nodes"):
             self.assertIn(key, f["direction"])
+        # summary.json repeats the headline figures for scripts.
+        with open(os.path.join(self.out, "summary.json")) as fs:
+            s = json.load(fs)
+        self.assertEqual(s["command"], "evaluate")
+        self.assertEqual(s["nodes"], 1080)
+        self.assertEqual(s["von_mises_rel_error_mean"], m["von_mises_rel_error"]["mean"])
+        self.assertEqual(s["von_mises_rel_error_max"], m["von_mises_rel_error"]["max"])
+        self.assertEqual(s["localisation_precision"], f["localisation"]["precision"])
+        self.assertEqual(s["localisation_recall"], f["localisation"]["recall"])
+        self.assertEqual(s["hausdorff_distance_m"], m["surface_distance_m"]["max"])
+        self.assertGreater(s["wall_time_s"], 0.0)
 
     def test_statistics_match_numpy_on_the_same_files(self):
         import meshio
@@ -209,13 +220,15 @@ class EvaluateBadInput(unittest.TestCase):
         out = os.path.join(self.dir.name, "out")
         os.makedirs(out, exist_ok=True)
         if stale:
-            with open(os.path.join(out, "metrics.json"), "w") as f:
-                f.write("{}")
+            for name in ("metrics.json", "summary.json"):
+                with open(os.path.join(out, name), "w") as f:
+                    f.write("{}")
         r = run("evaluate", "--truth", truth, "--registered", registered, "--out", out, *extra)
         self.assertNotEqual(r.returncode, 0, r.stderr)
         for needle in needles:
             self.assertIn(needle, r.stderr)
         self.assertFalse(os.path.exists(os.path.join(out, "metrics.json")))
+        self.assertFalse(os.path.exists(os.path.join(out, "summary.json")))
         return r
 
     def test_mismatched_node_counts(self):
