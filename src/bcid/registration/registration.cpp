@@ -113,6 +113,15 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
                                  const RegistrationOptions& options, const Logger& logger) {
     const auto start = std::chrono::steady_clock::now();
     mesh::check_closed_manifold(problem.target, problem.target_name);
+    // A closed target whose triangles all face inwards (as some exporters write them) is turned
+    // outwards: normal-compatible binding needs the orientation of the source's boundary.
+    mesh::SurfaceMesh target_mesh = problem.target;
+    if (mesh::enclosed_volume(target_mesh) < 0.0) {
+        target_mesh.faces.col(1).swap(target_mesh.faces.col(2));
+        logger.warn("{}: its triangles face inwards (enclosed volume {:.3e} m^3); turned outwards",
+                    problem.target_name, mesh::enclosed_volume(problem.target));
+    }
+    const MatX3i& target_faces = target_mesh.faces;
     const fem::CorotationalModel model(problem.source, problem.material, problem.source_name);
     const MatX3& X = model.rest_positions();
     RegistrationResult out;
@@ -123,7 +132,7 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
     MatX3 target = problem.target.positions;
     if (options.align) {
         check_overlap(problem, target, source_surface, true);
-        out.alignment = align_rigidly(problem.target, source_surface);
+        out.alignment = align_rigidly(target_mesh, source_surface);
         target = out.alignment->transform.apply(target);
         logger.info("rigid alignment: RMS distance {:.3e} m -> {:.3e} m in {} ICP iterations",
                     out.alignment->initial_rms_distance, out.alignment->rms_distance,
@@ -132,13 +141,13 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
     check_overlap(problem, target, source_surface, false);
 
     // Control points and the directions of their rows.
-    const auto directions = sharp_feature_directions(mesh::SurfaceMesh{target, problem.target.faces}, options.sharp);
+    const auto directions = sharp_feature_directions(mesh::SurfaceMesh{target, target_faces}, options.sharp);
     const Index stride = std::max<Index>(1, options.control_stride);
     ControlPoints& points = out.control_points;
     points.positions.resize((target.rows() + stride - 1) / stride, 3);
-    const MatX3 target_normals = geometry::vertex_normals(target, problem.target.faces);
+    const MatX3 target_normals = geometry::vertex_normals(target, target_faces);
     points.normals.resize(points.positions.rows(), 3);
-    const auto target_cones = geometry::incident_face_normals(target, problem.target.faces);
+    const auto target_cones = geometry::incident_face_normals(target, target_faces);
     for (Index i = 0, k = 0; i < target.rows(); i += stride, ++k) {
         points.positions.row(k) = target.row(i);
         points.normals.row(k) = target_normals.row(i);
@@ -218,7 +227,7 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
     // The target as given (flat triangles), so that its sharp features stay sharp.
     geometry::PnSurfaceOptions flat_options;
     flat_options.kind = geometry::SurfaceKind::Flat;
-    const geometry::PnSurface target_surface(target, problem.target.faces, flat_options);
+    const geometry::PnSurface target_surface(target, target_faces, flat_options);
     const double sharp_cosine = std::cos(options.sharp.angle_deg * 3.14159265358979323846 / 180.0);
 
     const std::vector<Index> surface_nodes(boundary.nodes.data(), boundary.nodes.data() + boundary.nodes.size());

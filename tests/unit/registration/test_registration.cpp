@@ -31,6 +31,23 @@ TEST(Registration, OntoItsOwnSurfaceWithoutGravityNothingMoves) {
     EXPECT_LT(r.max_distance, 1e-12);
 }
 
+// A target whose triangles all face inwards is turned outwards (with a warning), so it registers
+// as the same surface would; without that, no face is compatible with the FE surface normals.
+TEST(Registration, InwardFacingTargetIsTurnedOutwards) {
+    RegistrationProblem p = beam_problem(Vec3(0, -9.81, 0));
+    const RegistrationResult outward = register_mesh(p, {});
+    p.target.faces.col(1).swap(p.target.faces.col(2));
+    int warnings = 0;
+    const Logger logger([&](LogLevel level, std::string_view message) {
+        if (level == LogLevel::Warning && message.find("face inwards") != std::string_view::npos) ++warnings;
+    });
+    const RegistrationResult inward = register_mesh(p, {}, logger);
+    ASSERT_TRUE(outward.solve.converged && inward.solve.converged) << inward.solve.message;
+    EXPECT_EQ(warnings, 1);
+    EXPECT_LT((inward.displacement - outward.displacement).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((inward.resultant - outward.resultant).norm(), 1e-12);
+}
+
 TEST(Registration, OntoATranslatedCopyTheBodyFollowsWithoutForce) {
     RegistrationProblem p = beam_problem(Vec3::Zero());
     const Vec3 shift(0.0003, -0.0002, 0.0004);
