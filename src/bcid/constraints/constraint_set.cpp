@@ -48,8 +48,9 @@ Index ConstraintSet::friction_group_end(Index first) const {
     return last;
 }
 
-double friction_violation(const VecX& lambda_t, double bound, const VecX& w) {
+double friction_violation(const VecX& lambda_t, double bound, const VecX& w, double force_tolerance) {
     const double norm = lambda_t.norm();
+    if (norm <= force_tolerance && bound <= force_tolerance) return 0.0;  // unloaded
     if (norm < bound * (1.0 - 1e-9)) return w.cwiseAbs().maxCoeff();  // sticks
     if (norm == 0.0) return 0.0;                                       // open contact
     // Slips: w must point along -lambda_t.

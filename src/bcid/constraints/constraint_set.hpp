@@ -93,9 +93,10 @@ ConstraintSet concatenate(const ConstraintSet& a, const ConstraintSet& b);
 
 /// The Coulomb residual of one friction group (m): with lambda_t its tangential multipliers (N),
 /// bound = mu lambda_n (N) and w its row residuals (m): inside the disk (sticking) the largest
-/// |w_k|; on the rim (slipping) the part of w not opposite to lambda_t; 0 for an open contact
-/// (bound = 0, lambda_t = 0).
-double friction_violation(const VecX& lambda_t, double bound, const VecX& w);
+/// |w_k|; on the rim (slipping) the part of w not opposite to lambda_t; 0 for an unloaded
+/// contact (bound and |lambda_t| both at most force_tolerance (N): an open contact whose
+/// tangential force is zero but for rounding).
+double friction_violation(const VecX& lambda_t, double bound, const VecX& w, double force_tolerance = 0.0);
 
 /// Nodal constraint forces J^T lambda as (#V x 3) rows (N).
 MatX3 nodal_forces(const ConstraintSet& set, const VecX& lambda);

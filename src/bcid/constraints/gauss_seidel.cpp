@@ -13,6 +13,10 @@
 namespace bcid::constraints {
 
 namespace {
+// A friction group whose normal and tangential forces are at most this fraction of the largest
+// multiplier is unloaded (its contact is open; what is left is rounding).
+constexpr double kUnloadedForce = 1e-12;
+
 double row_violation(double residual, double lambda, ConstraintKind kind) {
     if (kind == ConstraintKind::Bilateral) return std::abs(residual);
     if (lambda < 0.0) return std::max(-lambda, std::abs(residual));
@@ -97,127 +101,6 @@ VecX friction_group_update(const MatX& Wgg, const VecX& old, const VecX& w0, dou
     return (1.0 - rho * alpha) * (V * slip);
 }
 
-// The exact solve of the rows' equations for given contact states, with friction: normal rows
-// active (w = 0) or inactive (lambda_true = 0), friction groups sticking (w_t = 0), slipping
-// (lambda_t,true = mu lambda_n d, d fixed) or unloaded (lambda_t,true = 0), lambda_true = lambda
-// - rho w on augmented rows. The states are corrected (release pulling and hold penetrating
-// normals; a sticking force outside its disk slips along itself; a slip along its force sticks;
-// d follows -w_t) until they hold to `tolerance` (m). Returns false, leaving lambda and active alone, if they do
-// not settle in 4 passes or a system is singular.
-bool polish_with_friction(const MatX& W, const VecX& b, const std::vector<ConstraintKind>& kinds,
-                          const VecX& compliance, const VecX& rho, const std::vector<Index>& normal,
-                          const VecX& mu, double tolerance, std::vector<char>& active_out,
-                          VecX& lambda_out) {
-    const Index m = b.size();
-    const auto rho_of = [&](Index i) { return rho.size() > 0 ? rho[i] : 0.0; };
-    const auto c_of = [&](Index i) { return compliance.size() > 0 ? compliance[i] : 0.0; };
-    std::vector<char> active = active_out;  // normal rows
-    for (Index i = 0; i < m; ++i)
-        if (kinds[static_cast<size_t>(i)] != ConstraintKind::Unilateral) active[static_cast<size_t>(i)] = 1;
-    // Friction state per row: 0 sticks, 1 slips along direction[i] (the force's direction).
-    std::vector<char> slips(static_cast<size_t>(m), 0);
-    VecX direction = VecX::Zero(m);
-    {
-        const VecX w = W * lambda_out + b;
-        for (Index i = 0; i < m; ++i) {
-            if (kinds[static_cast<size_t>(i)] != ConstraintKind::Friction) continue;
-            Index last = i;
-            while (last + 1 < m && kinds[static_cast<size_t>(last + 1)] == ConstraintKind::Friction &&
-                   normal[static_cast<size_t>(last + 1)] == normal[static_cast<size_t>(i)])
-                ++last;
-            const Index k = normal[static_cast<size_t>(i)];
-            const VecX lt = lambda_out.segment(i, last - i + 1) - rho_of(i) * w.segment(i, last - i + 1);
-            const double bound = mu[i] * (lambda_out[k] - rho_of(k) * w[k]);
-            if (lt.norm() >= bound * (1.0 - 1e-9) && lt.norm() > 0.0)
-                for (Index a = i; a <= last; ++a) {
-                    slips[static_cast<size_t>(a)] = 1;
-                    direction[a] = lt[a - i] / lt.norm();
-                }
-            i = last;
-        }
-    }
-    for (int pass = 0; pass < 4; ++pass) {
-        MatX M = MatX::Zero(m, m);
-        VecX rhs = -b;
-        for (Index i = 0; i < m; ++i) {
-            const auto kind = kinds[static_cast<size_t>(i)];
-            const Index k = kind == ConstraintKind::Friction ? normal[static_cast<size_t>(i)] : i;
-            const bool loaded = active[static_cast<size_t>(k)] != 0;
-            if (kind == ConstraintKind::Friction && loaded && !slips[static_cast<size_t>(i)]) {
-                M.row(i) = W.row(i);  // sticks: w_t = 0
-            } else if (!loaded || kind == ConstraintKind::Friction) {
-                // lambda - rho w = (slipping: mu d lambda_n; else 0), with w = W lambda + b.
-                M.row(i) = -rho_of(i) * W.row(i);
-                M(i, i) += 1.0;
-                rhs[i] = rho_of(i) * b[i];
-                if (kind == ConstraintKind::Friction) M(i, k) -= mu[i] * direction[i];
-            } else {
-                M.row(i) = W.row(i);  // bilateral or active normal: w + c lambda = 0
-                M(i, i) += c_of(i);
-            }
-        }
-        const Eigen::PartialPivLU<MatX> lu(M);
-        const VecX x = lu.solve(rhs);
-        if (!x.allFinite() || (M * x - rhs).cwiseAbs().maxCoeff() > 1e-9 * (rhs.cwiseAbs().maxCoeff() + 1e-300))
-            return false;
-        const VecX w = W * x + b;
-        bool changed = false;
-        for (Index i = 0; i < m; ++i) {
-            const auto kind = kinds[static_cast<size_t>(i)];
-            if (kind == ConstraintKind::Unilateral) {
-                char& a = active[static_cast<size_t>(i)];
-                if (a && x[i] < 0.0) { a = 0; changed = true; }        // pulls: release
-                else if (!a && w[i] < 0.0) { a = 1; changed = true; }  // penetrates: hold
-                continue;
-            }
-            if (kind != ConstraintKind::Friction) continue;
-            Index last = i;
-            while (last + 1 < m && kinds[static_cast<size_t>(last + 1)] == ConstraintKind::Friction &&
-                   normal[static_cast<size_t>(last + 1)] == normal[static_cast<size_t>(i)])
-                ++last;
-            const Index k = normal[static_cast<size_t>(i)];
-            const Index g = last - i + 1;
-            if (active[static_cast<size_t>(k)]) {
-                const double bound = mu[i] * x[k];
-                const VecX lt = x.segment(i, g) - rho_of(i) * w.segment(i, g);
-                const VecX wt = w.segment(i, g);
-                if (!slips[static_cast<size_t>(i)]) {
-                    if (lt.norm() > bound * (1.0 + 1e-9) && lt.norm() > 0.0) {  // outside the disk: slip
-                        for (Index a = i; a <= last; ++a) {
-                            slips[static_cast<size_t>(a)] = 1;
-                            direction[a] = lt[a - i] / lt.norm();
-                        }
-                        changed = true;
-                    }
-                } else {
-                    const VecX d = direction.segment(i, g);
-                    // A contact on the rim with (almost) no slip is both sticking and slipping:
-                    // within the tolerance it stays as it is.
-                    if (wt.dot(d) > tolerance || bound <= 0.0) {  // slides along its force: stick
-                        for (Index a = i; a <= last; ++a) slips[static_cast<size_t>(a)] = 0;
-                        changed = true;
-                    } else if (wt.norm() > tolerance) {
-                        const VecX next = -wt / wt.norm();
-                        if ((next - d).cwiseAbs().maxCoeff() * wt.norm() > tolerance) {
-                            direction.segment(i, g) = next;
-                            changed = true;
-                        }
-                    }
-                }
-            }
-            i = last;
-        }
-        if (!changed) {
-            lambda_out = x;
-            for (Index i = 0; i < m; ++i)
-                active_out[static_cast<size_t>(i)] = kinds[static_cast<size_t>(i)] == ConstraintKind::Unilateral
-                                                         ? active[static_cast<size_t>(i)] : 1;
-            return true;
-        }
-    }
-    return false;
-}
-
 }  // namespace
 
 double complementarity_violation(const MatX& W, const VecX& b, const VecX& lambda,
@@ -284,7 +167,8 @@ GaussSeidelResult projected_gauss_seidel(const MatX& W, const VecX& b,
                     const Index g = last - i + 1;
                     VecX lambda_t(g);
                     for (Index a = 0; a < g; ++a) lambda_t[a] = true_lambda(i + a, out.lambda[i + a], r[i + a]);
-                    violation = std::max(violation, friction_violation(lambda_t, bound_of(i), r.segment(i, g)));
+                    violation = std::max(violation, friction_violation(lambda_t, bound_of(i), r.segment(i, g),
+                                                                   kUnloadedForce * out.lambda.cwiseAbs().maxCoeff()));
                     i = last;
                 } else if (kinds[static_cast<size_t>(i)] == ConstraintKind::Bilateral)
                     violation = std::max(violation, std::abs(w));
@@ -378,19 +262,6 @@ GaussSeidelResult projected_gauss_seidel(const MatX& W, const VecX& b,
                 }
             }
             r = W * out.lambda + b;  // resume Gauss-Seidel from where it was (or the polish)
-        }
-        // With friction: at polish_after, 4x and 16x that many sweeps (each attempt is dense).
-        const bool polish_now = options.polish_after > 0 && (it == options.polish_after ||
-                                                             it == 4 * options.polish_after ||
-                                                             it == 16 * options.polish_after);
-        if (polish_now && has_friction &&
-            polish_with_friction(W, b, kinds, compliance, augmentation, friction_normal, friction,
-                                 options.violation_tolerance, out.active, out.lambda)) {
-            r = W * out.lambda + b;
-            out.report.violation = current_violation();
-            out.report.relative_change = 0.0;
-            out.report.converged = out.report.violation <= options.violation_tolerance;
-            if (out.report.converged) return out;
         }
     }
     return out;

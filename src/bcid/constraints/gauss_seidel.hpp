@@ -52,9 +52,9 @@ double complementarity_violation(const MatX& W, const VecX& b, const VecX& lambd
 /// group at a time: the group's sticking solution (its block of W solved exactly), kept if it
 /// lies in the Coulomb disk of radius mu lambda_n (lambda_n the normal row's physical
 /// multiplier), else returned radially onto the rim (slipping). They may be augmented like
-/// unilateral rows (lambda_t,true = lambda - rho w). With friction rows the polish solves the
-/// stick / slip states instead (at polish_after, 4x and 16x that many sweeps), and the sweeps
-/// go on from its result.
+/// unilateral rows (lambda_t,true = lambda - rho w). With friction rows the active-set polish is
+/// not used (its equations are those of frictionless contacts); the group updates converge in
+/// about a hundred sweeps on the paper's scenario 2.
 GaussSeidelResult projected_gauss_seidel(const MatX& W, const VecX& b,
                                          const std::vector<ConstraintKind>& kinds,
                                          const VecX& compliance, const GaussSeidelOptions& options,

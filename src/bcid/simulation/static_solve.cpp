@@ -21,7 +21,9 @@ double max_violation(const constraints::ConstraintSet& set, const VecX& lambda) 
             const Index k = set.friction_normal[static_cast<size_t>(i)];
             const double bound = lambda.size() ? set.friction[i] * std::max(0.0, lambda[k]) : 0.0;
             const VecX lambda_t = lambda.size() ? VecX(lambda.segment(i, last - i + 1)) : VecX::Zero(last - i + 1);
-            worst = std::max(worst, constraints::friction_violation(lambda_t, bound, set.violation.segment(i, last - i + 1)));
+            const double unloaded = lambda.size() ? 1e-12 * lambda.cwiseAbs().maxCoeff() : 0.0;
+            worst = std::max(worst, constraints::friction_violation(lambda_t, bound, set.violation.segment(i, last - i + 1),
+                                                                    unloaded));
             i = last;
         } else if (set.kinds[static_cast<size_t>(i)] == constraints::ConstraintKind::Bilateral) {
             worst = std::max(worst, std::abs(g));

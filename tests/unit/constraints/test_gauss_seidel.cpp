@@ -110,6 +110,21 @@ TEST(GaussSeidel, FrictionSticksInsideTheDiskAndSlipsOnItsRim) {
     }
 }
 
+// The Coulomb residual: sticking contacts must not move, slipping ones move against their force,
+// and an open contact with rounding-level forces is unloaded (the stagnation this once caused).
+TEST(GaussSeidel, FrictionViolationOfStickingSlippingAndOpenContacts) {
+    const VecX still = (VecX(2) << 0.0, 0.0).finished(), moved = (VecX(2) << 3e-6, -4e-6).finished();
+    EXPECT_EQ(friction_violation((VecX(2) << 0.1, 0.0).finished(), 0.5, still), 0.0);  // sticks
+    EXPECT_NEAR(friction_violation((VecX(2) << 0.1, 0.0).finished(), 0.5, moved), 4e-6, 1e-18);
+    // On the rim, slipping exactly against the force: fine; along it: its slip is the residual.
+    EXPECT_NEAR(friction_violation((VecX(2) << -0.3, 0.4).finished(), 0.5, moved), 0.0, 1e-18);
+    EXPECT_NEAR(friction_violation((VecX(2) << 0.3, -0.4).finished(), 0.5, moved), 5e-6, 1e-18);
+    // Open contact: zero bound, a 1e-16 N tangential force left by rounding.
+    const VecX rounding = (VecX(2) << 1e-16, -2e-16).finished();
+    EXPECT_GT(friction_violation(rounding, 0.0, moved), 0.0);          // without a force scale
+    EXPECT_EQ(friction_violation(rounding, 0.0, moved, 1e-12), 0.0);   // unloaded at 1e-12 N
+}
+
 // Several coupled contacts, some separated: every group ends in its disk, sticking or slipping
 // against its force, and the normal rows meet complementarity.
 TEST(GaussSeidel, CoupledFrictionalContactsMeetCoulombAndComplementarity) {
@@ -148,12 +163,18 @@ TEST(GaussSeidel, CoupledFrictionalContactsMeetCoulombAndComplementarity) {
         if (ln > 0.0) ++(lt.norm() < 0.3 * ln * (1 - 1e-9) ? sticking : slipping);
     }
     EXPECT_GT(sticking + slipping, 0);
-    // An exact solve of the stick / slip states tried from a rough start (2 sweeps) that does not
-    // settle leaves the sweeps to find the same solution.
+    // The frictionless active-set polish stays out of it (its equations ignore friction): the
+    // same solution whenever it would have run.
     opt.polish_after = 2;
-    const auto polished = projected_gauss_seidel(W, b, kinds, {}, opt, {}, {}, normal, friction);
-    ASSERT_TRUE(polished.report.converged);
-    EXPECT_LT((polished.lambda - r.lambda).cwiseAbs().maxCoeff(), 1e-8);
+    const auto early = projected_gauss_seidel(W, b, kinds, {}, opt, {}, {}, normal, friction);
+    ASSERT_TRUE(early.report.converged);
+    EXPECT_LT((early.lambda - r.lambda).cwiseAbs().maxCoeff(), 1e-8);
+    // Open contacts whose tangential multipliers are zero but for rounding are unloaded, not
+    // slipping: they must not hold the sweeps back.
+    for (Index c = 0; c < contacts; ++c)
+        if (r.lambda[3 * c] == 0.0) {
+            EXPECT_LE(r.lambda.segment(3 * c + 1, 2).norm(), 1e-12);
+        }
     std::cout << "coupled contacts: " << sticking << " sticking, " << slipping << " slipping, "
               << r.report.iterations << " sweeps\n";
 }

@@ -100,8 +100,8 @@ TEST(Friction, ScenarioTwoWithFrictionConvergesAndBalances) {
     const SimulationResult r = run_simulation(s);
     ASSERT_TRUE(r.solve.converged) << r.solve.message;
     EXPECT_GT(r.sticking_contacts, 0);
-    // The last constraint solve converged, well before the sweep cap (sweeps alone hit the cap
-    // of 10000 here; the exact stick / slip solve gives them a close start).
+    // The last constraint solve converged, well before the sweep cap (it stagnated at the cap of
+    // 10000 while open contacts' rounding-level tangential forces counted as slipping).
     EXPECT_TRUE(r.solve.constraint_report.converged);
     EXPECT_LT(r.solve.constraint_report.iterations, 1000);
     const double total = r.total_weight + r.total_body_weight;
