@@ -49,6 +49,52 @@ void check_overlap(const RegistrationProblem& p, const MatX3& target, const mesh
              p.target_name, p.source_name, mean, ds);
 }
 
+// The last four states of an iteration, to recognise re-binding that only cycles: the state
+// comes back to within a tenth of the last step of where it was two to four steps before.
+class StateHistory {
+public:
+    struct Visit {
+        std::optional<double> step;  ///< |x - previous|_inf, none for the first state
+        bool cycles = false;
+    };
+    Visit add(const MatX3& x) {
+        Visit v;
+        if (!m_states.empty()) {
+            v.step = (x - m_states.back()).cwiseAbs().maxCoeff();
+            for (size_t j = 2; j <= m_states.size(); ++j)
+                v.cycles = v.cycles || (x - m_states[m_states.size() - j]).cwiseAbs().maxCoeff() < 0.1 * *v.step;
+        }
+        m_states.push_back(x);
+        if (m_states.size() > 4) m_states.erase(m_states.begin());
+        return v;
+    }
+
+private:
+    std::vector<MatX3> m_states;
+};
+
+// The rows of a binding, each correcting at most max_correction (so that the surface approaches
+// the target through several re-bindings); at debug level, the row with the largest gap and
+// where it is bound (`where(row)` says which point and how).
+template <typename Where>
+constraints::ConstraintSet limited_rows(const Binding& b, double max_correction, const Logger& logger,
+                                        const char* phase, const Where& where) {
+    constraints::ConstraintSet set = b.rows;
+    if (logger.enabled() && set.size() > 0) {
+        Index worst = 0;
+        set.violation.cwiseAbs().maxCoeff(&worst);
+        const BindingRow& r = b.row_info[static_cast<size_t>(worst)];
+        const geometry::ClosestPoint& cp = b.closest[static_cast<size_t>(r.control_point)];
+        logger.debug("{}: largest gap {:.3e} m at {}, {})", phase, set.violation[worst], where(r, cp),
+                     cp.feature == geometry::Feature::Face   ? "inside"
+                     : cp.feature == geometry::Feature::Edge ? "edge"
+                                                             : "vertex");
+    }
+    for (Index i = 0; i < set.size(); ++i)
+        set.violation[i] = std::clamp(set.violation[i], -max_correction, max_correction);
+    return set;
+}
+
 // Wraps a re-binding rows function. Once re-binding only flips between equivalent matches (the
 // positions come back to where they were two to four iterations ago), keeps the state creeping
 // by tiny steps, has had `budget` re-bindings, or every row is met to `settled` (m), the bindings
@@ -69,18 +115,12 @@ public:
         }
         constraints::ConstraintSet set = m_rows(x, extra);
         const bool settled = set.size() > 0 && set.violation.cwiseAbs().maxCoeff() < m_settled;
-        bool cycling = false;
-        if (!m_history.empty()) {
-            const double step = (x - m_history.back()).cwiseAbs().maxCoeff();
-            for (size_t j = 2; j <= m_history.size(); ++j)
-                cycling = cycling || (x - m_history[m_history.size() - j]).cwiseAbs().maxCoeff() < 0.1 * step;
-            // Or creeping: re-binding keeps the state moving by tiny steps without settling.
-            m_creeping = step < m_creep ? m_creeping + 1 : 0;
-        }
+        const StateHistory::Visit visit = m_history.add(x);
+        const bool cycling = visit.cycles;
+        // Or creeping: re-binding keeps the state moving by tiny steps without settling.
+        if (visit.step) m_creeping = *visit.step < m_creep ? m_creeping + 1 : 0;
         const bool creeping = m_creeping >= 5;
         const bool spent = ++m_bindings >= m_budget;
-        m_history.push_back(x);
-        if (m_history.size() > 4) m_history.erase(m_history.begin());
         if (settled || cycling || creeping || spent) {
             m_frozen = set;
             m_offset = set.violation - set.jacobian * flat(x);
@@ -102,7 +142,7 @@ private:
     Index m_bindings = 0;
     std::string m_phase;
     const Logger& m_logger;
-    std::vector<MatX3> m_history;  // the last four states
+    StateHistory m_history;
     std::optional<constraints::ConstraintSet> m_frozen;
     VecX m_offset;
 };
@@ -196,22 +236,13 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
         out.binding = bind_control_points(surface, points, model.num_dofs(), options.constraint,
                                           c, min_cosine, max_correction,
                                           options.sharp.rule == SharpRule::VertexNormal ? nullptr : &features);
-        constraints::ConstraintSet set = out.binding.rows;
-        if (logger.enabled() && set.size() > 0) {
-            Index worst = 0;
-            set.violation.cwiseAbs().maxCoeff(&worst);
-            const BindingRow& r = out.binding.row_info[static_cast<size_t>(worst)];
-            const geometry::ClosestPoint& cp = out.binding.closest[static_cast<size_t>(r.control_point)];
-            logger.debug("exact: largest gap {:.3e} m at control point {} ({} directions; bound to FE face {}, {})",
-                         set.violation[worst], r.control_point,
-                         points.directions[static_cast<size_t>(r.control_point)].size(), cp.face,
-                         cp.feature == geometry::Feature::Face   ? "inside"
-                         : cp.feature == geometry::Feature::Edge ? "edge"
-                                                                 : "vertex");
-        }
-        for (Index i = 0; i < set.size(); ++i)
-            set.violation[i] = std::clamp(set.violation[i], -max_correction, max_correction);
-        return set;
+        return limited_rows(out.binding, max_correction, logger, "exact",
+                            [&](const BindingRow& r, const geometry::ClosestPoint& cp) {
+                                return fmt::format("control point {} ({} directions; bound to FE face {}",
+                                                   r.control_point,
+                                                   points.directions[static_cast<size_t>(r.control_point)].size(),
+                                                   cp.face);
+                            });
     };
     const VecX gravity = model.gravity_forces(problem.gravity);
 
@@ -237,35 +268,18 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
         for (size_t k = 0; k < surface_nodes.size(); ++k) normals[k] = cones[static_cast<size_t>(surface_nodes[k])];
         const Binding b = bind_mesh_nodes(target_surface, x, surface_nodes, normals, model.num_dofs(),
                                           c, min_cosine, directions, sharp_cosine);
-        constraints::ConstraintSet set = b.rows;
-        if (logger.enabled() && set.size() > 0) {
-            Index worst = 0;
-            set.violation.cwiseAbs().maxCoeff(&worst);
-            const BindingRow& r = b.row_info[static_cast<size_t>(worst)];
-            const geometry::ClosestPoint& cp = b.closest[static_cast<size_t>(r.control_point)];
-            logger.debug("approach: largest gap {:.3e} m at node {} (bound to target face {}, {})",
-                         set.violation[worst], surface_nodes[static_cast<size_t>(r.control_point)], cp.face,
-                         cp.feature == geometry::Feature::Face   ? "inside"
-                         : cp.feature == geometry::Feature::Edge ? "edge"
-                                                                 : "vertex");
-        }
-        for (Index i = 0; i < set.size(); ++i)
-            set.violation[i] = std::clamp(set.violation[i], -max_correction, max_correction);
-        return set;
+        return limited_rows(b, max_correction, logger, "approach",
+                            [&](const BindingRow& r, const geometry::ClosestPoint& cp) {
+                                return fmt::format("node {} (bound to target face {}",
+                                                   surface_nodes[static_cast<size_t>(r.control_point)], cp.face);
+                            });
     };
     // The approach ends early when re-binding only cycles (the state comes back to where it was
     // two to four iterations ago): more iterations would not bring it closer.
-    std::vector<MatX3> approach_history;
+    StateHistory approach_history;
     bool approach_cycles = false;
     const auto approach_rows = [&](const MatX3& x, const VecX&) {
-        if (!approach_history.empty()) {
-            const double step = (x - approach_history.back()).cwiseAbs().maxCoeff();
-            for (size_t j = 2; j <= approach_history.size(); ++j)
-                approach_cycles = approach_cycles ||
-                                  (x - approach_history[approach_history.size() - j]).cwiseAbs().maxCoeff() < 0.1 * step;
-        }
-        approach_history.push_back(x);
-        if (approach_history.size() > 4) approach_history.erase(approach_history.begin());
+        approach_cycles = approach_cycles || approach_history.add(x).cycles;
         return mesh_rows(x, approach_compliance);
     };
     approach.stop = [&]() { return approach_cycles; };
