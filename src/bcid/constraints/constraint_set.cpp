@@ -40,12 +40,18 @@ Index ConstraintSetBuilder::add_friction_row(const std::vector<std::pair<Index, 
     return row;
 }
 
-Index ConstraintSet::friction_group_end(Index first) const {
+Index friction_group_end(const std::vector<ConstraintKind>& kinds, const std::vector<Index>& friction_normal,
+                         Index first) {
+    const Index m = static_cast<Index>(kinds.size());
     Index last = first;
-    while (last + 1 < size() && kinds[static_cast<size_t>(last + 1)] == ConstraintKind::Friction &&
+    while (last + 1 < m && kinds[static_cast<size_t>(last + 1)] == ConstraintKind::Friction &&
            friction_normal[static_cast<size_t>(last + 1)] == friction_normal[static_cast<size_t>(first)])
         ++last;
     return last;
+}
+
+Index ConstraintSet::friction_group_end(Index first) const {
+    return constraints::friction_group_end(kinds, friction_normal, first);
 }
 
 double friction_violation(const VecX& lambda_t, double bound, const VecX& w, double force_tolerance) {

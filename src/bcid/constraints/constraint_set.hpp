@@ -43,14 +43,18 @@ struct ConstraintSet {
 
     [[nodiscard]] Index size() const { return violation.size(); }
     [[nodiscard]] bool has_friction() const { return !friction_normal.empty(); }
-    /// The last row of the friction group that starts at row `first` (consecutive friction rows
-    /// with the same normal row).
+    /// The last row of the friction group that starts at row `first` (see the free function).
     [[nodiscard]] Index friction_group_end(Index first) const;
     [[nodiscard]] bool has_compliance() const { return compliance.size() > 0 && compliance.maxCoeff() > 0.0; }
     [[nodiscard]] double compliance_of(Index row) const {
         return compliance.size() > 0 ? compliance[row] : 0.0;
     }
 };
+
+/// The last row of the friction group that starts at row `first`: consecutive friction rows
+/// (`kinds`) with the same normal row (`friction_normal`).
+Index friction_group_end(const std::vector<ConstraintKind>& kinds, const std::vector<Index>& friction_normal,
+                         Index first);
 
 /// Builds a ConstraintSet row by row.
 class ConstraintSetBuilder {

@@ -141,14 +141,7 @@ GaussSeidelResult projected_gauss_seidel(const MatX& W, const VecX& b,
     const bool has_friction = !friction_normal.empty();
     BCID_ASSERT(!has_friction || (static_cast<Index>(friction_normal.size()) == m && friction.size() == m),
                 "friction sizes");
-    // The last row of the friction group starting at `first`.
-    const auto group_end = [&](Index first) {
-        Index last = first;
-        while (last + 1 < m && kinds[static_cast<size_t>(last + 1)] == ConstraintKind::Friction &&
-               friction_normal[static_cast<size_t>(last + 1)] == friction_normal[static_cast<size_t>(first)])
-            ++last;
-        return last;
-    };
+    const auto group_end = [&](Index first) { return friction_group_end(kinds, friction_normal, first); };
     // The Coulomb bound mu lambda_n of friction row i's contact (lambda_n physical).
     const auto bound_of = [&](Index i) {
         const Index k = friction_normal[static_cast<size_t>(i)];
