@@ -60,9 +60,10 @@ Binding bind_control_points(const geometry::PnSurface& surface, const ControlPoi
                 // on (it is sharper in the target than the FE surface ever was): bound at the
                 // chain's end node its rows could not close the gap along the crease, so it takes
                 // the surface's closest point below instead.
-                const bool past_end = closest_on_edges(*features, x, q, e, t) &&
-                                      ((t == 0.0 && features->is_end(e[0])) || (t == 1.0 && features->is_end(e[1])));
-                if (!features->edges.empty() && !past_end) nodes = {{e[0], 1.0 - t}, {e[1], t}};
+                if (closest_on_edges(*features, x, q, e, t)) {
+                    const bool past_end = (t == 0.0 && features->is_end(e[0])) || (t == 1.0 && features->is_end(e[1]));
+                    if (!past_end) nodes = {{e[0], 1.0 - t}, {e[1], t}};
+                }
             }
             Vec3 p = Vec3::Zero();
             for (const auto& [node, w] : nodes) p += w * Vec3(x.row(node));
