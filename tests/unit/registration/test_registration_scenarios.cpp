@@ -135,6 +135,8 @@ TEST_F(RegistrationScenario, OneMeetsTheTargetAndBalancesTheWeight) {
     ASSERT_TRUE(r.registered.solve.converged) << r.registered.solve.message;
     EXPECT_LE(r.registered.mean_distance, kMeanControlDistance);
     EXPECT_LT((r.registered.resultant - Vec3(0, r.truth.total_weight, 0)).norm(), kBalance * r.truth.total_weight);
+    // Its approach phase falls into a 2-cycle of re-binding and ends there, not at the cap.
+    EXPECT_LT(r.registered.approach_iterations, RegistrationOptions{}.solver.max_iterations);
     // At least 90 % of the identified force magnitude within 2 mm of the two fixed faces.
     double near = 0.0, total = 0.0;
     for (Index i = 0; i < r.registered.forces.force.rows(); ++i) {
