@@ -155,7 +155,10 @@ TEST_F(RegistrationScenario, OneVonMisesErrors) {
 
 // Issue 5 asks for a max of at most 14.6 % (the paper's figure); this version reaches 15.2 %
 // (at the vertical edges of the clamped faces, where the sliding rows let the material slip
-// along the edge). Kept, disabled, until it passes: run it with --gtest_also_run_disabled_tests.
+// along the edge). The same rows with the TRUE correspondences give 15.1 % in this co-rotational
+// model (test_ideal_binding.cpp; 11.0 % in linear elasticity, where the issue's study was made),
+// so no registration with these rows can meet it. Kept, disabled, until it passes: run it with
+// --gtest_also_run_disabled_tests.
 TEST_F(RegistrationScenario, DISABLED_OneMaxErrorReachesThePapersFigure) {
     EXPECT_LE(s_one->errors.maxCoeff(), kS1MaxError);
 }
