@@ -51,7 +51,9 @@ nlohmann::json summary_json(const ParsedRegistration& p, const registration::Reg
     j["elements"] = p.problem.source.num_tets();
     j["control_points"] = r.control_points.positions.rows();
     j["sharp_control_points"] = r.sharp_points;
-    j["constraint_rows"] = r.binding.rows.size();
+    j["constraint_rows"] = r.binding.rows.size() + r.uncovered_node_rows;
+    j["uncovered_fe_nodes"] = r.uncovered_nodes;
+    j["uncovered_node_rows"] = r.uncovered_node_rows;
     j["converged"] = s.converged;
     if (!s.converged) j["message"] = s.message;
     j["iterations"] = s.iterations;

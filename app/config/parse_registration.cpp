@@ -67,6 +67,7 @@ ParsedRegistration parse_registration(const RegisterFlags& flags) {
         o.align = r.boolean("align", o.align);
         o.max_correction = r.number("max_correction", o.max_correction);
         o.adapt_to_dense_targets = r.boolean("adapt_to_dense_targets", o.adapt_to_dense_targets);
+        o.fill_uncovered_nodes = r.boolean("fill_uncovered_nodes", o.fill_uncovered_nodes);
         const std::string direction = r.string("binding", "target_to_mesh");
         if (direction == "target_to_mesh") o.direction = registration::BindingDirection::TargetToMesh;
         else if (direction == "mesh_to_target") o.direction = registration::BindingDirection::MeshToTarget;

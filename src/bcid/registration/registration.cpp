@@ -262,17 +262,47 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
     const double sharp_cosine = std::cos(options.sharp.angle_deg * 3.14159265358979323846 / 180.0);
 
     const std::vector<Index> surface_nodes(boundary.nodes.data(), boundary.nodes.data() + boundary.nodes.size());
-    const auto mesh_rows = [&](const MatX3& x, double c) {
+    const auto node_rows = [&](const MatX3& x, double c, const std::vector<Index>& nodes, const char* phase) {
         const auto cones = geometry::incident_face_normals(x, boundary.faces);
-        std::vector<std::vector<Vec3>> normals(surface_nodes.size());
-        for (size_t k = 0; k < surface_nodes.size(); ++k) normals[k] = cones[static_cast<size_t>(surface_nodes[k])];
-        const Binding b = bind_mesh_nodes(target_surface, x, surface_nodes, normals, model.num_dofs(),
+        std::vector<std::vector<Vec3>> normals(nodes.size());
+        for (size_t k = 0; k < nodes.size(); ++k) normals[k] = cones[static_cast<size_t>(nodes[k])];
+        const Binding b = bind_mesh_nodes(target_surface, x, nodes, normals, model.num_dofs(),
                                           c, min_cosine, directions, sharp_cosine);
-        return limited_rows(b, max_correction, logger, "approach",
+        return limited_rows(b, max_correction, logger, phase,
                             [&](const BindingRow& r, const geometry::ClosestPoint& cp) {
                                 return fmt::format("node {} (bound to target face {}",
-                                                   surface_nodes[static_cast<size_t>(r.control_point)], cp.face);
+                                                   nodes[static_cast<size_t>(r.control_point)], cp.face);
                             });
+    };
+    const auto mesh_rows = [&](const MatX3& x, double c) { return node_rows(x, c, surface_nodes, "approach"); };
+    // A target coarser than the FE surface leaves FE surface nodes that no control point binds
+    // near (none on their incident faces): free to slip, they slide onto the target surface as
+    // in the approach. The set is chosen once, at the first exact binding (from the approach's
+    // state): re-chosen at every re-binding, nodes would flip in and out of it as points slide.
+    Index fill_rows = 0;
+    std::optional<std::vector<Index>> uncovered;
+    const auto covered_rows = [&](const MatX3& x, double c) {
+        constraints::ConstraintSet set = make_rows(x, c);
+        fill_rows = 0;
+        if (!options.fill_uncovered_nodes) return set;
+        if (!uncovered) {
+            std::vector<char> covered(static_cast<size_t>(model.num_nodes()), 0);
+            for (size_t i = 0; i < out.binding.closest.size(); ++i)
+                if (out.binding.active[i] && out.binding.closest[i].face >= 0)
+                    for (int a = 0; a < 3; ++a)
+                        covered[static_cast<size_t>(boundary.faces(out.binding.closest[i].face, a))] = 1;
+            uncovered.emplace();
+            for (const Index v : surface_nodes)
+                if (!covered[static_cast<size_t>(v)]) uncovered->push_back(v);
+            out.uncovered_nodes = static_cast<Index>(uncovered->size());
+            if (!uncovered->empty())
+                logger.info("{} FE surface nodes with no control point near them slide onto the target too",
+                            uncovered->size());
+        }
+        if (uncovered->empty()) return set;
+        constraints::ConstraintSet fill = node_rows(x, c, *uncovered, "uncovered nodes");
+        fill_rows = fill.size();
+        return constraints::concatenate(set, fill);
     };
     // The approach ends early when re-binding only cycles (the state comes back to where it was
     // two to four iterations ago): more iterations would not bring it closer.
@@ -298,21 +328,23 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
                     c > 0.0 ? fmt::format(" (compliance {:.3e} m/N)", c) : "", out.approach_iterations);
         const MatX3 from = out.solve.positions;
         const bool reverse = options.direction == BindingDirection::MeshToTarget;
-        FreezingRows exact_rows([&](const MatX3& x, const VecX&) { return reverse ? mesh_rows(x, c) : make_rows(x, c); },
+        FreezingRows exact_rows([&](const MatX3& x, const VecX&) { return reverse ? mesh_rows(x, c) : covered_rows(x, c); },
                                 1e-9 * diagonal_of(X), 1e-3 * max_correction,
                                 std::max<Index>(1, options.solver.max_iterations / 2), "exact", logger);
         out.solve = simulation::solve_static(
             model, gravity, [&](const MatX3& x, const VecX& e) { return exact_rows(x, e); },
             options.solver, logger, from);
     }
-    make_rows(out.solve.positions, out.compliance);  // the final binding
+    if (options.direction == BindingDirection::MeshToTarget) make_rows(out.solve.positions, out.compliance);
+    else covered_rows(out.solve.positions, out.compliance);  // the final binding
+    out.uncovered_node_rows = fill_rows;
 
     // Per control point: its force on the body (lambda > 0 pushes along -n) and distance.
     const Index nc = points.positions.rows();
     out.point_lambda = VecX::Zero(nc);
     out.point_force = MatX3::Zero(nc, 3);
     out.point_distance.resize(nc);
-    const bool same_rows = out.solve.lambda.size() == static_cast<Index>(out.binding.row_info.size());
+    const bool same_rows = out.solve.lambda.size() == static_cast<Index>(out.binding.row_info.size()) + fill_rows;
     for (size_t r = 0; same_rows && r < out.binding.row_info.size(); ++r) {
         const BindingRow& row = out.binding.row_info[r];
         const double lambda = out.solve.lambda[static_cast<Index>(r)];

@@ -67,6 +67,9 @@ struct RegistrationOptions {
     /// Largest correction of one row's violation per Newton step (m); <= 0: a quarter of the
     /// mean edge length of the source surface. Converged states are not affected.
     double max_correction = 0.0;
+    /// FE surface nodes that no control point binds near (none on their incident faces), as a
+    /// target coarser than the FE surface leaves them, slide onto the target surface too.
+    bool fill_uncovered_nodes = true;
     simulation::StaticOptions solver;
     RegionOptions regions;
 };
@@ -96,6 +99,10 @@ struct RegistrationResult {
     Index sharp_points = 0;             ///< control points on sharp features
     Index approach_iterations = 0;      ///< Newton iterations of the soft approach phase
     bool dense_target = false;          ///< the target was denser than the FE surface (see options)
+    /// FE surface nodes that no control point bound near at the final binding, and the rows
+    /// that held them on the target (fill_uncovered_nodes)
+    Index uncovered_nodes = 0;
+    Index uncovered_node_rows = 0;
     double compliance = 0.0;            ///< the rows' compliance used (m/N)
     geometry::SurfaceKind surface = geometry::SurfaceKind::Pn;  ///< the FE surface used
     double wall_time_s = 0.0;
