@@ -1,4 +1,5 @@
-// Closed triangle surfaces built in code for the geometry tests: icosphere and torus.
+// Closed triangle surfaces built in code for the geometry tests: icosphere, torus and capped
+// cylinder.
 #pragma once
 
 #include <bcid/core/types.hpp>
@@ -73,6 +74,38 @@ inline mesh::SurfaceMesh torus(int n_major, int n_minor, double major, double mi
             s.faces.row(q) << id(i, j), id(i + 1, j), id(i + 1, j + 1);
             s.faces.row(q + 1) << id(i, j), id(i + 1, j + 1), id(i, j + 1);
         }
+    return s;
+}
+
+/// Cylinder about the z axis, radius `radius`, from z = 0 to z = `height` (m), `n_around`
+/// vertices per ring and `n_rings` rings, closed by flat caps (a fan about a centre vertex at
+/// each end): sharp rim edges (90 degrees) between a curved side and flat caps. Outward faces.
+inline mesh::SurfaceMesh capped_cylinder(int n_around, int n_rings, double radius, double height) {
+    mesh::SurfaceMesh s;
+    const Index ring_vertices = static_cast<Index>(n_around) * n_rings;
+    s.positions.resize(ring_vertices + 2, 3);
+    const auto id = [&](int i, int j) { return static_cast<int>(j * n_around + (i % n_around)); };
+    for (int j = 0; j < n_rings; ++j)
+        for (int i = 0; i < n_around; ++i) {
+            const double a = 2 * std::numbers::pi * i / n_around;
+            s.positions.row(id(i, j)) << radius * std::cos(a), radius * std::sin(a), height * j / (n_rings - 1);
+        }
+    const int bottom = static_cast<int>(ring_vertices), top = bottom + 1;
+    s.positions.row(bottom) << 0, 0, 0;
+    s.positions.row(top) << 0, 0, height;
+    std::vector<std::array<int, 3>> f;
+    for (int j = 0; j + 1 < n_rings; ++j)
+        for (int i = 0; i < n_around; ++i) {
+            f.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+            f.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+        }
+    for (int i = 0; i < n_around; ++i) {
+        f.push_back({bottom, id(i + 1, 0), id(i, 0)});
+        f.push_back({top, id(i, n_rings - 1), id(i + 1, n_rings - 1)});
+    }
+    s.faces.resize(static_cast<Index>(f.size()), 3);
+    for (size_t k = 0; k < f.size(); ++k)
+        for (int a = 0; a < 3; ++a) s.faces(static_cast<Index>(k), a) = f[k][static_cast<size_t>(a)];
     return s;
 }
 

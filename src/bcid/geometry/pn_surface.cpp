@@ -86,12 +86,15 @@ void PnSurface::recompute(const MatX3& positions) {
     m_bulge.resize(pn ? num : 0);
     for (size_t f = 0; f < num; ++f) {
         const auto face = static_cast<Index>(f);
+        m_face_normals[f] = face_normal(corner(face, 0), corner(face, 1), corner(face, 2));
+    }
+    if (pn) compute_corner_normals();
+    for (size_t f = 0; f < num; ++f) {
+        const auto face = static_cast<Index>(f);
         const Vec3 p0 = corner(face, 0), p1 = corner(face, 1), p2 = corner(face, 2);
-        m_face_normals[f] = face_normal(p0, p1, p2);
         if (pn) {
-            m_patches[f] = pn_patch(p0, p1, p2, m_vertex_normals.row(m_faces(face, 0)),
-                                    m_vertex_normals.row(m_faces(face, 1)),
-                                    m_vertex_normals.row(m_faces(face, 2)));
+            const auto& n = m_corner_normals[f];
+            m_patches[f] = pn_patch(p0, p1, p2, n[0], n[1], n[2]);
             m_bulge[f] = patch_bulge(m_patches[f]);
             m_boxes[f] = patch_bounding_box(m_patches[f]);
         } else {
@@ -103,6 +106,53 @@ void PnSurface::recompute(const MatX3& positions) {
 
 Vec3 PnSurface::corner(Index face, int a) const {
     return m_positions.row(m_faces(face, a));
+}
+
+void PnSurface::compute_corner_normals() {
+    const auto num = static_cast<size_t>(m_faces.rows());
+    m_corner_normals.resize(num);
+    for (size_t f = 0; f < num; ++f)
+        for (int a = 0; a < 3; ++a) m_corner_normals[f][static_cast<size_t>(a)] = m_vertex_normals.row(m_faces(static_cast<Index>(f), a));
+    if (!(m_options.crease_angle_deg > 0.0)) return;
+    const double crease_cosine = std::cos(m_options.crease_angle_deg * 3.14159265358979323846 / 180.0);
+    // Around each vertex, the faces joined across its edges that are not creases form sectors;
+    // a corner takes the angle-weighted normal of its sector.
+    std::vector<std::vector<std::pair<Index, int>>> fans(static_cast<size_t>(m_positions.rows()));
+    for (Index f = 0; f < m_faces.rows(); ++f)
+        for (int a = 0; a < 3; ++a) fans[static_cast<size_t>(m_faces(f, a))].emplace_back(f, a);
+    for (const auto& fan : fans) {
+        if (fan.size() < 2) continue;
+        std::vector<size_t> sector(fan.size());
+        for (size_t i = 0; i < fan.size(); ++i) sector[i] = i;
+        const auto root = [&](size_t i) {
+            while (sector[i] != i) i = sector[i] = sector[sector[i]];
+            return i;
+        };
+        for (size_t i = 0; i < fan.size(); ++i) {
+            const auto [f, a] = fan[i];
+            for (const int k : {(a + 1) % 3, (a + 2) % 3}) {  // the two edges of f through the vertex
+                const int g = m_neighbours[static_cast<size_t>(f)][static_cast<size_t>(k)];
+                if (g < 0 || m_face_normals[static_cast<size_t>(f)].dot(m_face_normals[static_cast<size_t>(g)]) < crease_cosine)
+                    continue;
+                for (size_t j = 0; j < fan.size(); ++j)
+                    if (fan[j].first == g) sector[root(i)] = root(j);
+            }
+        }
+        bool one_sector = true;  // then the vertex normal, as without creases
+        for (size_t i = 0; i < fan.size(); ++i) one_sector = one_sector && root(i) == root(0);
+        if (one_sector) continue;
+        std::vector<Vec3> sums(fan.size(), Vec3::Zero());
+        for (size_t i = 0; i < fan.size(); ++i) {
+            const auto [f, a] = fan[i];
+            const Vec3 p = corner(f, a), e1 = corner(f, (a + 1) % 3) - p, e2 = corner(f, (a + 2) % 3) - p;
+            const double angle = std::atan2(e1.cross(e2).norm(), e1.dot(e2));
+            sums[root(i)] += angle * m_face_normals[static_cast<size_t>(f)];
+        }
+        for (size_t i = 0; i < fan.size(); ++i) {
+            const auto [f, a] = fan[i];
+            m_corner_normals[static_cast<size_t>(f)][static_cast<size_t>(a)] = sums[root(i)].normalized();
+        }
+    }
 }
 
 ClosestPoint PnSurface::closest_point(const Vec3& q) const {
@@ -245,9 +295,8 @@ MappingRow PnSurface::mapping_row(const ClosestPoint& closest) const {
         for (int a = 0; a < 3; ++a) row.weights.block<3, 3>(0, 3 * a) = w[a] * Mat3::Identity();
         return row;
     }
-    const std::array<Mat3, 3> W = pn_position_weights(m_vertex_normals.row(m_faces(f, 0)),
-                                                      m_vertex_normals.row(m_faces(f, 1)),
-                                                      m_vertex_normals.row(m_faces(f, 2)), w);
+    const auto& n = m_corner_normals[static_cast<size_t>(f)];
+    const std::array<Mat3, 3> W = pn_position_weights(n[0], n[1], n[2], w);
     for (int a = 0; a < 3; ++a) row.weights.block<3, 3>(0, 3 * a) = W[static_cast<size_t>(a)];
     return row;
 }
@@ -265,10 +314,8 @@ Vec3 PnSurface::normal(Index face, const Vec3& w) const {
     if (m_options.normal_field == NormalField::Cubic) n = patch_normal(m_patches[f], w);
     // A singular point of the cubic patch falls back to the quadratic field, then to the face.
     if (n.isZero(0.0))
-        n = pn_quadratic_normal(corner(face, 0), corner(face, 1), corner(face, 2),
-                                m_vertex_normals.row(m_faces(face, 0)),
-                                m_vertex_normals.row(m_faces(face, 1)),
-                                m_vertex_normals.row(m_faces(face, 2)), w);
+        n = pn_quadratic_normal(corner(face, 0), corner(face, 1), corner(face, 2), m_corner_normals[f][0],
+                                m_corner_normals[f][1], m_corner_normals[f][2], w);
     if (n.isZero(0.0)) n = m_face_normals[f];
     return n;
 }

@@ -30,6 +30,11 @@ struct PnSurfaceOptions {
     SurfaceKind kind = SurfaceKind::Pn;
     NormalField normal_field = NormalField::Cubic;
     PatchNewtonOptions newton;  ///< per-patch Newton controls
+    /// > 0 (degrees): an edge whose two faces' normals differ by more is a crease, and each
+    /// patch takes at its corners the normal of its own side (the angle-weighted normal of the
+    /// faces reached around the vertex without crossing a crease), so that a surface with sharp
+    /// edges keeps them instead of bulging over them. 0: one normal per vertex.
+    double crease_angle_deg = 0.0;
 };
 
 /// Closest point q_s of a query q on the surface.
@@ -130,12 +135,14 @@ private:
     [[nodiscard]] ClosestPoint closest_point_where(const Vec3& q, const Accept& accept) const;
     void recompute(const MatX3& positions);
     [[nodiscard]] Vec3 corner(Index face, int a) const;
+    void compute_corner_normals();
 
     MatX3 m_positions;
     MatX3i m_faces;
     PnSurfaceOptions m_options;
     MatX3 m_vertex_normals;
     std::vector<Vec3> m_face_normals;
+    std::vector<std::array<Vec3, 3>> m_corner_normals;  // Pn only: the normals its patch uses
     std::vector<PnPatch> m_patches;  // Pn only
     std::vector<double> m_bulge;     // Pn only: patch_bulge of each face (m)
     std::vector<Aabb> m_boxes;

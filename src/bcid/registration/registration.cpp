@@ -262,11 +262,12 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
     const double sharp_cosine = std::cos(options.sharp.angle_deg * 3.14159265358979323846 / 180.0);
 
     const std::vector<Index> surface_nodes(boundary.nodes.data(), boundary.nodes.data() + boundary.nodes.size());
-    const auto node_rows = [&](const MatX3& x, double c, const std::vector<Index>& nodes, const char* phase) {
+    const auto node_rows = [&](const geometry::PnSurface& onto, const MatX3& x, double c,
+                               const std::vector<Index>& nodes, const char* phase) {
         const auto cones = geometry::incident_face_normals(x, boundary.faces);
         std::vector<std::vector<Vec3>> normals(nodes.size());
         for (size_t k = 0; k < nodes.size(); ++k) normals[k] = cones[static_cast<size_t>(nodes[k])];
-        const Binding b = bind_mesh_nodes(target_surface, x, nodes, normals, model.num_dofs(),
+        const Binding b = bind_mesh_nodes(onto, x, nodes, normals, model.num_dofs(),
                                           c, min_cosine, directions, sharp_cosine);
         return limited_rows(b, max_correction, logger, phase,
                             [&](const BindingRow& r, const geometry::ClosestPoint& cp) {
@@ -274,13 +275,19 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
                                                    nodes[static_cast<size_t>(r.control_point)], cp.face);
                             });
     };
-    const auto mesh_rows = [&](const MatX3& x, double c) { return node_rows(x, c, surface_nodes, "approach"); };
+    const auto mesh_rows = [&](const MatX3& x, double c) {
+        return node_rows(target_surface, x, c, surface_nodes, "approach");
+    };
     // A target coarser than the FE surface leaves FE surface nodes that no control point binds
     // near (none on their incident faces): free to slip, they slide onto the target surface as
     // in the approach. The set is chosen once, at the first exact binding (from the approach's
     // state): re-chosen at every re-binding, nodes would flip in and out of it as points slide.
+    // They slide on the target's PN surface, sharp where the target is (creases at the sharp
+    // angle): the flat triangles of a coarse target are chords of the organ's curved surface,
+    // and holding nodes on chords strains the surface between the control points.
     Index fill_rows = 0;
     std::optional<std::vector<Index>> uncovered;
+    std::optional<geometry::PnSurface> curved_target;
     const auto covered_rows = [&](const MatX3& x, double c) {
         constraints::ConstraintSet set = make_rows(x, c);
         fill_rows = 0;
@@ -300,7 +307,12 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
                             uncovered->size());
         }
         if (uncovered->empty()) return set;
-        constraints::ConstraintSet fill = node_rows(x, c, *uncovered, "uncovered nodes");
+        if (!curved_target) {
+            geometry::PnSurfaceOptions curved;
+            curved.crease_angle_deg = options.sharp.angle_deg;
+            curved_target.emplace(target, target_faces, curved);
+        }
+        constraints::ConstraintSet fill = node_rows(*curved_target, x, c, *uncovered, "uncovered nodes");
         fill_rows = fill.size();
         return constraints::concatenate(set, fill);
     };

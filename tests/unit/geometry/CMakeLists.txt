@@ -6,4 +6,5 @@ target_sources(bcid_tests PRIVATE
     test_vertex_normals.cpp
     test_pn_triangle.cpp
     test_closest_point.cpp
-    test_pn_surface.cpp)
+    test_pn_surface.cpp
+    test_pn_creases.cpp)

@@ -176,10 +176,9 @@ TEST_F(RegistrationScenario, ReTriangulatedTargetsConvergeWithinTwiceTheErrors) 
 }
 
 // A coarser target (200 vertices for 632 FE surface nodes, on a 4 x 4 x 16 beam's surface)
-// converges; scenario 2 stays within twice its acceptance figures. Scenario 1 does not (3.1 %
-// mean, 40 % max against 2 % and 29.2 %: the target's triangles, chords of the truth's bent
-// surface, lie up to 0.14 mm from the truth's nodes, 14 um on average); its guard below is what
-// this version reaches.
+// converges; scenario 2 stays within twice its acceptance figures. Scenario 1 does not (2.8 %
+// mean, 40 % max against 2 % and 29.2 %; 3.2 % / 42 % without the uncovered nodes held): its
+// guard below is what this version reaches.
 TEST_F(RegistrationScenario, CoarserTargetsConverge) {
     for (const ScenarioRun* r : {s_one_coarse, s_two_coarse}) {
         ASSERT_TRUE(r->registered.solve.converged) << r->registered.solve.message;
