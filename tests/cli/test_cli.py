@@ -230,6 +230,46 @@ class Register(unittest.TestCase):
             self.assertLess(ends[0], 0.005)
             self.assertGreater(ends[1], 0.055)
 
+    def test_coarse_target_holds_its_uncovered_nodes(self):
+        """A target decimated by half leaves FE surface nodes without a control point near them:
+        by default they get rows onto the target (counted in summary.json); the config key
+        fill_uncovered_nodes: false turns that off."""
+        import vtk
+        with tempfile.TemporaryDirectory() as d:
+            truth = os.path.join(d, "truth")
+            self.assertEqual(run("simulate", os.path.join(ARGS.source, "examples", "beam-on-plane-with-cube.json"),
+                                 "--out", truth, "-q").returncode, 0)
+            reader = vtk.vtkSTLReader()
+            reader.SetFileName(os.path.join(truth, "surface.stl"))
+            clean = vtk.vtkCleanPolyData()
+            clean.SetInputConnection(reader.GetOutputPort())
+            decimate = vtk.vtkDecimatePro()
+            decimate.SetInputConnection(clean.GetOutputPort())
+            decimate.SetTargetReduction(0.5)
+            decimate.PreserveTopologyOn()
+            decimate.SplittingOff()
+            writer = vtk.vtkSTLWriter()
+            writer.SetFileName(os.path.join(d, "coarse.stl"))
+            writer.SetInputConnection(decimate.GetOutputPort())
+            writer.Write()
+            summaries = {}
+            for fill in (True, False):
+                config = os.path.join(d, f"fill_{fill}.json")
+                with open(config, "w") as f:
+                    json.dump({"source": os.path.abspath(os.path.join(ARGS.source, "examples", "beam.vtu")),
+                               "target": os.path.join(d, "coarse.stl"),
+                               "material": {"young_modulus": 5000, "poisson_ratio": 0.45, "density": 1000},
+                               "gravity": [0, -9.81, 0], "fill_uncovered_nodes": fill}, f)
+                r = run("register", config, "--out", os.path.join(d, f"out_{fill}"), "-q")
+                self.assertEqual(r.returncode, 0, r.stderr)
+                summaries[fill] = json.load(open(os.path.join(d, f"out_{fill}", "summary.json")))
+            self.assertLess(summaries[True]["control_points"], 632)
+            self.assertGreater(summaries[True]["uncovered_fe_nodes"], 0)
+            self.assertGreaterEqual(summaries[True]["uncovered_node_rows"], summaries[True]["uncovered_fe_nodes"])
+            self.assertEqual(summaries[False]["uncovered_node_rows"], 0)
+            self.assertEqual(summaries[True]["constraint_rows"],
+                             summaries[False]["constraint_rows"] + summaries[True]["uncovered_node_rows"])
+
     def test_errors(self):
         with tempfile.TemporaryDirectory() as d:
             beam = os.path.join(ARGS.source, "examples", "beam.vtu")
