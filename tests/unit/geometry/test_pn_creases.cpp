@@ -16,7 +16,14 @@
 namespace bcid::geometry {
 namespace {
 
-constexpr int kSamples = 8;  // per patch edge
+constexpr int kSamples = 8;            // per patch edge
+constexpr double kCreaseDeg = 45.0;    // the registration's default sharp angle
+constexpr double kExact = 1e-15;       // m: flat patches are their triangles up to rounding
+constexpr double kNormalTol = 1e-12;   // unit normals
+constexpr double kBulge = 1e-4;        // m: plain PN bulges a 1 cm box by more than this
+constexpr double kCurvedGain = 10.0;   // the creased side is this many times closer than flat
+constexpr double kCapBulgeShare = 0.1; // plain PN's cap bulge, at least this share of the chord error
+constexpr double kChange = 1e-6;       // m: a patch that takes other normals moves by more
 
 PnSurface with_creases(const mesh::SurfaceMesh& s, double angle_deg) {
     PnSurfaceOptions o;
@@ -44,7 +51,7 @@ TEST(PnCreases, FlatFacesOfABoxStayFlat) {
     const mesh::SurfaceMesh box = mesh::extract_boundary(beam.tets, beam.num_nodes()).compact(beam.rest_positions);
     PnSurfaceOptions flat_options;
     flat_options.kind = SurfaceKind::Flat;
-    const PnSurface flat(box.positions, box.faces, flat_options), creased = with_creases(box, 45.0),
+    const PnSurface flat(box.positions, box.faces, flat_options), creased = with_creases(box, kCreaseDeg),
         plain(box.positions, box.faces);
     const auto off_flat = [&](const PnSurface& s) {
         double worst = 0.0;
@@ -53,17 +60,17 @@ TEST(PnCreases, FlatFacesOfABoxStayFlat) {
                 worst = std::max(worst, (s.position(f, w) - flat.position(f, w)).norm());
         return worst;
     };
-    EXPECT_LT(off_flat(creased), 1e-15);
-    EXPECT_GT(off_flat(plain), 1e-4);
+    EXPECT_LT(off_flat(creased), kExact);
+    EXPECT_GT(off_flat(plain), kBulge);
     // And its normals are the faces' own.
     for (Index f = 0; f < creased.num_faces(); ++f)
-        EXPECT_LT((creased.normal(f, Vec3(0.2, 0.3, 0.5)) - flat.normal(f, Vec3(0.2, 0.3, 0.5))).norm(), 1e-12);
+        EXPECT_LT((creased.normal(f, Vec3(0.2, 0.3, 0.5)) - flat.normal(f, Vec3(0.2, 0.3, 0.5))).norm(), kNormalTol);
 }
 
 // A smooth surface has no crease at 45 degrees: the same patches as without creases.
 TEST(PnCreases, SmoothSurfacesAreUnchanged) {
     const mesh::SurfaceMesh sphere = test::icosphere(2, 0.04);
-    const PnSurface creased = with_creases(sphere, 45.0), plain(sphere.positions, sphere.faces);
+    const PnSurface creased = with_creases(sphere, kCreaseDeg), plain(sphere.positions, sphere.faces);
     double worst = 0.0;
     for (Index f = 0; f < creased.num_faces(); ++f)
         for (const Vec3& w : {Vec3(1. / 3, 1. / 3, 1. / 3), Vec3(0.5, 0.5, 0.0), Vec3(0.2, 0.3, 0.5)})
@@ -72,7 +79,7 @@ TEST(PnCreases, SmoothSurfacesAreUnchanged) {
     // At 10 degrees its edges (about 17 degrees) are creases, and the patches change.
     const PnSurface sharp = with_creases(sphere, 10.0);
     EXPECT_GT((sharp.position(0, Vec3(1. / 3, 1. / 3, 1. / 3)) - plain.position(0, Vec3(1. / 3, 1. / 3, 1. / 3))).norm(),
-              1e-6);
+              kChange);
 }
 
 // A capped cylinder (16 around, radius 1 cm): the caps stay exactly flat and the side, next to
@@ -84,7 +91,7 @@ TEST(PnCreases, ACurvedSideMeetsFlatCapsAtSharpRims) {
     const Index side_faces = 2 * 16 * 2;  // the caps' fans come last
     PnSurfaceOptions flat_options;
     flat_options.kind = SurfaceKind::Flat;
-    const PnSurface creased = with_creases(cylinder, 45.0), plain(cylinder.positions, cylinder.faces),
+    const PnSurface creased = with_creases(cylinder, kCreaseDeg), plain(cylinder.positions, cylinder.faces),
         flat(cylinder.positions, cylinder.faces, flat_options);
     const auto off_cylinder = [&](Index, const Vec3& p) { return std::hypot(p.x(), p.y()) - radius; };
     const auto off_caps = [&](Index, const Vec3& p) { return std::min(std::abs(p.z()), std::abs(p.z() - height)); };
@@ -95,9 +102,9 @@ TEST(PnCreases, ACurvedSideMeetsFlatCapsAtSharpRims) {
     std::printf("[          ] capped cylinder: side off the cylinder: flat %.3e m, PN with creases %.3e m; "
                 "caps off their planes: PN %.3e m, PN with creases %.3e m\n",
                 flat_side, creased_side, plain_caps, creased_caps);
-    EXPECT_LT(10.0 * creased_side, flat_side);
-    EXPECT_LT(creased_caps, 1e-15);
-    EXPECT_GT(plain_caps, 0.1 * flat_side);
+    EXPECT_LT(kCurvedGain * creased_side, flat_side);
+    EXPECT_LT(creased_caps, kExact);
+    EXPECT_GT(plain_caps, kCapBulgeShare * flat_side);
 }
 
 }  // namespace

@@ -21,6 +21,11 @@
 namespace bcid::registration {
 namespace {
 
+constexpr double kStudyTolerance = 0.10;  // of each figure of the issue's study
+constexpr double kMeanReach = 1.05;       // the registration's mean within 5 % of the bound's
+constexpr double kMaxReach = 1.02;        // and its max within 2 %
+constexpr double kS1MaxFloor = 0.146;     // issue 5's floor for scenario 1's max
+
 struct NodeRow {
     Index node;
     Vec3 direction;
@@ -131,8 +136,8 @@ TEST(IdealBinding, LinearElasticityReproducesTheIssuesStudy) {
         const ErrorFigures e = errors(truth, model.von_mises_stress(linear_solve(model, s.gravity, rows, rhs)).nodal);
         std::cout << "linear, ideal binding, " << name(rule) << ": mean " << 100 * e.mean << " %, max "
                   << 100 * e.max << " %\n";
-        EXPECT_NEAR(e.mean, expected.mean, 0.1 * expected.mean) << name(rule);
-        EXPECT_NEAR(e.max, expected.max, 0.1 * expected.max) << name(rule);
+        EXPECT_NEAR(e.mean, expected.mean, kStudyTolerance * expected.mean) << name(rule);
+        EXPECT_NEAR(e.max, expected.max, kStudyTolerance * expected.max) << name(rule);
     }
 }
 
@@ -178,13 +183,13 @@ TEST(IdealBinding, RegistrationReachesTheCorotationalBound) {
                   << 100 * bound.face_normals.mean << " %, max " << 100 * bound.face_normals.max << " %; hold mean "
                   << 100 * bound.hold.mean << " %, max " << 100 * bound.hold.max << " %; registration mean "
                   << 100 * reg.mean << " %, max " << 100 * reg.max << " %\n";
-        EXPECT_LE(reg.mean, 1.05 * bound.face_normals.mean);
-        EXPECT_LE(reg.max, 1.02 * bound.face_normals.max);
+        EXPECT_LE(reg.mean, kMeanReach * bound.face_normals.mean);
+        EXPECT_LE(reg.max, kMaxReach * bound.face_normals.max);
         // Holding sharp vertices in all directions would be tighter, but needs correspondences
         // along the edges that a target surface does not carry.
         EXPECT_LT(bound.hold.max, bound.face_normals.max);
         if (!scenario_two) {
-            EXPECT_GT(bound.face_normals.max, 0.146);
+            EXPECT_GT(bound.face_normals.max, kS1MaxFloor);
         }
     }
 }

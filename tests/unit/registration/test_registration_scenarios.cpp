@@ -28,6 +28,9 @@ constexpr double kBalance = 0.01;              // identified forces vs weight
 constexpr double kCubeForce = 0.10;            // forces under the cube vs its weight
 constexpr double kLocalisation = 0.8;          // precision and recall
 constexpr double kMatchDistance = 0.002;       // m
+constexpr double kS1CoarseMeanReached = 0.035; // scenario 1 on a coarser target: what this
+constexpr double kS1CoarseMaxReached = 0.45;   // version reaches (not twice the floors)
+constexpr double kFillGain = 1.5;              // errors without the uncovered nodes held, at least
 
 
 simulation::SimulationScene scene(bool scenario_two) {
@@ -191,8 +194,8 @@ TEST_F(RegistrationScenario, CoarserTargetsConverge) {
     }
     EXPECT_LE(s_two_coarse->errors.mean(), 2 * kS2MeanError);
     EXPECT_LE(s_two_coarse->errors.maxCoeff(), 2 * kS2MaxError);
-    EXPECT_LE(s_one_coarse->errors.mean(), 0.035);
-    EXPECT_LE(s_one_coarse->errors.maxCoeff(), 0.45);
+    EXPECT_LE(s_one_coarse->errors.mean(), kS1CoarseMeanReached);
+    EXPECT_LE(s_one_coarse->errors.maxCoeff(), kS1CoarseMaxReached);
 }
 
 // Without rows for the FE surface nodes that no control point binds near, a sparse target
@@ -207,8 +210,8 @@ TEST_F(RegistrationScenario, SparseTargetsNeedTheUncoveredNodesHeld) {
     ASSERT_TRUE(without.registered.solve.converged) << without.registered.solve.message;
     EXPECT_EQ(without.registered.uncovered_node_rows, 0);
     EXPECT_GT(with.registered.uncovered_node_rows, 0);
-    EXPECT_LT(1.5 * with.errors.mean(), without.errors.mean());
-    EXPECT_LT(1.5 * with.errors.maxCoeff(), without.errors.maxCoeff());
+    EXPECT_LT(kFillGain * with.errors.mean(), without.errors.mean());
+    EXPECT_LT(kFillGain * with.errors.maxCoeff(), without.errors.maxCoeff());
 }
 
 TEST_F(RegistrationScenario, OneMeetsTheTargetAndBalancesTheWeight) {
