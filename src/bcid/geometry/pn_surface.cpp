@@ -114,45 +114,28 @@ void PnSurface::compute_corner_normals() {
     for (size_t f = 0; f < num; ++f)
         for (int a = 0; a < 3; ++a) m_corner_normals[f][static_cast<size_t>(a)] = m_vertex_normals.row(m_faces(static_cast<Index>(f), a));
     if (!(m_options.crease_angle_deg > 0.0)) return;
-    const double crease_cosine = std::cos(m_options.crease_angle_deg * 3.14159265358979323846 / 180.0);
-    // Around each vertex, the faces joined across its edges that are not creases form sectors;
-    // a corner takes the angle-weighted normal of its sector.
-    std::vector<std::vector<std::pair<Index, int>>> fans(static_cast<size_t>(m_positions.rows()));
+    // A corner takes the angle-weighted normal of its sector (the faces reached around the
+    // vertex without crossing a crease); a vertex with one sector keeps its vertex normal.
+    const CornerSectors sectors = corner_sectors(
+        m_faces, m_positions.rows(), m_face_normals, std::cos(m_options.crease_angle_deg * 3.14159265358979323846 / 180.0));
+    std::vector<std::vector<Vec3>> sums(static_cast<size_t>(m_positions.rows()));
+    for (size_t v = 0; v < sums.size(); ++v)
+        if (sectors.count[v] > 1) sums[v].assign(static_cast<size_t>(sectors.count[v]), Vec3::Zero());
     for (Index f = 0; f < m_faces.rows(); ++f)
-        for (int a = 0; a < 3; ++a) fans[static_cast<size_t>(m_faces(f, a))].emplace_back(f, a);
-    for (const auto& fan : fans) {
-        if (fan.size() < 2) continue;
-        std::vector<size_t> sector(fan.size());
-        for (size_t i = 0; i < fan.size(); ++i) sector[i] = i;
-        const auto root = [&](size_t i) {
-            while (sector[i] != i) i = sector[i] = sector[sector[i]];
-            return i;
-        };
-        for (size_t i = 0; i < fan.size(); ++i) {
-            const auto [f, a] = fan[i];
-            for (const int k : {(a + 1) % 3, (a + 2) % 3}) {  // the two edges of f through the vertex
-                const int g = m_neighbours[static_cast<size_t>(f)][static_cast<size_t>(k)];
-                if (g < 0 || m_face_normals[static_cast<size_t>(f)].dot(m_face_normals[static_cast<size_t>(g)]) < crease_cosine)
-                    continue;
-                for (size_t j = 0; j < fan.size(); ++j)
-                    if (fan[j].first == g) sector[root(i)] = root(j);
-            }
-        }
-        bool one_sector = true;  // then the vertex normal, as without creases
-        for (size_t i = 0; i < fan.size(); ++i) one_sector = one_sector && root(i) == root(0);
-        if (one_sector) continue;
-        std::vector<Vec3> sums(fan.size(), Vec3::Zero());
-        for (size_t i = 0; i < fan.size(); ++i) {
-            const auto [f, a] = fan[i];
+        for (int a = 0; a < 3; ++a) {
+            auto& vertex_sums = sums[static_cast<size_t>(m_faces(f, a))];
+            if (vertex_sums.empty()) continue;
             const Vec3 p = corner(f, a), e1 = corner(f, (a + 1) % 3) - p, e2 = corner(f, (a + 2) % 3) - p;
-            const double angle = std::atan2(e1.cross(e2).norm(), e1.dot(e2));
-            sums[root(i)] += angle * m_face_normals[static_cast<size_t>(f)];
+            vertex_sums[static_cast<size_t>(sectors.sector[static_cast<size_t>(f)][static_cast<size_t>(a)])] +=
+                std::atan2(e1.cross(e2).norm(), e1.dot(e2)) * m_face_normals[static_cast<size_t>(f)];
         }
-        for (size_t i = 0; i < fan.size(); ++i) {
-            const auto [f, a] = fan[i];
-            m_corner_normals[static_cast<size_t>(f)][static_cast<size_t>(a)] = sums[root(i)].normalized();
+    for (Index f = 0; f < m_faces.rows(); ++f)
+        for (int a = 0; a < 3; ++a) {
+            const auto& vertex_sums = sums[static_cast<size_t>(m_faces(f, a))];
+            if (!vertex_sums.empty())
+                m_corner_normals[static_cast<size_t>(f)][static_cast<size_t>(a)] =
+                    vertex_sums[static_cast<size_t>(sectors.sector[static_cast<size_t>(f)][static_cast<size_t>(a)])].normalized();
         }
-    }
 }
 
 ClosestPoint PnSurface::closest_point(const Vec3& q) const {

@@ -4,7 +4,10 @@
 #include <bcid/core/error.hpp>
 #include <bcid/geometry/degenerate_triangle.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
+#include <utility>
 
 namespace bcid::geometry {
 
@@ -31,6 +34,59 @@ std::vector<std::vector<Vec3>> incident_face_normals(const MatX3& positions, con
     std::vector<std::vector<Vec3>> out(static_cast<size_t>(positions.rows()));
     for (Index f = 0; f < faces.rows(); ++f)
         for (int a = 0; a < 3; ++a) out[static_cast<size_t>(faces(f, a))].push_back(normals[static_cast<size_t>(f)]);
+    return out;
+}
+
+CornerSectors corner_sectors(const MatX3i& faces, Index num_vertices, const std::vector<Vec3>& face_normals,
+                             double crease_cosine) {
+    const auto nv = static_cast<size_t>(num_vertices);
+    std::vector<std::vector<Index>> incident(nv);
+    std::map<std::pair<Index, Index>, std::vector<Index>> edge_faces;
+    for (Index f = 0; f < faces.rows(); ++f)
+        for (int a = 0; a < 3; ++a) {
+            incident[static_cast<size_t>(faces(f, a))].push_back(f);
+            const Index u = faces(f, a), w = faces(f, (a + 1) % 3);
+            edge_faces[{std::min(u, w), std::max(u, w)}].push_back(f);
+        }
+    const auto smooth = [&](const std::vector<Index>& fs) {
+        return fs.size() == 2 &&
+               face_normals[static_cast<size_t>(fs[0])].dot(face_normals[static_cast<size_t>(fs[1])]) >= crease_cosine;
+    };
+    CornerSectors out;
+    out.sector.assign(static_cast<size_t>(faces.rows()), {0, 0, 0});
+    out.count.assign(nv, 0);
+    for (Index v = 0; v < num_vertices; ++v) {
+        // The faces around v, joined across their smooth edges at v (union-find).
+        const std::vector<Index>& fan = incident[static_cast<size_t>(v)];
+        std::vector<size_t> group(fan.size());
+        for (size_t i = 0; i < fan.size(); ++i) group[i] = i;
+        const auto root = [&](size_t i) {
+            while (group[i] != i) i = group[i] = group[group[i]];
+            return i;
+        };
+        for (size_t i = 0; i < fan.size(); ++i)
+            for (int a = 0; a < 3; ++a) {
+                const Index w = faces(fan[i], a);
+                if (w == v) continue;
+                const auto& fs = edge_faces[{std::min(v, w), std::max(v, w)}];
+                if (!smooth(fs)) continue;
+                for (const Index g : fs) {
+                    const auto it = std::find(fan.begin(), fan.end(), g);
+                    if (it != fan.end()) group[root(i)] = root(static_cast<size_t>(it - fan.begin()));
+                }
+            }
+        // Sectors numbered in the order of their roots.
+        std::map<size_t, int> number;
+        for (size_t i = 0; i < fan.size(); ++i) number.try_emplace(root(i), 0);
+        int next = 0;
+        for (auto& [r, k] : number) k = next++;
+        out.count[static_cast<size_t>(v)] = next;
+        for (size_t i = 0; i < fan.size(); ++i) {
+            const Index f = fan[i];
+            for (int a = 0; a < 3; ++a)
+                if (faces(f, a) == v) out.sector[static_cast<size_t>(f)][static_cast<size_t>(a)] = number[root(i)];
+        }
+    }
     return out;
 }
 

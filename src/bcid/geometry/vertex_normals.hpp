@@ -6,6 +6,7 @@
 
 #include <bcid/core/types.hpp>
 
+#include <array>
 #include <vector>
 
 namespace bcid::geometry {
@@ -26,5 +27,15 @@ MatX3 vertex_normals(const MatX3& positions, const MatX3i& faces);
 /// no face): the orientation of a vertex on a crease, corner or spike, where the averaged
 /// normal can point away from every face. Throws like face_normals.
 std::vector<std::vector<Vec3>> incident_face_normals(const MatX3& positions, const MatX3i& faces);
+
+/// The faces around each vertex split into sectors by creases: edges whose two faces' unit
+/// normals (`face_normals`, #F) have a dot product below `crease_cosine`, and open or
+/// non-manifold edges. A vertex with two or more sectors lies on a crease or a corner.
+struct CornerSectors {
+    std::vector<std::array<int, 3>> sector;  ///< (#F) per face corner, its sector at that vertex, 0 .. count - 1
+    std::vector<int> count;                  ///< (#V) sectors at each vertex; 0 for vertices used by no face
+};
+CornerSectors corner_sectors(const MatX3i& faces, Index num_vertices, const std::vector<Vec3>& face_normals,
+                             double crease_cosine);
 
 }  // namespace bcid::geometry
