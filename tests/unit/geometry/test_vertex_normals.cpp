@@ -1,6 +1,8 @@
 #include <bcid/geometry/vertex_normals.hpp>
 
 #include <bcid/core/error.hpp>
+#include <bcid/mesh/beam_mesh.hpp>
+#include <bcid/mesh/extract_boundary.hpp>
 
 #include <gtest/gtest.h>
 
@@ -12,6 +14,7 @@ namespace bcid::geometry {
 namespace {
 
 constexpr double kTol = 1e-14;
+constexpr double kCos45 = 0.70710678118654752;  // creases at 45 degrees
 
 // The corner of a unit cube at the origin, seen from outside: three faces, the x = 0 and y = 0
 // faces as one triangle each and the z = 0 face split into `z_split` triangles.
@@ -89,6 +92,45 @@ TEST(VertexNormals, DegenerateOrCancellingInputIsAnError) {
     MatX3i f(2, 3);
     f << 0, 1, 2, 0, 2, 1;
     EXPECT_THROW(vertex_normals(p, f), Error);
+}
+
+// A box: a corner has three sectors, a vertex on an edge two, one inside a face one; corners
+// of the same face that meet across no crease share a sector.
+TEST(CornerSectors, BoxCornersEdgesAndFaces) {
+    const mesh::TetMesh beam = mesh::make_beam({3, 3, 4}, Vec3(1.0, 1.0, 1.5));
+    const mesh::SurfaceMesh box = mesh::extract_boundary(beam.tets, beam.num_nodes()).compact(beam.rest_positions);
+    const CornerSectors s = corner_sectors(box.faces, box.num_vertices(), face_normals(box.positions, box.faces), kCos45);
+    for (Index v = 0; v < box.num_vertices(); ++v) {
+        const Vec3 p = box.positions.row(v);
+        int on_sides = 0;  // how many of the box's side planes the vertex lies on
+        for (int a = 0; a < 3; ++a) on_sides += std::abs(p[a]) < kTol || std::abs(p[a] - (a == 2 ? 1.5 : 1.0)) < kTol;
+        EXPECT_EQ(s.count[static_cast<size_t>(v)], on_sides) << "vertex " << v;
+    }
+    const std::vector<Vec3> n = face_normals(box.positions, box.faces);
+    for (Index f = 0; f < box.num_faces(); ++f)
+        for (Index g = 0; g < box.num_faces(); ++g)
+            for (int a = 0; a < 3; ++a)
+                for (int b = 0; b < 3; ++b)
+                    if (box.faces(f, a) == box.faces(g, b)) {
+                        const bool same_side = n[static_cast<size_t>(f)].dot(n[static_cast<size_t>(g)]) > 1.0 - kTol;
+                        EXPECT_EQ(s.sector[static_cast<size_t>(f)][static_cast<size_t>(a)] ==
+                                      s.sector[static_cast<size_t>(g)][static_cast<size_t>(b)],
+                                  same_side);
+                    }
+}
+
+// A smooth sphere has one sector everywhere at 45 degrees; at a limit below its dihedral angles
+// every edge is a crease and each face is a sector of its own.
+TEST(CornerSectors, SmoothSurfaceHasOneSectorUnlessTheLimitIsBelowItsAngles) {
+    const mesh::SurfaceMesh sphere = test::icosphere(2);
+    const std::vector<Vec3> n = face_normals(sphere.positions, sphere.faces);
+    const CornerSectors smooth = corner_sectors(sphere.faces, sphere.num_vertices(), n, kCos45);
+    for (const int c : smooth.count) EXPECT_EQ(c, 1);
+    const CornerSectors all_creases = corner_sectors(sphere.faces, sphere.num_vertices(), n, 1.0);
+    std::vector<int> incident(static_cast<size_t>(sphere.num_vertices()), 0);
+    for (Index f = 0; f < sphere.num_faces(); ++f)
+        for (int a = 0; a < 3; ++a) ++incident[static_cast<size_t>(sphere.faces(f, a))];
+    EXPECT_EQ(all_creases.count, incident);
 }
 
 }  // namespace
