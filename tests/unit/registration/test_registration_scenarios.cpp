@@ -31,6 +31,8 @@ constexpr double kMatchDistance = 0.002;       // m
 constexpr double kS1CoarseMeanReached = 0.035; // scenario 1 on a coarser target: what this
 constexpr double kS1CoarseMaxReached = 0.45;   // version reaches (not twice the floors)
 constexpr double kFillGain = 1.5;              // errors without the uncovered nodes held, at least
+constexpr double kOnCurvedTargetMean = 0.025;  // scenario 1 on a 5 x 5 x 10 grid: 1.8 % measured,
+                                               // 4.9 % when the nodes are held on the flat chords
 
 
 simulation::SimulationScene scene(bool scenario_two) {
@@ -212,6 +214,16 @@ TEST_F(RegistrationScenario, SparseTargetsNeedTheUncoveredNodesHeld) {
     EXPECT_GT(with.registered.uncovered_node_rows, 0);
     EXPECT_LT(kFillGain * with.errors.mean(), without.errors.mean());
     EXPECT_LT(kFillGain * with.errors.maxCoeff(), without.errors.maxCoeff());
+}
+
+// The uncovered nodes slide on the target's creased PN surface: held on its flat triangles
+// (chords of the bent beam) they strain the surface between the control points, and scenario 1
+// on 178 vertices (a 5 x 5 x 10 beam's surface) reaches 4.9 % mean instead of 1.8 %.
+TEST_F(RegistrationScenario, UncoveredNodesSlideOnTheCurvedTargetNotItsChords) {
+    const ScenarioRun r = run(false, Target::Coarser, {5, 5, 10});
+    ASSERT_TRUE(r.registered.solve.converged) << r.registered.solve.message;
+    EXPECT_GT(r.registered.uncovered_node_rows, 0);
+    EXPECT_LE(r.errors.mean(), kOnCurvedTargetMean);
 }
 
 TEST_F(RegistrationScenario, OneMeetsTheTargetAndBalancesTheWeight) {
