@@ -10,23 +10,17 @@ it into bench/RESULTS.md. Usage: bench/coarse_targets.py [--bcid build/bcid] [--
 import argparse
 import json
 import os
-import subprocess
 import sys
 
 import meshio
 import numpy as np
 
 from results_block import write_block
+from study import run, score
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCENES = {1: "beam-fixed-both-ends.json", 2: "beam-on-plane-with-cube.json"}
 GRIDS = [(4, 4, 16), (5, 5, 10), (4, 4, 8)]
-
-
-def run(cmd):
-    r = subprocess.run(cmd, capture_output=True, text=True)
-    if r.returncode != 0:
-        sys.exit(f"failed ({r.returncode}): {' '.join(cmd)}\n{r.stderr}")
 
 
 def boundary_faces(tets):
@@ -116,10 +110,7 @@ def main():
                                "gravity": [0, -9.81, 0], "fill_uncovered_nodes": fill}, f)
                 reg, ev = os.path.join(base, tag), os.path.join(base, tag + "_eval")
                 run([args.bcid, "register", config, "--out", reg, "-q"])
-                run([args.bcid, "evaluate", "--truth", os.path.join(truth, "deformed.vtu"),
-                     "--registered", os.path.join(reg, "registered.vtu"), "--out", ev, "-q"])
-                s = json.load(open(os.path.join(reg, "summary.json")))
-                m = json.load(open(os.path.join(ev, "metrics.json")))
+                s, m = score(args.bcid, truth, reg, ev)
                 vm, loc = m["von_mises_rel_error"], m["forces"]["localisation"]
                 cells.append((s, f"{100 * vm['mean']:.1f} % / {100 * vm['max']:.0f} %",
                               f"{loc['precision']:.2f} / {loc['recall']:.2f}"))

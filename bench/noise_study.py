@@ -4,25 +4,17 @@ surface with Gaussian noise of standard deviation sigma on every vertex (numpy, 
 registered with exact rows and with compliant ones, scored by `bcid evaluate`. Prints the table
 and writes it into bench/RESULTS.md. Usage: bench/noise_study.py [--bcid build/bcid] [--out DIR]"""
 import argparse
-import json
 import os
-import subprocess
-import sys
 
 import meshio
 import numpy as np
 
 from results_block import write_block
+from study import run, score
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 MATERIAL = ["--young-modulus", "5000", "--poisson-ratio", "0.45", "--density", "1000",
             "--gravity", "0", "-9.81", "0"]
-
-
-def run(cmd):
-    r = subprocess.run(cmd, capture_output=True, text=True)
-    if r.returncode != 0:
-        sys.exit(f"failed ({r.returncode}): {' '.join(cmd)}\n{r.stderr}")
 
 
 def main():
@@ -45,10 +37,7 @@ def main():
             ev = reg + "_eval"
             run([args.bcid, "register", "--source", os.path.join(ROOT, "examples", "beam.vtu"), "--target", target,
                  *MATERIAL, "--compliance", str(compliance), "--out", reg, "-q"])
-            run([args.bcid, "evaluate", "--truth", os.path.join(truth, "deformed.vtu"),
-                 "--registered", os.path.join(reg, "registered.vtu"), "--out", ev, "-q"])
-            m = json.load(open(os.path.join(ev, "metrics.json")))
-            s = json.load(open(os.path.join(reg, "summary.json")))
+            s, m = score(args.bcid, truth, reg, ev)
             vm, loc = m["von_mises_rel_error"], m["forces"]["localisation"]
             lines.append(f"| {1e6 * sigma:.0f} um | {compliance:g} | {100 * vm['mean']:.1f} % / {100 * vm['max']:.0f} % | "
                          f"{loc['precision']:.2f} / {loc['recall']:.2f} | {s['mean_control_point_distance_m']:.1e} m |")

@@ -14,6 +14,7 @@ import sys
 import time
 
 from results_block import write_block
+from study import score
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # (name, mesh file, E (Pa), gravity (m/s^2), fixed half-space point and normal (cm), target
@@ -82,11 +83,7 @@ def main():
             lines.append(f"| {name} | {size} | {sag} | **no** (exit {rc}: {s.get('message', '')}) | | | | | | "
                          f"{t_direct:.2f} s / {t_reg:.2f} s |")
             continue
-        rc, _, err = run([args.bcid, "evaluate", "--truth", os.path.join(truth, "deformed.vtu"),
-                          "--registered", os.path.join(reg, "registered.vtu"), "--out", ev, "-q"])
-        if rc != 0:
-            sys.exit(f"{name}: the evaluation failed ({rc}):\n{err}")
-        m = json.load(open(os.path.join(ev, "metrics.json")))
+        _, m = score(args.bcid, truth, reg, ev)
         vm, f = m["von_mises_rel_error"], m["forces"]
         lines.append(
             f"| {name} | {size} | {sag} | yes, {s['iterations']} it | {100 * vm['median']:.1f} % / {100 * vm['mean']:.1f} % | "

@@ -4,27 +4,16 @@ scenarios, runs the direct simulations, the registrations (constraint method and
 baseline) and the evaluations, prints the table and writes it into bench/RESULTS.md between the
 markers below. Usage: bench/paper_table.py [--bcid build/bcid] [--out out/paper_table]."""
 import argparse
-import json
 import os
-import subprocess
-import sys
-import time
 
 from results_block import write_block
+from study import run, score
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PAPER = {1: (0.1, 14.6, "139 above 2.7 %"), 2: (8.5, 117.3, "62 above 23.8 %")}
 SCENES = {1: "beam-fixed-both-ends.json", 2: "beam-on-plane-with-cube.json"}
 MATERIAL = ["--young-modulus", "5000", "--poisson-ratio", "0.45", "--density", "1000",
             "--gravity", "0", "-9.81", "0"]
-
-
-def run(cmd):
-    start = time.perf_counter()
-    r = subprocess.run(cmd, capture_output=True, text=True)
-    if r.returncode != 0:
-        sys.exit(f"failed ({r.returncode}): {' '.join(cmd)}\n{r.stderr}")
-    return time.perf_counter() - start
 
 
 def main():
@@ -43,10 +32,7 @@ def main():
                          "--target", os.path.join(truth, "surface.stl"), *MATERIAL, "--method", method,
                          "--out", reg, "-q"])
             ev = os.path.join(base, method + "_eval")
-            run([args.bcid, "evaluate", "--truth", os.path.join(truth, "deformed.vtu"),
-                 "--registered", os.path.join(reg, "registered.vtu"), "--out", ev, "-q"])
-            m = json.load(open(os.path.join(ev, "metrics.json")))
-            s = json.load(open(os.path.join(reg, "summary.json")))
+            s, m = score(args.bcid, truth, reg, ev)
             vm, f = m["von_mises_rel_error"], m["forces"]
             rows.append({
                 "scenario": scenario, "method": method,
