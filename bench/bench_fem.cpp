@@ -2,7 +2,7 @@
 // a ~100k-tet beam), single thread.
 #include "bench_support.hpp"
 
-#include <bcid/simulation/fixed_constraints.hpp>
+#include <bcid/constraints/fixed_constraints.hpp>
 
 namespace bcid::bench {
 namespace {
@@ -10,7 +10,7 @@ namespace {
 struct Prepared {
     simulation::SimulationScene scene;
     fem::CorotationalModel model;
-    simulation::FixedNodes fixed;
+    constraints::FixedNodes fixed;
     MatX3 displacement;  // a deformed state: the linear solution
     explicit Prepared(const std::array<int, 3>& nodes)
         : scene(scenario_one(nodes)), model(scene.mesh, scene.material) {
@@ -45,7 +45,7 @@ void BM_NewtonStep(benchmark::State& state) {
     fem::ModelEvaluation e;
     for (auto _ : state) {
         p.model.evaluate_into(p.displacement, fem::Tangent::Consistent, true, e);
-        const auto set = simulation::fixed_node_constraints(p.fixed, p.model.rest_positions() + p.displacement);
+        const auto set = constraints::fixed_node_constraints(p.fixed, p.model.rest_positions() + p.displacement);
         auto step = constraints::constrained_step(e.stiffness, e.internal_forces + f, set, solver);
         benchmark::DoNotOptimize(step.dx.data());
     }

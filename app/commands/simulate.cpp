@@ -31,7 +31,13 @@ nlohmann::json summary_json(const ParsedScene& parsed, const simulation::Simulat
     j["elements"] = parsed.scene.mesh.num_tets();
     j["converged"] = s.converged;
     if (!s.converged) j["message"] = s.message;
-    j["iterations"] = s.iterations;
+    j["iterations"] = r.total_iterations;
+    j["last_step_iterations"] = s.iterations;
+    nlohmann::json steps = nlohmann::json::array();
+    for (const auto& a : r.load_steps)
+        steps.push_back({{"load_factor", a.load_factor}, {"iterations", a.iterations}, {"converged", a.converged}});
+    j["load_steps"] = steps;
+    j["load_factor"] = r.load_factor;
     j["final_residual_N"] = s.residual;
     j["load_N"] = s.load;
     j["relative_residual"] = s.load > 0 ? s.residual / s.load : 0.0;
@@ -56,6 +62,16 @@ nlohmann::json summary_json(const ParsedScene& parsed, const simulation::Simulat
                           {"weight_N", b.weight}});
     }
     j["rigid_bodies"] = bodies;
+    nlohmann::json obstacles = nlohmann::json::array();
+    for (size_t o = 0; o < r.obstacles.size(); ++o) {
+        const auto& ob = r.obstacles[o];
+        nlohmann::json e{{"kind", simulation::obstacle_kind(ob)},
+                         {"reference_point_m", vec_json(simulation::reference_point(ob))},
+                         {"contact_force_N", vec_json(r.obstacle_forces[o])}};
+        if (const auto* plane = std::get_if<simulation::PlaneObstacle>(&ob)) e["normal"] = vec_json(plane->normal);
+        obstacles.push_back(e);
+    }
+    j["obstacles"] = obstacles;
     j["total_rigid_body_weight_N"] = r.total_body_weight;
     j["total_weight_N"] = r.total_weight;
     j["total_constraint_force_N"] = vec_json(r.total_constraint_force);

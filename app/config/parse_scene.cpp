@@ -13,7 +13,7 @@
 
 namespace bcid::app {
 
-void parse_static_options(const JsonReader& r, simulation::StaticOptions& o) {
+void parse_static_options(const JsonReader& r, solver::StaticOptions& o) {
     o.max_iterations = r.integer("max_iterations", o.max_iterations);
     if (o.max_iterations < 1) fail("{}: max_iterations must be at least 1", r.where());
     o.relative_tolerance = r.number("relative_tolerance", o.relative_tolerance);
@@ -40,9 +40,29 @@ void parse_static_options(const JsonReader& r, simulation::StaticOptions& o) {
 
 namespace {
 
+// "motion": {"translation": [x, y, z], "rotation": {"axis": [...], "angle_deg": a, "center": [...]}},
+// lengths in the scene's unit; reached at the end of the load path.
+simulation::PrescribedMotion parse_motion(const JsonReader& r, double unit) {
+    simulation::PrescribedMotion m;
+    m.translation = r.vec3("translation", Vec3::Zero()) * unit;
+    if (r.has("rotation")) {
+        const JsonReader rot = r.object("rotation");
+        m.axis = rot.vec3("axis");
+        m.angle_deg = rot.number("angle_deg");
+        m.center = rot.vec3("center", Vec3::Zero()) * unit;
+        rot.reject_unknown_keys();
+        if (!(m.axis.norm() > 0.0)) fail("{}: the rotation axis must be non-zero", rot.where());
+        m.axis.normalize();
+    }
+    r.reject_unknown_keys();
+    simulation::check_motion(m, r.where());
+    return m;
+}
+
 simulation::NodeSelector parse_selector(const nlohmann::json& j, const std::string& where,
-                                        double unit) {
+                                        double unit, simulation::PrescribedMotion& motion) {
     const JsonReader r(j, where);
+    if (r.has("motion")) motion = parse_motion(r.object("motion"), unit);
     int kinds = 0;
     simulation::NodeSelector out;
     if (r.has("box")) {
@@ -115,9 +135,10 @@ double parse_friction(const JsonReader& r, const std::string& where) {
 }
 
 simulation::Obstacle parse_obstacle(const nlohmann::json& j, const std::string& where, double unit,
-                                    double& friction) {
+                                    double& friction, simulation::PrescribedMotion& motion) {
     const JsonReader r(j, where);
     friction = parse_friction(r, where);
+    if (r.has("motion")) motion = parse_motion(r.object("motion"), unit);
     int kinds = 0;
     simulation::Obstacle out;
     if (r.has("plane")) {
@@ -192,17 +213,26 @@ ParsedScene parse_scene(const std::filesystem::path& scene_path,
     s.gravity = r.vec3("gravity", Vec3::Zero());
     if (r.has("fixed")) {
         const auto& fixed = r.array("fixed");
-        for (size_t i = 0; i < fixed.size(); ++i)
-            s.fixed.push_back(parse_selector(fixed[i], fmt::format("{}: fixed[{}]", name, i), unit));
+        for (size_t i = 0; i < fixed.size(); ++i) {
+            simulation::PrescribedMotion motion;
+            s.fixed.push_back(parse_selector(fixed[i], fmt::format("{}: fixed[{}]", name, i), unit, motion));
+            s.fixed_motion.push_back(motion);
+        }
+        if (std::all_of(s.fixed_motion.begin(), s.fixed_motion.end(), [](const auto& m) { return m.is_identity(); }))
+            s.fixed_motion.clear();
     }
     s.selection_tolerance = r.number("selection_tolerance", 0.0) * unit;
     if (r.has("obstacles")) {
         const auto& obstacles = r.array("obstacles");
         for (size_t i = 0; i < obstacles.size(); ++i) {
             double mu = 0.0;
-            s.obstacles.push_back(parse_obstacle(obstacles[i], fmt::format("{}: obstacles[{}]", name, i), unit, mu));
+            simulation::PrescribedMotion motion;
+            s.obstacles.push_back(parse_obstacle(obstacles[i], fmt::format("{}: obstacles[{}]", name, i), unit, mu, motion));
             s.obstacle_friction.push_back(mu);
+            s.obstacle_motion.push_back(motion);
         }
+        if (std::all_of(s.obstacle_motion.begin(), s.obstacle_motion.end(), [](const auto& m) { return m.is_identity(); }))
+            s.obstacle_motion.clear();
         if (std::all_of(s.obstacle_friction.begin(), s.obstacle_friction.end(), [](double mu) { return mu == 0.0; }))
             s.obstacle_friction.clear();
     }
@@ -213,6 +243,10 @@ ParsedScene parse_scene(const std::filesystem::path& scene_path,
     }
     s.contact_margin = r.number("contact_margin", 0.0) * unit;
     s.body_proximal_stiffness = r.number("body_proximal_stiffness", 0.0);
+    s.load_steps = r.integer("load_steps", s.load_steps);
+    if (s.load_steps < 0) fail("{}: load_steps must be 0 (automatic) or positive", name);
+    s.max_step_halvings = r.integer("max_step_halvings", s.max_step_halvings);
+    if (s.max_step_halvings < 0) fail("{}: max_step_halvings must be non-negative", name);
     if (r.has("solver")) parse_static_options(r.object("solver"), s.solver);
     r.reject_unknown_keys();
 

@@ -28,6 +28,6 @@ ParsedScene parse_scene(const std::filesystem::path& scene_path,
                         const std::optional<LengthUnit>& unit_override = std::nullopt);
 
 /// Parses the "solver" object shared by scene and registration configs.
-void parse_static_options(const JsonReader& reader, simulation::StaticOptions& options);
+void parse_static_options(const JsonReader& reader, solver::StaticOptions& options);
 
 }  // namespace bcid::app

@@ -20,12 +20,15 @@ enum class ConstraintKind { Bilateral, Unilateral, Friction };
 /// The second derivative of a row on one node (and a rigid body it touches): d2g/dx_a2 = H on
 /// the node's dofs a..a+2, and with a body's translation dofs b..b+2 (g depending on x_a - x_b)
 /// -H on (a, b) and (b, a) and H on (b, b). Newton adds -lambda H to the stiffness (the
-/// geometric stiffness of a contact on a curved obstacle).
+/// geometric stiffness of a contact on a curved obstacle). With column_dof c >= 0 the entry is
+/// one block only, H on (a, c) (a point between nodes, x = sum w_k x_k, has the blocks
+/// w_k w_l H, one entry each).
 struct RowCurvature {
     Index row = 0;
     Index node_dof = 0;   ///< a
     Index body_dof = -1;  ///< b, or -1
     Mat3 hessian = Mat3::Zero();
+    Index column_dof = -1;  ///< c, or -1
 };
 
 /// m constraint rows over 3#V dofs, linearised as g(x + dx) = g(x) + J dx; each row's force
@@ -73,8 +76,9 @@ public:
     Index add_friction_row(const std::vector<std::pair<Index, double>>& entries, double violation,
                            Index normal_row, double mu);
     /// Records the second derivative of row `row` (see RowCurvature).
-    void add_curvature(Index row, Index node_dof, Index body_dof, const Mat3& hessian) {
-        m_curvature.push_back({row, node_dof, body_dof, hessian});
+    void add_curvature(Index row, Index node_dof, Index body_dof, const Mat3& hessian,
+                       Index column_dof = -1) {
+        m_curvature.push_back({row, node_dof, body_dof, hessian, column_dof});
     }
     /// Rows appended so far.
     [[nodiscard]] Index size() const { return static_cast<Index>(m_violation.size()); }

@@ -102,7 +102,7 @@ constraints::ConstraintSet limited_rows(const Binding& b, double max_correction,
 // and Newton finishes without further flips ("bindings at rest").
 class FreezingRows {
 public:
-    FreezingRows(simulation::ConstraintFunction rows, double settled, double creep, Index budget,
+    FreezingRows(solver::ConstraintFunction rows, double settled, double creep, Index budget,
                  std::string phase, const Logger& logger)
         : m_rows(std::move(rows)), m_settled(settled), m_creep(creep), m_budget(budget),
           m_phase(std::move(phase)), m_logger(logger) {}
@@ -134,7 +134,7 @@ public:
     }
 
 private:
-    simulation::ConstraintFunction m_rows;
+    solver::ConstraintFunction m_rows;
     double m_settled;
     double m_creep;
     Index m_budget;
@@ -250,7 +250,7 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
     // exact rows cannot absorb. Soft rows (springs of 10 mean diag K, or the penalty stiffness)
     // always have a solution; iterate them to their equilibrium, close to the target.
     const double approach_compliance = 1.0 / (100.0 * k_rest);
-    simulation::StaticOptions approach = options.solver;
+    solver::StaticOptions approach = options.solver;
     approach.relative_tolerance = std::max(options.solver.relative_tolerance, 1e-6);
     approach.violation_tolerance = 1e-3 * max_correction;
     // The approach binds the other way: every FE surface node slides onto the target surface,
@@ -328,7 +328,7 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
     logger.info("approach: the FE surface nodes slide onto the target (soft rows, compliance "
                 "{:.3e} m/N, at most {:.3e} m per row and step)",
                 approach_compliance, max_correction);
-    out.solve = simulation::solve_static(model, gravity, approach_rows, approach, logger);
+    out.solve = solver::solve_static(model, gravity, approach_rows, approach, logger);
     out.approach_iterations = out.solve.iterations;
     if (approach_cycles) logger.info("approach: re-binding cycles; ended after {} iterations", out.approach_iterations);
     {
@@ -343,7 +343,7 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
         FreezingRows exact_rows([&](const MatX3& x, const VecX&) { return reverse ? mesh_rows(x, c) : covered_rows(x, c); },
                                 1e-9 * diagonal_of(X), 1e-3 * max_correction,
                                 std::max<Index>(1, options.solver.max_iterations / 2), "exact", logger);
-        out.solve = simulation::solve_static(
+        out.solve = solver::solve_static(
             model, gravity, [&](const MatX3& x, const VecX& e) { return exact_rows(x, e); },
             options.solver, logger, from);
     }

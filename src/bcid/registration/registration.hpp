@@ -11,7 +11,7 @@
 #include <bcid/registration/force_identification.hpp>
 #include <bcid/registration/rigid_alignment.hpp>
 #include <bcid/registration/sharp_features.hpp>
-#include <bcid/simulation/static_solve.hpp>
+#include <bcid/solver/static_solve.hpp>
 
 #include <optional>
 #include <string>
@@ -70,13 +70,13 @@ struct RegistrationOptions {
     /// FE surface nodes that no control point binds near (none on their incident faces), as a
     /// target coarser than the FE surface leaves them, slide onto the target surface too.
     bool fill_uncovered_nodes = true;
-    simulation::StaticOptions solver;
+    solver::StaticOptions solver;
     RegionOptions regions;
 };
 
 /// Outcome of a registration.
 struct RegistrationResult {
-    simulation::StaticResult solve;
+    solver::StaticResult solve;
     std::optional<AlignmentResult> alignment;
     ControlPoints control_points;       ///< the target points used (aligned when align is set)
     Binding binding;                    ///< the final binding at equilibrium

@@ -1,8 +1,7 @@
 target_sources(bcid PRIVATE
     node_selection.cpp
-    fixed_constraints.cpp
     obstacles.cpp
+    prescribed_motion.cpp
     contact_constraints.cpp
-    static_solve.cpp
     direct_simulation.cpp
     paper_scenarios.cpp)

@@ -5,18 +5,33 @@
 #include <bcid/constraints/constraint_set.hpp>
 #include <bcid/simulation/obstacles.hpp>
 
+#include <array>
 #include <map>
 #include <tuple>
 #include <vector>
 
 namespace bcid::simulation {
 
-/// What a contact row joins: a surface node and either a fixed obstacle or a rigid body.
+/// What a contact row joins: a surface node (or a point on a surface face) and either a fixed
+/// obstacle or a rigid body.
 struct ContactPair {
-    Index node = 0;
+    Index node = 0;     ///< the surface node, or -1 - s for the face sample s
     int obstacle = -1;  ///< index into the obstacles, or -1
     int body = -1;      ///< index into the rigid bodies, or -1
 };
+
+/// A point on the surface between its nodes, x = sum_a weights[a] x_{nodes[a]}, that touches one
+/// obstacle: an obstacle smaller than the surface's triangles would slip between the nodes.
+struct ContactSample {
+    std::array<Index, 3> nodes{};
+    Vec3 weights = Vec3::Zero();  ///< barycentric, sum 1
+    int obstacle = 0;             ///< the obstacle it may touch
+};
+
+/// Samples on the edges and inside the faces (#F x 3 node indices) of a surface, on the
+/// barycentric grid of `level` divisions per edge (level - 1 per edge, each edge once, and the
+/// interior points of each face; none for level <= 1), for `obstacle`.
+std::vector<ContactSample> face_samples(const MatX3i& faces, int level, int obstacle);
 
 /// Contact rows and the pair behind each row (a contact with friction has three rows: its normal
 /// row, then two friction rows).
@@ -46,10 +61,15 @@ struct ContactGeometry {
     const std::vector<double>* obstacle_friction = nullptr;
     /// A frictional contact is anchored once its node is this close (m).
     double touch_distance = 0.0;
+    /// Added to the signed distance of the listed (node, obstacle) pairs in their rows (m): a
+    /// node that starts inside an obstacle is let out along the load path. Null: none.
+    const std::map<std::pair<Index, int>, double>* gap_offsets = nullptr;
+    /// Points between the surface nodes that touch one obstacle each. Null: nodes only.
+    const std::vector<ContactSample>* samples = nullptr;
 };
 
 /// One unilateral row per (surface node, obstacle or body) pair closer than `margin` (m):
-/// g = phi(x_i) with J = n^T on the node (and -n^T on the body's translation), so that lambda
+/// g = phi(x_i) (plus the pair's gap offset) with J = n^T on the node (and -n^T on the body's translation), so that lambda
 /// is the normal contact force (N) pushing the node out. `body_centers` (3 per body) are the
 /// bodies' current centres. With `anchors` and a positive friction coefficient, an anchored pair
 /// adds two friction rows g_k = t_k . (x_i - a) (t_1, t_2 an orthonormal tangent basis of the

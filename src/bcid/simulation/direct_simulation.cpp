@@ -5,16 +5,27 @@
 #include <bcid/core/error.hpp>
 #include <bcid/mesh/extract_boundary.hpp>
 #include <bcid/simulation/contact_constraints.hpp>
-#include <bcid/simulation/fixed_constraints.hpp>
+#include <bcid/constraints/fixed_constraints.hpp>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 
 namespace bcid::simulation {
 
 namespace {
 
+// Automatic load steps: no prescribed point travels more than this fraction of the mean surface
+// edge per step, and there are at most kMaxAutoSteps.
+constexpr double kAutoStepTravel = 0.25;
+// An obstacle of radius r (a sphere's, a box's smallest half extent) touches points spaced at
+// most r / kSamplesPerRadius on the surface (nodes, and samples between them where the
+// triangles are larger), so that it cannot slip between them; at most kMaxSampleLevel divisions
+// per edge.
+constexpr double kSamplesPerRadius = 2.0;
+constexpr int kMaxSampleLevel = 8;
+constexpr Index kMaxAutoSteps = 200;
 // Contact candidates: surface nodes closer than this fraction of the model size to an obstacle.
 // Rows are rebuilt every Newton iteration, so a node that moves closer joins the next one.
 constexpr double kDefaultMargin = 0.02;
@@ -23,19 +34,39 @@ constexpr double kTouchFraction = 1e-3;
 // A frictional contact slips when its tangential force is within this fraction of mu lambda_n.
 constexpr double kRimTolerance = 1e-6;
 
-FixedNodes select_fixed(const SimulationScene& scene, const MatX3& X, double tol) {
-    FixedNodes fixed;
+// The fixed nodes and, per node, the selector whose motion it follows (its first).
+struct SelectedFixed {
+    constraints::FixedNodes fixed;
+    std::vector<size_t> selector;  ///< per fixed node
+};
+
+SelectedFixed select_fixed(const SimulationScene& scene, const MatX3& X, double tol) {
+    std::vector<std::pair<Index, size_t>> picked;  // (node, selector)
     for (size_t s = 0; s < scene.fixed.size(); ++s) {
         const std::vector<Index> nodes = select_nodes(scene.fixed[s], X, tol);
         if (nodes.empty())
             fail("fixed[{}] ({}) selects no node of {}", s, describe(scene.fixed[s]), scene.mesh_source);
-        fixed.nodes.insert(fixed.nodes.end(), nodes.begin(), nodes.end());
+        for (const Index v : nodes) picked.emplace_back(v, s);
     }
-    std::sort(fixed.nodes.begin(), fixed.nodes.end());
-    fixed.nodes.erase(std::unique(fixed.nodes.begin(), fixed.nodes.end()), fixed.nodes.end());
-    fixed.targets.resize(static_cast<Index>(fixed.nodes.size()), 3);
-    for (size_t k = 0; k < fixed.nodes.size(); ++k) fixed.targets.row(static_cast<Index>(k)) = X.row(fixed.nodes[k]);
-    return fixed;
+    std::stable_sort(picked.begin(), picked.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    picked.erase(std::unique(picked.begin(), picked.end(), [](const auto& a, const auto& b) { return a.first == b.first; }),
+                 picked.end());
+    SelectedFixed out;
+    out.fixed.targets.resize(static_cast<Index>(picked.size()), 3);
+    for (size_t k = 0; k < picked.size(); ++k) {
+        out.fixed.nodes.push_back(picked[k].first);
+        out.selector.push_back(picked[k].second);
+        out.fixed.targets.row(static_cast<Index>(k)) = X.row(picked[k].first);
+    }
+    return out;
+}
+
+// Mean edge length of the boundary faces (m).
+double mean_edge(const MatX3& X, const MatX3i& faces) {
+    double sum = 0.0;
+    for (Index f = 0; f < faces.rows(); ++f)
+        for (int k = 0; k < 3; ++k) sum += (X.row(faces(f, k)) - X.row(faces(f, (k + 1) % 3))).norm();
+    return faces.rows() ? sum / static_cast<double>(3 * faces.rows()) : 0.0;
 }
 
 // Bilateral rows holding the locked translation axes of the rigid bodies at their start.
@@ -69,7 +100,15 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
     }
 
     SimulationResult out;
-    const FixedNodes fixed = select_fixed(scene, X, tol);
+    if (!scene.fixed_motion.empty() && scene.fixed_motion.size() != scene.fixed.size())
+        fail("{} fixed motions for {} fixed selectors", scene.fixed_motion.size(), scene.fixed.size());
+    if (!scene.obstacle_motion.empty() && scene.obstacle_motion.size() != scene.obstacles.size())
+        fail("{} obstacle motions for {} obstacles", scene.obstacle_motion.size(), scene.obstacles.size());
+    for (size_t k = 0; k < scene.fixed_motion.size(); ++k) check_motion(scene.fixed_motion[k], fmt::format("fixed[{}]", k));
+    for (size_t k = 0; k < scene.obstacle_motion.size(); ++k)
+        check_motion(scene.obstacle_motion[k], fmt::format("obstacles[{}]", k));
+    const SelectedFixed selected = select_fixed(scene, X, tol);
+    constraints::FixedNodes fixed = selected.fixed;
     const mesh::BoundarySurface boundary = mesh::extract_boundary(scene.mesh.tets, model.num_nodes());
     const std::vector<Index> surface(boundary.nodes.data(), boundary.nodes.data() + boundary.nodes.size());
     const Index n = model.num_dofs();
@@ -86,14 +125,80 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
             fail("rigid_bodies[{}]: the friction coefficient must be finite and non-negative, got {}", b,
                  scene.rigid_bodies[b].friction);
     const double margin = scene.contact_margin > 0.0 ? scene.contact_margin : kDefaultMargin * diagonal;
-    const ContactGeometry geometry{&surface, &scene.obstacles, &scene.rigid_bodies, num_dofs, n,
-                                   &scene.obstacle_friction, kTouchFraction * margin};
-    FrictionAnchors anchors;
-    logger.info("{}: {} nodes, {} tetrahedra, {} fixed nodes, {} obstacles, {} rigid bodies",
+    // The load path: at load factor t the obstacles and fixed nodes are moved by t of their
+    // motions, gravity is t g, and a node that starts inside an obstacle (by p0) has its gap
+    // offset by (1 - t) p0, so that it is let out gradually instead of in one Newton step.
+    const PrescribedMotion at_rest;
+    const auto obstacle_motion = [&](size_t o) -> const PrescribedMotion& {
+        return scene.obstacle_motion.empty() ? at_rest : scene.obstacle_motion[o];
+    };
+    const auto fixed_motion = [&](size_t k) -> const PrescribedMotion& {
+        return scene.fixed_motion.empty() ? at_rest : scene.fixed_motion[selected.selector[k]];
+    };
+    // Samples between the nodes for obstacles smaller than the surface's triangles.
+    double longest_edge = 0.0;
+    for (Index f = 0; f < boundary.faces.rows(); ++f)
+        for (int k = 0; k < 3; ++k)
+            longest_edge = std::max(longest_edge, (X.row(boundary.faces(f, k)) - X.row(boundary.faces(f, (k + 1) % 3))).norm());
+    std::vector<ContactSample> samples;
+    for (size_t o = 0; o < scene.obstacles.size(); ++o) {
+        const Obstacle& ob = scene.obstacles[o];
+        const double r = std::holds_alternative<SphereObstacle>(ob) ? std::get<SphereObstacle>(ob).radius
+                         : std::holds_alternative<BoxObstacle>(ob) ? std::get<BoxObstacle>(ob).half_extents.minCoeff()
+                                                                   : 0.0;
+        if (!(r > 0.0)) continue;
+        const int level = static_cast<int>(std::min<double>(kMaxSampleLevel, std::ceil(kSamplesPerRadius * longest_edge / r)));
+        const std::vector<ContactSample> more = face_samples(boundary.faces, level, static_cast<int>(o));
+        samples.insert(samples.end(), more.begin(), more.end());
+    }
+    std::map<std::pair<Index, int>, double> penetration_at_rest, gap_offsets;
+    double travel = 0.0;
+    for (size_t o = 0; o < scene.obstacles.size(); ++o) {
+        for (const Index v : surface) {
+            const double phi = signed_distance(scene.obstacles[o], X.row(v)).distance;
+            if (phi < 0.0) penetration_at_rest[{v, static_cast<int>(o)}] = -phi;
+            travel = std::max(travel, -phi);
+        }
+        for (size_t k = 0; k < samples.size(); ++k) {
+            if (samples[k].obstacle != static_cast<int>(o)) continue;
+            Vec3 x = Vec3::Zero();
+            for (int a = 0; a < 3; ++a) x += samples[k].weights[a] * Vec3(X.row(samples[k].nodes[static_cast<size_t>(a)]));
+            const double phi = signed_distance(scene.obstacles[o], x).distance;
+            if (phi < 0.0) penetration_at_rest[{-1 - static_cast<Index>(k), static_cast<int>(o)}] = -phi;
+            travel = std::max(travel, -phi);
+        }
+        const PrescribedMotion& m = obstacle_motion(o);
+        travel = std::max(travel, m.path_length(reference_point(scene.obstacles[o])) +
+                                      std::abs(m.angle_deg) * 3.14159265358979323846 / 180.0 *
+                                          obstacle_radius(scene.obstacles[o]));
+    }
+    for (size_t k = 0; k < fixed.nodes.size(); ++k)
+        travel = std::max(travel, fixed_motion(k).path_length(X.row(fixed.nodes[k])));
+    const double step_travel = kAutoStepTravel * mean_edge(X, boundary.faces);
+    const Index steps = scene.load_steps > 0 ? scene.load_steps
+                        : travel > 0.0 ? std::clamp<Index>(static_cast<Index>(std::ceil(travel / step_travel)), 1, kMaxAutoSteps)
+                                       : 1;
+    std::vector<Obstacle> obstacles = scene.obstacles;
+    const auto set_load = [&](double t) {
+        for (size_t o = 0; o < obstacles.size(); ++o) obstacles[o] = moved(scene.obstacles[o], obstacle_motion(o), t);
+        for (size_t k = 0; k < fixed.nodes.size(); ++k)
+            fixed.targets.row(static_cast<Index>(k)) = fixed_motion(k).apply(X.row(fixed.nodes[k]), t).transpose();
+        for (const auto& [pair, p0] : penetration_at_rest) gap_offsets[pair] = (1.0 - t) * p0;
+    };
+    const ContactGeometry geometry{&surface, &obstacles, &scene.rigid_bodies, num_dofs, n,
+                                   &scene.obstacle_friction, kTouchFraction * margin, &gap_offsets,
+                                   samples.empty() ? nullptr : &samples};
+    FrictionAnchors anchors, committed_anchors;
+    logger.info("{}: {} nodes, {} tetrahedra, {} fixed nodes, {} obstacles, {} rigid bodies{}{}",
                 scene.mesh_source, model.num_nodes(), scene.mesh.num_tets(), fixed.nodes.size(),
-                scene.obstacles.size(), nb);
+                scene.obstacles.size(), nb, steps > 1 ? fmt::format(", {} load steps", steps) : "",
+                samples.empty() ? "" : fmt::format(", {} contact points between the surface nodes", samples.size()));
+    if (!penetration_at_rest.empty())
+        logger.info("{} surface nodes start inside an obstacle (by up to {:.3e} m): let out along the load path",
+                    penetration_at_rest.size(), std::max_element(penetration_at_rest.begin(), penetration_at_rest.end(),
+                                                                 [](const auto& a, const auto& b) { return a.second < b.second; })->second);
 
-    ExtraDofs extra;
+    solver::ExtraDofs extra;
     extra.initial.resize(3 * nb);
     extra.external_forces.resize(3 * nb);
     extra.proximal_stiffness = VecX::Constant(3 * nb, scene.body_proximal_stiffness);
@@ -105,15 +210,32 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
     std::vector<ContactPair> pairs;  // of the latest contact rows, for the outputs
     Index fixed_rows = 0;
     const auto rows = [&](const MatX3& x, const VecX& centers) {
-        const constraints::ConstraintSet fixed_set = fixed_node_constraints(fixed, x, num_dofs);
+        const constraints::ConstraintSet fixed_set = constraints::fixed_node_constraints(fixed, x, num_dofs);
         fixed_rows = fixed_set.size();
         ContactRows contact = contact_constraints(geometry, x, centers, margin, &anchors);
         pairs = std::move(contact.pairs);
         return concatenate(concatenate(fixed_set, contact.rows), body_locks(scene, centers, num_dofs, n));
     };
     const VecX f_ext = model.gravity_forces(scene.gravity);
-    out.solve = solve_static(model, f_ext, rows, scene.solver, logger, {}, extra);
+    const solver::LoadSolve solve_at = [&](double t, const MatX3& from, const VecX& from_extra) {
+        set_load(t);
+        anchors = committed_anchors;  // a failed attempt leaves no anchors behind
+        solver::ExtraDofs e = extra;
+        e.initial = from_extra;
+        e.external_forces = t * extra.external_forces;
+        return solver::solve_static(model, t * f_ext, rows, scene.solver, logger, from, e);
+    };
+    const solver::ContinuationResult path = solver::solve_continuation(
+        solve_at, X, extra.initial, {steps, scene.max_step_halvings}, logger,
+        [&](double, const solver::StaticResult&) { committed_anchors = anchors; });
+    out.solve = path.last;
+    if (!path.converged && path.attempts.size() > 1) out.solve.message = path.message;
+    out.load_steps = path.attempts;
+    out.total_iterations = path.total_iterations;
+    out.load_factor = path.load_factor;
+    set_load(path.converged ? 1.0 : path.attempts.back().load_factor);
     rows(out.solve.positions, out.solve.extra);  // the pairs of the final rows
+    out.obstacles = obstacles;
 
     out.displacement = out.solve.displacements;
     out.von_mises = model.von_mises_stress(out.solve.displacements);
@@ -122,14 +244,17 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
     out.fixed_force = MatX3::Zero(model.num_nodes(), 3);
     out.contact_force = MatX3::Zero(model.num_nodes(), 3);
     out.friction_force = MatX3::Zero(model.num_nodes(), 3);
+    out.obstacle_forces.assign(scene.obstacles.size(), Vec3::Zero());
     const constraints::ConstraintSet& set = out.solve.constraints;
     const VecX& lambda = out.solve.lambda;
     for (Index r = 0; r < set.size(); ++r) {
         const bool is_contact = r >= fixed_rows && r < fixed_rows + static_cast<Index>(pairs.size());
         const auto kind = set.kinds[static_cast<size_t>(r)];
         if (is_contact && kind == constraints::ConstraintKind::Unilateral && lambda[r] > 0.0) ++out.contacts;
+        const int obstacle = is_contact ? pairs[static_cast<size_t>(r - fixed_rows)].obstacle : -1;
         for (SparseRowMatrix::InnerIterator it(set.jacobian, r); it; ++it) {
             if (it.col() >= n) continue;
+            if (obstacle >= 0) out.obstacle_forces[static_cast<size_t>(obstacle)][it.col() % 3] += it.value() * lambda[r];
             MatX3& target = is_contact ? out.contact_force : out.fixed_force;
             target(it.col() / 3, it.col() % 3) += it.value() * lambda[r];
             if (kind == constraints::ConstraintKind::Friction)

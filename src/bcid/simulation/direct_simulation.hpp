@@ -8,7 +8,9 @@
 #include <bcid/mesh/tet_mesh.hpp>
 #include <bcid/simulation/node_selection.hpp>
 #include <bcid/simulation/obstacles.hpp>
-#include <bcid/simulation/static_solve.hpp>
+#include <bcid/simulation/prescribed_motion.hpp>
+#include <bcid/solver/continuation.hpp>
+#include <bcid/solver/static_solve.hpp>
 
 #include <string>
 #include <vector>
@@ -22,8 +24,13 @@ struct SimulationScene {
     fem::Material material;
     Vec3 gravity = Vec3(0.0, -9.81, 0.0);
     std::vector<NodeSelector> fixed;   ///< each selector must select at least one node
+    /// Motion of each fixed selector's nodes along the load path (empty: every fixed node held
+    /// at rest; else one per selector). A node selected twice follows its first selector.
+    std::vector<PrescribedMotion> fixed_motion;
     double selection_tolerance = 0.0;  ///< m; <= 0: 1e-9 of the bounding-box diagonal
-    std::vector<Obstacle> obstacles;   ///< fixed rigid obstacles
+    std::vector<Obstacle> obstacles;   ///< rigid obstacles, at rest (t = 0)
+    /// Motion of each obstacle along the load path (empty: all fixed; else one per obstacle).
+    std::vector<PrescribedMotion> obstacle_motion;
     /// Coulomb friction coefficient per obstacle (empty: all frictionless); rigid bodies carry
     /// their own (RigidBox::friction).
     std::vector<double> obstacle_friction;
@@ -33,7 +40,14 @@ struct SimulationScene {
     double contact_margin = 0.0;
     /// Proximal stiffness of the rigid bodies (N/m, see ExtraDofs); <= 0: 1e-3 of mean diag K.
     double body_proximal_stiffness = 0.0;
-    StaticOptions solver;
+    /// Load steps: gravity, the prescribed motions and the release of nodes that start inside an
+    /// obstacle are ramped linearly over this many equal steps (each halved when it does not
+    /// converge). 0: automatic, one step when nothing moves and nothing starts inside an
+    /// obstacle, otherwise enough that no prescribed point travels more than a quarter of the
+    /// mean surface edge per step.
+    Index load_steps = 0;
+    Index max_step_halvings = 6;  ///< see solver::ContinuationOptions
+    solver::StaticOptions solver;
 };
 
 /// Constraint kind per node in outputs.
@@ -52,7 +66,12 @@ struct RigidBodyState {
 
 /// Results of a direct simulation.
 struct SimulationResult {
-    StaticResult solve;
+    solver::StaticResult solve;         ///< the last load step's solve
+    std::vector<solver::ContinuationRecord> load_steps;  ///< every attempted load step
+    Index total_iterations = 0;         ///< Newton iterations over all load steps
+    double load_factor = 0.0;           ///< the last load factor reached (1: the whole load)
+    std::vector<Obstacle> obstacles;    ///< the obstacles where the last step left them
+    std::vector<Vec3> obstacle_forces;  ///< (#obstacles) total contact force on the mesh (N)
     MatX3 displacement;                 ///< (#V x 3) m
     fem::VonMisesField von_mises;       ///< Pa
     MatX3 fixed_force;                  ///< (#V x 3) reactions of fixed nodes (N)

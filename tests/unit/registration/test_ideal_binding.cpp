@@ -69,8 +69,8 @@ MatX3 corotational_solve(const simulation::SimulationScene& s, const std::vector
                                  constraints::ConstraintKind::Bilateral);
         return builder.build();
     };
-    const simulation::StaticResult result =
-        simulation::solve_static(model, model.gravity_forces(s.gravity), row_set, s.solver);
+    const solver::StaticResult result =
+        solver::solve_static(model, model.gravity_forces(s.gravity), row_set, s.solver);
     EXPECT_TRUE(result.converged) << result.message;
     return result.displacements;
 }

@@ -1,5 +1,4 @@
 target_sources(bcid_tests PRIVATE
-    test_static_solve.cpp
     test_node_selection.cpp
     test_direct_simulation.cpp
     test_obstacles.cpp

@@ -1,11 +1,11 @@
 // Fixed-node constraint rows.
-#include <bcid/simulation/fixed_constraints.hpp>
+#include <bcid/constraints/fixed_constraints.hpp>
 
-namespace bcid::simulation {
+namespace bcid::constraints {
 
-constraints::ConstraintSet fixed_node_constraints(const FixedNodes& fixed, const MatX3& positions,
-                                                  Index num_dofs) {
-    constraints::ConstraintSetBuilder builder(num_dofs > 0 ? num_dofs : 3 * positions.rows());
+ConstraintSet fixed_node_constraints(const FixedNodes& fixed, const MatX3& positions,
+                                     Index num_dofs) {
+    ConstraintSetBuilder builder(num_dofs > 0 ? num_dofs : 3 * positions.rows());
     for (size_t k = 0; k < fixed.nodes.size(); ++k) {
         const Index i = fixed.nodes[k];
         for (int axis = 0; axis < 3; ++axis)
@@ -16,4 +16,4 @@ constraints::ConstraintSet fixed_node_constraints(const FixedNodes& fixed, const
     return builder.build();
 }
 
-}  // namespace bcid::simulation
+}  // namespace bcid::constraints

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-namespace bcid::simulation {
+namespace bcid::solver {
 
 /// Options of the Newton solve.
 struct StaticOptions {
@@ -93,4 +93,4 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
 /// max(0, -g) on unilateral rows (plus |g| where lambda > 0), in m.
 double max_violation(const constraints::ConstraintSet& set, const VecX& lambda);
 
-}  // namespace bcid::simulation
+}  // namespace bcid::solver

@@ -6,7 +6,7 @@
 
 #include <vector>
 
-namespace bcid::simulation {
+namespace bcid::constraints {
 
 /// Nodes held at target positions (m).
 struct FixedNodes {
@@ -16,7 +16,7 @@ struct FixedNodes {
 
 /// Three bilateral rows (x, y, z) per fixed node, g = x_i - target_i (m); lambda is the
 /// reaction force (N) along each axis. The rows have `num_dofs` columns (<= 0: 3#V).
-constraints::ConstraintSet fixed_node_constraints(const FixedNodes& fixed, const MatX3& positions,
-                                                  Index num_dofs = 0);
+ConstraintSet fixed_node_constraints(const FixedNodes& fixed, const MatX3& positions,
+                                     Index num_dofs = 0);
 
-}  // namespace bcid::simulation
+}  // namespace bcid::constraints

@@ -1,9 +1,9 @@
-#include <bcid/simulation/static_solve.hpp>
+#include <bcid/solver/static_solve.hpp>
 
 #include <bcid/constraints/constraint_solver.hpp>
 #include <bcid/mesh/beam_mesh.hpp>
 #include <bcid/mesh/extract_boundary.hpp>
-#include <bcid/simulation/fixed_constraints.hpp>
+#include <bcid/constraints/fixed_constraints.hpp>
 
 #include <gtest/gtest.h>
 
@@ -12,7 +12,10 @@
 
 #include "support/tiny_meshes.hpp"
 
-namespace bcid::simulation {
+namespace bcid::solver {
+using constraints::FixedNodes;
+using constraints::fixed_node_constraints;
+
 namespace {
 
 constexpr double kPatchTol = 1e-10;
@@ -209,4 +212,4 @@ TEST(StaticSolve, BeamsConvergeTowardsEulerBernoulliUnderRefinement) {
 }
 
 }  // namespace
-}  // namespace bcid::simulation
+}  // namespace bcid::solver

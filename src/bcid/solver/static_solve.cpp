@@ -1,5 +1,5 @@
 // Newton iteration with the Schur-complement constrained step.
-#include <bcid/simulation/static_solve.hpp>
+#include <bcid/solver/static_solve.hpp>
 
 #include <bcid/core/error.hpp>
 
@@ -8,7 +8,7 @@
 #include <limits>
 #include <vector>
 
-namespace bcid::simulation {
+namespace bcid::solver {
 
 double max_violation(const constraints::ConstraintSet& set, const VecX& lambda) {
     double worst = 0.0;
@@ -165,6 +165,10 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
                 for (int i = 0; i < 3; ++i)
                     for (int j = 0; j < 3; ++j) {
                         const double v = -l * c.hessian(i, j);
+                        if (c.column_dof >= 0) {
+                            K.coeffRef(c.node_dof + i, c.column_dof + j) += v;
+                            continue;
+                        }
                         K.coeffRef(c.node_dof + i, c.node_dof + j) += v;
                         if (c.body_dof < 0) continue;
                         K.coeffRef(c.node_dof + i, c.body_dof + j) -= v;
@@ -238,4 +242,4 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
     return result;
 }
 
-}  // namespace bcid::simulation
+}  // namespace bcid::solver

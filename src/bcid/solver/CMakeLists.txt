@@ -1,0 +1,3 @@
+target_sources(bcid PRIVATE
+    static_solve.cpp
+    continuation.cpp)

@@ -1,0 +1,2 @@
+target_sources(bcid_tests PRIVATE
+    test_static_solve.cpp)
