@@ -28,6 +28,8 @@ include(bcid_warnings)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel FiltersCore IOXML IOLegacy IOGeometry IOPLY IOImage)
 find_package(TBB REQUIRED)
+# Header-only k-d tree (BSD) behind geometry::PointTree; used privately, not needed downstream.
+find_package(nanoflann REQUIRED)
 if(BCID_WITH_CHOLMOD)
     find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
     find_library(CHOLMOD_LIBRARY cholmod REQUIRED)

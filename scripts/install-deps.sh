@@ -9,6 +9,7 @@ packages=(
   libsuitesparse-dev liblapack-dev  # CHOLMOD sparse Cholesky (BCID_WITH_CHOLMOD; GPL supernodal module), LAPACK
   libopenblas0-serial      # optimised single-threaded BLAS for CHOLMOD's supernodal factorisation
   libtbb-dev               # threads for batch queries
+  libnanoflann-dev         # header-only k-d tree: nearest neighbours of point-cloud targets (BSD)
   libfmt-dev libspdlog-dev # formatting and logging
   nlohmann-json3-dev libcli11-dev  # configuration files and command line
   libvtk9-dev              # .vtu/.vtk/.vtp/.stl/.obj/.ply I/O (BSD)

@@ -5,4 +5,5 @@ target_sources(bcid PRIVATE
     pn_triangle.cpp
     bvh.cpp
     closest_point.cpp
-    pn_surface.cpp)
+    pn_surface.cpp
+    point_tree.cpp)

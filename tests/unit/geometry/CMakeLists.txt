@@ -7,4 +7,5 @@ target_sources(bcid_tests PRIVATE
     test_pn_triangle.cpp
     test_closest_point.cpp
     test_pn_surface.cpp
-    test_pn_creases.cpp)
+    test_pn_creases.cpp
+    test_point_tree.cpp)
