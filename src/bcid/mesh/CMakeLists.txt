@@ -3,5 +3,6 @@ target_sources(bcid PRIVATE
     surface_mesh.cpp
     extract_boundary.cpp
     mesh_quality.cpp
-    beam_mesh.cpp)
+    beam_mesh.cpp
+    merge_vertices.cpp)
 add_subdirectory(io)

@@ -3,5 +3,6 @@ target_sources(bcid_tests PRIVATE
     test_surface_mesh.cpp
     test_extract_boundary.cpp
     test_mesh_quality.cpp
-    test_beam_mesh.cpp)
+    test_beam_mesh.cpp
+    test_merge_vertices.cpp)
 add_subdirectory(io)

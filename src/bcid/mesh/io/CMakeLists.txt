@@ -2,6 +2,7 @@ target_sources(bcid PRIVATE
     read_mesh.cpp
     read_arrays.cpp
     read_surface.cpp
+    vtk_poly_reader.cpp
     write_mesh.cpp
     write_surface.cpp
     file_access.cpp

@@ -1,0 +1,110 @@
+// Reading polygonal files through VTK's readers, with polygons and strips triangulated.
+#include "vtk_poly_reader.hpp"
+
+#include "file_access.hpp"
+#include "vtk_convert.hpp"
+
+#include <bcid/core/error.hpp>
+
+#include <vtkAlgorithm.h>
+#include <vtkCellArray.h>
+#include <vtkOBJReader.h>
+#include <vtkPLYReader.h>
+#include <vtkPointData.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataReader.h>
+#include <vtkSTLReader.h>
+#include <vtkTriangleFilter.h>
+#include <vtkXMLPolyDataReader.h>
+
+namespace bcid::mesh::io::detail {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Runs `reader` and triangulates its polygons and strips; vertices and lines are dropped, the
+// points (and their order) are kept as the reader gave them.
+vtkSmartPointer<vtkPolyData> read_and_triangulate(vtkAlgorithm* reader, const std::string& source) {
+    VtkErrorCapture capture;
+    capture.watch(reader);
+    reader->Update();
+    capture.throw_if_failed(reader, source, "cannot read the surface file");
+    vtkPolyData* input = vtkPolyData::SafeDownCast(reader->GetOutputDataObject(0));
+    if (input == nullptr || input->GetNumberOfPoints() == 0)
+        fail("{}: the file holds no points (not a surface file, or empty)", source);
+    auto triangulate = vtkSmartPointer<vtkTriangleFilter>::New();
+    capture.watch(triangulate);
+    triangulate->SetInputData(input);
+    triangulate->PassVertsOff();
+    triangulate->PassLinesOff();
+    triangulate->Update();
+    capture.throw_if_failed(triangulate, source, "cannot triangulate the surface");
+    // vtkTriangleFilter passes the input points through unchanged, unused ones included.
+    return triangulate->GetOutput();
+}
+
+template <typename Reader>
+vtkSmartPointer<Reader> make_reader(const std::string& source) {
+    auto reader = vtkSmartPointer<Reader>::New();
+    reader->SetFileName(source.c_str());
+    return reader;
+}
+
+}  // namespace
+
+bool is_poly_data_extension(const std::string& lower_extension) {
+    return lower_extension == ".stl" || lower_extension == ".obj" || lower_extension == ".ply" ||
+           lower_extension == ".vtp" || lower_extension == ".vtk";
+}
+
+vtkSmartPointer<vtkPolyData> read_poly_data(const fs::path& path) {
+    const std::string ext = lower_extension(path);
+    const std::string source = path.string();
+    vtkSmartPointer<vtkAlgorithm> reader;
+    if (ext == ".stl") {
+        auto stl = make_reader<vtkSTLReader>(source);
+        stl->MergingOn();  // STL stores each triangle's corners separately
+        reader = stl;
+    } else if (ext == ".obj") {
+        reader = make_reader<vtkOBJReader>(source);
+    } else if (ext == ".ply") {
+        reader = make_reader<vtkPLYReader>(source);
+    } else if (ext == ".vtp") {
+        reader = make_reader<vtkXMLPolyDataReader>(source);
+    } else if (ext == ".vtk") {
+        reader = make_reader<vtkPolyDataReader>(source);
+    } else {
+        fail("{}: unknown surface extension '{}' (supported: .stl, .obj, .ply, .vtp, .vtk)", source,
+             ext);
+    }
+    require_readable_file(path);
+    return read_and_triangulate(reader, source);
+}
+
+MatX3i poly_triangles(vtkPolyData* poly, const std::string& source) {
+    const vtkIdType nv = poly->GetNumberOfPoints();
+    vtkCellArray* polys = poly->GetPolys();
+    MatX3i faces(polys->GetNumberOfCells(), 3);
+    Index f = 0;
+    vtkIdType npts = 0;
+    const vtkIdType* pts = nullptr;
+    for (polys->InitTraversal(); polys->GetNextCell(npts, pts); ++f) {
+        if (npts != 3) fail("{}: polygon {} has {} vertices after triangulation", source, f, npts);
+        for (int a = 0; a < 3; ++a) {
+            if (pts[a] < 0 || pts[a] >= nv)
+                fail("{}: triangle {} refers to vertex {}, outside 0..{}", source, f, pts[a],
+                     nv - 1);
+            faces(f, a) = static_cast<int>(pts[a]);
+        }
+    }
+    return faces;
+}
+
+bool obj_corners_split(vtkPolyData* poly, const std::string& lower_extension) {
+    vtkPointData* data = poly->GetPointData();
+    return lower_extension == ".obj" &&
+           (data->GetNormals() != nullptr || data->GetTCoords() != nullptr);
+}
+
+}  // namespace bcid::mesh::io::detail
