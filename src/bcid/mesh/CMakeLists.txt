@@ -4,5 +4,6 @@ target_sources(bcid PRIVATE
     extract_boundary.cpp
     mesh_quality.cpp
     beam_mesh.cpp
-    merge_vertices.cpp)
+    merge_vertices.cpp
+    repair_surface.cpp)
 add_subdirectory(io)
