@@ -2,6 +2,8 @@ target_sources(bcid PRIVATE
     read_mesh.cpp
     read_arrays.cpp
     read_surface.cpp
+    read_target.cpp
+    point_table.cpp
     vtk_poly_reader.cpp
     write_mesh.cpp
     write_surface.cpp

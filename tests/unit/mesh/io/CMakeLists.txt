@@ -4,6 +4,7 @@ target_sources(bcid_tests PRIVATE
     test_read_surface.cpp
     test_write_mesh.cpp
     test_write_surface.cpp
-    test_read_arrays.cpp)
+    test_read_arrays.cpp
+    test_read_target.cpp)
 # The tests read written files back with VTK itself, independently of bcid's readers.
 target_link_libraries(bcid_tests PRIVATE ${VTK_LIBRARIES})
