@@ -6,4 +6,5 @@ target_sources(bcid PRIVATE
     bvh.cpp
     closest_point.cpp
     pn_surface.cpp
-    point_tree.cpp)
+    point_tree.cpp
+    point_normals.cpp)

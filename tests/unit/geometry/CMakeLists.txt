@@ -8,4 +8,5 @@ target_sources(bcid_tests PRIVATE
     test_closest_point.cpp
     test_pn_surface.cpp
     test_pn_creases.cpp
-    test_point_tree.cpp)
+    test_point_tree.cpp
+    test_point_normals.cpp)
