@@ -16,3 +16,8 @@ foreach(suite Evaluate EvaluateBadInput)
                      --bcid $<TARGET_FILE:bcid_cli> --source ${PROJECT_SOURCE_DIR} ${suite})
     set_tests_properties(cli.evaluate.${suite} PROPERTIES TIMEOUT 300)
 endforeach()
+# The generator of imperfect targets for the robustness benchmark (needs no bcid binary).
+add_test(NAME cli.imperfect_target
+         COMMAND ${BCID_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_imperfect_target.py
+                 --source ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.imperfect_target PROPERTIES TIMEOUT 300)
