@@ -5,6 +5,7 @@ target_sources(bcid PRIVATE
     pn_triangle.cpp
     bvh.cpp
     closest_point.cpp
+    point_feature_distance.cpp
     pn_surface.cpp
     point_tree.cpp
     point_normals.cpp)

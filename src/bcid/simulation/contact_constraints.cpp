@@ -1,7 +1,11 @@
 // Node-to-obstacle and node-to-rigid-body contact rows.
 #include <bcid/simulation/contact_constraints.hpp>
 
+#include <bcid/geometry/closest_point.hpp>
+#include <bcid/geometry/point_feature_distance.hpp>
+
 #include <algorithm>
+#include <set>
 
 namespace bcid::simulation {
 
@@ -13,9 +17,10 @@ BoxObstacle body_at(const RigidBox& body, const Vec3& center) {
 
 namespace {
 
-Vec3 sample_position(const ContactSample& s, const MatX3& positions) {
+Vec3 point_position(const ContactPair& p, const MatX3& positions) {
+    if (p.node >= 0) return positions.row(p.node);
     Vec3 x = Vec3::Zero();
-    for (int a = 0; a < 3; ++a) x += s.weights[a] * Vec3(positions.row(s.nodes[static_cast<size_t>(a)]));
+    for (int a = 0; a < 3; ++a) x += p.weights[a] * Vec3(positions.row(p.nodes[static_cast<size_t>(a)]));
     return x;
 }
 
@@ -30,12 +35,57 @@ void for_each_pair(const ContactGeometry& g, const MatX3& positions, const VecX&
             visit(ContactPair{node, -1, static_cast<int>(b)}, signed_distance(box, x));
         }
     }
-    if (!g.samples) return;
-    for (size_t k = 0; k < g.samples->size(); ++k) {
-        const ContactSample& s = (*g.samples)[k];
-        visit(ContactPair{-1 - static_cast<Index>(k), s.obstacle, -1},
-              signed_distance((*g.obstacles)[static_cast<size_t>(s.obstacle)], sample_position(s, positions)));
+    const Index num_samples = g.samples ? static_cast<Index>(g.samples->size()) : 0;
+    for (Index k = 0; k < num_samples; ++k) {
+        const ContactSample& s = (*g.samples)[static_cast<size_t>(k)];
+        ContactPair p{-1 - k, s.obstacle, -1, s.nodes, s.weights};
+        visit(p, signed_distance((*g.obstacles)[static_cast<size_t>(s.obstacle)], point_position(p, positions)));
     }
+    if (!g.faces || !g.nearest_point_spheres) return;
+    // Keys after the samples': faces, then edges (a, b) as a * #V + b.
+    const Index num_faces = g.faces->rows(), num_nodes = positions.rows();
+    for (const int o : *g.nearest_point_spheres) {
+        const Vec3 c = std::get<SphereObstacle>((*g.obstacles)[static_cast<size_t>(o)]).center;
+        std::set<std::pair<Index, Index>> edges;
+        for (Index f = 0; f < num_faces; ++f) {
+            const std::array<Index, 3> v{(*g.faces)(f, 0), (*g.faces)(f, 1), (*g.faces)(f, 2)};
+            const geometry::TriangleClosestPoint cp = geometry::closest_point_on_triangle(
+                c, positions.row(v[0]), positions.row(v[1]), positions.row(v[2]));
+            const int zeros = (cp.barycentric.array() == 0.0).count();
+            if (zeros >= 2) continue;  // a vertex: its node's row
+            ContactPair p{-1 - num_samples - f, o, -1, v, cp.barycentric};
+            if (zeros == 1) {
+                int k = 0;
+                cp.barycentric.minCoeff(&k);
+                const Index a = std::min(v[static_cast<size_t>((k + 1) % 3)], v[static_cast<size_t>((k + 2) % 3)]);
+                const Index b = std::max(v[static_cast<size_t>((k + 1) % 3)], v[static_cast<size_t>((k + 2) % 3)]);
+                if (!edges.insert({a, b}).second) continue;  // the same point, from the other face
+                p.node = -1 - num_samples - num_faces - (a * num_nodes + b);
+            }
+            visit(p, signed_distance((*g.obstacles)[static_cast<size_t>(o)], cp.point));
+        }
+    }
+}
+
+// The curvature of a sphere's contact row at a point between the nodes: the Hessian of the
+// centre's distance to the face's plane (a point inside a face) or to the edge's line (a point on
+// an edge), which is the row's own second derivative there (the point slides as the nodes move).
+void add_sphere_feature_curvature(constraints::ConstraintSetBuilder& builder, Index row, const ContactPair& pair,
+                                  const MatX3& positions, const Vec3& center) {
+    std::array<Index, 3> nodes{};
+    int count = 0;
+    for (int a = 0; a < 3; ++a)
+        if (pair.weights[a] != 0.0) nodes[static_cast<size_t>(count++)] = pair.nodes[static_cast<size_t>(a)];
+    const auto add = [&](const auto& hessian, int n) {
+        for (int a = 0; a < n; ++a)
+            for (int b = 0; b < n; ++b)
+                builder.add_curvature(row, 3 * nodes[static_cast<size_t>(a)], -1, hessian.template block<3, 3>(3 * a, 3 * b),
+                                      3 * nodes[static_cast<size_t>(b)]);
+    };
+    if (count == 3)
+        add(geometry::point_plane_distance(center, positions.row(nodes[0]), positions.row(nodes[1]), positions.row(nodes[2])).hessian, 3);
+    else if (count == 2)
+        add(geometry::point_line_distance(center, positions.row(nodes[0]), positions.row(nodes[1])).hessian, 2);
 }
 
 }  // namespace
@@ -79,35 +129,26 @@ ContactRows contact_constraints(const ContactGeometry& geometry, const MatX3& po
         if (pair.node >= 0) {
             for (int a = 0; a < 3; ++a) entries.emplace_back(3 * pair.node + a, direction[a]);
         } else {
-            const ContactSample& s = (*geometry.samples)[static_cast<size_t>(-1 - pair.node)];
             for (int v = 0; v < 3; ++v)
-                for (int a = 0; a < 3; ++a)
-                    entries.emplace_back(3 * s.nodes[static_cast<size_t>(v)] + a, s.weights[v] * direction[a]);
+                if (pair.weights[v] != 0.0)
+                    for (int a = 0; a < 3; ++a)
+                        entries.emplace_back(3 * pair.nodes[static_cast<size_t>(v)] + a, pair.weights[v] * direction[a]);
         }
         if (pair.body >= 0)
             for (int a = 0; a < 3; ++a)
                 entries.emplace_back(geometry.body_dof_offset + 3 * pair.body + a, -direction[a]);
         return entries;
     };
-    for_each_pair(geometry, positions, body_centers, [&](const ContactPair& pair, const SignedDistance& phi) {
-        SignedDistance d = phi;
-        if (geometry.gap_offsets && pair.obstacle >= 0) {
-            const auto offset = geometry.gap_offsets->find({pair.node, pair.obstacle});
-            if (offset != geometry.gap_offsets->end()) d.distance += offset->second;
-        }
+    for_each_pair(geometry, positions, body_centers, [&](const ContactPair& pair, const SignedDistance& d) {
         if (d.distance >= margin) return;
         const Index normal_row = builder.add_row(row_entries(pair, d.normal), d.distance,
                                                  constraints::ConstraintKind::Unilateral);
         if (d.hessian.cwiseAbs().maxCoeff() > 0.0 && pair.node >= 0) {
             builder.add_curvature(normal_row, 3 * pair.node,
                                   pair.body >= 0 ? geometry.body_dof_offset + 3 * pair.body : -1, d.hessian);
-        } else if (d.hessian.cwiseAbs().maxCoeff() > 0.0) {
-            const ContactSample& s = (*geometry.samples)[static_cast<size_t>(-1 - pair.node)];
-            for (int a = 0; a < 3; ++a)
-                for (int b = 0; b < 3; ++b)
-                    if (s.weights[a] * s.weights[b] != 0.0)
-                        builder.add_curvature(normal_row, 3 * s.nodes[static_cast<size_t>(a)], -1,
-                                              s.weights[a] * s.weights[b] * d.hessian, 3 * s.nodes[static_cast<size_t>(b)]);
+        } else if (pair.obstacle >= 0 && std::holds_alternative<SphereObstacle>((*geometry.obstacles)[static_cast<size_t>(pair.obstacle)])) {
+            add_sphere_feature_curvature(builder, normal_row, pair, positions,
+                                         std::get<SphereObstacle>((*geometry.obstacles)[static_cast<size_t>(pair.obstacle)]).center);
         }
         out.pairs.push_back(pair);
         const double mu = pair.body >= 0 ? (*geometry.bodies)[static_cast<size_t>(pair.body)].friction
@@ -115,14 +156,13 @@ ContactRows contact_constraints(const ContactGeometry& geometry, const MatX3& po
                               ? (*geometry.obstacle_friction)[static_cast<size_t>(pair.obstacle)]
                               : 0.0;
         if (!anchors || !(mu > 0.0)) return;
-        const Vec3 x = pair.node >= 0 ? Vec3(positions.row(pair.node))
-                                      : sample_position((*geometry.samples)[static_cast<size_t>(-1 - pair.node)], positions);
+        const Vec3 x = point_position(pair, positions);
         const Vec3 center = pair.body >= 0 ? Vec3(body_centers.segment<3>(3 * pair.body)) : Vec3::Zero();
         const auto key = std::make_tuple(pair.node, pair.obstacle, pair.body);
         auto found = anchors->points.find(key);
         if (found == anchors->points.end()) {
             if (d.distance > geometry.touch_distance) return;  // near, not touching yet
-            found = anchors->points.emplace(key, Vec3(x - phi.distance * d.normal - center)).first;
+            found = anchors->points.emplace(key, Vec3(x - d.distance * d.normal - center)).first;
         }
         kept.insert(*found);
         const Vec3 anchor = found->second + center;
@@ -134,6 +174,15 @@ ContactRows contact_constraints(const ContactGeometry& geometry, const MatX3& po
     });
     if (anchors) anchors->points = std::move(kept);
     out.rows = builder.build();
+    return out;
+}
+
+std::vector<std::pair<ContactPair, double>> penetrations(const ContactGeometry& geometry, const MatX3& positions,
+                                                         const VecX& body_centers) {
+    std::vector<std::pair<ContactPair, double>> out;
+    for_each_pair(geometry, positions, body_centers, [&](const ContactPair& pair, const SignedDistance& d) {
+        if (d.distance < 0.0) out.emplace_back(pair, -d.distance);
+    });
     return out;
 }
 

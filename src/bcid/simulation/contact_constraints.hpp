@@ -12,12 +12,16 @@
 
 namespace bcid::simulation {
 
-/// What a contact row joins: a surface node (or a point on a surface face) and either a fixed
-/// obstacle or a rigid body.
+/// What a contact row joins: a surface node (or a point between surface nodes) and either a
+/// fixed obstacle or a rigid body.
 struct ContactPair {
-    Index node = 0;     ///< the surface node, or -1 - s for the face sample s
+    /// The surface node; negative for a point between nodes, then a key that names the point
+    /// (a face sample, or the point of a face or edge nearest a sphere) from one row to the next.
+    Index node = 0;
     int obstacle = -1;  ///< index into the obstacles, or -1
     int body = -1;      ///< index into the rigid bodies, or -1
+    std::array<Index, 3> nodes{};  ///< a point between nodes: x = sum_a weights[a] x_{nodes[a]}
+    Vec3 weights = Vec3::Zero();
 };
 
 /// A point on the surface between its nodes, x = sum_a weights[a] x_{nodes[a]}, that touches one
@@ -61,15 +65,18 @@ struct ContactGeometry {
     const std::vector<double>* obstacle_friction = nullptr;
     /// A frictional contact is anchored once its node is this close (m).
     double touch_distance = 0.0;
-    /// Added to the signed distance of the listed (node, obstacle) pairs in their rows (m): a
-    /// node that starts inside an obstacle is let out along the load path. Null: none.
-    const std::map<std::pair<Index, int>, double>* gap_offsets = nullptr;
     /// Points between the surface nodes that touch one obstacle each. Null: nodes only.
     const std::vector<ContactSample>* samples = nullptr;
+    /// The surface's faces (#F x 3 node indices) and the spheres that touch them where they come
+    /// nearest: for each such sphere, each face whose nearest point to the centre lies inside it
+    /// and each edge whose nearest point lies inside it gets a contact point there (a sphere
+    /// smaller than the triangles cannot pass between the nodes). Null: nodes only.
+    const MatX3i* faces = nullptr;
+    const std::vector<int>* nearest_point_spheres = nullptr;
 };
 
 /// One unilateral row per (surface node, obstacle or body) pair closer than `margin` (m):
-/// g = phi(x_i) (plus the pair's gap offset) with J = n^T on the node (and -n^T on the body's translation), so that lambda
+/// g = phi(x_i) with J = n^T on the node (and -n^T on the body's translation), so that lambda
 /// is the normal contact force (N) pushing the node out. `body_centers` (3 per body) are the
 /// bodies' current centres. With `anchors` and a positive friction coefficient, an anchored pair
 /// adds two friction rows g_k = t_k . (x_i - a) (t_1, t_2 an orthonormal tangent basis of the
@@ -80,6 +87,10 @@ ContactRows contact_constraints(const ContactGeometry& geometry, const MatX3& po
 
 /// An orthonormal pair of unit tangents of the unit normal n (a fixed function of n).
 std::pair<Vec3, Vec3> tangent_basis(const Vec3& n);
+
+/// Every (contact point, obstacle or body) pair inside its obstacle and how deep (m, > 0).
+std::vector<std::pair<ContactPair, double>> penetrations(const ContactGeometry& geometry, const MatX3& positions,
+                                                         const VecX& body_centers);
 
 /// Largest penetration max(0, -phi) over every surface node and every obstacle and body (m).
 double max_penetration(const ContactGeometry& geometry, const MatX3& positions,

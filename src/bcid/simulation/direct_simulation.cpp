@@ -3,6 +3,7 @@
 #include <bcid/simulation/direct_simulation.hpp>
 
 #include <bcid/core/error.hpp>
+#include <bcid/geometry/vertex_normals.hpp>
 #include <bcid/mesh/extract_boundary.hpp>
 #include <bcid/simulation/contact_constraints.hpp>
 #include <bcid/constraints/fixed_constraints.hpp>
@@ -126,51 +127,85 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
                  scene.rigid_bodies[b].friction);
     const double margin = scene.contact_margin > 0.0 ? scene.contact_margin : kDefaultMargin * diagonal;
     // The load path: at load factor t the obstacles and fixed nodes are moved by t of their
-    // motions, gravity is t g, and a node that starts inside an obstacle (by p0) has its gap
-    // offset by (1 - t) p0, so that it is let out gradually instead of in one Newton step.
-    const PrescribedMotion at_rest;
-    const auto obstacle_motion = [&](size_t o) -> const PrescribedMotion& {
-        return scene.obstacle_motion.empty() ? at_rest : scene.obstacle_motion[o];
-    };
+    // motions and gravity is t g.
+    const PrescribedMotion no_motion;
+    std::vector<Obstacle> start_obstacles = scene.obstacles;  // where the obstacles are at t = 0
+    std::vector<PrescribedMotion> motions = scene.obstacle_motion;
+    motions.resize(scene.obstacles.size());
+    const auto obstacle_motion = [&](size_t o) -> const PrescribedMotion& { return motions[o]; };
     const auto fixed_motion = [&](size_t k) -> const PrescribedMotion& {
-        return scene.fixed_motion.empty() ? at_rest : scene.fixed_motion[selected.selector[k]];
+        return scene.fixed_motion.empty() ? no_motion : scene.fixed_motion[selected.selector[k]];
     };
-    // Samples between the nodes for obstacles smaller than the surface's triangles.
+    // Obstacles smaller than the surface's triangles touch points between the nodes too: a
+    // sphere where each face and edge comes nearest to its centre, a box samples on the faces.
     double longest_edge = 0.0;
     for (Index f = 0; f < boundary.faces.rows(); ++f)
         for (int k = 0; k < 3; ++k)
             longest_edge = std::max(longest_edge, (X.row(boundary.faces(f, k)) - X.row(boundary.faces(f, (k + 1) % 3))).norm());
     std::vector<ContactSample> samples;
+    std::vector<int> small_spheres;
     for (size_t o = 0; o < scene.obstacles.size(); ++o) {
         const Obstacle& ob = scene.obstacles[o];
-        const double r = std::holds_alternative<SphereObstacle>(ob) ? std::get<SphereObstacle>(ob).radius
-                         : std::holds_alternative<BoxObstacle>(ob) ? std::get<BoxObstacle>(ob).half_extents.minCoeff()
-                                                                   : 0.0;
-        if (!(r > 0.0)) continue;
-        const int level = static_cast<int>(std::min<double>(kMaxSampleLevel, std::ceil(kSamplesPerRadius * longest_edge / r)));
-        const std::vector<ContactSample> more = face_samples(boundary.faces, level, static_cast<int>(o));
-        samples.insert(samples.end(), more.begin(), more.end());
+        if (const auto* sphere = std::get_if<SphereObstacle>(&ob)) {
+            if (kSamplesPerRadius * longest_edge > sphere->radius) small_spheres.push_back(static_cast<int>(o));
+        } else if (const auto* box = std::get_if<BoxObstacle>(&ob)) {
+            const double r = box->half_extents.minCoeff();
+            const int level = static_cast<int>(std::min<double>(kMaxSampleLevel, std::ceil(kSamplesPerRadius * longest_edge / r)));
+            const std::vector<ContactSample> more = face_samples(boundary.faces, level, static_cast<int>(o));
+            samples.insert(samples.end(), more.begin(), more.end());
+        }
     }
-    std::map<std::pair<Index, int>, double> penetration_at_rest, gap_offsets;
+    // An obstacle that the surface starts inside is brought in along the load path instead of
+    // pushing the surface out in one Newton step: it starts backed off along the mean outward
+    // normal of the surface points inside it (a plane along its own normal), far enough to touch
+    // none, and moves to where the scene puts it.
+    const std::vector<RigidBox> no_bodies;
+    const auto inside = [&](const std::vector<Obstacle>& obstacles) {
+        const ContactGeometry g{&surface, &obstacles, &no_bodies, num_dofs, n, nullptr, 0.0,
+                                samples.empty() ? nullptr : &samples, &boundary.faces,
+                                small_spheres.empty() ? nullptr : &small_spheres};
+        return penetrations(g, X, VecX());
+    };
+    const MatX3 rest_normals = geometry::vertex_normals(X, boundary.faces);
+    for (size_t o = 0; o < scene.obstacles.size(); ++o) {
+        Vec3 direction = Vec3::Zero();
+        double depth = 0.0;
+        for (const auto& [pair, d] : inside(scene.obstacles)) {
+            if (pair.obstacle != static_cast<int>(o)) continue;
+            depth = std::max(depth, d);
+            if (pair.node >= 0) direction += rest_normals.row(pair.node).transpose();
+            else
+                for (int a = 0; a < 3; ++a) direction += pair.weights[a] * rest_normals.row(pair.nodes[static_cast<size_t>(a)]).transpose();
+        }
+        if (depth == 0.0) continue;
+        if (const auto* plane = std::get_if<PlaneObstacle>(&scene.obstacles[o])) direction = -plane->normal;
+        if (!(direction.norm() > 0.0) || motions[o].angle_deg != 0.0)
+            fail("obstacles[{}] ({}): {} starts inside the surface of {} and cannot be brought in along a "
+                 "straight path; move it out or give it a motion that ends there",
+                 o, obstacle_kind(scene.obstacles[o]), obstacle_kind(scene.obstacles[o]), scene.mesh_source);
+        direction.normalize();
+        PrescribedMotion back;
+        std::vector<Obstacle> trial = scene.obstacles;
+        for (double distance = depth + margin;; distance *= 2.0) {
+            back.translation = distance * direction;
+            trial[o] = moved(scene.obstacles[o], back, 1.0);
+            const auto still = inside(trial);
+            if (std::none_of(still.begin(), still.end(), [&](const auto& p) { return p.first.obstacle == static_cast<int>(o); }))
+                break;
+            if (distance > 10.0 * diagonal)
+                fail("obstacles[{}] ({}) cannot be backed out of {}", o, obstacle_kind(scene.obstacles[o]), scene.mesh_source);
+        }
+        start_obstacles[o] = trial[o];
+        motions[o].translation -= back.translation;
+        logger.info("obstacles[{}] ({}) starts {:.3e} m inside the surface: brought in from {:.3e} m away along the load path",
+                    o, obstacle_kind(scene.obstacles[o]), depth, back.translation.norm());
+    }
     double travel = 0.0;
     for (size_t o = 0; o < scene.obstacles.size(); ++o) {
-        for (const Index v : surface) {
-            const double phi = signed_distance(scene.obstacles[o], X.row(v)).distance;
-            if (phi < 0.0) penetration_at_rest[{v, static_cast<int>(o)}] = -phi;
-            travel = std::max(travel, -phi);
-        }
-        for (size_t k = 0; k < samples.size(); ++k) {
-            if (samples[k].obstacle != static_cast<int>(o)) continue;
-            Vec3 x = Vec3::Zero();
-            for (int a = 0; a < 3; ++a) x += samples[k].weights[a] * Vec3(X.row(samples[k].nodes[static_cast<size_t>(a)]));
-            const double phi = signed_distance(scene.obstacles[o], x).distance;
-            if (phi < 0.0) penetration_at_rest[{-1 - static_cast<Index>(k), static_cast<int>(o)}] = -phi;
-            travel = std::max(travel, -phi);
-        }
         const PrescribedMotion& m = obstacle_motion(o);
-        travel = std::max(travel, m.path_length(reference_point(scene.obstacles[o])) +
+        travel = std::max(travel, m.path_length(reference_point(start_obstacles[o])) +
                                       std::abs(m.angle_deg) * 3.14159265358979323846 / 180.0 *
-                                          obstacle_radius(scene.obstacles[o]));
+                                          obstacle_radius(start_obstacles[o]));
     }
     for (size_t k = 0; k < fixed.nodes.size(); ++k)
         travel = std::max(travel, fixed_motion(k).path_length(X.row(fixed.nodes[k])));
@@ -180,23 +215,19 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
                                        : 1;
     std::vector<Obstacle> obstacles = scene.obstacles;
     const auto set_load = [&](double t) {
-        for (size_t o = 0; o < obstacles.size(); ++o) obstacles[o] = moved(scene.obstacles[o], obstacle_motion(o), t);
+        for (size_t o = 0; o < obstacles.size(); ++o) obstacles[o] = moved(start_obstacles[o], obstacle_motion(o), t);
         for (size_t k = 0; k < fixed.nodes.size(); ++k)
             fixed.targets.row(static_cast<Index>(k)) = fixed_motion(k).apply(X.row(fixed.nodes[k]), t).transpose();
-        for (const auto& [pair, p0] : penetration_at_rest) gap_offsets[pair] = (1.0 - t) * p0;
     };
     const ContactGeometry geometry{&surface, &obstacles, &scene.rigid_bodies, num_dofs, n,
-                                   &scene.obstacle_friction, kTouchFraction * margin, &gap_offsets,
-                                   samples.empty() ? nullptr : &samples};
+                                   &scene.obstacle_friction, kTouchFraction * margin,
+                                   samples.empty() ? nullptr : &samples, &boundary.faces,
+                                   small_spheres.empty() ? nullptr : &small_spheres};
     FrictionAnchors anchors, committed_anchors;
     logger.info("{}: {} nodes, {} tetrahedra, {} fixed nodes, {} obstacles, {} rigid bodies{}{}",
                 scene.mesh_source, model.num_nodes(), scene.mesh.num_tets(), fixed.nodes.size(),
                 scene.obstacles.size(), nb, steps > 1 ? fmt::format(", {} load steps", steps) : "",
-                samples.empty() ? "" : fmt::format(", {} contact points between the surface nodes", samples.size()));
-    if (!penetration_at_rest.empty())
-        logger.info("{} surface nodes start inside an obstacle (by up to {:.3e} m): let out along the load path",
-                    penetration_at_rest.size(), std::max_element(penetration_at_rest.begin(), penetration_at_rest.end(),
-                                                                 [](const auto& a, const auto& b) { return a.second < b.second; })->second);
+                samples.empty() && small_spheres.empty() ? "" : ", contact points between the surface nodes");
 
     solver::ExtraDofs extra;
     extra.initial.resize(3 * nb);

@@ -6,6 +6,7 @@ target_sources(bcid_tests PRIVATE
     test_vertex_normals.cpp
     test_pn_triangle.cpp
     test_closest_point.cpp
+    test_point_feature_distance.cpp
     test_pn_surface.cpp
     test_pn_creases.cpp
     test_point_tree.cpp

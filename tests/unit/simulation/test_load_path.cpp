@@ -1,0 +1,154 @@
+// Load paths: an indenter smaller than the surface's triangles pushed in, a sphere that starts
+// deep inside the body let out, an end turned by a quarter turn, gravity in steps.
+#include <bcid/simulation/direct_simulation.hpp>
+
+#include <bcid/geometry/closest_point.hpp>
+#include <bcid/mesh/beam_mesh.hpp>
+#include <bcid/mesh/extract_boundary.hpp>
+#include <bcid/simulation/paper_scenarios.hpp>
+
+#include <gtest/gtest.h>
+
+#include <limits>
+#include <numbers>
+
+namespace bcid::simulation {
+namespace {
+
+constexpr double kBalanceTol = 1e-8;     // of the indenter's force
+constexpr double kPenetrationTol = 1e-9; // m, at the contact points
+constexpr double kFollowTol = 0.2;       // of the indentation depth
+constexpr double kPrescribedTol = 1e-12; // m
+constexpr double kSameStateTol = 1e-9;   // of the largest displacement
+
+// A block 0.02 x 0.01 x 0.02 m on 4 x 3 x 4 nodes (triangles with 6.7 mm legs), held on its
+// bottom face, no gravity.
+SimulationScene coarse_block() {
+    SimulationScene s;
+    s.mesh = mesh::make_beam({4, 3, 4}, Vec3(0.02, 0.01, 0.02));
+    s.material = fem::Material{3000.0, 0.45, 1000.0};
+    s.gravity = Vec3::Zero();
+    s.fixed.push_back(BoxSelector{Vec3(-1, -1, -1), Vec3(1, 0, 1)});
+    return s;
+}
+
+// The point of the deformed surface nearest to c (m).
+Vec3 nearest_surface_point(const SimulationScene& s, const SimulationResult& r, const Vec3& c) {
+    const mesh::BoundarySurface boundary = mesh::extract_boundary(s.mesh.tets, s.mesh.num_nodes());
+    Vec3 best = Vec3::Zero();
+    double best_distance = std::numeric_limits<double>::infinity();
+    for (Index f = 0; f < boundary.faces.rows(); ++f) {
+        const auto cp = geometry::closest_point_on_triangle(c, r.solve.positions.row(boundary.faces(f, 0)),
+                                                            r.solve.positions.row(boundary.faces(f, 1)),
+                                                            r.solve.positions.row(boundary.faces(f, 2)));
+        if (cp.squared_distance < best_distance) {
+            best_distance = cp.squared_distance;
+            best = cp.point;
+        }
+    }
+    return best;
+}
+
+TEST(LoadPath, AnIndenterSmallerThanTheTrianglesPushesTheSurfaceIn) {
+    SimulationScene s = coarse_block();
+    const double radius = 0.002, depth = 0.4 * 0.01;  // 40 % of the thickness
+    s.obstacles.push_back(SphereObstacle{Vec3(0.01, 0.01 + radius, 0.01), radius});
+    PrescribedMotion down;
+    down.translation = Vec3(0, -depth, 0);
+    s.obstacle_motion.push_back(down);
+    const SimulationResult r = run_simulation(s);
+    ASSERT_TRUE(r.solve.converged) << r.solve.message;
+    EXPECT_GT(r.load_steps.size(), 1u);
+    EXPECT_NEAR(r.load_factor, 1.0, 0.0);
+    const Vec3 push = r.obstacle_forces[0];
+    EXPECT_LT(push.y(), 0.0);  // pushes the block down
+    // The sphere's force is carried by the held bottom.
+    const Vec3 held = r.fixed_force.colwise().sum().transpose();
+    EXPECT_LT((held + push).norm(), kBalanceTol * push.norm());
+    EXPECT_LT(r.max_penetration, 0.1 * depth);  // between the contact points, a little
+    // No node lies under the sphere's centre: points between the nodes hold it. The deformed
+    // surface touches the sphere (nearest point one radius from its centre, not inside it) at
+    // its underside (not through it), pushed down by most of the depth (the coarse facets under
+    // the ball tilt, so they touch it a little above its lowest point).
+    const Vec3 center = std::get<SphereObstacle>(r.obstacles[0]).center;
+    EXPECT_LT((center - Vec3(0.01, 0.01 + radius - depth, 0.01)).norm(), kPrescribedTol);
+    const Vec3 touch = nearest_surface_point(s, r, center);
+    EXPECT_NEAR((touch - center).norm(), radius, kPenetrationTol);
+    EXPECT_LT(touch.y(), center.y() - 0.5 * radius);
+    EXPECT_LT(touch.y(), 0.01 - (1.0 - kFollowTol) * depth);
+    const auto& set = r.solve.constraints;
+    for (Index k = 0; k < set.size(); ++k)
+        if (set.kinds[static_cast<size_t>(k)] == constraints::ConstraintKind::Unilateral && r.solve.lambda[k] > 0.0) {
+            EXPECT_LT(std::abs(set.violation[k]), kPenetrationTol) << "contact row " << k;
+        }
+}
+
+TEST(LoadPath, ASphereThatStartsDeepInsideIsLetOut) {
+    for (const double overlap : {0.3, 0.4}) {
+        SimulationScene s = coarse_block();
+        const double radius = 0.004;
+        s.obstacles.push_back(SphereObstacle{Vec3(0.01, 0.01 + radius - overlap * 0.01, 0.01), radius});
+        const SimulationResult r = run_simulation(s);
+        ASSERT_TRUE(r.solve.converged) << overlap << ": " << r.solve.message;
+        EXPECT_GT(r.load_steps.size(), 1u);
+        EXPECT_LT(r.max_penetration, 0.1 * overlap * 0.01) << overlap;
+        const Vec3 held = r.fixed_force.colwise().sum().transpose();
+        EXPECT_LT((held + r.obstacle_forces[0]).norm(), kBalanceTol * r.obstacle_forces[0].norm()) << overlap;
+        EXPECT_LT(r.obstacle_forces[0].y(), 0.0) << overlap;
+    }
+}
+
+TEST(LoadPath, AnEndTurnedByAQuarterTurnBendsTheBeamIntoAnArc) {
+    // The paper's beam held at z = 0; its z = 0.06 end turned by 90 degrees about y and moved so
+    // that the beam's axis becomes a quarter circle of length 0.06 (radius 0.06 / (pi / 2)).
+    SimulationScene s;
+    s.mesh = mesh::make_beam({4, 4, 16}, Vec3(0.01, 0.01, 0.06));
+    s.material = fem::Material{5000.0, 0.45, 1000.0};
+    s.gravity = Vec3::Zero();
+    s.fixed.push_back(BoxSelector{Vec3(-1, -1, -1), Vec3(1, 1, 0)});
+    s.fixed.push_back(BoxSelector{Vec3(-1, -1, 0.06), Vec3(1, 1, 1)});
+    const double R = 0.06 / (std::numbers::pi / 2);
+    PrescribedMotion turn;
+    turn.axis = Vec3::UnitY();
+    turn.angle_deg = 90.0;
+    turn.center = Vec3(0.005, 0.005, 0.06);
+    turn.translation = Vec3(R, 0, R - 0.06);
+    s.fixed_motion = {PrescribedMotion{}, turn};
+    const SimulationResult r = run_simulation(s);
+    ASSERT_TRUE(r.solve.converged) << r.solve.message;
+    for (Index i = 0; i < s.mesh.num_nodes(); ++i) {
+        const Vec3 X = s.mesh.rest_positions.row(i);
+        if (X.z() < 0.06 - 1e-12) continue;
+        EXPECT_LT((Vec3(r.solve.positions.row(i)) - turn.apply(X, 1.0)).norm(), kPrescribedTol) << "node " << i;
+    }
+    // The cross-section at z = 0.028 (arc length s) lies near the arc: at theta = s / R,
+    // (R (1 - cos theta), R sin theta) from the held end's centre.
+    const double arc_length = 0.028, theta = arc_length / R;
+    Vec3 middle = Vec3::Zero();
+    int count = 0;
+    for (Index i = 0; i < s.mesh.num_nodes(); ++i)
+        if (std::abs(s.mesh.rest_positions(i, 2) - arc_length) < 1e-9) {
+            middle += r.solve.positions.row(i).transpose();
+            ++count;
+        }
+    ASSERT_GT(count, 0);
+    middle /= count;
+    const Vec3 arc(0.005 + R * (1 - std::cos(theta)), 0.005, R * std::sin(theta));
+    EXPECT_LT((middle - arc).norm(), 0.1 * R);
+    EXPECT_GT(r.displacement.rowwise().norm().maxCoeff(), 0.5 * R);
+}
+
+TEST(LoadPath, GravityInStepsReachesTheSameEquilibrium) {
+    SimulationScene one = paper_scenario_one();
+    SimulationScene four = paper_scenario_one();
+    four.load_steps = 4;
+    const SimulationResult a = run_simulation(one), b = run_simulation(four);
+    ASSERT_TRUE(a.solve.converged && b.solve.converged);
+    EXPECT_EQ(a.load_steps.size(), 1u);
+    EXPECT_EQ(b.load_steps.size(), 4u);
+    const double scale = a.displacement.cwiseAbs().maxCoeff();
+    EXPECT_LT((a.solve.positions - b.solve.positions).cwiseAbs().maxCoeff(), kSameStateTol * scale);
+}
+
+}  // namespace
+}  // namespace bcid::simulation

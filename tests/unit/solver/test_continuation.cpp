@@ -1,0 +1,85 @@
+// Adaptive load stepping: increments halved on failure, grown back after successes, t = 1 hit.
+#include <bcid/solver/continuation.hpp>
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+namespace bcid::solver {
+namespace {
+
+constexpr double kExact = 1e-15;
+
+// A problem whose solve converges only for increments up to `reach` from the state it starts
+// from; the state is the load factor itself, stored in positions(0, 0).
+struct ReachLimited {
+    double reach;
+    StaticResult operator()(double t, const MatX3& from, const VecX& extra) const {
+        StaticResult r;
+        r.converged = t - from(0, 0) <= reach + 1e-12;
+        r.iterations = 3;
+        r.positions = MatX3::Constant(1, 3, r.converged ? t : from(0, 0));
+        r.extra = extra;
+        if (!r.converged) r.message = "too far";
+        return r;
+    }
+};
+
+TEST(Continuation, OneStepWhenTheFullLoadConverges) {
+    const ContinuationResult r = solve_continuation(ReachLimited{1.0}, MatX3::Zero(1, 3), VecX(), {1, 6});
+    EXPECT_TRUE(r.converged);
+    ASSERT_EQ(r.attempts.size(), 1u);
+    EXPECT_EQ(r.attempts[0].load_factor, 1.0);
+    EXPECT_EQ(r.total_iterations, 3);
+}
+
+TEST(Continuation, HalvesFailedIncrementsAndGrowsThemBack) {
+    std::vector<double> accepted;
+    const ContinuationResult r = solve_continuation(
+        ReachLimited{0.3}, MatX3::Zero(1, 3), VecX(), {1, 6}, {},
+        [&](double t, const StaticResult& s) {
+            accepted.push_back(t);
+            EXPECT_NEAR(s.positions(0, 0), t, kExact);
+        });
+    ASSERT_TRUE(r.converged) << r.message;
+    EXPECT_NEAR(r.load_factor, 1.0, kExact);
+    EXPECT_NEAR(r.last.positions(0, 0), 1.0, kExact);
+    // 1 fails, 0.5 fails, 0.25 succeeds twice (0.25, 0.5), the increment grows back to 0.5 and
+    // fails (to 1), then 0.25 twice.
+    const std::vector<double> expected{0.25, 0.5, 0.75, 1.0};
+    ASSERT_EQ(accepted.size(), expected.size());
+    for (size_t k = 0; k < expected.size(); ++k) EXPECT_NEAR(accepted[k], expected[k], kExact);
+    EXPECT_EQ(r.accepted_steps, 4);
+    const std::vector<std::pair<double, bool>> attempts{{1.0, false}, {0.5, false}, {0.25, true}, {0.5, true},
+                                                        {1.0, false}, {0.75, true}, {1.0, true}};
+    ASSERT_EQ(r.attempts.size(), attempts.size());
+    for (size_t k = 0; k < attempts.size(); ++k) {
+        EXPECT_NEAR(r.attempts[k].load_factor, attempts[k].first, kExact) << k;
+        EXPECT_EQ(r.attempts[k].converged, attempts[k].second) << k;
+    }
+    EXPECT_EQ(r.total_iterations, 3 * static_cast<Index>(attempts.size()));
+}
+
+TEST(Continuation, GivesUpAfterTheHalvingsAndKeepsTheLastEquilibrium) {
+    const ContinuationResult r = solve_continuation(ReachLimited{0.01}, MatX3::Zero(1, 3), VecX(), {2, 3});
+    EXPECT_FALSE(r.converged);
+    EXPECT_EQ(r.accepted_steps, 0);
+    EXPECT_EQ(r.load_factor, 0.0);
+    ASSERT_EQ(r.attempts.size(), 4u);  // 0.5, 0.25, 0.125, 0.0625
+    EXPECT_NEAR(r.attempts.back().load_factor, 0.0625, kExact);
+    EXPECT_NE(r.message.find("did not converge after 3 halvings"), std::string::npos) << r.message;
+    EXPECT_NE(r.message.find("too far"), std::string::npos) << r.message;
+}
+
+TEST(Continuation, EqualStepsLandExactlyOnTheFullLoad) {
+    std::vector<double> accepted;
+    const ContinuationResult r = solve_continuation(ReachLimited{1.0}, MatX3::Zero(1, 3), VecX(), {7, 0}, {},
+                                                    [&](double t, const StaticResult&) { accepted.push_back(t); });
+    ASSERT_TRUE(r.converged);
+    ASSERT_EQ(accepted.size(), 7u);
+    EXPECT_EQ(accepted.back(), 1.0);
+    for (size_t k = 0; k < accepted.size(); ++k) EXPECT_NEAR(accepted[k], (k + 1) / 7.0, 1e-14);
+}
+
+}  // namespace
+}  // namespace bcid::solver
