@@ -58,7 +58,25 @@ nlohmann::json summary_json(const ParsedRegistration& p, const registration::Reg
     if (!s.converged) j["message"] = s.message;
     j["iterations"] = s.iterations;
     j["equilibrium_residual_N"] = s.residual;
+    j["load_scale_N"] = s.load;
+    j["load_scale_source"] = solver::to_string(s.load_source);
     j["relative_residual"] = s.load > 0 ? s.residual / s.load : 0.0;
+    j["approach"] = {{"iterations", r.approach_iterations}, {"stages", r.approach_stages},
+                     {"settled", r.approach_settled}, {"stiffness_factor", r.approach_stiffness_factor},
+                     {"line_search", p.options.line_search}};
+    if (r.rigid_start) {
+        const auto& t = *r.rigid_start;
+        j["rigid_start"] = {{"rotation", {vec_json(t.rotation.row(0).transpose()), vec_json(t.rotation.row(1).transpose()),
+                                          vec_json(t.rotation.row(2).transpose())}},
+                            {"translation_m", vec_json(t.translation)}};
+    }
+    j["target_points"] = r.target_points;
+    j["target_point_cloud"] = r.point_cloud;
+    j["target_rim_points"] = r.rim_points;
+    nlohmann::json warnings = nlohmann::json::array();
+    for (const auto& w : p.notes) warnings.push_back(w);
+    for (const auto& w : r.warnings) warnings.push_back(w);
+    j["warnings"] = warnings;
     j["max_constraint_violation_m"] = s.violation;
     j["mean_control_point_distance_m"] = r.mean_distance;
     j["max_control_point_distance_m"] = r.max_distance;
@@ -84,6 +102,7 @@ int run_register(const RegisterOptions& options) {
     try {
         const ParsedRegistration parsed = parse_registration(options.flags);
         const Logger logger = make_stderr_logger(options.quiet);
+        for (const auto& note : parsed.notes) logger.warn("{}", note);
         prepare_output_dir(out);
         remove_stale(out, {"registered.vtu", "control_points.vtp", "boundary_conditions.json", "summary.json"});
         const registration::RegistrationResult r =

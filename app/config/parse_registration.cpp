@@ -6,7 +6,7 @@
 
 #include <bcid/core/error.hpp>
 #include <bcid/mesh/io/read_mesh.hpp>
-#include <bcid/mesh/io/read_surface.hpp>
+#include <bcid/mesh/io/read_target.hpp>
 
 namespace bcid::app {
 
@@ -68,6 +68,12 @@ ParsedRegistration parse_registration(const RegisterFlags& flags) {
         o.max_correction = r.number("max_correction", o.max_correction);
         o.adapt_to_dense_targets = r.boolean("adapt_to_dense_targets", o.adapt_to_dense_targets);
         o.fill_uncovered_nodes = r.boolean("fill_uncovered_nodes", o.fill_uncovered_nodes);
+        o.rigid_start = r.boolean("rigid_start", o.rigid_start);
+        o.stiffness_decades = r.number("stiffness_decades", o.stiffness_decades);
+        if (!(o.stiffness_decades >= 0.0)) fail("{}: stiffness_decades must be non-negative", path.string());
+        o.line_search = r.boolean("line_search", o.line_search);
+        o.normal_neighbours = r.integer("normal_neighbours", o.normal_neighbours);
+        if (o.normal_neighbours < 3) fail("{}: normal_neighbours must be at least 3", path.string());
         const std::string direction = r.string("binding", "target_to_mesh");
         if (direction == "target_to_mesh") o.direction = registration::BindingDirection::TargetToMesh;
         else if (direction == "mesh_to_target") o.direction = registration::BindingDirection::MeshToTarget;
@@ -130,8 +136,13 @@ ParsedRegistration parse_registration(const RegisterFlags& flags) {
     out.target_path = target;
     problem.source = mesh::io::read_mesh(source, parse_length_unit(source_unit));
     problem.source_name = source;
-    problem.target = mesh::io::read_surface(target, parse_length_unit(target_unit));
+    const mesh::io::TargetInput input = mesh::io::read_target(target, parse_length_unit(target_unit));
+    problem.target = mesh::SurfaceMesh{input.positions, input.faces};
+    problem.target_normals = input.normals;
     problem.target_name = target;
+    if (input.zero_normals > 0)
+        out.notes.push_back(fmt::format("{}: {} zero normals in the file: its normals are ignored and estimated",
+                                        target, input.zero_normals));
     return out;
 }
 

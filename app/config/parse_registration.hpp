@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace bcid::app {
 
@@ -29,6 +30,7 @@ struct ParsedRegistration {
     registration::RegistrationProblem problem;
     registration::RegistrationOptions options;
     std::filesystem::path source_path, target_path;
+    std::vector<std::string> notes;  ///< warnings about the inputs, for the user
 };
 
 /// Reads the config (if given; paths in it are relative to it) and applies the flags; loads the

@@ -23,6 +23,10 @@ void parse_static_options(const JsonReader& r, solver::StaticOptions& o) {
     if (tangent == "consistent") o.tangent = fem::Tangent::Consistent;
     else if (tangent == "rkr") o.tangent = fem::Tangent::RotatedLinear;
     else fail("{}: tangent must be 'consistent' or 'rkr', got '{}'", r.where(), tangent);
+    const std::string fallback = r.string("fallback_tangent", "rkr");
+    if (fallback == "rkr") o.fallback_tangent = fem::Tangent::RotatedLinear;
+    else if (fallback == "projected") o.fallback_tangent = fem::Tangent::Projected;
+    else fail("{}: fallback_tangent must be 'rkr' or 'projected', got '{}'", r.where(), fallback);
     o.backend = linalg::parse_sparse_backend(r.string("linear_solver", linalg::to_string(o.backend)));
     o.constraints.augmentation = r.number("augmentation", o.constraints.augmentation);
     o.constraints.unilateral_augmentation =

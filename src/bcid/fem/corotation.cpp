@@ -3,6 +3,8 @@
 // -R K_e (R^T x - X) of Mueller and Gross is conservative; its exact tangent adds the dR term.
 #include <bcid/fem/corotation.hpp>
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 
@@ -29,7 +31,7 @@ Mat9 corotated_tangent(const CorotatedStress& s, const Lame& lame, Tangent tange
     const Mat3 S = s.strain + Mat3::Identity();
     const Mat3 G = S.trace() * Mat3::Identity() - S;
     Mat3 G_inv;
-    bool use_consistent = tangent == Tangent::Consistent;
+    bool use_consistent = tangent != Tangent::RotatedLinear;
     if (use_consistent) {
         // G's eigenvalues are the sums of pairs of signed singular values of F; it is (nearly)
         // singular only for badly inverted elements.
@@ -62,6 +64,11 @@ Mat9 corotated_tangent(const CorotatedStress& s, const Lame& lame, Tangent tange
             }
             H.col(k + 3 * l) = Eigen::Map<const Vec9>(dP.data());
         }
+    if (tangent == Tangent::Projected && use_consistent) {
+        const Eigen::SelfAdjointEigenSolver<Mat9> eig(0.5 * (H + H.transpose()));
+        if (eig.eigenvalues().minCoeff() < 0.0)
+            H = eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).asDiagonal() * eig.eigenvectors().transpose();
+    }
     return H;
 }
 

@@ -10,8 +10,11 @@ namespace bcid::fem {
 
 /// Tangent of the co-rotational force. Consistent: exact derivative, including the variation of
 /// the rotation (quadratic Newton convergence). RotatedLinear: the R K R^T approximation of
-/// SOFA and Mueller-Gross, which ignores dR (linear convergence only).
-enum class Tangent { Consistent, RotatedLinear };
+/// SOFA and Mueller-Gross, which ignores dR (linear convergence only). Projected: the consistent
+/// dP/dF with its negative eigenvalues set to zero, so that every element's stiffness is
+/// positive semi-definite while keeping the geometric stiffness where it is positive (Teran et
+/// al. 2005): the fallback of Newton where the consistent tangent is indefinite.
+enum class Tangent { Consistent, RotatedLinear, Projected };
 
 /// State of one element at deformation gradient F.
 struct CorotatedStress {
@@ -30,7 +33,8 @@ CorotatedStress corotated_stress_from_gradient(const Mat3& H, const Lame& lame);
 CorotatedStress corotated_stress(const Mat3& F, const Lame& lame);
 
 /// Tangent dP/dF (9x9, vec column-major) at the state `s`. For Tangent::Consistent it is the
-/// exact Hessian of psi; when tr(S) I - S is (nearly) singular (an element inverted so that two
+/// exact Hessian of psi (Projected: its projection onto the positive semi-definite matrices);
+/// when tr(S) I - S is (nearly) singular (an element inverted so that two
 /// signed singular values cancel) it falls back to RotatedLinear and sets *fell_back.
 Mat9 corotated_tangent(const CorotatedStress& s, const Lame& lame, Tangent tangent,
                        bool* fell_back = nullptr);

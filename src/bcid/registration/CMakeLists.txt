@@ -4,4 +4,8 @@ target_sources(bcid PRIVATE
     mesh_features.cpp
     force_identification.cpp
     rigid_alignment.cpp
+    prepared_target.cpp
+    rebinding.cpp
+    row_builder.cpp
+    approach.cpp
     registration.cpp)

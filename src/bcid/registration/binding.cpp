@@ -5,6 +5,24 @@
 
 namespace bcid::registration {
 
+namespace {
+// True when the closest point cp on target lies where the target's data ends: on an open edge
+// or on a vertex of the rim.
+bool outside_data(const geometry::PnSurface& target, const geometry::ClosestPoint& cp, const std::vector<char>& rim) {
+    if (cp.feature == geometry::Feature::Vertex) {
+        int a = 0;
+        cp.barycentric.maxCoeff(&a);
+        return rim[static_cast<size_t>(target.faces()(cp.face, a))] != 0;
+    }
+    if (cp.feature == geometry::Feature::Edge) {
+        int edge = 0;
+        cp.barycentric.minCoeff(&edge);
+        return target.neighbour(cp.face, edge) < 0;
+    }
+    return false;
+}
+}  // namespace
+
 Binding bind_control_points(const geometry::PnSurface& surface, const ControlPoints& points,
                             Index num_dofs, ConstraintMode mode, double compliance,
                             double min_normal_cosine, double sharp_distance,
@@ -98,7 +116,8 @@ Binding bind_mesh_nodes(const geometry::PnSurface& target, const MatX3& position
                         const std::vector<Index>& nodes, const std::vector<std::vector<Vec3>>& node_normals,
                         Index num_dofs,
                         double compliance, double min_normal_cosine,
-                        const std::vector<std::vector<Vec3>>& vertex_directions, double sharp_cosine) {
+                        const std::vector<std::vector<Vec3>>& vertex_directions, double sharp_cosine,
+                        const std::vector<char>* rim) {
     Binding out;
     MatX3 queries(static_cast<Index>(nodes.size()), 3);
     for (size_t k = 0; k < nodes.size(); ++k) queries.row(static_cast<Index>(k)) = positions.row(nodes[k]);
@@ -108,6 +127,7 @@ Binding bind_mesh_nodes(const geometry::PnSurface& target, const MatX3& position
     for (size_t k = 0; k < nodes.size(); ++k) {
         const geometry::ClosestPoint& cp = out.closest[k];
         const Index v = nodes[k];
+        if (cp.face >= 0 && rim && outside_data(target, cp, *rim)) out.closest[k].face = -1;
         if (cp.face < 0) {
             out.active[k] = 0;
             builder.add_row({}, 0.0, constraints::ConstraintKind::Bilateral, compliance);
@@ -145,6 +165,51 @@ Binding bind_mesh_nodes(const geometry::PnSurface& target, const MatX3& position
                             constraints::ConstraintKind::Bilateral, compliance);
             out.row_info.push_back({static_cast<Index>(k), n});
         }
+    }
+    out.rows = builder.build();
+    return out;
+}
+
+Binding bind_mesh_nodes_to_points(const geometry::PointTree& tree, const MatX3& points, const MatX3& normals,
+                                  const std::vector<char>& rim, const MatX3& positions,
+                                  const std::vector<Index>& nodes,
+                                  const std::vector<std::vector<Vec3>>& node_normals, Index num_dofs,
+                                  double compliance, double min_normal_cosine, Index neighbours) {
+    Binding out;
+    out.closest.resize(nodes.size());
+    out.active.assign(nodes.size(), 0);
+    constraints::ConstraintSetBuilder builder(num_dofs);
+    for (size_t k = 0; k < nodes.size(); ++k) {
+        const Index v = nodes[k];
+        const Vec3 x = positions.row(v);
+        Index match = -1;
+        for (const Index j : tree.nearest(x, neighbours)) {
+            const Vec3 n = normals.row(j);
+            const bool compatible = node_normals[k].empty() ||
+                                    std::any_of(node_normals[k].begin(), node_normals[k].end(),
+                                                [&](const Vec3& m) { return m.dot(n) >= min_normal_cosine; });
+            if (compatible) {
+                match = j;
+                break;
+            }
+        }
+        if (match < 0 || rim[static_cast<size_t>(match)]) {
+            builder.add_row({}, 0.0, constraints::ConstraintKind::Bilateral, compliance);
+            out.row_info.push_back({static_cast<Index>(k), Vec3::Zero()});
+            continue;
+        }
+        const Vec3 q = points.row(match), n = normals.row(match);
+        geometry::ClosestPoint& cp = out.closest[k];
+        cp.face = match;  // the point's index: a cloud has no faces
+        cp.point = q;
+        cp.normal = n;
+        cp.barycentric = Vec3(1.0, 0.0, 0.0);
+        cp.feature = geometry::Feature::Vertex;
+        cp.signed_distance = n.dot(x - q);
+        out.active[k] = 1;
+        builder.add_row({{3 * v, -n.x()}, {3 * v + 1, -n.y()}, {3 * v + 2, -n.z()}}, n.dot(q - x),
+                        constraints::ConstraintKind::Bilateral, compliance);
+        out.row_info.push_back({static_cast<Index>(k), n});
     }
     out.rows = builder.build();
     return out;

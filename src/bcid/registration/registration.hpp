@@ -9,6 +9,7 @@
 #include <bcid/mesh/tet_mesh.hpp>
 #include <bcid/registration/binding.hpp>
 #include <bcid/registration/force_identification.hpp>
+#include <bcid/registration/prepared_target.hpp>
 #include <bcid/registration/rigid_alignment.hpp>
 #include <bcid/registration/sharp_features.hpp>
 #include <bcid/solver/static_solve.hpp>
@@ -28,11 +29,16 @@ enum class RegistrationMethod { Constraint, Penalty };
 enum class BindingDirection { TargetToMesh, MeshToTarget };
 
 /// What to register, in SI units. Nothing about the boundary conditions that made the target
-/// is known: only the source mesh, the target surface and the physical parameters.
+/// is known: only the source mesh, the target (a surface, or points) and the physical
+/// parameters.
 struct RegistrationProblem {
     mesh::TetMesh source;
     std::string source_name = "source";
+    /// The target: a triangle surface (closed or open, repaired as needed), or a point cloud
+    /// (no faces).
     mesh::SurfaceMesh target;
+    /// (#P x 3) unit outward normals of the target's points, or none (estimated for a cloud).
+    MatX3 target_normals;
     std::string target_name = "target";
     fem::Material material;
     Vec3 gravity = Vec3::Zero();
@@ -70,6 +76,17 @@ struct RegistrationOptions {
     /// FE surface nodes that no control point binds near (none on their incident faces), as a
     /// target coarser than the FE surface leaves them, slide onto the target surface too.
     bool fill_uncovered_nodes = true;
+    /// Start from the source moved rigidly onto the target (ICP of the source surface onto the
+    /// target's points): the rigid part of a large motion costs no strain, so the rows start
+    /// from closer bindings.
+    bool rigid_start = true;
+    /// The approach's continuation on the body's stiffness (see ApproachOptions): up to this
+    /// many decades stiffer, only when the direct approach does not settle; 0 disables it.
+    double stiffness_decades = 4.0;
+    /// A backtracking line search in the approach (on the energy plus the rows' spring energy).
+    bool line_search = false;
+    /// k of the normal estimation of a point cloud without normals.
+    Index normal_neighbours = 12;
     solver::StaticOptions solver;
     RegionOptions regions;
 };
@@ -98,6 +115,15 @@ struct RegistrationResult {
     double penalty_stiffness = 0.0;     ///< the stiffness used by the penalty method (N/m)
     Index sharp_points = 0;             ///< control points on sharp features
     Index approach_iterations = 0;      ///< Newton iterations of the soft approach phase
+    Index approach_stages = 0;          ///< its accepted continuation stages (1: direct)
+    double approach_stiffness_factor = 1.0;  ///< how much stiffer the body was at its first stage
+    bool approach_settled = false;      ///< the approach converged or ended by cycling
+    std::optional<RigidTransform> rigid_start;  ///< the rigid start of the attempt that counts, if any
+    Index attempts = 0;                 ///< 1, or 2 when the first start did not converge
+    Index target_points = 0;            ///< points of the prepared target
+    Index rim_points = 0;               ///< of them on the rim of the data (open edges, cloud rim)
+    bool point_cloud = false;           ///< the target had no faces
+    std::vector<std::string> warnings;  ///< what was repaired, estimated or is doubtful
     bool dense_target = false;          ///< the target was denser than the FE surface (see options)
     /// FE surface nodes that no control point bound near at the final binding, and the rows
     /// that held them on the target (fill_uncovered_nodes)
@@ -108,9 +134,10 @@ struct RegistrationResult {
     double wall_time_s = 0.0;
 };
 
-/// Registers problem.source onto problem.target. Throws bcid::Error for invalid input: an open
-/// or non-manifold target, a NaN, an invalid mesh or material, or a target that does not
-/// overlap the source (unless align is set). Non-convergence is reported in result.solve.
+/// Registers problem.source onto problem.target (see prepare_target for what is done to the
+/// target). Throws bcid::Error for invalid input: too few target points, a NaN, an invalid mesh
+/// or material, a target in other length units or one that does not overlap the source (unless
+/// align is set). Non-convergence is reported in result.solve.
 RegistrationResult register_mesh(const RegistrationProblem& problem,
                                  const RegistrationOptions& options, const Logger& logger = {});
 

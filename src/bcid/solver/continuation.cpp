@@ -25,7 +25,7 @@ ContinuationResult solve_continuation(const LoadSolve& solve, const MatX3& start
         const bool last = t >= 1.0 - 1e-12 * nominal;
         const double aim = last ? 1.0 : t;
         if (options.steps > 1 || halvings > 0)
-            logger.info("load step {}: load factor {:.4g}", out.accepted_steps + 1, aim);
+            logger.info("{} {}: load factor {:.4g}", options.name, out.accepted_steps + 1, aim);
         StaticResult r = solve(aim, positions, extra);
         out.total_iterations += r.iterations;
         out.attempts.push_back({aim, r.iterations, r.converged});
@@ -45,18 +45,22 @@ ContinuationResult solve_continuation(const LoadSolve& solve, const MatX3& start
         }
         successes = 0;
         if (halvings >= options.max_halvings) {
-            out.message = fmt::format("the load step to load factor {:.4g} did not converge after {} "
+            out.positions = positions;
+            out.extra = extra;
+            out.message = fmt::format("the {} to load factor {:.4g} did not converge after {} "
                                       "halvings of its increment (last accepted load factor {:.4g}): {}",
-                                      aim, halvings, out.load_factor, r.message);
+                                      options.name, aim, halvings, out.load_factor, r.message);
             out.last = std::move(r);
             return out;
         }
         ++halvings;
         increment *= 0.5;
-        logger.info("load step to load factor {:.4g} did not converge ({}); increment halved to {:.4g}",
+        logger.info("{} to load factor {:.4g} did not converge ({}); increment halved to {:.4g}", options.name,
                     aim, r.message, increment);
     }
     out.converged = true;
+    out.positions = positions;
+    out.extra = extra;
     return out;
 }
 

@@ -7,6 +7,7 @@
 #include <bcid/solver/static_solve.hpp>
 
 #include <functional>
+#include <string>
 #include <vector>
 
 namespace bcid::solver {
@@ -15,6 +16,7 @@ namespace bcid::solver {
 struct ContinuationOptions {
     Index steps = 1;         ///< equal increments of the load factor to start with (>= 1)
     Index max_halvings = 6;  ///< a failed increment is halved at most this many times in a row
+    std::string name = "load step";  ///< what an increment is called in messages
 };
 
 /// One attempted increment.
@@ -30,6 +32,8 @@ struct ContinuationResult {
     StaticResult last;
     std::vector<ContinuationRecord> attempts;  ///< every solve, in order
     double load_factor = 0.0;                  ///< the last accepted load factor t
+    MatX3 positions;                           ///< (#V x 3) the state there (the start if none, m)
+    VecX extra;                                ///< and its extra dofs
     Index accepted_steps = 0;
     Index total_iterations = 0;                ///< Newton iterations over every attempt
     bool converged = false;                    ///< t = 1 was reached and converged

@@ -35,9 +35,20 @@ double max_violation(const constraints::ConstraintSet& set, const VecX& lambda) 
     return worst;
 }
 
+std::string to_string(LoadScale scale) {
+    switch (scale) {
+        case LoadScale::External: return "external forces";
+        case LoadScale::Constraint: return "constraint forces";
+        case LoadScale::Elastic: return "elastic forces";
+    }
+    return "unknown";
+}
+
 namespace {
 
-constexpr double kDivergedStep = 10.0;  // a step beyond this many body diagonals is divergence
+constexpr double kDivergedStep = 10.0;
+// Residuals below this many E d^2 (d the bounding-box diagonal) are rounding.
+constexpr double kResidualFloor = 1e-14;  // a step beyond this many body diagonals is divergence
 
 // Default proximal stiffness of extra dofs relative to the mean diagonal of K: small, so that a
 // body held by contacts settles by a factor of about k / (k + k_contact) per Newton iteration.
@@ -113,9 +124,12 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
         VecX r(n + ne);
         r << eval.internal_forces + external_forces, extra.external_forces;
         const VecX constraint_force = set.size() ? VecX(set.jacobian.transpose() * lambda) : VecX::Zero(n + ne);
-        // With no external load (e.g. registration without gravity) the constraint forces set
-        // the scale.
-        result.load = external_load > 0.0 ? external_load : load_of(constraint_force);
+        // The load scale exists in every case, gravity or not: the largest of the external load,
+        // the constraint forces and the elastic forces (sums of nodal magnitudes).
+        const double scales[3] = {external_load, load_of(constraint_force), load_of(eval.internal_forces)};
+        const int source = static_cast<int>(std::max_element(scales, scales + 3) - scales);
+        result.load = scales[source];
+        result.load_source = source == 0 ? LoadScale::External : source == 1 ? LoadScale::Constraint : LoadScale::Elastic;
         result.residual = (r + constraint_force).norm();
         result.violation = max_violation(set, lambda);
         result.lambda = lambda;
@@ -124,15 +138,17 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
         record.iteration = k;
         record.residual = result.residual;
         record.violation = result.violation;
-        const bool force_ok = result.load > 0.0
-                                  ? result.residual <= options.relative_tolerance * result.load
-                                  : result.residual <= 1e-14 * model.material().young_modulus * diagonal * diagonal;
+        // Below the rounding floor of the elastic forces a residual is met whatever the scale (a
+        // body moved rigidly has elastic forces of rounding size only).
+        const double floor = kResidualFloor * model.material().young_modulus * diagonal * diagonal;
+        const bool force_ok = result.residual <= std::max(options.relative_tolerance * result.load, floor);
         if (force_ok && result.violation <= violation_tol) {
             result.converged = true;
             result.history.push_back(record);
-            logger.info("newton {:3d}: residual {:.3e} N ({:.2e} of load), violation {:.2e} m: converged",
+            logger.info("newton {:3d}: residual {:.3e} N ({:.2e} of load), violation {:.2e} m: converged "
+                        "(load scale {:.3e} N, {})",
                         k, result.residual, result.load > 0 ? result.residual / result.load : 0.0,
-                        result.violation);
+                        result.violation, result.load, to_string(result.load_source));
             break;
         }
         if (options.stop && options.stop()) {
@@ -193,7 +209,7 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
             // The consistent tangent can be indefinite far from equilibrium (compressed
             // elements); the R K R^T tangent is positive semi-definite.
             record.fell_back_to_rkr = true;
-            model.evaluate_into(u, fem::Tangent::RotatedLinear, true, eval);
+            model.evaluate_into(u, options.fallback_tangent, true, eval);
             step = take_step();
         }
         if (!step.factor.success) {
@@ -225,11 +241,30 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
                     "{:.2e} m, constraint solver {} it{}",
                     k, result.residual, result.load > 0 ? result.residual / result.load : 0.0,
                     result.violation, record.step, step.report.iterations,
-                    record.fell_back_to_rkr ? " (R K R^T tangent)" : "");
-        result.last_step = step.dx;
-        flat(u) += step.dx.head(n);
-        e += step.dx.tail(ne);
-        lambda = step.lambda;
+                    record.fell_back_to_rkr ? options.fallback_tangent == fem::Tangent::Projected ? " (projected tangent)" : " (R K R^T tangent)" : "");
+        double alpha = 1.0;
+        if (options.constraint_merit) {
+            // Backtracking on the merit: the step is halved until the merit decreases.
+            fem::ModelEvaluation trial;
+            const auto merit = [&](double a) {
+                const MatX3 ut = u + a * as_rows(VecX(step.dx.head(n)));
+                model.evaluate_into(ut, fem::Tangent::RotatedLinear, false, trial);
+                return trial.strain_energy - external_forces.dot(flat(ut)) + options.constraint_merit(X + ut);
+            };
+            const double phi0 = merit(0.0);
+            double phi = merit(1.0);
+            Index halvings = 0;
+            while (!(phi < phi0) && halvings < options.max_backtracks) {
+                alpha *= 0.5;
+                phi = merit(alpha);
+                ++halvings;
+            }
+            if (halvings > 0) logger.debug("newton {:3d}: line search took {:.3g} of the step", k, alpha);
+        }
+        result.last_step = alpha * step.dx;
+        flat(u) += alpha * step.dx.head(n);
+        e += alpha * step.dx.tail(ne);
+        lambda = alpha * step.lambda + (1.0 - alpha) * (lambda.size() == step.lambda.size() ? lambda : VecX::Zero(step.lambda.size()));
         result.iterations = k + 1;
     }
     result.displacements = u;

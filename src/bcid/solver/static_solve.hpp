@@ -14,21 +14,39 @@
 
 namespace bcid::solver {
 
+/// What sets the load scale of the convergence test.
+enum class LoadScale { External, Constraint, Elastic };
+
+/// "external forces", "constraint forces", "elastic forces".
+std::string to_string(LoadScale scale);
+
 /// Options of the Newton solve.
 struct StaticOptions {
     Index max_iterations = 50;
-    /// Converged when |f_int + f_ext + J^T lambda|_2 <= relative_tolerance * load, the load being
-    /// the sum of the nodal external force magnitudes (the total weight under gravity).
+    /// Converged when |f_int + f_ext + J^T lambda|_2 <= relative_tolerance * load, the load scale
+    /// being the largest of three sums of nodal force magnitudes: the external forces (the
+    /// weight under gravity), the constraint forces J^T lambda and the elastic forces f_int. It
+    /// exists with or without gravity. A residual below 1e-14 E d^2 (d the bounding-box
+    /// diagonal) is met whatever the scale: a body at rest or moved rigidly has only rounding.
     double relative_tolerance = 1e-10;
     /// Converged also needs every constraint violation below this (m); <= 0: 1e-12 of the
     /// bounding-box diagonal.
     double violation_tolerance = 0.0;
     fem::Tangent tangent = fem::Tangent::Consistent;
+    /// The tangent of a step whose consistent tangent is not positive definite: R K R^T (the
+    /// default) or the consistent one projected element by element (fem::Tangent::Projected).
+    fem::Tangent fallback_tangent = fem::Tangent::RotatedLinear;
     linalg::SparseBackend backend = linalg::default_sparse_backend();
     constraints::ConstraintSolverOptions constraints;
     /// Asked after each iteration's rows are built; true ends the solve there, unconverged,
     /// with the message "stopped" (a caller's own stopping rule). Empty: never.
     std::function<bool()> stop;
+    /// When set, each Newton step is globalised by a backtracking line search on the merit
+    /// Pi(u) + constraint_merit(x): the strain energy less the work of the external forces plus
+    /// the caller's measure of how far x is from meeting its rows (for soft rows of compliance c,
+    /// sum g^2 / (2 c), with the rows re-bound at x). Without it, full Newton steps.
+    std::function<double(const MatX3& positions)> constraint_merit;
+    Index max_backtracks = 8;  ///< halvings of a step before the smallest is taken anyway
 };
 
 /// One Newton iteration's figures.
@@ -47,7 +65,8 @@ struct StaticResult {
     std::string message;          ///< why it did not converge
     Index iterations = 0;         ///< Newton steps taken
     double residual = 0.0;        ///< final |f_int + f_ext + J^T lambda|_2 (N)
-    double load = 0.0;            ///< the load the residual is measured against (N)
+    double load = 0.0;            ///< the load scale the residual is measured against (N)
+    LoadScale load_source = LoadScale::External;  ///< which of the three sums set it
     double violation = 0.0;       ///< final max constraint violation (m)
     MatX3 positions;              ///< (#V x 3) equilibrium positions (m)
     MatX3 displacements;          ///< (#V x 3) positions - rest positions (m)

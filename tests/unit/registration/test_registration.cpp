@@ -84,10 +84,11 @@ TEST(Registration, BadInputGivesClearErrors) {
     align.align = true;
     EXPECT_NO_THROW(register_mesh(far, align));
 
-    RegistrationProblem open = beam_problem(Vec3::Zero());
-    open.target_name = "open.stl";
-    open.target.faces.conservativeResize(open.target.faces.rows() - 1, 3);
-    expect_error(open, {}, "open.stl");
+    RegistrationProblem few = beam_problem(Vec3::Zero());
+    few.target_name = "few.xyz";
+    few.target.positions.conservativeResize(5, 3);
+    few.target.faces.resize(0, 3);
+    expect_error(few, {}, "few.xyz: 5 points, too few");
 
     RegistrationProblem nan = beam_problem(Vec3::Zero());
     nan.target_name = "nan.stl";

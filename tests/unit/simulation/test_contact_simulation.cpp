@@ -164,6 +164,7 @@ TEST(ContactSimulation, BodyThatNeverComesToRestIsReported) {
     SimulationScene s = scenario_two();
     s.rigid_bodies[0].shape.center = Vec3(0.05, 0.015, 0.045);  // beside the beam: falls forever
     s.solver.max_iterations = 8;
+    s.max_step_halvings = 0;  // no smaller load helps
     const SimulationResult r = run_simulation(s);
     EXPECT_FALSE(r.solve.converged);
     EXPECT_NE(r.solve.message.find("'cube' does not come to rest"), std::string::npos) << r.solve.message;

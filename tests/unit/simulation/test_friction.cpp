@@ -67,6 +67,7 @@ TEST(Friction, BlockOnAnInclineSticksWhenTheSlopeIsBelowTheFrictionAngle) {
 TEST(Friction, BlockOnAnInclineSteeperThanTheFrictionAngleFindsNoEquilibrium) {
     SimulationScene s = block_on_incline(0.2);
     s.solver.max_iterations = 8;
+    s.max_step_halvings = 0;  // no smaller load helps
     const SimulationResult r = run_simulation(s);
     EXPECT_FALSE(r.solve.converged);
     EXPECT_NE(r.solve.message.find("friction that cannot hold a body leaves no static equilibrium"),

@@ -141,7 +141,7 @@ TEST(StaticSolve, ConsistentTangentConvergesQuadraticallyAndRkrOnlyLinearly) {
     const auto& hist = exact.history;
     ASSERT_GE(hist.size(), 3u);
     const size_t n = hist.size();
-    const double e1 = hist[n - 3].residual / exact.load, e2 = hist[n - 2].residual / exact.load;
+    const double e1 = hist[n - 2].residual / exact.load, e2 = hist[n - 1].residual / exact.load;
     EXPECT_LT(e2, 10.0 * e1 * e1 + 1e-13) << "e1 " << e1 << " e2 " << e2;
     // Linear: R K R^T reduces the residual by a roughly constant factor.
     const auto& hr = rkr.history;

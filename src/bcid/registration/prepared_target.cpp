@@ -1,0 +1,211 @@
+// Preparing the target: repair, alignment, orientation, normals, rim and sharp features.
+#include <bcid/registration/prepared_target.hpp>
+
+#include <bcid/core/error.hpp>
+#include <bcid/geometry/pn_surface.hpp>
+#include <bcid/geometry/point_normals.hpp>
+#include <bcid/geometry/point_tree.hpp>
+#include <bcid/geometry/vertex_normals.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numbers>
+
+namespace bcid::registration {
+
+namespace {
+
+// Fewer points than this cannot hold a registration.
+constexpr Index kMinimumPoints = 10;
+// A target whose size differs from the source's by more than this factor is in other units.
+constexpr double kUnitRatio = 5.0;
+// A target whose points lie on average further than this fraction of the source's size from
+// the source surface does not overlap it.
+constexpr double kOverlapFraction = 0.25;
+
+double diagonal_of(const MatX3& points) {
+    return (points.colwise().maxCoeff() - points.colwise().minCoeff()).norm();
+}
+
+void check_points(const MatX3& points, const std::string& name) {
+    if (points.rows() < kMinimumPoints)
+        fail("{}: {} points, too few to register onto (at least {})", name, points.rows(), kMinimumPoints);
+    for (Index i = 0; i < points.rows(); ++i)
+        if (!points.row(i).allFinite()) fail("{}: point {} has a non-finite coordinate", name, i);
+}
+
+void check_units(const MatX3& target, const mesh::SurfaceMesh& source, const std::string& name,
+                 const std::string& source_name) {
+    const double ds = diagonal_of(source.positions), dt = diagonal_of(target);
+    const double ratio = dt / ds;
+    if (ratio > kUnitRatio || ratio < 1.0 / kUnitRatio)
+        fail("{}: the target is {:.3g} times the size of the source {} ({:.3g} m vs {:.3g} m): "
+             "are they in different length units? (set the length unit of each)",
+             name, ratio, source_name, dt, ds);
+}
+
+void check_overlap(const MatX3& target, const mesh::SurfaceMesh& source, const std::string& name,
+                   const std::string& source_name) {
+    geometry::PnSurfaceOptions flat;
+    flat.kind = geometry::SurfaceKind::Flat;
+    const geometry::PnSurface surface(source.positions, source.faces, flat);
+    double mean = 0.0;
+    for (const auto& cp : surface.closest_points(target)) mean += std::abs(cp.signed_distance);
+    mean /= static_cast<double>(target.rows());
+    const double ds = diagonal_of(source.positions);
+    if (mean > kOverlapFraction * ds)
+        fail("{}: the target does not overlap the source {} (mean distance {:.3g} m for a source "
+             "of size {:.3g} m); align them first (align / --align) or check the frames",
+             name, source_name, mean, ds);
+}
+
+double mean_spacing(const MatX3& points) {
+    const geometry::PointTree tree(points);
+    double sum = 0.0;
+    for (Index i = 0; i < points.rows(); ++i) {
+        const std::vector<Index> near = tree.nearest(points.row(i).transpose(), 2);
+        if (near.size() == 2) sum += (points.row(near[1]) - points.row(i)).norm();
+    }
+    return sum / static_cast<double>(points.rows());
+}
+
+// Reverses the open components of a repaired surface that face the other way than the source.
+Index orient_open_components(const mesh::SurfaceRepair& repair, MatX3i& faces, const mesh::SurfaceMesh& source) {
+    const Index nc = static_cast<Index>(repair.components.size());
+    const bool any_open = std::any_of(repair.components.begin(), repair.components.end(),
+                                      [](const mesh::SurfaceComponent& c) { return !c.closed; });
+    if (!any_open) return 0;
+    const MatX3& x = repair.surface.positions;
+    MatX3 centroids(faces.rows(), 3), normals(faces.rows(), 3);
+    for (Index f = 0; f < faces.rows(); ++f) {
+        const Vec3 p0 = x.row(faces(f, 0)), p1 = x.row(faces(f, 1)), p2 = x.row(faces(f, 2));
+        centroids.row(f) = ((p0 + p1 + p2) / 3.0).transpose();
+        normals.row(f) = geometry::face_normal(p0, p1, p2).transpose();
+    }
+    const std::vector<int> signs = geometry::reference_signs(centroids, normals, repair.face_component, nc,
+                                                             source.positions,
+                                                             geometry::vertex_normals(source.positions, source.faces));
+    Index flipped = 0;
+    for (Index f = 0; f < faces.rows(); ++f) {
+        const Index c = repair.face_component[f];
+        if (repair.components[static_cast<size_t>(c)].closed || signs[static_cast<size_t>(c)] > 0) continue;
+        std::swap(faces(f, 1), faces(f, 2));
+        ++flipped;
+    }
+    return flipped;
+}
+
+}  // namespace
+
+std::vector<char> rim_vertices(const MatX3i& faces, Index num_vertices) {
+    std::map<std::pair<Index, Index>, int> uses;
+    for (Index f = 0; f < faces.rows(); ++f)
+        for (int k = 0; k < 3; ++k) {
+            const Index a = faces(f, k), b = faces(f, (k + 1) % 3);
+            ++uses[{std::min(a, b), std::max(a, b)}];
+        }
+    std::vector<char> rim(static_cast<size_t>(num_vertices), 0);
+    for (const auto& [edge, count] : uses)
+        if (count == 1) rim[static_cast<size_t>(edge.first)] = rim[static_cast<size_t>(edge.second)] = 1;
+    return rim;
+}
+
+std::vector<char> cloud_rim(const MatX3& points, const MatX3& normals, Index neighbours, double gap_deg) {
+    const geometry::PointTree tree(points);
+    std::vector<char> rim(static_cast<size_t>(points.rows()), 0);
+    const double gap_limit = gap_deg * std::numbers::pi / 180.0;
+    for (Index i = 0; i < points.rows(); ++i) {
+        const Vec3 p = points.row(i), n = normals.row(i);
+        const Vec3 e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+        std::vector<double> angles;
+        for (const Index j : tree.nearest(p, neighbours + 1)) {
+            if (j == i) continue;
+            const Vec3 d = Vec3(points.row(j)) - p;
+            angles.push_back(std::atan2(d.dot(e2), d.dot(e1)));
+        }
+        if (angles.size() < 3) {
+            rim[static_cast<size_t>(i)] = 1;
+            continue;
+        }
+        std::sort(angles.begin(), angles.end());
+        double gap = angles.front() + 2.0 * std::numbers::pi - angles.back();
+        for (size_t k = 1; k < angles.size(); ++k) gap = std::max(gap, angles[k] - angles[k - 1]);
+        rim[static_cast<size_t>(i)] = gap > gap_limit ? 1 : 0;
+    }
+    return rim;
+}
+
+PreparedTarget prepare_target(const mesh::SurfaceMesh& target, const MatX3& target_normals,
+                              const std::string& name, const mesh::SurfaceMesh& source,
+                              const std::string& source_name, const TargetOptions& options,
+                              const Logger& logger) {
+    PreparedTarget out;
+    const auto warn = [&](const std::string& message) {
+        logger.warn("{}: {}", name, message);
+        out.warnings.push_back(message);
+    };
+    check_points(target.positions, name);
+    out.point_cloud = target.faces.rows() == 0;
+    MatX3 given_normals = target_normals;
+    std::optional<mesh::SurfaceRepair> repair;
+    if (out.point_cloud) {
+        out.positions = target.positions;
+        if (given_normals.rows() != 0 && given_normals.rows() != target.positions.rows())
+            fail("{}: {} normals for {} points", name, given_normals.rows(), target.positions.rows());
+    } else {
+        mesh::check_surface(target, name);
+        repair = mesh::repair_surface(target);
+        if (repair->surface.faces.rows() == 0) fail("{}: no usable triangle (all degenerate)", name);
+        const mesh::SurfaceRepairReport& report = repair->report;
+        const bool inside_out = report.closed && report.flipped_triangles == repair->surface.faces.rows();
+        const std::string done = mesh::describe(report);
+        if (inside_out) warn("its triangles face inwards (a closed surface with negative volume): turned outwards");
+        else if (!done.empty()) warn(done);
+        out.positions = repair->surface.positions;
+        out.faces = repair->surface.faces;
+        out.repair = repair->report;
+        check_points(out.positions, name);
+    }
+    check_units(out.positions, source, name, source_name);
+    if (options.align) {
+        out.alignment = align_rigidly(mesh::SurfaceMesh{out.positions, out.faces}, source);
+        out.positions = out.alignment->transform.apply(out.positions);
+        if (given_normals.rows()) given_normals = given_normals * out.alignment->transform.rotation.transpose();
+        logger.info("rigid alignment: RMS distance {:.3e} m -> {:.3e} m in {} ICP iterations",
+                    out.alignment->initial_rms_distance, out.alignment->rms_distance, out.alignment->iterations);
+    }
+    check_overlap(out.positions, source, name, source_name);
+
+    if (out.point_cloud) {
+        if (given_normals.rows()) {
+            out.normals = given_normals.rowwise().normalized();
+            const geometry::NormalDisagreement d = geometry::check_given_normals(out.positions, out.normals);
+            if (!d.disagreeing.empty())
+                warn(fmt::format("{} of its {} given normals disagree with the orientation of their neighbours",
+                                 d.disagreeing.size(), d.points));
+        } else {
+            geometry::PointNormalOptions o;
+            o.neighbours = options.normal_neighbours;
+            const MatX3 source_normals = geometry::vertex_normals(source.positions, source.faces);
+            out.normals = geometry::estimate_normals(out.positions, source.positions, source_normals, o).normals;
+            logger.info("{}: a point cloud without normals: normals estimated from {} neighbours, oriented like the source",
+                        name, o.neighbours);
+        }
+        out.rim = cloud_rim(out.positions, out.normals, options.normal_neighbours);
+        out.directions.assign(static_cast<size_t>(out.positions.rows()), {});
+    } else {
+        const Index flipped = orient_open_components(*repair, out.faces, source);
+        if (flipped > 0) warn(fmt::format("{} triangles of its open parts faced away from the source: turned", flipped));
+        const mesh::SurfaceMesh surface{out.positions, out.faces};
+        out.normals = geometry::vertex_normals(out.positions, out.faces);
+        out.normal_cones = geometry::incident_face_normals(out.positions, out.faces);
+        out.directions = sharp_feature_directions(surface, options.sharp);
+        out.rim = rim_vertices(out.faces, out.positions.rows());
+    }
+    out.closed = std::none_of(out.rim.begin(), out.rim.end(), [](char c) { return c != 0; });
+    out.spacing = mean_spacing(out.positions);
+    return out;
+}
+
+}  // namespace bcid::registration

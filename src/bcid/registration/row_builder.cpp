@@ -1,0 +1,133 @@
+// Row building for the registration's phases.
+#include <bcid/registration/row_builder.hpp>
+
+#include <bcid/geometry/vertex_normals.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace bcid::registration {
+
+namespace {
+
+// FE creases count from this fraction of the target's sharp angle, so that a target crease
+// whose dihedral angle grew past the threshold in the deformation still finds the FE crease it
+// came from.
+constexpr double kFeatureHysteresis = 0.8;
+
+geometry::PnSurfaceOptions surface_of_kind(geometry::SurfaceKind kind) {
+    geometry::PnSurfaceOptions o;
+    o.kind = kind;
+    return o;
+}
+
+}  // namespace
+
+RowBuilder::RowBuilder(const MatX3& rest_positions, const MatX3i& boundary_faces, const VecXi& boundary_nodes,
+                       const PreparedTarget& target, const ControlPoints& points, const RowOptions& options,
+                       const Logger& logger)
+    : m_target(target), m_points(points), m_options(options), m_logger(logger), m_boundary_faces(boundary_faces),
+      m_surface_nodes(boundary_nodes.data(), boundary_nodes.data() + boundary_nodes.size()),
+      m_num_dofs(3 * rest_positions.rows()),
+      m_fe(rest_positions, boundary_faces, surface_of_kind(options.fe_surface)),
+      m_features(mesh_features(rest_positions, boundary_faces, kFeatureHysteresis * options.sharp.angle_deg)),
+      m_sharp_cosine(std::cos(options.sharp.angle_deg * std::numbers::pi / 180.0)) {
+    // The approach binds onto the target as given (flat triangles), so that its sharp features
+    // stay sharp; a cloud is searched by a k-d tree.
+    if (target.point_cloud) m_cloud = std::make_unique<geometry::PointTree>(target.positions);
+    else m_target_flat.emplace(target.positions, target.faces, surface_of_kind(geometry::SurfaceKind::Flat));
+}
+
+RowBuilder::~RowBuilder() = default;
+
+constraints::ConstraintSet RowBuilder::limited(const Binding& b, const char* phase, bool nodes_bound,
+                                               const std::vector<Index>* nodes) const {
+    constraints::ConstraintSet set = b.rows;
+    if (m_logger.enabled() && set.size() > 0) {
+        // At debug level, the row with the largest gap and where it is bound.
+        Index worst = 0;
+        set.violation.cwiseAbs().maxCoeff(&worst);
+        const BindingRow& r = b.row_info[static_cast<size_t>(worst)];
+        const geometry::ClosestPoint& cp = b.closest[static_cast<size_t>(r.control_point)];
+        const std::string where =
+            nodes_bound ? fmt::format("node {} (bound to target {} {}", (*nodes)[static_cast<size_t>(r.control_point)],
+                                      m_target.point_cloud ? "point" : "face", cp.face)
+                        : fmt::format("control point {} ({} directions; bound to FE face {}", r.control_point,
+                                      m_points.directions[static_cast<size_t>(r.control_point)].size(), cp.face);
+        m_logger.debug("{}: largest gap {:.3e} m at {}, {})", phase, set.violation[worst], where,
+                       cp.feature == geometry::Feature::Face   ? "inside"
+                       : cp.feature == geometry::Feature::Edge ? "edge"
+                                                               : "vertex");
+    }
+    // Each row corrects at most max_correction per Newton step, so that the surface approaches
+    // the target through several re-bindings.
+    for (Index i = 0; i < set.size(); ++i)
+        set.violation[i] = std::clamp(set.violation[i], -m_options.max_correction, m_options.max_correction);
+    return set;
+}
+
+constraints::ConstraintSet RowBuilder::target_to_mesh(const MatX3& x, double compliance) {
+    m_fe.update(x);
+    m_binding = bind_control_points(m_fe, m_points, m_num_dofs, m_options.mode, compliance,
+                                    m_options.min_normal_cosine, m_options.max_correction,
+                                    m_options.use_fe_features ? &m_features : nullptr);
+    return limited(m_binding, "exact", false, nullptr);
+}
+
+Binding RowBuilder::bind_nodes(const MatX3& x, double compliance, const std::vector<Index>& nodes, bool curved) const {
+    const auto cones = geometry::incident_face_normals(x, m_boundary_faces);
+    std::vector<std::vector<Vec3>> normals(nodes.size());
+    for (size_t k = 0; k < nodes.size(); ++k) normals[k] = cones[static_cast<size_t>(nodes[k])];
+    if (m_cloud)
+        return bind_mesh_nodes_to_points(*m_cloud, m_target.positions, m_target.normals, m_target.rim, x, nodes,
+                                         normals, m_num_dofs, compliance, m_options.min_normal_cosine);
+    if (curved && !m_target_curved) {
+        // The target's PN surface, sharp where the target is: the flat triangles of a coarse
+        // target are chords of the organ's curved surface.
+        geometry::PnSurfaceOptions o;
+        o.crease_angle_deg = m_options.sharp.angle_deg;
+        m_target_curved.emplace(m_target.positions, m_target.faces, o);
+    }
+    return bind_mesh_nodes(curved ? *m_target_curved : *m_target_flat, x, nodes, normals, m_num_dofs, compliance,
+                           m_options.min_normal_cosine, m_target.directions, m_sharp_cosine, &m_target.rim);
+}
+
+constraints::ConstraintSet RowBuilder::mesh_to_target(const MatX3& x, double compliance) {
+    return limited(bind_nodes(x, compliance, m_surface_nodes, false), "approach", true, &m_surface_nodes);
+}
+
+double RowBuilder::approach_merit(const MatX3& x, double compliance) const {
+    const Binding b = bind_nodes(x, compliance, m_surface_nodes, false);
+    return 0.5 * b.rows.violation.squaredNorm() / compliance;
+}
+
+constraints::ConstraintSet RowBuilder::covered(const MatX3& x, double compliance) {
+    constraints::ConstraintSet set = target_to_mesh(x, compliance);
+    m_fill_rows = 0;
+    if (!m_options.fill_uncovered_nodes) return set;
+    if (!m_uncovered) {
+        // A target coarser than the FE surface leaves FE surface nodes that no control point
+        // binds near (none on their incident faces): free to slip, they slide onto the target
+        // too. Chosen once, at the first exact binding: re-chosen at every re-binding, nodes
+        // would flip in and out of the set as points slide.
+        std::vector<char> covered(static_cast<size_t>(m_num_dofs / 3), 0);
+        for (size_t i = 0; i < m_binding.closest.size(); ++i)
+            if (m_binding.active[i] && m_binding.closest[i].face >= 0)
+                for (int a = 0; a < 3; ++a)
+                    covered[static_cast<size_t>(m_boundary_faces(m_binding.closest[i].face, a))] = 1;
+        m_uncovered.emplace();
+        for (const Index v : m_surface_nodes)
+            if (!covered[static_cast<size_t>(v)]) m_uncovered->push_back(v);
+        if (!m_uncovered->empty())
+            m_logger.info("{} FE surface nodes with no control point near them slide onto the target too",
+                          m_uncovered->size());
+    }
+    if (m_uncovered->empty()) return set;
+    const constraints::ConstraintSet fill =
+        limited(bind_nodes(x, compliance, *m_uncovered, true), "uncovered nodes", true, &*m_uncovered);
+    m_fill_rows = fill.size();
+    return constraints::concatenate(set, fill);
+}
+
+}  // namespace bcid::registration
