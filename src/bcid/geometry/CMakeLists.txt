@@ -5,4 +5,7 @@ target_sources(bcid PRIVATE
     pn_triangle.cpp
     bvh.cpp
     closest_point.cpp
-    pn_surface.cpp)
+    pn_surface.cpp
+    principal_axes.cpp
+    rotation_samples.cpp
+    farthest_point_sampling.cpp)

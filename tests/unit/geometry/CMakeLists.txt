@@ -7,4 +7,7 @@ target_sources(bcid_tests PRIVATE
     test_pn_triangle.cpp
     test_closest_point.cpp
     test_pn_surface.cpp
-    test_pn_creases.cpp)
+    test_pn_creases.cpp
+    test_principal_axes.cpp
+    test_rotation_samples.cpp
+    test_farthest_point_sampling.cpp)
