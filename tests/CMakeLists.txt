@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_executable(bcid_tests)
-target_link_libraries(bcid_tests PRIVATE bcid::bcid bcid::warnings GTest::gtest GTest::gtest_main)
+target_link_libraries(bcid_tests PRIVATE bcid::bcid bcid::warnings GTest::gtest GTest::gtest_main TBB::tbb)
 target_include_directories(bcid_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_subdirectory(support)

@@ -3,5 +3,7 @@ target_sources(bcid PRIVATE
     binding.cpp
     mesh_features.cpp
     force_identification.cpp
+    rigid_transform.cpp
+    rigid_icp.cpp
     rigid_alignment.cpp
     registration.cpp)

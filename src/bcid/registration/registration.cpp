@@ -172,11 +172,18 @@ RegistrationResult register_mesh(const RegistrationProblem& problem,
     MatX3 target = problem.target.positions;
     if (options.align) {
         check_overlap(problem, target, source_surface, true);
-        out.alignment = align_rigidly(target_mesh, source_surface);
-        target = out.alignment->transform.apply(target);
-        logger.info("rigid alignment: RMS distance {:.3e} m -> {:.3e} m in {} ICP iterations",
-                    out.alignment->initial_rms_distance, out.alignment->rms_distance,
-                    out.alignment->iterations);
+        const AlignmentResult& a = *(out.alignment = align_rigidly(target, source_surface, options.alignment));
+        target = a.transform.apply(target);
+        logger.info("rigid alignment: RMS distance {:.3e} m -> {:.3e} m, rotation {:.1f} deg, best of {} starts, "
+                    "{} ICP iterations", a.initial_rms_distance, a.rms_distance, a.angle_deg, a.starts, a.iterations);
+        if (a.far || !a.converged)
+            logger.warn("rigid alignment {}: RMS distance {:.3e} m is {:.2f} % of the source's size {:.3e} m (warning "
+                        "above {:.2f} %); check the target's frame", a.converged ? "far from the target" : "at its cap",
+                        a.rms_distance, 100.0 * a.rms_distance / a.size, a.size,
+                        100.0 * options.alignment.warn_rms_fraction);
+        if (a.tied_poses > 1)
+            logger.warn("rigid alignment: {} poses fit as well (a symmetric shape); took the smallest rotation",
+                        a.tied_poses);
     }
     check_overlap(problem, target, source_surface, false);
 

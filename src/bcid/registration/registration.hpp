@@ -51,8 +51,9 @@ struct RegistrationOptions {
     Index control_stride = 1;
     /// Compliance of each constraint row (m/N) for the constraint method; 0: exact.
     double compliance = 0.0;
-    /// Rigid ICP alignment of the target onto the source surface first.
+    /// Rigid alignment of the target onto the source surface first (global search, then ICP).
     bool align = false;
+    AlignmentOptions alignment;  ///< its controls and warning threshold
     /// A control point takes part only while the FE normal where it binds is within this angle
     /// (degrees) of the target's normal at the point; >= 180 disables the rejection. At
     /// convergence every point matches its own surface, so this only removes wrong-side

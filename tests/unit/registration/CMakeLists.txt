@@ -1,6 +1,8 @@
 target_sources(bcid_tests PRIVATE
     test_sharp_features.cpp
     test_force_identification.cpp
+    test_rigid_transform.cpp
+    test_rigid_icp.cpp
     test_rigid_alignment.cpp
     test_registration.cpp
     test_registration_scenarios.cpp
