@@ -32,6 +32,28 @@ nlohmann::json regions_json(const registration::RegistrationResult& r,
     return j;
 }
 
+// The rigid alignment: x_source = rotation x_target + translation, its axis-angle form, the
+// fit before and after, the search and the warning rule.
+nlohmann::json alignment_json(const registration::AlignmentResult& a, const registration::AlignmentOptions& o) {
+    nlohmann::json rotation = nlohmann::json::array();
+    for (int i = 0; i < 3; ++i) rotation.push_back(vec_json(a.transform.rotation.row(i).transpose()));
+    return {{"rotation", rotation},
+            {"translation_m", vec_json(a.transform.translation)},
+            {"axis", vec_json(a.axis)},
+            {"angle_deg", a.angle_deg},
+            {"rms_before_m", a.initial_rms_distance},
+            {"rms_after_m", a.rms_distance},
+            {"source_size_m", a.size},
+            {"starts", a.starts},
+            {"chosen_start", a.start},
+            {"tied_poses", a.tied_poses},
+            {"iterations", a.iterations},
+            {"converged", a.converged},
+            {"warn_rms_fraction", o.warn_rms_fraction},
+            {"far", a.far},
+            {"warning", a.far || !a.converged}};
+}
+
 nlohmann::json summary_json(const ParsedRegistration& p, const registration::RegistrationResult& r,
                             double wall) {
     const auto& s = r.solve;
@@ -67,11 +89,7 @@ nlohmann::json summary_json(const ParsedRegistration& p, const registration::Reg
     j["strain_energy_J"] = r.strain_energy;
     j["potential_energy_J"] = r.potential_energy;
     j["regions"] = r.regions.size();
-    if (r.alignment)
-        j["alignment"] = {{"rms_before_m", r.alignment->initial_rms_distance},
-                          {"rms_after_m", r.alignment->rms_distance},
-                          {"iterations", r.alignment->iterations},
-                          {"translation_m", vec_json(r.alignment->transform.translation)}};
+    if (r.alignment) j["alignment"] = alignment_json(*r.alignment, p.options.alignment);
     j["wall_time_s"] = wall;
     return j;
 }

@@ -65,6 +65,13 @@ ParsedRegistration parse_registration(const RegisterFlags& flags) {
         o.surface = parse_surface(r.string("surface", "pn"));
         o.compliance = r.number("compliance", o.compliance);
         o.align = r.boolean("align", o.align);
+        if (r.has("alignment")) {
+            const JsonReader a = r.object("alignment");
+            o.alignment.max_iterations = a.integer("max_iterations", o.alignment.max_iterations);
+            o.alignment.warn_rms_fraction = a.number("warn_rms_fraction", o.alignment.warn_rms_fraction);
+            o.alignment.keep_fraction = a.number("keep_fraction", o.alignment.keep_fraction);
+            a.reject_unknown_keys();
+        }
         o.max_correction = r.number("max_correction", o.max_correction);
         o.adapt_to_dense_targets = r.boolean("adapt_to_dense_targets", o.adapt_to_dense_targets);
         o.fill_uncovered_nodes = r.boolean("fill_uncovered_nodes", o.fill_uncovered_nodes);
@@ -126,6 +133,11 @@ ParsedRegistration parse_registration(const RegisterFlags& flags) {
     fem::check_material(problem.material, flags.config.empty() ? "register" : flags.config);
     if (o.control_stride < 1) fail("register: control point stride must be at least 1");
     if (o.compliance < 0.0) fail("register: compliance must be non-negative");
+    if (o.alignment.max_iterations < 1) fail("register: alignment.max_iterations must be at least 1");
+    if (!(o.alignment.warn_rms_fraction > 0.0))
+        fail("register: alignment.warn_rms_fraction must be positive, got {}", o.alignment.warn_rms_fraction);
+    if (!(o.alignment.keep_fraction > 0.0 && o.alignment.keep_fraction <= 1.0))
+        fail("register: alignment.keep_fraction must be in (0, 1], got {}", o.alignment.keep_fraction);
     out.source_path = source;
     out.target_path = target;
     problem.source = mesh::io::read_mesh(source, parse_length_unit(source_unit));

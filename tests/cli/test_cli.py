@@ -270,6 +270,72 @@ class Register(unittest.TestCase):
             self.assertEqual(summaries[True]["constraint_rows"],
                              summaries[False]["constraint_rows"] + summaries[True]["uncovered_node_rows"])
 
+    def test_align_rotated_target(self):
+        """--align on the scenario-1 target rotated by 120 degrees: summary.json records the full
+        rigid transform (x_source = rotation x_target + translation) and its fit; the straight
+        beam's eight symmetric poses are reported as tied. Capping the ICP at one pass warns on
+        stderr and in the summary, and the registration still runs."""
+        import meshio
+        with tempfile.TemporaryDirectory() as d:
+            truth = os.path.join(d, "truth")
+            self.assertEqual(run("simulate", os.path.join(ARGS.source, "examples", "beam-fixed-both-ends.json"),
+                                 "--out", truth, "-q").returncode, 0)
+            surf = meshio.read(os.path.join(truth, "surface.stl"))
+            axis = np.array([1.0, -2.0, 0.5]) / np.linalg.norm([1.0, -2.0, 0.5])
+            a = math.radians(120.0)
+            k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+            turn = np.eye(3) + math.sin(a) * k + (1 - math.cos(a)) * k @ k
+            surf.points = surf.points @ turn.T + np.array([0.01, -0.02, 0.005])
+            rotated = os.path.join(d, "rotated.stl")
+            meshio.write(rotated, surf)
+            beam = os.path.join(ARGS.source, "examples", "beam.vtu")
+            material = ["--young-modulus", 5000, "--poisson-ratio", 0.45, "--density", 1000]
+            out = os.path.join(d, "reg")
+            r = run("register", "--source", beam, "--target", rotated, *material, "--gravity", 0, -9.81, 0,
+                    "--align", "--out", out)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertIn("rigid alignment: RMS distance", r.stderr)
+            self.assertIn("8 poses fit as well", r.stderr)
+            s = json.load(open(os.path.join(out, "summary.json")))
+            self.assertTrue(s["converged"])
+            al = s["alignment"]
+            rot = np.array(al["rotation"])
+            self.assertEqual(rot.shape, (3, 3))
+            np.testing.assert_allclose(rot @ rot.T, np.eye(3), atol=1e-12)
+            self.assertAlmostEqual(np.linalg.det(rot), 1.0, delta=1e-12)
+            self.assertAlmostEqual(math.degrees(math.acos(max(-1.0, min(1.0, (np.trace(rot) - 1) / 2)))),
+                                   al["angle_deg"], delta=1e-6)
+            np.testing.assert_allclose(rot @ np.array(al["axis"]), al["axis"], atol=1e-9)
+            self.assertEqual(len(al["translation_m"]), 3)
+            self.assertEqual(al["starts"], 144)
+            self.assertEqual(al["tied_poses"], 8)
+            self.assertTrue(al["converged"])
+            self.assertFalse(al["far"])
+            self.assertFalse(al["warning"])
+            self.assertEqual(al["warn_rms_fraction"], 0.03)
+            self.assertLess(al["rms_after_m"], 0.03 * al["source_size_m"])
+            self.assertGreater(al["rms_before_m"], 10 * al["rms_after_m"])
+            # The aligned target is the unrotated one up to a symmetry of the beam: the recorded
+            # transform times the rotation applied is a signed permutation matrix.
+            np.testing.assert_allclose(np.abs(rot @ turn), np.round(np.abs(rot @ turn)), atol=0.05)
+
+            config = os.path.join(d, "capped.json")
+            with open(config, "w") as f:
+                json.dump({"source": os.path.abspath(beam), "target": rotated,
+                           "material": {"young_modulus": 5000, "poisson_ratio": 0.45, "density": 1000},
+                           "gravity": [0, -9.81, 0], "align": True, "alignment": {"max_iterations": 1}}, f)
+            r = run("register", config, "--out", os.path.join(d, "capped"))
+            self.assertIn("rigid alignment at its cap", r.stderr)
+            self.assertIn("(warning above 3.00 %)", r.stderr)
+            s = json.load(open(os.path.join(d, "capped", "summary.json")))
+            self.assertFalse(s["alignment"]["converged"])
+            self.assertTrue(s["alignment"]["warning"])
+            with open(config, "w") as f:
+                json.dump({"source": os.path.abspath(beam), "target": rotated, "alignment": {"keep_fraction": 2}}, f)
+            r = run("register", config, *material, "--out", os.path.join(d, "bad"))
+            self.assertEqual(r.returncode, 1)
+            self.assertIn("keep_fraction", r.stderr)
+
     def test_errors(self):
         with tempfile.TemporaryDirectory() as d:
             beam = os.path.join(ARGS.source, "examples", "beam.vtu")
