@@ -10,10 +10,17 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
+#include <array>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <numbers>
 #include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
 
 namespace bcid::registration {
 namespace {
@@ -46,6 +53,26 @@ protected:
         if (!BCID_WITH_GMSH) GTEST_SKIP() << "built without Gmsh";
         m_mesh = mesh::io::read_mesh(path, LengthUnit::Centimetre);
     }
+    // The organ held on one side under gravity.
+    [[nodiscard]] simulation::SimulationScene held_scene() const {
+        simulation::SimulationScene scene;
+        scene.mesh = m_mesh;
+        scene.material.young_modulus = GetParam().young_modulus;
+        scene.gravity = GetParam().gravity;
+        scene.fixed = {simulation::HalfSpaceSelector{GetParam().fixed_point, GetParam().fixed_normal}};
+        return scene;
+    }
+    // Registration onto the surface of the truth, as surface.stl stores it.
+    [[nodiscard]] RegistrationProblem problem_onto(const simulation::SimulationScene& scene,
+                                                   const simulation::SimulationResult& truth) const {
+        RegistrationProblem p;
+        p.source = m_mesh;
+        p.target = mesh::extract_boundary(m_mesh.tets, m_mesh.num_nodes()).compact(truth.solve.positions);
+        p.target.positions = p.target.positions.cast<float>().cast<double>();
+        p.material = scene.material;
+        p.gravity = scene.gravity;
+        return p;
+    }
     mesh::TetMesh m_mesh;
 };
 
@@ -68,21 +95,11 @@ TEST_P(OrganRegistration, OntoItsOwnSurfaceNothingMoves) {
 // is at least as low in potential energy as the truth (which satisfies the same sliding
 // constraints): the solver reached the constrained optimum, not a state stuck on wrong bindings.
 TEST_P(OrganRegistration, UnderGravityReachesTheConstrainedOptimum) {
-    simulation::SimulationScene scene;
-    scene.mesh = m_mesh;
-    scene.material.young_modulus = GetParam().young_modulus;
-    scene.gravity = GetParam().gravity;
-    scene.fixed = {simulation::HalfSpaceSelector{GetParam().fixed_point, GetParam().fixed_normal}};
+    const simulation::SimulationScene scene = held_scene();
     const simulation::SimulationResult truth = simulation::run_simulation(scene);
     ASSERT_TRUE(truth.solve.converged) << truth.solve.message;
 
-    RegistrationProblem p;
-    p.source = m_mesh;
-    p.target = mesh::extract_boundary(m_mesh.tets, m_mesh.num_nodes()).compact(truth.solve.positions);
-    p.target.positions = p.target.positions.cast<float>().cast<double>();  // as surface.stl
-    p.material = scene.material;
-    p.gravity = scene.gravity;
-    const RegistrationResult r = register_mesh(p, {});
+    const RegistrationResult r = register_mesh(problem_onto(scene, truth), {});
     ASSERT_TRUE(r.solve.converged) << r.solve.message;
 
     EXPECT_LT((r.resultant + GetParam().gravity.normalized() * truth.total_weight).norm(),
@@ -99,6 +116,70 @@ TEST_P(OrganRegistration, UnderGravityReachesTheConstrainedOptimum) {
               << scores.recall << "\n";
     EXPECT_GE(scores.recall, 0.8);
     EXPECT_GE(scores.precision, 0.5);
+}
+
+// The floor for rigid pre-alignment: a target rotated by 120 or 180 degrees (and
+// shifted) registers, with `align`, to the figures of the unrotated target with `align`, within
+// 1.1 times (the alignment undoes the rotation: the two aligned targets are the same up to the
+// ICP's tolerance). The liver has no symmetry, so its pose is unique; a straight beam has eight
+// poses that no rigid fit tells apart (see test_rigid_alignment.cpp).
+TEST_P(OrganRegistration, RotatedTargetWithAlignRegistersAsTheUnrotated) {
+    constexpr double kFloor = 1.1;
+    const simulation::SimulationScene scene = held_scene();
+    const simulation::SimulationResult truth = simulation::run_simulation(scene);
+    ASSERT_TRUE(truth.solve.converged) << truth.solve.message;
+    const RegistrationProblem p = problem_onto(scene, truth);
+    RegistrationOptions options;
+    options.align = true;
+    const auto figures = [&](const RegistrationProblem& q) {
+        const RegistrationResult r = register_mesh(q, options);
+        EXPECT_TRUE(r.solve.converged) << r.solve.message;
+        EXPECT_TRUE(r.alignment && r.alignment->converged && !r.alignment->far);
+        const auto scores = metrics::localisation_scores(
+            truth.solve.positions, metrics::significant_nodes(truth.constraint_force, kSignificant),
+            metrics::significant_nodes(r.solve.constraint_forces, kSignificant), kMatchDistance);
+        return std::array<double, 4>{r.potential_energy, r.max_distance, scores.precision, scores.recall};
+    };
+    const std::array<double, 4> unrotated = figures(p);
+    const Vec3 c = p.target.positions.colwise().mean().transpose();
+    for (const auto& [angle, axis] : {std::pair{120.0, Vec3(1, -2, 0.5)}, std::pair{180.0, Vec3(0, 1, 0)},
+                                      std::pair{180.0, Vec3(1, 1, 0)}}) {
+        const Mat3 turn = Eigen::AngleAxisd(angle * std::numbers::pi / 180.0, axis.normalized()).toRotationMatrix();
+        RegistrationProblem q = p;
+        q.target.positions = (p.target.positions * turn.transpose()).rowwise() +
+                             (c - turn * c + Vec3(0.01, -0.004, 0.006)).transpose();
+        const std::array<double, 4> rotated = figures(q);
+        const std::string where = std::to_string(angle) + " deg";
+        EXPECT_NEAR(rotated[0], unrotated[0], (kFloor - 1.0) * std::abs(unrotated[0])) << where;  // potential energy
+        EXPECT_LE(rotated[1], kFloor * unrotated[1] + 1e-9) << where;  // max control-point distance (m)
+        EXPECT_GE(rotated[2], unrotated[2] / kFloor) << where;         // localisation precision
+        EXPECT_GE(rotated[3], unrotated[3] / kFloor) << where;         // and recall
+    }
+}
+
+// An alignment that ends at its cap (one pass here) or far is logged as a warning naming the RMS
+// distance and the threshold; the registration goes on.
+TEST_P(OrganRegistration, AlignmentAtItsCapWarnsAndProceeds) {
+    RegistrationProblem p;
+    p.source = m_mesh;
+    p.target = mesh::extract_boundary(m_mesh.tets, m_mesh.num_nodes()).compact(m_mesh.rest_positions);
+    const Mat3 turn = Eigen::AngleAxisd(2.0, Vec3(1, 1, 0).normalized()).toRotationMatrix();
+    p.target.positions = p.target.positions * turn.transpose();
+    p.material.young_modulus = GetParam().young_modulus;
+    RegistrationOptions options;
+    options.align = true;
+    options.alignment.max_iterations = 1;
+    std::vector<std::string> warnings;
+    const Logger logger([&](LogLevel level, std::string_view message) {
+        if (level == LogLevel::Warning) warnings.emplace_back(message);
+    });
+    const RegistrationResult r = register_mesh(p, options, logger);
+    ASSERT_TRUE(r.alignment);
+    EXPECT_FALSE(r.alignment->converged);
+    ASSERT_FALSE(warnings.empty());
+    EXPECT_NE(warnings.front().find("rigid alignment at its cap: RMS distance"), std::string::npos) << warnings.front();
+    EXPECT_NE(warnings.front().find("(warning above 3.00 %)"), std::string::npos) << warnings.front();
+    EXPECT_TRUE(r.solve.converged) << r.solve.message;  // the search alone came close enough
 }
 
 INSTANTIATE_TEST_SUITE_P(
