@@ -1,9 +1,16 @@
 // Registration benchmarks: the paper's scenarios 1 and 2 (target = the direct run's surface)
-// and scenario 1 on the ~100k-tet beam.
+// and scenario 1 on the ~100k-tet beam; the rigid alignment of a target rotated by 120 degrees.
 #include "bench_support.hpp"
 
+#include <bcid/config.hpp>
 #include <bcid/mesh/extract_boundary.hpp>
+#include <bcid/mesh/io/read_surface.hpp>
 #include <bcid/registration/registration.hpp>
+
+#include <Eigen/Geometry>
+
+#include <filesystem>
+#include <numbers>
 
 namespace bcid::bench {
 namespace {
@@ -35,6 +42,39 @@ void BM_RegistrationScenarioOne(benchmark::State& state) { run_registration(stat
 void BM_RegistrationScenarioTwo(benchmark::State& state) { run_registration(state, problem_for(scenario_two())); }
 void BM_RegistrationBeam100k(benchmark::State& state) { run_registration(state, problem_for(scenario_one(kBeam100k))); }
 
+// align_rigidly of `target`'s vertices, rotated by 120 degrees about (1, -2, 0.5) and shifted,
+// onto `source`; counters: points, triangles, ICP passes of the final refinement.
+void run_alignment(benchmark::State& state, const mesh::SurfaceMesh& target, const mesh::SurfaceMesh& source) {
+    const Vec3 c = target.positions.colwise().mean().transpose();
+    const Mat3 r = Eigen::AngleAxisd(2.0 * std::numbers::pi / 3.0, Vec3(1, -2, 0.5).normalized()).toRotationMatrix();
+    const registration::RigidTransform motion{r, c - r * c + Vec3(0.01, -0.005, 0.004)};
+    const MatX3 points = motion.apply(target.positions);
+    Index iterations = 0;
+    for (auto _ : state) iterations = registration::align_rigidly(points, source).iterations;
+    state.counters["points"] = static_cast<double>(points.rows());
+    state.counters["triangles"] = static_cast<double>(source.num_faces());
+    state.counters["icp_passes"] = static_cast<double>(iterations);
+}
+
+// The smooth SOFA liver (2194 vertices, 4384 triangles, cm), from the shared data directory.
+void BM_RigidAlignmentLiver(benchmark::State& state) {
+    const std::filesystem::path path = std::filesystem::path(config::kSharedDataDir) / "sofa" / "liver-smooth.obj";
+    if (!std::filesystem::exists(path)) {
+        state.SkipWithError("shared SOFA data not found");
+        return;
+    }
+    const mesh::SurfaceMesh liver = mesh::io::read_surface(path, LengthUnit::Centimetre);
+    run_alignment(state, liver, liver);
+}
+// The paper's beam surface (632 vertices, 1260 triangles).
+void BM_RigidAlignmentBeam(benchmark::State& state) {
+    const mesh::TetMesh m = mesh::make_paper_beam();
+    const mesh::SurfaceMesh beam = mesh::extract_boundary(m.tets, m.num_nodes()).compact(m.rest_positions);
+    run_alignment(state, beam, beam);
+}
+
+BENCHMARK(BM_RigidAlignmentLiver)->Unit(benchmark::kMillisecond)->Iterations(10);
+BENCHMARK(BM_RigidAlignmentBeam)->Unit(benchmark::kMillisecond)->Iterations(10);
 BENCHMARK(BM_RegistrationScenarioOne)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_RegistrationScenarioTwo)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_RegistrationBeam100k)->Unit(benchmark::kSecond)->Iterations(1);
