@@ -26,7 +26,7 @@ struct AlignmentOptions {
     /// bounding-box diagonal. 3 %: the rigid fit of the paper's scenario 1 (the beam sagging
     /// 6.8 mm, a ninth of its length, under gravity) leaves 2.2 %, scenario 2 0.4 %; the wrong
     /// poses the former centroid-only ICP converged to left 3.3 % to 7.6 % on the liver and
-    /// 24 % on the beam (the one below, 1.8 %, was at its iteration cap).
+    /// 24 % on the beam (one more, at 1.8 %, stopped at its iteration cap, which warns too).
     double warn_rms_fraction = kAlignmentWarnRmsFraction;
     /// Share of the target points, closest first, that the final fit and its score use (1: all,
     /// the least-squares fit; lower for targets with outliers). Not lower by default: a

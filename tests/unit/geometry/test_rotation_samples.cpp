@@ -42,7 +42,7 @@ TEST(RotationSamples, CubeGroup) {
 }
 
 // The spiral's rotations are proper and cover SO(3): no seeded random rotation is farther than
-// 60 degrees from one of 72 of them (the covering radius of 72 ideal samples is about 50).
+// 60 degrees from one of 72 of them (measured: 58; no 72 rotations can do better than 37).
 TEST(RotationSamples, UniformSpiralCoversTheRotations) {
     EXPECT_TRUE(uniform_rotations(0).empty());
     const std::vector<Mat3> u = uniform_rotations(72);
