@@ -5,18 +5,37 @@
 #include <bcid/constraints/constraint_set.hpp>
 #include <bcid/simulation/obstacles.hpp>
 
+#include <array>
 #include <map>
 #include <tuple>
 #include <vector>
 
 namespace bcid::simulation {
 
-/// What a contact row joins: a surface node and either a fixed obstacle or a rigid body.
+/// What a contact row joins: a surface node (or a point between surface nodes) and either a
+/// fixed obstacle or a rigid body.
 struct ContactPair {
+    /// The surface node; negative for a point between nodes, then a key that names the point
+    /// (a face sample, or the point of a face or edge nearest a sphere) from one row to the next.
     Index node = 0;
     int obstacle = -1;  ///< index into the obstacles, or -1
     int body = -1;      ///< index into the rigid bodies, or -1
+    std::array<Index, 3> nodes{};  ///< a point between nodes: x = sum_a weights[a] x_{nodes[a]}
+    Vec3 weights = Vec3::Zero();
 };
+
+/// A point on the surface between its nodes, x = sum_a weights[a] x_{nodes[a]}, that touches one
+/// obstacle: an obstacle smaller than the surface's triangles would slip between the nodes.
+struct ContactSample {
+    std::array<Index, 3> nodes{};
+    Vec3 weights = Vec3::Zero();  ///< barycentric, sum 1
+    int obstacle = 0;             ///< the obstacle it may touch
+};
+
+/// Samples on the edges and inside the faces (#F x 3 node indices) of a surface, on the
+/// barycentric grid of `level` divisions per edge (level - 1 per edge, each edge once, and the
+/// interior points of each face; none for level <= 1), for `obstacle`.
+std::vector<ContactSample> face_samples(const MatX3i& faces, int level, int obstacle);
 
 /// Contact rows and the pair behind each row (a contact with friction has three rows: its normal
 /// row, then two friction rows).
@@ -46,6 +65,14 @@ struct ContactGeometry {
     const std::vector<double>* obstacle_friction = nullptr;
     /// A frictional contact is anchored once its node is this close (m).
     double touch_distance = 0.0;
+    /// Points between the surface nodes that touch one obstacle each. Null: nodes only.
+    const std::vector<ContactSample>* samples = nullptr;
+    /// The surface's faces (#F x 3 node indices) and the spheres that touch them where they come
+    /// nearest: for each such sphere, each face whose nearest point to the centre lies inside it
+    /// and each edge whose nearest point lies inside it gets a contact point there (a sphere
+    /// smaller than the triangles cannot pass between the nodes). Null: nodes only.
+    const MatX3i* faces = nullptr;
+    const std::vector<int>* nearest_point_spheres = nullptr;
 };
 
 /// One unilateral row per (surface node, obstacle or body) pair closer than `margin` (m):
@@ -60,6 +87,10 @@ ContactRows contact_constraints(const ContactGeometry& geometry, const MatX3& po
 
 /// An orthonormal pair of unit tangents of the unit normal n (a fixed function of n).
 std::pair<Vec3, Vec3> tangent_basis(const Vec3& n);
+
+/// Every (contact point, obstacle or body) pair inside its obstacle and how deep (m, > 0).
+std::vector<std::pair<ContactPair, double>> penetrations(const ContactGeometry& geometry, const MatX3& positions,
+                                                         const VecX& body_centers);
 
 /// Largest penetration max(0, -phi) over every surface node and every obstacle and body (m).
 double max_penetration(const ContactGeometry& geometry, const MatX3& positions,
