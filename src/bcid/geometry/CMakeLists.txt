@@ -8,4 +8,7 @@ target_sources(bcid PRIVATE
     point_feature_distance.cpp
     pn_surface.cpp
     point_tree.cpp
-    point_normals.cpp)
+    point_normals.cpp
+    principal_axes.cpp
+    rotation_samples.cpp
+    farthest_point_sampling.cpp)

@@ -3,6 +3,8 @@ target_sources(bcid PRIVATE
     binding.cpp
     mesh_features.cpp
     force_identification.cpp
+    rigid_transform.cpp
+    rigid_icp.cpp
     rigid_alignment.cpp
     prepared_target.cpp
     rebinding.cpp

@@ -169,11 +169,19 @@ PreparedTarget prepare_target(const mesh::SurfaceMesh& target, const MatX3& targ
     }
     check_units(out.positions, source, name, source_name);
     if (options.align) {
-        out.alignment = align_rigidly(mesh::SurfaceMesh{out.positions, out.faces}, source);
-        out.positions = out.alignment->transform.apply(out.positions);
-        if (given_normals.rows()) given_normals = given_normals * out.alignment->transform.rotation.transpose();
-        logger.info("rigid alignment: RMS distance {:.3e} m -> {:.3e} m in {} ICP iterations",
-                    out.alignment->initial_rms_distance, out.alignment->rms_distance, out.alignment->iterations);
+        const AlignmentResult& a = *(out.alignment = align_rigidly(out.positions, source, options.alignment));
+        out.positions = a.transform.apply(out.positions);
+        if (given_normals.rows()) given_normals = given_normals * a.transform.rotation.transpose();
+        logger.info("rigid alignment: RMS distance {:.3e} m -> {:.3e} m, rotation {:.1f} deg, best of {} starts, "
+                    "{} ICP iterations", a.initial_rms_distance, a.rms_distance, a.angle_deg, a.starts, a.iterations);
+        if (a.far || !a.converged)
+            warn(fmt::format("rigid alignment {}: RMS distance {:.3e} m is {:.2f} % of the source's size {:.3e} m "
+                             "(warning above {:.2f} %); check the target's frame",
+                             a.converged ? "far from the target" : "at its cap", a.rms_distance,
+                             100.0 * a.rms_distance / a.size, a.size, 100.0 * options.alignment.warn_rms_fraction));
+        if (a.tied_poses > 1)
+            warn(fmt::format("rigid alignment: {} poses fit as well (a symmetric shape); took the smallest rotation",
+                             a.tied_poses));
     }
     check_overlap(out.positions, source, name, source_name);
 

@@ -19,6 +19,7 @@ namespace bcid::registration {
 /// What to do with the target while preparing it.
 struct TargetOptions {
     bool align = false;                ///< rigid alignment onto the source first
+    AlignmentOptions alignment;        ///< its controls and warning threshold
     SharpFeatureOptions sharp;         ///< sharp features of a surface target
     Index normal_neighbours = 12;      ///< k of a point cloud's normal estimation
 };

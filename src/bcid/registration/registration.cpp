@@ -7,6 +7,7 @@
 #include <bcid/mesh/extract_boundary.hpp>
 #include <bcid/registration/approach.hpp>
 #include <bcid/registration/rebinding.hpp>
+#include <bcid/registration/rigid_icp.hpp>
 #include <bcid/registration/row_builder.hpp>
 
 #include <algorithm>
@@ -55,15 +56,20 @@ ControlPoints control_points(const PreparedTarget& target, Index stride, Index& 
     return points;
 }
 
-// The source moved rigidly onto the target: the inverse of the ICP that takes the target's
-// points onto the source surface, with the RMS distances before and after.
-AlignmentResult rigid_first_guess(const PreparedTarget& target, const mesh::SurfaceMesh& source) {
-    AlignmentResult fit = align_rigidly(mesh::SurfaceMesh{target.positions, target.faces}, source);
-    RigidTransform inverse;
-    inverse.rotation = fit.transform.rotation.transpose();
-    inverse.translation = -(inverse.rotation * fit.transform.translation);
-    fit.transform = inverse;
-    return fit;
+// The source moved rigidly onto the target: the inverse of the local ICP (from where they are)
+// that takes the target's points onto the source surface, with the RMS distances before and
+// after.
+struct RigidStart {
+    RigidTransform transform;  ///< moves the source onto the target
+    double rms_before = 0.0, rms_after = 0.0;  ///< of the target's points to the source (m)
+};
+
+RigidStart rigid_first_guess(const PreparedTarget& target, const mesh::SurfaceMesh& source) {
+    geometry::PnSurfaceOptions flat;
+    flat.kind = geometry::SurfaceKind::Flat;
+    const geometry::PnSurface surface(source.positions, source.faces, flat);
+    const IcpResult fit = refine_rigidly(target.positions, surface, RigidTransform{}, diagonal_of(source.positions));
+    return {fit.transform.inverse(), trimmed_rms_distance(target.positions, surface, 1.0), fit.rms};
 }
 
 // Per control point: its force on the body (lambda > 0 pushes along -n) and its distance to
@@ -114,6 +120,7 @@ RegistrationResult register_mesh(const RegistrationProblem& problem, const Regis
     // 1. The target, prepared once.
     TargetOptions target_options;
     target_options.align = options.align;
+    target_options.alignment = options.alignment;
     target_options.sharp = options.sharp;
     target_options.normal_neighbours = options.normal_neighbours;
     const PreparedTarget target = prepare_target(problem.target, problem.target_normals, problem.target_name,
@@ -169,12 +176,11 @@ RegistrationResult register_mesh(const RegistrationProblem& problem, const Regis
     // one only shifts where the sliding rows start).
     std::vector<std::pair<MatX3, std::optional<RigidTransform>>> starts{{X, std::nullopt}};
     if (options.rigid_start) {
-        const AlignmentResult fit = rigid_first_guess(target, source_surface);
-        const double angle = Eigen::AngleAxisd(fit.transform.rotation).angle() * 180.0 / std::numbers::pi;
-        const bool first = fit.rms_distance <= kRigidStartGain * fit.initial_rms_distance;
+        const RigidStart fit = rigid_first_guess(target, source_surface);
+        const bool first = fit.rms_after <= kRigidStartGain * fit.rms_before;
         logger.info("rigid start: the source moved by {:.3e} m and turned by {:.3g} degrees fits the target "
                     "with an RMS distance of {:.3e} m instead of {:.3e} m: {}",
-                    fit.transform.translation.norm(), angle, fit.rms_distance, fit.initial_rms_distance,
+                    fit.transform.translation.norm(), fit.transform.angle_deg(), fit.rms_after, fit.rms_before,
                     first ? "the first start" : "the second start, if the first fails");
         starts.insert(first ? starts.begin() : starts.end(), {fit.transform.apply(X), fit.transform});
     }
