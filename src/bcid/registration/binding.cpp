@@ -123,11 +123,18 @@ Binding bind_mesh_nodes(const geometry::PnSurface& target, const MatX3& position
     for (size_t k = 0; k < nodes.size(); ++k) queries.row(static_cast<Index>(k)) = positions.row(nodes[k]);
     out.closest = target.closest_points(queries, node_normals, min_normal_cosine);
     out.active.assign(nodes.size(), 1);
+    // Where the target has a rim, a node whose closest point of any orientation lies on it is
+    // beyond the data (its compatible match, if any, is somewhere else on the surface).
+    std::vector<geometry::ClosestPoint> nearest;
+    if (rim && std::any_of(rim->begin(), rim->end(), [](char c) { return c != 0; }))
+        nearest = target.closest_points(queries);
     constraints::ConstraintSetBuilder builder(num_dofs);
     for (size_t k = 0; k < nodes.size(); ++k) {
         const geometry::ClosestPoint& cp = out.closest[k];
         const Index v = nodes[k];
-        if (cp.face >= 0 && rim && outside_data(target, cp, *rim)) out.closest[k].face = -1;
+        if (cp.face >= 0 && !nearest.empty() &&
+            (outside_data(target, cp, *rim) || outside_data(target, nearest[k], *rim)))
+            out.closest[k].face = -1;
         if (cp.face < 0) {
             out.active[k] = 0;
             builder.add_row({}, 0.0, constraints::ConstraintKind::Bilateral, compliance);
@@ -183,7 +190,10 @@ Binding bind_mesh_nodes_to_points(const geometry::PointTree& tree, const MatX3& 
         const Index v = nodes[k];
         const Vec3 x = positions.row(v);
         Index match = -1;
-        for (const Index j : tree.nearest(x, neighbours)) {
+        const std::vector<Index> near = tree.nearest(x, neighbours);
+        // A node whose nearest point is on the rim is beyond the data.
+        for (const Index j : near) {
+            if (rim[static_cast<size_t>(near.front())]) break;
             const Vec3 n = normals.row(j);
             const bool compatible = node_normals[k].empty() ||
                                     std::any_of(node_normals[k].begin(), node_normals[k].end(),

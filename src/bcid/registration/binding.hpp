@@ -67,9 +67,9 @@ Binding bind_control_points(const geometry::PnSurface& surface, const ControlPoi
 /// (exact: x_v is a node). Where p is a sharp feature of the target, the node takes one row per
 /// face normal there instead: on an edge between faces whose normals differ by more than
 /// acos(sharp_cosine), both; on a vertex, its `vertex_directions` (sharp_feature_directions).
-/// Nodes with no compatible face get an empty row; so do nodes whose closest point lies where
-/// the target's data ends (with `rim`, #target vertices: on an open edge, or on a rim vertex),
-/// since the surface beyond it is not observed.
+/// Nodes with no compatible face get an empty row; so do nodes beyond the target's data (with
+/// `rim`, #target vertices): their closest point, compatible or of any orientation, lies on an
+/// open edge or a rim vertex, and the surface beyond it is not observed.
 Binding bind_mesh_nodes(const geometry::PnSurface& target, const MatX3& positions,
                         const std::vector<Index>& nodes, const std::vector<std::vector<Vec3>>& node_normals,
                         Index num_dofs,
@@ -80,7 +80,8 @@ Binding bind_mesh_nodes(const geometry::PnSurface& target, const MatX3& position
 /// The reverse binding onto a point cloud: each FE surface node x_v binds to the nearest of its
 /// `neighbours` nearest cloud points whose normal is within acos(min_normal_cosine) of one of the
 /// node's face normals, one row g = dot(q - x_v, n_q) along that point's normal (its tangent
-/// plane); none when that point is on the cloud's rim (`rim`, #points) or none is compatible.
+/// plane); none when the nearest point of all is on the cloud's rim (`rim`, #points): the node is
+/// beyond the data; or when none is compatible.
 Binding bind_mesh_nodes_to_points(const geometry::PointTree& tree, const MatX3& points, const MatX3& normals,
                                   const std::vector<char>& rim, const MatX3& positions,
                                   const std::vector<Index>& nodes,

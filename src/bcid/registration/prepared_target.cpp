@@ -18,6 +18,10 @@ namespace {
 
 // Fewer points than this cannot hold a registration.
 constexpr Index kMinimumPoints = 10;
+// Components of the repaired target with fewer triangles than this, and under kStrayShare of
+// them all, are stray fragments (fins on a non-manifold edge, specks): dropped.
+constexpr Index kStrayFaces = 4;
+constexpr double kStrayShare = 0.01;
 // A target whose size differs from the source's by more than this factor is in other units.
 constexpr double kUnitRatio = 5.0;
 // A target whose points lie on average further than this fraction of the source's size from
@@ -96,6 +100,42 @@ Index orient_open_components(const mesh::SurfaceRepair& repair, MatX3i& faces, c
     return flipped;
 }
 
+// Drops the stray components of a repaired surface (see kStrayFaces) and the vertices only they
+// used; returns how many triangles were dropped.
+Index drop_stray_components(mesh::SurfaceRepair& repair) {
+    const MatX3i& faces = repair.surface.faces;
+    const Index total = faces.rows();
+    std::vector<char> stray(repair.components.size(), 0);
+    for (size_t c = 0; c < repair.components.size(); ++c)
+        stray[c] = repair.components[c].faces < kStrayFaces &&
+                   static_cast<double>(repair.components[c].faces) < kStrayShare * static_cast<double>(total);
+    std::vector<Index> kept;
+    for (Index f = 0; f < total; ++f)
+        if (!stray[static_cast<size_t>(repair.face_component[f])]) kept.push_back(f);
+    const Index dropped = total - static_cast<Index>(kept.size());
+    if (dropped == 0 || kept.empty()) return 0;
+    // Renumber the vertices the kept triangles use, in their order.
+    VecXi renumber = VecXi::Constant(repair.surface.positions.rows(), -1);
+    Index used = 0;
+    for (const Index f : kept)
+        for (int k = 0; k < 3; ++k)
+            if (renumber[faces(f, k)] < 0) renumber[faces(f, k)] = 0;
+    for (Index v = 0; v < renumber.size(); ++v)
+        if (renumber[v] == 0) renumber[v] = used++;
+    MatX3 positions(used, 3);
+    for (Index v = 0; v < renumber.size(); ++v)
+        if (renumber[v] >= 0) positions.row(renumber[v]) = repair.surface.positions.row(v);
+    MatX3i new_faces(static_cast<Index>(kept.size()), 3);
+    VecXi component(static_cast<Index>(kept.size()));
+    for (size_t k = 0; k < kept.size(); ++k) {
+        for (int a = 0; a < 3; ++a) new_faces(static_cast<Index>(k), a) = renumber[faces(kept[k], a)];
+        component[static_cast<Index>(k)] = repair.face_component[kept[k]];
+    }
+    repair.surface = mesh::SurfaceMesh{positions, new_faces};
+    repair.face_component = component;
+    return dropped;
+}
+
 }  // namespace
 
 std::vector<char> rim_vertices(const MatX3i& faces, Index num_vertices) {
@@ -157,11 +197,15 @@ PreparedTarget prepare_target(const mesh::SurfaceMesh& target, const MatX3& targ
         mesh::check_surface(target, name);
         repair = mesh::repair_surface(target);
         if (repair->surface.faces.rows() == 0) fail("{}: no usable triangle (all degenerate)", name);
+        const Index stray = drop_stray_components(*repair);
         const mesh::SurfaceRepairReport& report = repair->report;
         const bool inside_out = report.closed && report.flipped_triangles == repair->surface.faces.rows();
         const std::string done = mesh::describe(report);
         if (inside_out) warn("its triangles face inwards (a closed surface with negative volume): turned outwards");
         else if (!done.empty()) warn(done);
+        if (stray > 0)
+            warn(fmt::format("dropped {} stray triangles (parts of fewer than {} triangles, as fins on "
+                             "non-manifold edges leave)", stray, kStrayFaces));
         out.positions = repair->surface.positions;
         out.faces = repair->surface.faces;
         out.repair = repair->report;
