@@ -136,6 +136,28 @@ Index drop_stray_components(mesh::SurfaceRepair& repair) {
     return dropped;
 }
 
+// Propagating one orientation across a sharp crease of a cloud can leave a few normals inward.
+// A normal that points against both the mean normal of its neighbours and the source's nearest
+// vertex normal is turned; returns how many.
+Index repair_normal_signs(const MatX3& points, MatX3& normals, const MatX3& reference_points,
+                          const MatX3& reference_normals, Index neighbours) {
+    const geometry::PointTree tree(points), reference(reference_points);
+    const MatX3 given = normals;
+    Index turned = 0;
+    for (Index i = 0; i < points.rows(); ++i) {
+        const Vec3 n = given.row(i), p = points.row(i);
+        Vec3 mean = Vec3::Zero();
+        for (const Index j : tree.nearest(p, neighbours + 1))
+            if (j != i) mean += given.row(j).transpose();
+        const Vec3 r = reference_normals.row(reference.nearest(p));
+        if (n.dot(mean) < 0.0 && n.dot(r) < 0.0) {
+            normals.row(i) = -n.transpose();
+            ++turned;
+        }
+    }
+    return turned;
+}
+
 }  // namespace
 
 std::vector<char> rim_vertices(const MatX3i& faces, Index num_vertices) {
@@ -241,6 +263,11 @@ PreparedTarget prepare_target(const mesh::SurfaceMesh& target, const MatX3& targ
             o.neighbours = options.normal_neighbours;
             const MatX3 source_normals = geometry::vertex_normals(source.positions, source.faces);
             out.normals = geometry::estimate_normals(out.positions, source.positions, source_normals, o).normals;
+            const Index turned = repair_normal_signs(out.positions, out.normals, source.positions, source_normals,
+                                                     options.normal_neighbours);
+            if (turned > 0)
+                logger.info("{}: {} estimated normals pointed against both their neighbours and the source: turned",
+                            name, turned);
             logger.info("{}: a point cloud without normals: normals estimated from {} neighbours, oriented like the source",
                         name, o.neighbours);
         }

@@ -21,7 +21,7 @@ struct TargetOptions {
     bool align = false;                ///< rigid alignment onto the source first
     AlignmentOptions alignment;        ///< its controls and warning threshold
     SharpFeatureOptions sharp;         ///< sharp features of a surface target
-    Index normal_neighbours = 12;      ///< k of a point cloud's normal estimation
+    Index normal_neighbours = 8;       ///< k of a point cloud's normal estimation
 };
 
 /// The target ready for binding, in the source's frame.

@@ -235,6 +235,8 @@ RegistrationResult register_mesh(const RegistrationProblem& problem, const Regis
     if (reverse) rows->target_to_mesh(out.solve.positions, out.compliance);
     else rows->covered(out.solve.positions, out.compliance);
     out.binding = rows->binding();
+    out.control_points = rows->control_points();
+    out.sharp_points += rows->cloud_sharp_points();
     out.uncovered_nodes = rows->uncovered_nodes();
     out.uncovered_node_rows = reverse ? 0 : rows->fill_rows();
     read_forces(model, gravity, problem, options, !reverse, out);

@@ -86,8 +86,10 @@ struct RegistrationOptions {
     double stiffness_decades = 4.0;
     /// A backtracking line search in the approach (on the energy plus the rows' spring energy).
     bool line_search = false;
-    /// k of the normal estimation of a point cloud without normals.
-    Index normal_neighbours = 12;
+    /// k of the normal estimation of a point cloud without normals: 8 stays on one face of a
+    /// narrow part (the paper's beam has 6 points across a face; 12 mixes in the faces beside and
+    /// tilts the normals by 12 degrees in the median, 8 by 0.6).
+    Index normal_neighbours = 8;
     solver::StaticOptions solver;
     RegionOptions regions;
 };

@@ -16,6 +16,29 @@ namespace {
 // came from.
 constexpr double kFeatureHysteresis = 0.8;
 
+// A cloud point this close to an FE sharp edge or corner (a fraction of the cloud's spacing)
+// lies on that feature.
+constexpr double kOnFeatureFraction = 0.3;
+
+// The unit normals of the sectors of faces around a node or an edge: the faces' normals (#F
+// unit, of the faces given) grouped greedily, a face joining the first group whose mean is
+// within the sharp angle (cosine), each group's mean normalised.
+std::vector<Vec3> sector_normals(const std::vector<Vec3>& normals, double sharp_cosine) {
+    std::vector<Vec3> sums;
+    for (const Vec3& n : normals) {
+        bool joined = false;
+        for (Vec3& s : sums)
+            if (s.normalized().dot(n) >= sharp_cosine) {
+                s += n;
+                joined = true;
+                break;
+            }
+        if (!joined) sums.push_back(n);
+    }
+    for (Vec3& s : sums) s.normalize();
+    return sums;
+}
+
 geometry::PnSurfaceOptions surface_of_kind(geometry::SurfaceKind kind) {
     geometry::PnSurfaceOptions o;
     o.kind = kind;
@@ -102,7 +125,46 @@ double RowBuilder::approach_merit(const MatX3& x, double compliance) const {
     return 0.5 * b.rows.violation.squaredNorm() / compliance;
 }
 
+void RowBuilder::cloud_directions_from_fe(const MatX3& x) {
+    // A cloud has no faces to tell its sharp features, but the FE surface has creases where the
+    // organ has them: a point that lies on an FE crease or corner at the first exact binding
+    // (after the approach) takes the normals of the FE sectors there as its rows' directions,
+    // held from then on as a surface target's are.
+    m_cloud_directions_done = true;
+    if (!m_target.point_cloud || m_options.sharp.rule == SharpRule::VertexNormal || m_features.edges.empty()) return;
+    const std::vector<Vec3> face_normals = geometry::face_normals(x, m_boundary_faces);
+    std::vector<std::vector<Index>> faces_of(static_cast<size_t>(m_num_dofs / 3));
+    for (Index f = 0; f < m_boundary_faces.rows(); ++f)
+        for (int a = 0; a < 3; ++a) faces_of[static_cast<size_t>(m_boundary_faces(f, a))].push_back(f);
+    const double near = kOnFeatureFraction * m_target.spacing;
+    for (Index i = 0; i < m_points.positions.rows(); ++i) {
+        const Vec3 q = m_points.positions.row(i);
+        std::vector<Vec3> around;
+        const Index corner = closest_corner(m_features, x, q);
+        std::array<Index, 2> edge{};
+        double t = 0.0;
+        if (corner >= 0 && (Vec3(x.row(corner)) - q).norm() <= near) {
+            for (const Index f : faces_of[static_cast<size_t>(corner)]) around.push_back(face_normals[static_cast<size_t>(f)]);
+        } else if (closest_on_edges(m_features, x, q, edge, t) &&
+                   ((1.0 - t) * Vec3(x.row(edge[0])) + t * Vec3(x.row(edge[1])) - q).norm() <= near) {
+            for (const Index f : faces_of[static_cast<size_t>(edge[0])])
+                for (int a = 0; a < 3; ++a)
+                    if (m_boundary_faces(f, a) == edge[1]) around.push_back(face_normals[static_cast<size_t>(f)]);
+        }
+        if (around.empty()) continue;
+        std::vector<Vec3> dirs = sector_normals(around, m_sharp_cosine);
+        if (dirs.size() < 2) continue;
+        if (dirs.size() > 3 || m_options.sharp.rule == SharpRule::Hold) dirs = {Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ()};
+        m_points.directions[static_cast<size_t>(i)] = dirs;
+        ++m_cloud_sharp;
+    }
+    if (m_cloud_sharp > 0)
+        m_logger.info("{} points of the cloud lie on the FE surface's sharp features: rows along its sectors' normals there",
+                      m_cloud_sharp);
+}
+
 constraints::ConstraintSet RowBuilder::covered(const MatX3& x, double compliance) {
+    if (!m_cloud_directions_done) cloud_directions_from_fe(x);
     constraints::ConstraintSet set = target_to_mesh(x, compliance);
     m_fill_rows = 0;
     if (!m_options.fill_uncovered_nodes) return set;

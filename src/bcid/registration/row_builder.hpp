@@ -60,14 +60,20 @@ public:
     [[nodiscard]] Index fill_rows() const { return m_fill_rows; }
     /// The FE surface used by the target's rows (Pn, or Flat for a dense target).
     [[nodiscard]] geometry::SurfaceKind fe_surface() const { return m_options.fe_surface; }
+    /// The control points with the directions of their rows (for a point cloud, those found on
+    /// the FE surface's sharp features at the first exact binding).
+    [[nodiscard]] const ControlPoints& control_points() const { return m_points; }
+    /// Points of a cloud given sharp-feature directions from the FE surface.
+    [[nodiscard]] Index cloud_sharp_points() const { return m_cloud_sharp; }
 
 private:
     Binding bind_nodes(const MatX3& x, double compliance, const std::vector<Index>& nodes, bool curved) const;
+    void cloud_directions_from_fe(const MatX3& x);
     constraints::ConstraintSet limited(const Binding& b, const char* phase, bool nodes_bound,
                                        const std::vector<Index>* nodes) const;
 
     const PreparedTarget& m_target;
-    const ControlPoints& m_points;
+    ControlPoints m_points;
     RowOptions m_options;
     const Logger& m_logger;
     MatX3i m_boundary_faces;
@@ -82,6 +88,8 @@ private:
     Binding m_binding;
     std::optional<std::vector<Index>> m_uncovered;
     Index m_fill_rows = 0;
+    bool m_cloud_directions_done = false;
+    Index m_cloud_sharp = 0;
 };
 
 }  // namespace bcid::registration
