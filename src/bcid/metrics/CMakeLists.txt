@@ -7,6 +7,12 @@ target_sources(bcid PRIVATE
     force_localisation.cpp
     force_direction.cpp
     force_comparison.cpp
+    nearest_node.cpp
+    force_near_truth.cpp
+    constraint_regions.cpp
+    force_balance.cpp
+    nodes_under_data.cpp
+    force_recovery.cpp
     axis_ticks.cpp
     bitmap_font.cpp
     colour_map.cpp

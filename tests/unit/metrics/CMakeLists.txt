@@ -1,5 +1,5 @@
 # tests of bcid::metrics (suites Statistics, VonMisesError, MetricsDisplacementError,
-# SurfaceDistance, Force*, Figure*)
+# SurfaceDistance, Force*, NearestNode, ConstraintRegions, NodesUnderData, Figure*)
 target_sources(bcid_tests PRIVATE
     test_statistics.cpp
     test_von_mises_error.cpp
@@ -8,6 +8,12 @@ target_sources(bcid_tests PRIVATE
     test_force_localisation.cpp
     test_force_direction.cpp
     test_force_comparison.cpp
+    test_nearest_node.cpp
+    test_force_near_truth.cpp
+    test_constraint_regions.cpp
+    test_force_balance.cpp
+    test_nodes_under_data.cpp
+    test_force_recovery.cpp
     test_axis_ticks.cpp
     test_bitmap_font.cpp
     test_colour_map.cpp
