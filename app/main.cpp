@@ -74,6 +74,12 @@ int main(int argc, char** argv) {
         ->capture_default_str()->check(CLI::NonNegativeNumber);
     eval_cmd->add_option("--spread-radius", evaluate.spread_radius, "Radius (m) of the force spreading before comparing directions")
         ->capture_default_str()->check(CLI::NonNegativeNumber);
+    eval_cmd->add_option("--near-fraction", evaluate.near_fraction, "Near a true constraint node: within this fraction of the organ's size")
+        ->capture_default_str()->check(CLI::NonNegativeNumber);
+    eval_cmd->add_option("--data", evaluate.data, "Target data (surface or point cloud): only true constraint nodes under it count");
+    eval_cmd->add_option("--data-length-unit", evaluate.data_length_unit, "Unit of --data")->capture_default_str()->check(units);
+    eval_cmd->add_option("--data-tolerance", evaluate.data_tolerance, "Under the data: within this fraction of the organ's size")
+        ->capture_default_str()->check(CLI::NonNegativeNumber);
     eval_cmd->add_flag("-q,--quiet", evaluate.quiet, "No progress on stderr");
 
     CLI11_PARSE(app, argc, argv);

@@ -54,6 +54,10 @@ struct EvaluateOptions {
     double force_threshold = 0.05;  ///< significant: >= this fraction of the field's largest force
     double match_distance = 0.002;  ///< m: a significant node counts as found within this distance
     double spread_radius = 0.002;   ///< m: Gaussian spreading before comparing force directions
+    double near_fraction = 0.05;    ///< near a true constraint node: this fraction of the size
+    std::optional<std::string> data;     ///< a partial target: only true nodes under it count
+    std::string data_length_unit = "m";  ///< unit of `data`
+    double data_tolerance = 0.02;   ///< under the data: within this fraction of the size
     bool quiet = false;
 };
 int run_evaluate(const EvaluateOptions& options);

@@ -4,12 +4,15 @@
 
 #include <bcid/config.hpp>
 #include <bcid/core/error.hpp>
+#include <bcid/core/units.hpp>
 #include <bcid/mesh/extract_boundary.hpp>
 #include <bcid/mesh/io/read_arrays.hpp>
+#include <bcid/mesh/io/read_target.hpp>
 #include <bcid/metrics/box_plot.hpp>
 #include <bcid/metrics/displacement_error.hpp>
 #include <bcid/metrics/force_comparison.hpp>
 #include <bcid/metrics/force_figure.hpp>
+#include <bcid/metrics/force_recovery.hpp>
 #include <bcid/metrics/stress_figure.hpp>
 #include <bcid/metrics/surface_distance.hpp>
 #include <bcid/metrics/svg_document.hpp>
@@ -18,6 +21,8 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <limits>
+#include <optional>
 
 namespace bcid::app {
 
@@ -65,6 +70,37 @@ void check_von_mises(const MeshWithArrays& data, const VecX& s, bool is_truth) {
             "{}: point array 'von_mises' is zero at every node ({} nodes): the relative stress "
             "error is undefined",
             data.source, s.size());
+}
+
+// The truth's point array 'constraint_kind' (1 fixed, 2 contact) if it has one, else empty.
+VecXi constraint_kinds(const MeshWithArrays& truth) {
+    if (!mesh::io::has_point_array(truth, "constraint_kind")) return {};
+    const MatX& k = mesh::io::point_array(truth, "constraint_kind", 1);
+    VecXi out(k.rows());
+    for (Index i = 0; i < k.rows(); ++i) {
+        const double v = k(i, 0);
+        if (!(v >= 0.0 && v <= std::numeric_limits<int>::max() && v == std::round(v)))
+            fail("{}: point array 'constraint_kind' is not a non-negative integer at node {} ({})",
+                 truth.source, i, v);
+        out[i] = static_cast<int>(v);
+    }
+    return out;
+}
+
+// The data of --data as a surface (0 faces: a point cloud); none without --data.
+std::optional<mesh::SurfaceMesh> read_data(const EvaluateOptions& options) {
+    if (!options.data) return std::nullopt;
+    mesh::io::TargetInput input =
+        mesh::io::read_target(*options.data, parse_length_unit(options.data_length_unit));
+    return mesh::SurfaceMesh{std::move(input.positions), std::move(input.faces)};
+}
+
+const char* kind_name(int kind) {
+    switch (kind) {
+        case 1: return "fixed";
+        case 2: return "contact";
+        default: return "unspecified";
+    }
 }
 
 MatX3 rows_of(const MatX3& m, const std::vector<Index>& rows) {
@@ -123,6 +159,52 @@ nlohmann::json forces_json(const metrics::ForceComparison& c,
               {"median_angle_deg", d.median_angle_deg}}}};
 }
 
+// The force recovery keys of metrics.json "forces" (docs/metrics.md, "Force recovery").
+void add_recovery_json(nlohmann::json& forces, const metrics::ForceRecovery& r,
+                       const EvaluateOptions& options) {
+    const auto& n = r.near;
+    forces["near_truth"] = {{"size_m", r.size},
+                            {"near_fraction", options.near_fraction},
+                            {"distance_m", r.near_distance},
+                            {"truth_nodes", n.truth_nodes},
+                            {"loaded_nodes", n.loaded_nodes},
+                            {"near_nodes", n.near_nodes},
+                            {"identified_force_N", n.total_force},
+                            {"near_force_N", n.near_force},
+                            {"force_fraction", n.fraction}};
+    nlohmann::json regions = nlohmann::json::array();
+    for (const metrics::RegionBalance& b : r.regions.regions)
+        regions.push_back({{"kind", kind_name(b.region.kind)},
+                           {"kind_code", b.region.kind},
+                           {"nodes", b.region.nodes.size()},
+                           {"centroid_m", vec_json(b.centroid)},
+                           {"truth_resultant_N", vec_json(b.truth_resultant)},
+                           {"identified_resultant_N", vec_json(b.identified_resultant)},
+                           {"identified_nodes", b.identified_nodes},
+                           {"share", b.share},
+                           {"rel_error", b.rel_error}});
+    const auto& rb = r.regions;
+    forces["truth_regions"] = {{"distance_m", rb.distance},
+                               {"significant_share", rb.significant_share},
+                               {"count", rb.regions.size()},
+                               {"significant", rb.significant_regions},
+                               {"worst_rel_error", rb.worst_rel_error},
+                               {"worst_region", rb.worst_region},
+                               {"unassigned_force_N", rb.unassigned_force},
+                               {"regions", regions}};
+    forces["global_balance"] = {{"truth_resultant_N", vec_json(r.global.truth_resultant)},
+                                {"identified_resultant_N", vec_json(r.global.identified_resultant)},
+                                {"truth_magnitude_N", r.global.truth_magnitude},
+                                {"rel_error", r.global.rel_error}};
+    forces["under_data"] = {
+        {"data", options.data ? nlohmann::json(*options.data) : nlohmann::json(nullptr)},
+        {"length_unit", options.data_length_unit},
+        {"tolerance_fraction", options.data_tolerance},
+        {"tolerance_m", r.under_data ? nlohmann::json(r.data_tolerance) : nlohmann::json(nullptr)},
+        {"truth_nodes", r.truth_nodes},
+        {"kept_truth_nodes", r.kept_truth_nodes}};
+}
+
 }  // namespace
 
 int run_evaluate(const EvaluateOptions& options) {
@@ -146,6 +228,8 @@ int run_evaluate(const EvaluateOptions& options) {
         const VecX sr = mesh::io::point_array(registered, "von_mises", 1).col(0);
         const MatX3 ft = mesh::io::point_array(truth, "constraint_force", 3);
         const MatX3 fr = mesh::io::point_array(registered, "constraint_force", 3);
+        const VecXi kinds = constraint_kinds(truth);
+        const std::optional<mesh::SurfaceMesh> data = read_data(options);
         check_von_mises(truth, st, true);
         check_von_mises(registered, sr, false);
         const std::string pair = fmt::format("{} vs {}", options.registered, options.truth);
@@ -164,8 +248,19 @@ int run_evaluate(const EvaluateOptions& options) {
         fo.spread_radius = options.spread_radius;
         const auto forces = with_context(
             pair, [&] { return metrics::compare_forces(xt, boundary.faces, ft, xr, fr, fo); });
+        metrics::ForceRecoveryOptions ro;
+        ro.near_fraction = options.near_fraction;
+        ro.data_tolerance_fraction = options.data_tolerance;
+        const auto recovery = with_context(pair, [&] {
+            return metrics::force_recovery(xt, boundary.faces, ft, kinds, fr, ro, data);
+        });
         logger.info("von Mises error: median {:.3g} %, {} outliers; position error: mean {:.3g} m",
                     100 * vm.summary.median, vm.summary.outliers, disp.mean);
+        logger.info(
+            "identified force near the truth: {:.3g} % within {:.3g} m; {} truth regions, worst "
+            "resultant error {:.3g} %; global balance error {:.3g} %",
+            100 * recovery.near.fraction, recovery.near_distance, recovery.regions.regions.size(),
+            100 * recovery.regions.worst_rel_error, 100 * recovery.global.rel_error);
 
         prepare_output_dir(out);
         // Box plot of the errors in percent.
@@ -235,6 +330,7 @@ int run_evaluate(const EvaluateOptions& options) {
             {"registered_to_truth",
              {{"mean", dist.registered_to_truth.mean}, {"max", dist.registered_to_truth.max}}}};
         j["forces"] = forces_json(forces, fo);
+        add_recovery_json(j["forces"], recovery, options);
         j["figures"] = {"boxplot.svg", "forces.svg", "von_mises.png"};
         write_json(out / "metrics.json", j);
         // The run's summary, as every command writes one: the headline figures of metrics.json.
@@ -253,6 +349,13 @@ int run_evaluate(const EvaluateOptions& options) {
         summary["resultant_rel_error"] = j["forces"]["resultant_rel_error"];
         summary["localisation_precision"] = j["forces"]["localisation"]["precision"];
         summary["localisation_recall"] = j["forces"]["localisation"]["recall"];
+        summary["force_fraction_near_truth"] = j["forces"]["near_truth"]["force_fraction"];
+        summary["near_truth_distance_m"] = recovery.near_distance;
+        summary["truth_regions"] = recovery.regions.regions.size();
+        summary["region_balance_worst_rel_error"] = j["forces"]["truth_regions"]["worst_rel_error"];
+        summary["global_balance_rel_error"] = recovery.global.rel_error;
+        summary["truth_constraint_nodes"] = recovery.truth_nodes;
+        summary["truth_constraint_nodes_kept"] = recovery.kept_truth_nodes;
         summary["outputs"] = {"metrics.json", "boxplot.svg", "forces.svg", "von_mises.png"};
         summary["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         write_json(out / "summary.json", summary);

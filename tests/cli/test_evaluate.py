@@ -16,6 +16,13 @@ ARGS = None
 PNG_SIZE = (1200, 860)  # von_mises.png (metrics::kStressFigureWidth, kStressFigureHeight)
 SVG_SIZES = {"boxplot.svg": (720, 600), "forces.svg": (1000, 720)}
 TOLERANCE = 1e-12  # relative, for statistics recomputed from the same files
+# Scenario 1's force recovery (issue 11's floors): the identified force lies at the clamped ends,
+# each end's resultant is found and the totals balance.
+NEAR_FRACTION_MIN = 0.9   # of the identified force magnitude within 5 % of the size of the ends
+REGION_ERROR_MAX = 0.1    # relative error of each end's resultant
+GLOBAL_BALANCE_MAX = 0.02  # the floor: identified forces balance the weight within 2 %
+NEAR_FRACTION = 0.05       # --near-fraction default
+DATA_TOLERANCE = 0.02      # --data-tolerance default
 
 
 def run(*args, cwd=None):
@@ -41,6 +48,35 @@ def png_size(path):
         header = f.read(24)
     assert header[:8] == b"\x89PNG\r\n\x1a\n", "not a PNG"
     return struct.unpack(">II", header[16:24])
+
+
+def surface_nodes(mesh):
+    """Nodes on the boundary of a meshio tet mesh: those of the faces used by one tet."""
+    faces = np.sort(np.concatenate([mesh.cells_dict["tetra"][:, c] for c in ((0, 1, 2), (0, 1, 3), (0, 2, 3), (1, 2, 3))]), axis=1)
+    unique, count = np.unique(faces, axis=0, return_counts=True)
+    return np.unique(unique[count == 1])
+
+
+def nearest_within(points, targets, distance):
+    """For each point, the index into `targets` of the nearest target within `distance`, or -1."""
+    if len(targets) == 0:
+        return np.full(len(points), -1)
+    d = np.linalg.norm(points[:, None, :] - targets[None, :, :], axis=2)
+    nearest = d.argmin(axis=1)
+    return np.where(d[np.arange(len(points)), nearest] <= distance, nearest, -1)
+
+
+def recovery_by_numpy(truth, registered, kept=None):
+    """Force recovery of docs/metrics.md recomputed by brute force on two meshio meshes: the near
+    fraction and, per true node, the identified force counted for it (#true x 3)."""
+    x, ft, fr = truth.points, truth.point_data["constraint_force"], registered.point_data["constraint_force"]
+    true = np.flatnonzero(np.linalg.norm(ft, axis=1) > 0) if kept is None else kept
+    size = np.linalg.norm(x.max(axis=0) - x.min(axis=0))
+    nearest = nearest_within(x, x[true], NEAR_FRACTION * size)
+    magnitude = np.linalg.norm(fr, axis=1)
+    counted = np.zeros((len(true), 3))
+    np.add.at(counted, nearest[nearest >= 0], fr[nearest >= 0])
+    return {"size": size, "true": true, "fraction": magnitude[nearest >= 0].sum() / magnitude.sum(), "counted": counted}
 
 
 def write_copy(mesh, path, drop=(), **changes):
@@ -111,6 +147,92 @@ class Evaluate(unittest.TestCase):
         self.assertEqual(s["hausdorff_distance_m"], m["surface_distance_m"]["max"])
         self.assertGreater(s["wall_time_s"], 0.0)
 
+    def test_force_recovery_keys_and_summary(self):
+        m, f = self.metrics(), self.metrics()["forces"]
+        for key in ("size_m", "near_fraction", "distance_m", "truth_nodes", "loaded_nodes", "near_nodes",
+                    "identified_force_N", "near_force_N", "force_fraction"):
+            self.assertIn(key, f["near_truth"])
+        for key in ("distance_m", "significant_share", "count", "significant", "worst_rel_error", "worst_region",
+                    "unassigned_force_N", "regions"):
+            self.assertIn(key, f["truth_regions"])
+        for key in ("kind", "kind_code", "nodes", "centroid_m", "truth_resultant_N", "identified_resultant_N",
+                    "identified_nodes", "share", "rel_error"):
+            self.assertIn(key, f["truth_regions"]["regions"][0])
+        for key in ("truth_resultant_N", "identified_resultant_N", "truth_magnitude_N", "rel_error"):
+            self.assertIn(key, f["global_balance"])
+        u = f["under_data"]
+        self.assertEqual((u["data"], u["tolerance_m"], u["tolerance_fraction"]), (None, None, DATA_TOLERANCE))
+        self.assertEqual(u["kept_truth_nodes"], u["truth_nodes"])
+        self.assertEqual(f["near_truth"]["near_fraction"], NEAR_FRACTION)
+        self.assertAlmostEqual(f["near_truth"]["distance_m"], NEAR_FRACTION * f["near_truth"]["size_m"], delta=1e-15)
+        with open(os.path.join(self.out, "summary.json")) as fs:
+            s = json.load(fs)
+        self.assertEqual(s["force_fraction_near_truth"], f["near_truth"]["force_fraction"])
+        self.assertEqual(s["near_truth_distance_m"], f["near_truth"]["distance_m"])
+        self.assertEqual(s["truth_regions"], f["truth_regions"]["count"])
+        self.assertEqual(s["region_balance_worst_rel_error"], f["truth_regions"]["worst_rel_error"])
+        self.assertEqual(s["global_balance_rel_error"], f["global_balance"]["rel_error"])
+        self.assertEqual(s["truth_constraint_nodes"], u["truth_nodes"])
+        self.assertEqual(s["truth_constraint_nodes_kept"], u["kept_truth_nodes"])
+
+    def test_force_recovery_matches_numpy(self):
+        import meshio
+        t, r = meshio.read(self.truth), meshio.read(self.registered)
+        expected = recovery_by_numpy(t, r)
+        f = self.metrics()["forces"]
+        self.assertAlmostEqual(f["near_truth"]["size_m"], expected["size"], delta=TOLERANCE * expected["size"])
+        self.assertEqual(f["near_truth"]["truth_nodes"], len(expected["true"]))
+        self.assertAlmostEqual(f["near_truth"]["force_fraction"], expected["fraction"], delta=TOLERANCE)
+        # Scenario 1's true nodes are the two clamped ends, z = 0 and z = 0.06 m, both fixed.
+        ft = t.point_data["constraint_force"]
+        z = t.points[expected["true"], 2]
+        regions = f["truth_regions"]["regions"]
+        self.assertEqual(len(regions), 2)
+        for end in (z < 0.03, z > 0.03):
+            region = min(regions, key=lambda g: abs(g["centroid_m"][2] - z[end].mean()))
+            self.assertEqual(region["kind"], "fixed")
+            self.assertEqual(region["nodes"], int(end.sum()))
+            np.testing.assert_allclose(region["truth_resultant_N"], ft[expected["true"][end]].sum(axis=0), atol=1e-15)
+            np.testing.assert_allclose(region["identified_resultant_N"], expected["counted"][end].sum(axis=0), atol=1e-15)
+        fr = r.point_data["constraint_force"]
+        g = f["global_balance"]
+        balance = np.linalg.norm(fr.sum(axis=0) - ft.sum(axis=0)) / np.linalg.norm(ft, axis=1).sum()
+        self.assertAlmostEqual(g["rel_error"], balance, delta=1e-12)
+
+    def test_scenario_one_recovers_the_supports(self):
+        f = self.metrics()["forces"]
+        self.assertGreater(f["near_truth"]["force_fraction"], NEAR_FRACTION_MIN)
+        t = f["truth_regions"]
+        self.assertEqual((t["count"], t["significant"]), (2, 2))  # both ends carry half the weight
+        for region in t["regions"]:
+            self.assertLess(region["rel_error"], REGION_ERROR_MAX)
+        self.assertLess(t["worst_rel_error"], REGION_ERROR_MAX)
+        self.assertLess(f["global_balance"]["rel_error"], GLOBAL_BALANCE_MAX)
+
+    def test_data_restricts_the_true_nodes(self):
+        """A point cloud (in mm) of the truth surface's near half: only the z = 0 end is under it."""
+        import meshio
+        t, r = meshio.read(self.truth), meshio.read(self.registered)
+        surface = surface_nodes(t)
+        half = t.points[surface[t.points[surface, 2] < 0.03]]
+        path = os.path.join(self.dir.name, "half.xyz")
+        np.savetxt(path, 1000.0 * half)
+        m = self.evaluate(self.truth, self.registered, "data", "--data", path, "--data-length-unit", "mm")
+        f = m["forces"]
+        full = recovery_by_numpy(t, r)
+        distance = np.linalg.norm(t.points[full["true"], None, :] - half[None, :, :], axis=2).min(axis=1)
+        kept = full["true"][distance <= DATA_TOLERANCE * full["size"]]
+        self.assertTrue(0 < len(kept) < len(full["true"]))
+        u = f["under_data"]
+        self.assertEqual((u["data"], u["length_unit"]), (path, "mm"))
+        self.assertAlmostEqual(u["tolerance_m"], DATA_TOLERANCE * full["size"], delta=1e-15)
+        self.assertEqual((u["truth_nodes"], u["kept_truth_nodes"]), (len(full["true"]), len(kept)))
+        self.assertEqual(f["truth_regions"]["count"], 1)  # the far end is dropped
+        self.assertEqual(f["truth_regions"]["regions"][0]["nodes"], len(kept))
+        self.assertAlmostEqual(f["near_truth"]["force_fraction"], recovery_by_numpy(t, r, kept)["fraction"], delta=TOLERANCE)
+        self.assertLess(f["near_truth"]["force_fraction"], NEAR_FRACTION_MIN)  # the far end's force is not near
+        self.assertEqual(f["global_balance"], self.metrics()["forces"]["global_balance"])  # over every node
+
     def test_statistics_match_numpy_on_the_same_files(self):
         import meshio
         t, r = meshio.read(self.truth), meshio.read(self.registered)
@@ -168,6 +290,9 @@ class Evaluate(unittest.TestCase):
         self.assertEqual(f["moment_rel_error"], 0.0)
         self.assertEqual((f["localisation"]["precision"], f["localisation"]["recall"], f["localisation"]["f1"]), (1.0, 1.0, 1.0))
         self.assertEqual(f["direction"]["mean_angle_deg"], 0.0)
+        self.assertEqual(f["near_truth"]["force_fraction"], 1.0)
+        self.assertEqual(f["truth_regions"]["worst_rel_error"], 0.0)
+        self.assertEqual(f["global_balance"]["rel_error"], 0.0)
 
     def test_known_perturbation(self):
         """Stress and forces 10 % higher, every node 1 mm higher (along the supports' resultant,
@@ -193,8 +318,16 @@ class Evaluate(unittest.TestCase):
 
     def test_options_reach_the_metrics(self):
         m = self.evaluate(self.truth, self.registered, "options", "--force-threshold", 0.2,
-                          "--match-distance", 0.0, "--spread-radius", 0.004)
+                          "--match-distance", 0.0, "--spread-radius", 0.004, "--near-fraction", 0.1,
+                          "--data", os.path.join(os.path.dirname(self.truth), "surface.stl"), "--data-tolerance", 0.05)
         f = m["forces"]
+        self.assertEqual(f["near_truth"]["near_fraction"], 0.1)
+        self.assertAlmostEqual(f["near_truth"]["distance_m"], 0.1 * f["near_truth"]["size_m"], delta=1e-15)
+        self.assertEqual(f["truth_regions"]["distance_m"], f["near_truth"]["distance_m"])
+        self.assertEqual(f["under_data"]["tolerance_fraction"], 0.05)
+        self.assertAlmostEqual(f["under_data"]["tolerance_m"], 0.05 * f["near_truth"]["size_m"], delta=1e-15)
+        # The whole truth surface as the data: every true node is under it.
+        self.assertEqual(f["under_data"]["kept_truth_nodes"], f["under_data"]["truth_nodes"])
         self.assertEqual(f["threshold_fraction"], 0.2)
         self.assertEqual(f["localisation"]["match_distance_m"], 0.0)
         self.assertEqual(f["direction"]["spread_radius_m"], 0.004)
@@ -259,6 +392,21 @@ class EvaluateBadInput(unittest.TestCase):
         # Rejected while parsing the arguments, before the command touches anything.
         self.expect_failure(self.truth, self.truth, "--force-threshold", extra=("--force-threshold", 2), stale=False)
         self.expect_failure(self.truth, self.truth, "--match-distance", extra=("--match-distance", -1), stale=False)
+        self.expect_failure(self.truth, self.truth, "--near-fraction", extra=("--near-fraction", -0.1), stale=False)
+        self.expect_failure(self.truth, self.truth, "--data-length-unit", extra=("--data-length-unit", "km"), stale=False)
+
+    def test_bad_constraint_kind(self):
+        kind = self.mesh.point_data["constraint_kind"].astype(float)
+        kind[5] = 0.5
+        path = write_copy(self.mesh, os.path.join(self.dir.name, "halfkind.vtu"), constraint_kind=kind)
+        self.expect_failure(path, self.truth, "halfkind.vtu", "'constraint_kind'", "node 5")
+
+    def test_bad_data(self):
+        missing = os.path.join(self.dir.name, "nodata.xyz")
+        self.expect_failure(self.truth, self.truth, "nodata.xyz", extra=("--data", missing))
+        few = os.path.join(self.dir.name, "few.xyz")
+        np.savetxt(few, self.mesh.points[:3])
+        self.expect_failure(self.truth, self.truth, "few.xyz", extra=("--data", few))
 
 
 if __name__ == "__main__":

@@ -27,9 +27,12 @@ void check_rows(const MatX3& truth_forces, const MatX3& identified_forces, Index
 GlobalBalance global_balance(const MatX3& truth_forces, const MatX3& identified_forces) {
     check_rows(truth_forces, identified_forces, truth_forces.rows());
     GlobalBalance b;
-    b.truth_resultant = truth_forces.colwise().sum().transpose();
-    b.identified_resultant = identified_forces.colwise().sum().transpose();
-    b.truth_magnitude = truth_forces.rowwise().norm().sum();
+    // Row by row: the same field gives the same bits whatever its alignment in memory.
+    for (Index i = 0; i < truth_forces.rows(); ++i) {
+        b.truth_resultant += truth_forces.row(i).transpose();
+        b.identified_resultant += identified_forces.row(i).transpose();
+        b.truth_magnitude += truth_forces.row(i).norm();
+    }
     b.rel_error = (b.identified_resultant - b.truth_resultant).norm() /
                   std::max(b.truth_magnitude, kTinyForce);
     return b;
@@ -59,8 +62,12 @@ RegionBalances region_balance(const MatX3& positions, const std::vector<Constrai
     std::vector<RegionBalance> balances(regions.size());
     for (size_t r = 0; r < regions.size(); ++r) {
         balances[r].region = regions[r];
-        for (const Index i : regions[r].nodes)
+        for (const Index i : regions[r].nodes) {
             balances[r].truth_resultant += truth_forces.row(i).transpose();
+            balances[r].centroid += positions.row(i).transpose();
+        }
+        if (!regions[r].nodes.empty())
+            balances[r].centroid /= static_cast<double>(regions[r].nodes.size());
     }
     const std::vector<Index> nearest = nearest_nodes_within(positions, all_nodes, distance);
     for (Index i = 0; i < nv; ++i) {

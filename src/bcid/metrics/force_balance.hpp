@@ -27,6 +27,7 @@ GlobalBalance global_balance(const MatX3& truth_forces, const MatX3& identified_
 /// One truth region and the identified force counted for it.
 struct RegionBalance {
     ConstraintRegion region;
+    Vec3 centroid = Vec3::Zero();              ///< mean position of the region's nodes (m)
     Vec3 truth_resultant = Vec3::Zero();       ///< sum of F_t over the region's nodes (N)
     Vec3 identified_resultant = Vec3::Zero();  ///< sum of F_r over the nodes counted for it (N)
     Index identified_nodes = 0;                ///< nodes with F_r != 0 counted for it

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 namespace bcid::metrics {
 namespace {
@@ -41,6 +42,14 @@ TEST(ForceBalance, GlobalBalanceByHand) {
     // No truth force at all: zero error only if nothing is identified either.
     EXPECT_EQ(global_balance(MatX3::Zero(3, 3), MatX3::Zero(3, 3)).rel_error, 0.0);
     EXPECT_GT(global_balance(MatX3::Zero(3, 3), identified).rel_error, 1.0);
+    // The same field on both sides balances exactly, to the bit.
+    std::mt19937 rng{0};
+    std::normal_distribution<double> n(0.0, 1.0);
+    MatX3 field(1000, 3);
+    for (Index i = 0; i < field.rows(); ++i)
+        for (int c = 0; c < 3; ++c) field(i, c) = n(rng);
+    const MatX3 copy = field;
+    EXPECT_EQ(global_balance(field, copy).rel_error, 0.0);
     EXPECT_THROW(global_balance(truth, MatX3::Zero(2, 3)), Error);
 }
 
@@ -70,6 +79,7 @@ TEST(ForceBalance, TwoRegionsWithKnownResultants) {
     EXPECT_EQ(b.regions[1].region.nodes, (std::vector<Index>{10, 11}));
     EXPECT_EQ(b.regions[2].region.kind, 2);
     EXPECT_TRUE(b.regions[0].truth_resultant.isApprox(Vec3(0.0, 2.0, 0.0)));
+    EXPECT_TRUE(b.regions[1].centroid.isApprox(Vec3(10.5, 0.0, 0.0)));
     EXPECT_TRUE(b.regions[0].identified_resultant.isApprox(Vec3(0.0, 2.0, 0.0)));
     EXPECT_NEAR(b.regions[0].rel_error, 0.0, kTolerance);
     EXPECT_EQ(b.regions[0].identified_nodes, 1);
