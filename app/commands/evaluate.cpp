@@ -248,14 +248,14 @@ int run_evaluate(const EvaluateOptions& options) {
         fo.spread_radius = options.spread_radius;
         const auto forces = with_context(
             pair, [&] { return metrics::compare_forces(xt, boundary.faces, ft, xr, fr, fo); });
+        logger.info("von Mises error: median {:.3g} %, {} outliers; position error: mean {:.3g} m",
+                    100 * vm.summary.median, vm.summary.outliers, disp.mean);
         metrics::ForceRecoveryOptions ro;
         ro.near_fraction = options.near_fraction;
         ro.data_tolerance_fraction = options.data_tolerance;
         const auto recovery = with_context(pair, [&] {
             return metrics::force_recovery(xt, boundary.faces, ft, kinds, fr, ro, data);
         });
-        logger.info("von Mises error: median {:.3g} %, {} outliers; position error: mean {:.3g} m",
-                    100 * vm.summary.median, vm.summary.outliers, disp.mean);
         logger.info(
             "identified force near the truth: {:.3g} % within {:.3g} m; {} truth regions, worst "
             "resultant error {:.3g} %; global balance error {:.3g} %",
