@@ -117,7 +117,7 @@ Binding bind_mesh_nodes(const geometry::PnSurface& target, const MatX3& position
                         Index num_dofs,
                         double compliance, double min_normal_cosine,
                         const std::vector<std::vector<Vec3>>& vertex_directions, double sharp_cosine,
-                        const std::vector<char>* rim) {
+                        const std::vector<char>* rim, double beyond) {
     Binding out;
     MatX3 queries(static_cast<Index>(nodes.size()), 3);
     for (size_t k = 0; k < nodes.size(); ++k) queries.row(static_cast<Index>(k)) = positions.row(nodes[k]);
@@ -133,7 +133,9 @@ Binding bind_mesh_nodes(const geometry::PnSurface& target, const MatX3& position
         const geometry::ClosestPoint& cp = out.closest[k];
         const Index v = nodes[k];
         if (cp.face >= 0 && !nearest.empty() &&
-            (outside_data(target, cp, *rim) || outside_data(target, nearest[k], *rim)))
+            (outside_data(target, cp, *rim) || outside_data(target, nearest[k], *rim) ||
+             (cp.point - Vec3(queries.row(static_cast<Index>(k)))).norm() >
+                 (nearest[k].point - Vec3(queries.row(static_cast<Index>(k)))).norm() + beyond))
             out.closest[k].face = -1;
         if (cp.face < 0) {
             out.active[k] = 0;
@@ -181,7 +183,7 @@ Binding bind_mesh_nodes_to_points(const geometry::PointTree& tree, const MatX3& 
                                   const std::vector<char>& rim, const MatX3& positions,
                                   const std::vector<Index>& nodes,
                                   const std::vector<std::vector<Vec3>>& node_normals, Index num_dofs,
-                                  double compliance, double min_normal_cosine, Index neighbours) {
+                                  double compliance, double min_normal_cosine, double beyond, Index neighbours) {
     Binding out;
     out.closest.resize(nodes.size());
     out.active.assign(nodes.size(), 0);
@@ -194,6 +196,7 @@ Binding bind_mesh_nodes_to_points(const geometry::PointTree& tree, const MatX3& 
         // A node whose nearest point is on the rim is beyond the data.
         for (const Index j : near) {
             if (rim[static_cast<size_t>(near.front())]) break;
+            if ((Vec3(points.row(j)) - x).norm() > (Vec3(points.row(near.front())) - x).norm() + beyond) break;
             const Vec3 n = normals.row(j);
             const bool compatible = node_normals[k].empty() ||
                                     std::any_of(node_normals[k].begin(), node_normals[k].end(),

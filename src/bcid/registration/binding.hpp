@@ -68,24 +68,27 @@ Binding bind_control_points(const geometry::PnSurface& surface, const ControlPoi
 /// face normal there instead: on an edge between faces whose normals differ by more than
 /// acos(sharp_cosine), both; on a vertex, its `vertex_directions` (sharp_feature_directions).
 /// Nodes with no compatible face get an empty row; so do nodes beyond the target's data (with
-/// `rim`, #target vertices): their closest point, compatible or of any orientation, lies on an
-/// open edge or a rim vertex, and the surface beyond it is not observed.
+/// `rim`, #target vertices, of a target that has one): their closest point, compatible or of
+/// any orientation, lies on an open edge or a rim vertex, or the compatible one is further than
+/// the nearest one by more than `beyond` (m): the surface beyond the rim is not observed.
 Binding bind_mesh_nodes(const geometry::PnSurface& target, const MatX3& positions,
                         const std::vector<Index>& nodes, const std::vector<std::vector<Vec3>>& node_normals,
                         Index num_dofs,
                         double compliance, double min_normal_cosine,
                         const std::vector<std::vector<Vec3>>& vertex_directions, double sharp_cosine,
-                        const std::vector<char>* rim = nullptr);
+                        const std::vector<char>* rim = nullptr, double beyond = 0.0);
 
 /// The reverse binding onto a point cloud: each FE surface node x_v binds to the nearest of its
 /// `neighbours` nearest cloud points whose normal is within acos(min_normal_cosine) of one of the
 /// node's face normals, one row g = dot(q - x_v, n_q) along that point's normal (its tangent
-/// plane); none when the nearest point of all is on the cloud's rim (`rim`, #points): the node is
-/// beyond the data; or when none is compatible.
+/// plane); none when the nearest point of all is on the cloud's rim (`rim`, #points), or the
+/// compatible one is further than the nearest one by more than `beyond` (m): the node is beyond
+/// the data; or when none is compatible.
 Binding bind_mesh_nodes_to_points(const geometry::PointTree& tree, const MatX3& points, const MatX3& normals,
                                   const std::vector<char>& rim, const MatX3& positions,
                                   const std::vector<Index>& nodes,
                                   const std::vector<std::vector<Vec3>>& node_normals, Index num_dofs,
-                                  double compliance, double min_normal_cosine, Index neighbours = 8);
+                                  double compliance, double min_normal_cosine, double beyond,
+                                  Index neighbours = 8);
 
 }  // namespace bcid::registration

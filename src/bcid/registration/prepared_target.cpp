@@ -22,6 +22,9 @@ constexpr Index kMinimumPoints = 10;
 // them all, are stray fragments (fins on a non-manifold edge, specks): dropped.
 constexpr Index kStrayFaces = 4;
 constexpr double kStrayShare = 0.01;
+// An open chain of edges shorter than this share of the square root of the target's area is a
+// hole in the data (the data goes on around it), not where the data ends.
+constexpr double kHoleShare = 0.5;
 // A target whose size differs from the source's by more than this factor is in other units.
 constexpr double kUnitRatio = 5.0;
 // A target whose points lie on average further than this fraction of the source's size from
@@ -160,16 +163,38 @@ Index repair_normal_signs(const MatX3& points, MatX3& normals, const MatX3& refe
 
 }  // namespace
 
-std::vector<char> rim_vertices(const MatX3i& faces, Index num_vertices) {
+std::vector<char> rim_vertices(const MatX3& positions, const MatX3i& faces) {
     std::map<std::pair<Index, Index>, int> uses;
-    for (Index f = 0; f < faces.rows(); ++f)
+    double area = 0.0;
+    for (Index f = 0; f < faces.rows(); ++f) {
+        const Vec3 p0 = positions.row(faces(f, 0));
+        area += 0.5 * (Vec3(positions.row(faces(f, 1))) - p0).cross(Vec3(positions.row(faces(f, 2))) - p0).norm();
         for (int k = 0; k < 3; ++k) {
             const Index a = faces(f, k), b = faces(f, (k + 1) % 3);
             ++uses[{std::min(a, b), std::max(a, b)}];
         }
-    std::vector<char> rim(static_cast<size_t>(num_vertices), 0);
+    }
+    // The open edges, grouped into connected chains (union-find over their vertices).
+    const Index nv = positions.rows();
+    std::vector<Index> parent(static_cast<size_t>(nv));
+    for (Index v = 0; v < nv; ++v) parent[static_cast<size_t>(v)] = v;
+    const auto find = [&](Index v) {
+        while (parent[static_cast<size_t>(v)] != v) v = parent[static_cast<size_t>(v)] = parent[static_cast<size_t>(parent[static_cast<size_t>(v)])];
+        return v;
+    };
+    std::vector<std::pair<Index, Index>> open;
     for (const auto& [edge, count] : uses)
-        if (count == 1) rim[static_cast<size_t>(edge.first)] = rim[static_cast<size_t>(edge.second)] = 1;
+        if (count == 1) {
+            open.push_back(edge);
+            parent[static_cast<size_t>(find(edge.first))] = find(edge.second);
+        }
+    std::map<Index, double> perimeter;
+    for (const auto& [a, b] : open) perimeter[find(a)] += (positions.row(a) - positions.row(b)).norm();
+    // A chain shorter than kHoleShare of the square root of the area is a hole in the data; a
+    // longer one is where the data ends.
+    std::vector<char> rim(static_cast<size_t>(nv), 0);
+    for (const auto& [a, b] : open)
+        if (perimeter[find(a)] >= kHoleShare * std::sqrt(area)) rim[static_cast<size_t>(a)] = rim[static_cast<size_t>(b)] = 1;
     return rim;
 }
 
@@ -280,7 +305,7 @@ PreparedTarget prepare_target(const mesh::SurfaceMesh& target, const MatX3& targ
         out.normals = geometry::vertex_normals(out.positions, out.faces);
         out.normal_cones = geometry::incident_face_normals(out.positions, out.faces);
         out.directions = sharp_feature_directions(surface, options.sharp);
-        out.rim = rim_vertices(out.faces, out.positions.rows());
+        out.rim = rim_vertices(out.positions, out.faces);
     }
     out.closed = std::none_of(out.rim.begin(), out.rim.end(), [](char c) { return c != 0; });
     out.spacing = mean_spacing(out.positions);

@@ -34,8 +34,10 @@ struct PreparedTarget {
     /// (#P) row directions of the points on sharp features (sharp_feature_directions); empty for
     /// smooth points and for every point of a cloud
     std::vector<std::vector<Vec3>> directions;
-    /// (#P) 1 where the data ends: a vertex of an open edge (a hole or the rim of a partial
-    /// view), or a point of a cloud on its rim; FE nodes that bind there are outside the data
+    /// (#P) 1 where the data ends: a vertex on the rim of a partial view (not of a small hole),
+    /// or a point of a cloud on its rim; FE nodes that bind there are beyond the data, and these
+    /// points are no control points (a sliding row at the edge of the data is ill-posed: it binds
+    /// where the unobserved side begins)
     std::vector<char> rim;
     bool point_cloud = false;
     bool closed = false;                  ///< a closed surface (no rim)
@@ -60,9 +62,10 @@ PreparedTarget prepare_target(const mesh::SurfaceMesh& target, const MatX3& targ
                               const std::string& source_name, const TargetOptions& options,
                               const Logger& logger = {});
 
-/// Vertices (#V) of a surface (faces #F x 3 over #V vertices) that lie on an edge used by one
-/// triangle only.
-std::vector<char> rim_vertices(const MatX3i& faces, Index num_vertices);
+/// Vertices (#V) of a surface (positions #V x 3, m; faces #F x 3) where its data ends: on a
+/// chain of open edges (used by one triangle only) at least half the square root of the area
+/// long. Shorter chains are holes, around which the data goes on.
+std::vector<char> rim_vertices(const MatX3& positions, const MatX3i& faces);
 
 /// Points of a cloud (#P x 3, m, unit normals #P x 3) on its rim: the directions to its k
 /// nearest neighbours, projected on the tangent plane, leave a gap wider than `gap_deg`

@@ -39,14 +39,19 @@ double diagonal_of(const MatX3& points) {
     return (points.colwise().maxCoeff() - points.colwise().minCoeff()).norm();
 }
 
-// The control points: every stride-th target point, with its normal, cone and directions.
+// The control points: every stride-th target point off the rim of the data, with its normal,
+// cone and directions.
 ControlPoints control_points(const PreparedTarget& target, Index stride, Index& sharp) {
+    std::vector<Index> chosen;
+    for (Index i = 0; i < target.num_points(); i += stride)
+        if (!target.rim[static_cast<size_t>(i)]) chosen.push_back(i);
     ControlPoints points;
-    const Index n = (target.num_points() + stride - 1) / stride;
+    const Index n = static_cast<Index>(chosen.size());
     points.positions.resize(n, 3);
     points.normals.resize(n, 3);
     sharp = 0;
-    for (Index i = 0, k = 0; i < target.num_points(); i += stride, ++k) {
+    for (Index k = 0; k < n; ++k) {
+        const Index i = chosen[static_cast<size_t>(k)];
         points.positions.row(k) = target.positions.row(i);
         points.normals.row(k) = target.normals.row(i);
         if (!target.normal_cones.empty()) points.normal_cones.push_back(target.normal_cones[static_cast<size_t>(i)]);

@@ -16,9 +16,12 @@ namespace {
 // came from.
 constexpr double kFeatureHysteresis = 0.8;
 
+// Where the target has a rim, a node whose compatible match is this many point spacings further
+// than its nearest target point is beyond the data (a wrong-side match across the body).
+constexpr double kBeyondSpacings = 2.0;
 // A cloud point this close to an FE sharp edge or corner (a fraction of the cloud's spacing)
 // lies on that feature.
-constexpr double kOnFeatureFraction = 0.3;
+constexpr double kOnFeatureFraction = 0.15;
 
 // The unit normals of the sectors of faces around a node or an edge: the faces' normals (#F
 // unit, of the faces given) grouped greedily, a face joining the first group whose mean is
@@ -104,7 +107,8 @@ Binding RowBuilder::bind_nodes(const MatX3& x, double compliance, const std::vec
     for (size_t k = 0; k < nodes.size(); ++k) normals[k] = cones[static_cast<size_t>(nodes[k])];
     if (m_cloud)
         return bind_mesh_nodes_to_points(*m_cloud, m_target.positions, m_target.normals, m_target.rim, x, nodes,
-                                         normals, m_num_dofs, compliance, m_options.min_normal_cosine);
+                                         normals, m_num_dofs, compliance, m_options.min_normal_cosine,
+                                         kBeyondSpacings * m_target.spacing);
     if (curved && !m_target_curved) {
         // The target's PN surface, sharp where the target is: the flat triangles of a coarse
         // target are chords of the organ's curved surface.
@@ -113,7 +117,8 @@ Binding RowBuilder::bind_nodes(const MatX3& x, double compliance, const std::vec
         m_target_curved.emplace(m_target.positions, m_target.faces, o);
     }
     return bind_mesh_nodes(curved ? *m_target_curved : *m_target_flat, x, nodes, normals, m_num_dofs, compliance,
-                           m_options.min_normal_cosine, m_target.directions, m_sharp_cosine, &m_target.rim);
+                           m_options.min_normal_cosine, m_target.directions, m_sharp_cosine, &m_target.rim,
+                           kBeyondSpacings * m_target.spacing);
 }
 
 constraints::ConstraintSet RowBuilder::mesh_to_target(const MatX3& x, double compliance) {

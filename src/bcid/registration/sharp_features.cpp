@@ -4,7 +4,9 @@
 #include <bcid/core/error.hpp>
 #include <bcid/geometry/vertex_normals.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <numbers>
 
 namespace bcid::registration {
@@ -47,8 +49,28 @@ std::vector<std::vector<Vec3>> sharp_feature_directions(const mesh::SurfaceMesh&
         for (int a = 0; a < 3; ++a)
             sums[static_cast<size_t>(target.faces(f, a))][static_cast<size_t>(sectors.sector[static_cast<size_t>(f)][static_cast<size_t>(a)])] +=
                 normal[static_cast<size_t>(f)];
+    const double sharp_cosine = std::cos(options.angle_deg * std::numbers::pi / 180.0);
+    std::map<std::pair<Index, Index>, int> edge_uses;
+    for (Index f = 0; f < nf; ++f)
+        for (int k = 0; k < 3; ++k) ++edge_uses[std::minmax(target.faces(f, k), target.faces(f, (k + 1) % 3))];
+    std::vector<char> on_open_edge(static_cast<size_t>(nv), 0);
+    for (const auto& [edge, uses] : edge_uses)
+        if (uses == 1) on_open_edge[static_cast<size_t>(edge.first)] = on_open_edge[static_cast<size_t>(edge.second)] = 1;
     for (Index v = 0; v < nv; ++v) {
-        const auto& sector_normals = sums[static_cast<size_t>(v)];
+        // An open edge (a hole, the rim of a partial view) splits a fan too, into sectors that
+        // can face the same way: there, those within the sharp angle of each other are one
+        // direction (a closed fan's sectors are split by creases only and stay as they are).
+        std::vector<Vec3> sector_normals;
+        for (const Vec3& n : sums[static_cast<size_t>(v)]) {
+            if (!on_open_edge[static_cast<size_t>(v)]) {
+                sector_normals.push_back(n);
+                continue;
+            }
+            auto same = std::find_if(sector_normals.begin(), sector_normals.end(),
+                                     [&](const Vec3& m) { return m.normalized().dot(n.normalized()) >= sharp_cosine; });
+            if (same != sector_normals.end()) *same += n;
+            else sector_normals.push_back(n);
+        }
         // One sharp edge ending at v leaves one sector: v is smooth.
         if (sector_normals.size() < 2) continue;
         auto& dirs = out[static_cast<size_t>(v)];

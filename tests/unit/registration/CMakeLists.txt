@@ -6,5 +6,6 @@ target_sources(bcid_tests PRIVATE
     test_rigid_alignment.cpp
     test_registration.cpp
     test_registration_scenarios.cpp
+    test_registration_targets.cpp
     test_ideal_binding.cpp
     test_registration_organs.cpp)
