@@ -167,6 +167,49 @@ class Simulate(unittest.TestCase):
             tangential = np.hypot(contact[on_plane, 0], contact[on_plane, 2])
             self.assertTrue(np.all(tangential <= 0.5 * contact[on_plane, 1] * (1 + 1e-9) + 1e-15))
 
+    def test_indenter_and_turned_end(self):
+        """An indenter moved into a block over load steps, and an end turned by a quarter turn:
+        both converge over several load steps; summary.json records them and the indenter's
+        force, which the held face balances."""
+        with tempfile.TemporaryDirectory() as d:
+            block = os.path.join(d, "block.vtu")
+            self.assertEqual(run("mesh", "beam", "--nodes", 4, 3, 4, "--size", 0.02, 0.01, 0.02, "-o", block).returncode, 0)
+            s = scene(block, gravity=[0, 0, 0], fixed=[{"box": {"min": [-1, -1, -1], "max": [1, 0, 1]}}],
+                      obstacles=[{"sphere": {"center": [0.01, 0.012, 0.01], "radius": 0.002},
+                                  "motion": {"translation": [0, -0.006, 0]}}])
+            path = os.path.join(d, "indent.json")
+            with open(path, "w") as f:
+                json.dump(s, f)
+            r = run("simulate", path, "--out", os.path.join(d, "indent"))
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertIn("load step", r.stderr)
+            summary = json.load(open(os.path.join(d, "indent", "summary.json")))
+            self.assertGreater(len(summary["load_steps"]), 1)
+            self.assertEqual(summary["load_factor"], 1.0)
+            push = np.array(summary["obstacles"][0]["contact_force_N"])
+            self.assertLess(push[1], 0.0)
+            self.assertLess(np.linalg.norm(np.array(summary["total_constraint_force_N"])), 1e-8 * np.linalg.norm(push))
+            self.assertAlmostEqual(summary["obstacles"][0]["reference_point_m"][1], 0.012 - 0.006, places=12)
+            r36 = 0.06 / (math.pi / 2)
+            s = scene(os.path.abspath(os.path.join(ARGS.source, "examples", "beam.vtu")), gravity=[0, 0, 0],
+                      fixed=[{"box": {"min": [-1, -1, -1], "max": [1, 1, 0]}},
+                             {"box": {"min": [-1, -1, 0.06], "max": [1, 1, 1]},
+                              "motion": {"rotation": {"axis": [0, 1, 0], "angle_deg": 90, "center": [0.005, 0.005, 0.06]},
+                                         "translation": [r36, 0, r36 - 0.06]}}])
+            path = os.path.join(d, "turn.json")
+            with open(path, "w") as f:
+                json.dump(s, f)
+            r = run("simulate", path, "--out", os.path.join(d, "turn"), "-q")
+            self.assertEqual(r.returncode, 0, r.stderr)
+            summary = json.load(open(os.path.join(d, "turn", "summary.json")))
+            self.assertGreater(summary["max_displacement_m"], 0.5 * r36)
+            bad = dict(s, load_steps=-1)
+            with open(path, "w") as f:
+                json.dump(bad, f)
+            r = run("simulate", path, "--out", os.path.join(d, "bad"))
+            self.assertEqual(r.returncode, 1)
+            self.assertIn("load_steps", r.stderr)
+
     def test_quiet_silences_progress(self):
         with tempfile.TemporaryDirectory() as d:
             r = run("simulate", os.path.join(ARGS.source, "examples", "beam-fixed-both-ends.json"), "--out", d, "--quiet")
@@ -359,6 +402,58 @@ class Register(unittest.TestCase):
             self.assertEqual(r.returncode, 1)
             self.assertIn("does not overlap", r.stderr)
             self.assertFalse(os.path.exists(os.path.join(d, "o", "registered.vtu")))
+
+
+    def test_targets_as_they_come(self):
+        """A point cloud (.xyz, with and without normals, with a header and commas) and a
+        target with flipped, duplicated and fin triangles register; summary.json says what was
+        done; too few points is an error naming the file."""
+        with tempfile.TemporaryDirectory() as d:
+            truth = os.path.join(d, "truth")
+            self.assertEqual(run("simulate", os.path.join(ARGS.source, "examples", "beam-fixed-both-ends.json"),
+                                 "--out", truth, "-q").returncode, 0)
+            import meshio
+            surf = meshio.read(os.path.join(truth, "surface.stl"))
+            points, faces = surf.points.astype(float), surf.cells_dict["triangle"]
+            normals = np.zeros_like(points)
+            for f in faces:
+                n = np.cross(points[f[1]] - points[f[0]], points[f[2]] - points[f[0]])
+                normals[f] += n
+            normals /= np.linalg.norm(normals, axis=1)[:, None]
+            beam = os.path.join(ARGS.source, "examples", "beam.vtu")
+            common = ["--young-modulus", 5000, "--poisson-ratio", 0.45, "--density", 1000, "--gravity", 0, -9.81, 0]
+            with_normals = os.path.join(d, "cloud.csv")
+            with open(with_normals, "w") as out:
+                out.write("x,y,z,nx,ny,nz\n")
+                for p, n in zip(points, normals):
+                    out.write(",".join(repr(float(v)) for v in (*p, *n)) + "\n")
+            plain = os.path.join(d, "cloud.xyz")
+            np.savetxt(plain, points)
+            flipped = faces.copy()
+            flipped[::50] = flipped[::50, ::-1]
+            damaged = np.concatenate([flipped, faces[:5]])
+            imperfect = os.path.join(d, "imperfect.stl")
+            meshio.write(imperfect, meshio.Mesh(points, [("triangle", damaged)]))
+            for target, cloud in ((with_normals, True), (plain, True), (imperfect, False)):
+                out = os.path.join(d, os.path.basename(target) + ".reg")
+                r = run("register", "--source", beam, "--target", target, *common, "--out", out)
+                self.assertEqual(r.returncode, 0, r.stderr)
+                s = json.load(open(os.path.join(out, "summary.json")))
+                self.assertTrue(s["converged"])
+                self.assertEqual(s["target_point_cloud"], cloud)
+                self.assertEqual(s["target_points"], len(points))
+                self.assertLess(abs(s["identified_resultant_N"][1] - s["total_weight_N"]) / s["total_weight_N"], 1e-6)
+                self.assertIn(s["load_scale_source"], ("external forces", "constraint forces", "elastic forces"))
+                self.assertGreater(s["load_scale_N"], 0.0)
+                if not cloud:
+                    self.assertTrue(any("flipped" in w and "duplicated" in w for w in s["warnings"]), s["warnings"])
+                    self.assertIn("warning", r.stderr)
+            few = os.path.join(d, "few.xyz")
+            np.savetxt(few, points[:5])
+            r = run("register", "--source", beam, "--target", few, *common, "--out", os.path.join(d, "few"))
+            self.assertEqual(r.returncode, 1)
+            self.assertIn("few.xyz", r.stderr)
+            self.assertIn("at least 10", r.stderr)
 
 
 class BadInput(unittest.TestCase):

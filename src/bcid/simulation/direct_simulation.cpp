@@ -18,7 +18,7 @@ namespace bcid::simulation {
 namespace {
 
 // Automatic load steps: no prescribed point travels more than this fraction of the mean surface
-// edge per step, and there are at most kMaxAutoSteps.
+// edge (or of a moving obstacle's radius) per step, and there are at most kMaxAutoSteps.
 constexpr double kAutoStepTravel = 0.25;
 // An obstacle of radius r (a sphere's, a box's smallest half extent) touches points spaced at
 // most r / kSamplesPerRadius on the surface (nodes, and samples between them where the
@@ -209,7 +209,13 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
     }
     for (size_t k = 0; k < fixed.nodes.size(); ++k)
         travel = std::max(travel, fixed_motion(k).path_length(X.row(fixed.nodes[k])));
-    const double step_travel = kAutoStepTravel * mean_edge(X, boundary.faces);
+    // Per step, nothing travels more than a quarter of the mean surface edge, nor a quarter of
+    // the radius of a moving obstacle (a small indenter must not pass through the surface within
+    // one step).
+    double step_travel = kAutoStepTravel * mean_edge(X, boundary.faces);
+    for (size_t o = 0; o < scene.obstacles.size(); ++o)
+        if (!motions[o].is_identity() && obstacle_radius(start_obstacles[o]) > 0.0)
+            step_travel = std::min(step_travel, kAutoStepTravel * obstacle_radius(start_obstacles[o]));
     const Index steps = scene.load_steps > 0 ? scene.load_steps
                         : travel > 0.0 ? std::clamp<Index>(static_cast<Index>(std::ceil(travel / step_travel)), 1, kMaxAutoSteps)
                                        : 1;
