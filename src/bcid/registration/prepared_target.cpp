@@ -25,6 +25,8 @@ constexpr double kStrayShare = 0.01;
 // An open chain of edges shorter than this share of the square root of the target's area is a
 // hole in the data (the data goes on around it), not where the data ends.
 constexpr double kHoleShare = 0.5;
+// A cloud whose unit normals average to less than this is taken to surround the organ (no rim).
+constexpr double kClosedCloudMeanNormal = 0.25;
 // A target whose size differs from the source's by more than this factor is in other units.
 constexpr double kUnitRatio = 5.0;
 // A target whose points lie on average further than this fraction of the source's size from
@@ -288,6 +290,7 @@ PreparedTarget prepare_target(const mesh::SurfaceMesh& target, const MatX3& targ
             o.neighbours = options.normal_neighbours;
             const MatX3 source_normals = geometry::vertex_normals(source.positions, source.faces);
             out.normals = geometry::estimate_normals(out.positions, source.positions, source_normals, o).normals;
+            out.normals_estimated = true;
             const Index turned = repair_normal_signs(out.positions, out.normals, source.positions, source_normals,
                                                      options.normal_neighbours);
             if (turned > 0)
@@ -296,7 +299,13 @@ PreparedTarget prepare_target(const mesh::SurfaceMesh& target, const MatX3& targ
             logger.info("{}: a point cloud without normals: normals estimated from {} neighbours, oriented like the source",
                         name, o.neighbours);
         }
-        out.rim = cloud_rim(out.positions, out.normals, options.normal_neighbours);
+        // A cloud all around the organ has normals in every direction (their mean nearly
+        // vanishes) and no rim; a view of one side has a mean normal towards the viewer, and its
+        // rim is where its neighbours leave a gap. (On a coarse closed cloud the gap test alone
+        // finds rims that are not there.)
+        const double mean_normal = out.normals.colwise().mean().norm();
+        if (mean_normal < kClosedCloudMeanNormal) out.rim.assign(static_cast<size_t>(out.positions.rows()), 0);
+        else out.rim = cloud_rim(out.positions, out.normals, options.normal_neighbours);
         out.directions.assign(static_cast<size_t>(out.positions.rows()), {});
     } else {
         const Index flipped = orient_open_components(*repair, out.faces, source);

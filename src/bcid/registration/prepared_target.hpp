@@ -40,7 +40,8 @@ struct PreparedTarget {
     /// where the unobserved side begins)
     std::vector<char> rim;
     bool point_cloud = false;
-    bool closed = false;                  ///< a closed surface (no rim)
+    bool normals_estimated = false;       ///< a cloud's normals were estimated (none in the file)
+    bool closed = false;                  ///< no rim
     double spacing = 0.0;                 ///< mean distance of a point to its nearest neighbour (m)
     std::optional<AlignmentResult> alignment;
     std::optional<mesh::SurfaceRepairReport> repair;  ///< what repair did (surfaces)

@@ -136,7 +136,18 @@ void RowBuilder::cloud_directions_from_fe(const MatX3& x) {
     // (after the approach) takes the normals of the FE sectors there as its rows' directions,
     // held from then on as a surface target's are.
     m_cloud_directions_done = true;
-    if (!m_target.point_cloud || m_options.sharp.rule == SharpRule::VertexNormal || m_features.edges.empty()) return;
+    if (!m_target.point_cloud) return;
+    if (m_target.normals_estimated) {
+        // Normals estimated from the cloud alone are rough where it bends (its neighbourhoods
+        // straddle creases); after the approach the FE surface lies on the cloud, and its normal
+        // where each point is nearest is the better estimate.
+        m_fe.update(x);
+        const std::vector<geometry::ClosestPoint> cps = m_fe.closest_points(m_points.positions);
+        for (Index i = 0; i < m_points.positions.rows(); ++i)
+            if (cps[static_cast<size_t>(i)].face >= 0) m_points.normals.row(i) = cps[static_cast<size_t>(i)].normal.transpose();
+        m_logger.info("the cloud's estimated normals are replaced by the FE surface's where its points are nearest");
+    }
+    if (m_options.sharp.rule == SharpRule::VertexNormal || m_features.edges.empty()) return;
     const std::vector<Vec3> face_normals = geometry::face_normals(x, m_boundary_faces);
     std::vector<std::vector<Index>> faces_of(static_cast<size_t>(m_num_dofs / 3));
     for (Index f = 0; f < m_boundary_faces.rows(); ++f)

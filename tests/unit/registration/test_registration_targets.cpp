@@ -19,9 +19,9 @@ constexpr double kImperfectFactor = 1.5;   // the issue's floor: within 1.5 time
 constexpr double kBalance = 1e-6;          // identified forces vs weight
 constexpr double kMeanControlDistance = 1e-6;  // m, the floor for full surfaces
 // A cloud without normals: its estimated normals reject a few bindings near the creases, and
-// those points stay a few micrometres off (3.1e-6 m measured): what this version reaches.
+// those points stay a few micrometres off (1.7e-6 m measured): what this version reaches.
 constexpr double kCloudDistanceReached = 5e-6;  // m
-constexpr double kCloudErrorReached = 0.03;     // 2.68 % measured: NOT within 1.5 times the clean 1.0 %
+constexpr double kCloudErrorReached = 0.03;     // 2.75 % measured: NOT within 1.5 times the clean 1.0 %
 
 struct Truth {
     simulation::SimulationScene scene;
