@@ -2,9 +2,12 @@
 #include "config/json_reader.hpp"
 
 #include <bcid/core/error.hpp>
+#include <bcid/core/input_limits.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <limits>
 
 namespace bcid::app {
 
@@ -37,10 +40,21 @@ double JsonReader::number(const std::string& key, double fallback) const {
     return has(key) ? number(key) : fallback;
 }
 
+namespace {
+
+// An integer that fits Index: nlohmann keeps integers past INT64_MAX as unsigned.
+bool is_index(const nlohmann::json& v) {
+    return v.is_number_integer() &&
+           !(v.is_number_unsigned() &&
+             v.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<Index>::max()));
+}
+
+}  // namespace
+
 Index JsonReader::integer(const std::string& key, Index fallback) const {
     if (!has(key)) return fallback;
     const auto& v = get(key);
-    if (!v.is_number_integer()) fail("{}: '{}' must be an integer, got {}", m_where, key, v.dump());
+    if (!is_index(v)) fail("{}: '{}' must be an integer, got {}", m_where, key, v.dump());
     return v.get<Index>();
 }
 
@@ -84,7 +98,7 @@ std::vector<Index> JsonReader::indices(const std::string& key) const {
     if (!v.is_array()) fail("{}: '{}' must be an array of node indices", m_where, key);
     std::vector<Index> out;
     for (const auto& e : v) {
-        if (!e.is_number_integer()) fail("{}: '{}' must hold integers, got {}", m_where, key, e.dump());
+        if (!is_index(e)) fail("{}: '{}' must hold integers, got {}", m_where, key, e.dump());
         out.push_back(e.get<Index>());
     }
     return out;
@@ -112,10 +126,28 @@ void JsonReader::reject_unknown_keys() const {
 nlohmann::json read_json_file(const std::string& path) {
     std::ifstream in(path);
     if (!in) fail("{}: cannot open the file (missing or unreadable)", path);
+    std::error_code ec;
+    const std::uintmax_t size = std::filesystem::file_size(path, ec);
+    if (!ec && size > kMaxJsonFileBytes)
+        fail("{}: the file is {} bytes, larger than a configuration may be ({} MiB)", path, size,
+             kMaxJsonFileBytes >> 20);
+    // The parser itself does not recurse, but the depth is refused before a deep value is built.
+    const nlohmann::json::parser_callback_t limit_depth =
+        [&path](int depth, nlohmann::json::parse_event_t event, nlohmann::json&) {
+            if ((event == nlohmann::json::parse_event_t::object_start ||
+                 event == nlohmann::json::parse_event_t::array_start) &&
+                depth >= kMaxJsonDepth)
+                fail("{}: invalid JSON: arrays and objects nested deeper than {}", path,
+                     kMaxJsonDepth);
+            return true;
+        };
     try {
-        return nlohmann::json::parse(in);
-    } catch (const nlohmann::json::parse_error& e) {
+        // Comments (// and /* */) are allowed: annotated configurations are what users keep.
+        return nlohmann::json::parse(in, limit_depth, /*allow_exceptions=*/true, /*ignore_comments=*/true);
+    } catch (const nlohmann::json::exception& e) {  // syntax, number overflow
         fail("{}: invalid JSON: {}", path, e.what());
+    } catch (const std::bad_alloc&) {
+        fail("{}: invalid JSON: out of memory", path);
     }
 }
 

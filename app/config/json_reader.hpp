@@ -43,8 +43,9 @@ private:
     mutable std::set<std::string> m_used;
 };
 
-/// Parses the JSON file at `path`; throws bcid::Error naming the file for a missing file or a
-/// syntax error (with its position).
+/// Parses the JSON file at `path`; throws bcid::Error naming the file for a missing file, a
+/// syntax error (with its position), a number out of range, a file over kMaxJsonFileBytes or
+/// nesting deeper than kMaxJsonDepth (bcid/core/input_limits.hpp).
 nlohmann::json read_json_file(const std::string& path);
 
 }  // namespace bcid::app

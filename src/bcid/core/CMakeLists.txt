@@ -1,1 +1,1 @@
-target_sources(bcid PRIVATE error.cpp units.cpp)
+target_sources(bcid PRIVATE atomic_file.cpp build_info.cpp error.cpp units.cpp)

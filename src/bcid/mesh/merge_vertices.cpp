@@ -22,6 +22,15 @@ struct CellHash {
     }
 };
 
+// Grid cell of a coordinate in cells: clamped so that the cast and the neighbours' +-1 stay in
+// range for huge spans (a far cell holds the far points together; distances still decide); a
+// non-finite coordinate, which matches nothing, goes to cell 0.
+std::int64_t cell_index(double cells) {
+    constexpr double kLimit = 4.0e18;  // < 2^62
+    if (std::isnan(cells)) return 0;
+    return static_cast<std::int64_t>(std::floor(std::clamp(cells, -kLimit, kLimit)));
+}
+
 }  // namespace
 
 std::vector<int> coincident_representatives(const MatX3& positions, double tolerance) {
@@ -37,8 +46,7 @@ std::vector<int> coincident_representatives(const MatX3& positions, double toler
         const Vec3 p = positions.row(i).transpose();
         Cell cell{};
         for (int k = 0; k < 3; ++k)
-            cell[static_cast<size_t>(k)] =
-                static_cast<std::int64_t>(std::floor((p[k] - lo[k]) / cell_size));
+            cell[static_cast<size_t>(k)] = cell_index((p[k] - lo[k]) / cell_size);
         int found = -1;
         for (int dx = -reach; dx <= reach; ++dx)
             for (int dy = -reach; dy <= reach; ++dy)

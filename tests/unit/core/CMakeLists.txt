@@ -1,1 +1,1 @@
-target_sources(bcid_tests PRIVATE test_units.cpp)
+target_sources(bcid_tests PRIVATE test_atomic_file.cpp test_units.cpp)

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <cmath>
 #include <random>
 
@@ -51,6 +53,18 @@ TEST(MergeVertices, RenumbersFacesAndKeepsUnusedRepresentativesInOrder) {
     EXPECT_EQ(merged.positions.row(4), soup.positions.row(5));
     EXPECT_EQ(merged.faces.row(0), Eigen::RowVector3i(0, 1, 2));
     EXPECT_EQ(merged.faces.row(1), Eigen::RowVector3i(1, 4, 2));
+}
+
+// Coordinates far beyond the grid's integer range (and NaN, which matches nothing) used to
+// overflow the cell index.
+TEST(MergeVertices, HugeAndNonFiniteCoordinatesKeepTheirOwnCells) {
+    MatX3 positions(5, 3);
+    positions << 0, 0, 0, 1e300, 0, 0, 1e300, 0, 0, std::numeric_limits<double>::quiet_NaN(), 0, 0,
+        -1e300, 1e300, 0;
+    const std::vector<int> representative = coincident_representatives(positions, 1e-3);
+    EXPECT_EQ(representative, (std::vector<int>{0, 1, 1, 3, 4}));
+    const std::vector<int> exact = coincident_representatives(positions, 0.0);
+    EXPECT_EQ(exact, (std::vector<int>{0, 1, 1, 3, 4}));
 }
 
 }  // namespace

@@ -8,20 +8,24 @@ target_sources(bcid PRIVATE
     write_mesh.cpp
     write_surface.cpp
     file_access.cpp
+    input_guard.cpp
+    legacy_vtk_check.cpp
+    xml_vtk_check.cpp
+    surface_file_check.cpp
     gmsh_session.cpp
     vtk_convert.cpp)
 
 # Gmsh (GPL, ~90 shared libraries, most of the tool's start-up time) lives in a module that
 # gmsh_loader.cpp dlopens on first .msh use, so commands that touch no .msh never load it.
 if(BCID_WITH_GMSH)
-    target_sources(bcid PRIVATE gmsh_loader.cpp)
+    target_sources(bcid PRIVATE gmsh_loader.cpp gmsh_child.cpp)
     add_library(bcid_gmsh MODULE gmsh_module.cpp)
     target_compile_features(bcid_gmsh PRIVATE cxx_std_20)
     target_include_directories(bcid_gmsh PRIVATE ${GMSH_INCLUDE_DIR})
     target_link_libraries(bcid_gmsh PRIVATE bcid::warnings ${GMSH_LIBRARY})
-    # $<1:...>: the same directory for every configuration, as config.hpp names it.
+    # $<1:...>: the same directory for every configuration, where gmsh_loader.cpp looks.
     set_target_properties(bcid_gmsh PROPERTIES
-        LIBRARY_OUTPUT_DIRECTORY $<1:${PROJECT_BINARY_DIR}/lib>
+        LIBRARY_OUTPUT_DIRECTORY $<1:${PROJECT_BINARY_DIR}/lib/bcid>
         CXX_VISIBILITY_PRESET hidden
         VISIBILITY_INLINES_HIDDEN ON)
     # Whatever links bcid can read .msh in the build tree.

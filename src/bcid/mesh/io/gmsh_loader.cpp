@@ -7,6 +7,7 @@
 
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <string>
 #include <system_error>
@@ -34,10 +35,49 @@ Function* symbol(void* handle, const fs::path& path, const char* name) {
 
 }  // namespace
 
+namespace {
+
+// The file that holds this code: a shared library (libbcid.so, a Python extension) by dladdr, or
+// the executable that linked the static library (/proc/self/exe: dladdr names the main program
+// as it was invoked, which may be a bare name).
+fs::path binary_holding_bcid() {
+    Dl_info info{};
+    std::error_code ec;
+    if (dladdr(reinterpret_cast<void*>(&gmsh_module_candidates), &info) != 0 &&  // NOLINT
+        info.dli_fname != nullptr) {
+        const fs::path path(info.dli_fname);
+        const std::string name = path.filename().string();
+        if (name.find(".so") != std::string::npos) {
+            fs::path canonical = fs::canonical(path, ec);
+            if (!ec) return canonical;
+        }
+    }
+    fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+    return ec ? fs::path() : exe;
+}
+
+}  // namespace
+
 std::vector<fs::path> gmsh_module_candidates() {
     const char* env = std::getenv("BCID_GMSH_MODULE");
     if (env != nullptr && *env != '\0') return {fs::path(env)};
-    return {fs::path(config::kGmshModuleBuildPath), fs::path(config::kGmshModuleInstallPath)};
+    std::vector<fs::path> out;
+    const auto add = [&out](const fs::path& dir) {
+        const fs::path path = (dir / config::kGmshModuleFile).lexically_normal();
+        if (std::find(out.begin(), out.end(), path) == out.end()) out.push_back(path);
+    };
+    const fs::path binary = binary_holding_bcid();
+    if (!binary.empty()) {
+        const fs::path dir = binary.parent_path();
+        add(dir / config::kGmshModuleDirFromBin);  // an installed executable: bin/ -> lib/bcid/
+        add(dir / "bcid");                         // an installed libbcid.so: lib/ -> lib/bcid/
+        add(dir / "lib" / "bcid");                 // the build tree's tools (build/bcid)
+        add(dir / ".." / "lib" / "bcid");          // the build tree's tests, fuzzers, benchmarks
+        add(dir / config::kGmshModuleDirFromPython);  // the installed Python package
+        add(dir / ".." / ".." / "lib" / "bcid");   // the build tree's Python package (python/bcid/)
+    }
+    add(fs::path(config::kGmshModuleInstallDir));  // a program elsewhere that links libbcid.a
+    return out;
 }
 
 GmshModule load_gmsh_module() {
@@ -71,7 +111,7 @@ GmshModule load_gmsh_module() {
     fail(
         "bcid was built with Gmsh support but the module {} was not found (looked in {}); set "
         "BCID_GMSH_MODULE to its path",
-        fs::path(config::kGmshModuleBuildPath).filename().string(), looked_in);
+        config::kGmshModuleFile, looked_in);
 }
 
 const GmshModule& gmsh_module() {

@@ -5,7 +5,9 @@
 #include <bcid/core/error.hpp>
 
 #if BCID_WITH_GMSH
+#include "gmsh_child.hpp"
 #include "gmsh_loader.hpp"
+#include "input_guard.hpp"
 
 #include <algorithm>
 #include <array>
@@ -40,13 +42,13 @@ constexpr int kGmshTet4 = 4;  // MSH element type of the 4-node tetrahedron
 
 TetMesh read_msh(const fs::path& path, double scale) {
     const std::string source = path.string();
+    check_msh_counts(path);
     const GmshModule& gmsh = module_for(source, "read");
-    const std::unique_ptr<const BcidGmshMesh, decltype(gmsh.free_mesh)> file(
-        gmsh.read(source.c_str()), gmsh.free_mesh);
-    if (file->error != nullptr) fail("{}: cannot read the Gmsh file: {}", source, file->error);
-    const std::span<const std::size_t> node_tags(file->node_tags, file->num_nodes);
-    const std::span<const double> coords(file->coords, 3 * file->num_nodes);
-    const std::span<const BcidGmshElements> blocks(file->elements, file->num_types);
+    std::error_code ec;
+    const auto file_size = static_cast<std::size_t>(fs::file_size(path, ec));
+    const GmshFile file = read_msh_in_child(gmsh, source, ec ? 0 : file_size);
+    const std::span<const std::size_t> node_tags(file.node_tags);
+    const std::span<const double> coords(file.coords);
 
     // Gmsh lists nodes by model entity; sort by tag to recover the file's (tag) order.
     std::vector<std::size_t> order(node_tags.size());
@@ -69,16 +71,18 @@ TetMesh read_msh(const fs::path& path, double scale) {
     }
 
     std::vector<std::pair<std::size_t, std::array<int, 4>>> tets;  // (element tag, nodes)
-    for (const BcidGmshElements& block : blocks) {
+    for (const GmshFile::Elements& block : file.elements) {
         if (block.type != kGmshTet4) {
             if (block.dim == 3)
                 fail("{}: wrong cell type: {} (MSH type {}); only linear tetrahedra are supported",
                      source, block.name, block.type);
             continue;  // points, lines and surface elements are not part of the volume
         }
-        BCID_ASSERT(block.num_node_tags == 4 * block.count, "a linear tet has 4 node tags");
-        const std::span<const std::size_t> element_tags(block.tags, block.count);
-        const std::span<const std::size_t> element_nodes(block.node_tags, block.num_node_tags);
+        if (block.node_tags.size() != 4 * block.tags.size())
+            fail("{}: cannot read the Gmsh file: {} tetrahedra with {} node tags", source,
+                 block.tags.size(), block.node_tags.size());
+        const std::span<const std::size_t> element_tags(block.tags);
+        const std::span<const std::size_t> element_nodes(block.node_tags);
         for (std::size_t e = 0; e < element_tags.size(); ++e) {
             std::array<int, 4> tet{};
             for (std::size_t a = 0; a < 4; ++a) {

@@ -1,9 +1,10 @@
 // Parsing text point tables line by line (std::from_chars: locale independent, exact).
 #include "point_table.hpp"
 
-#include "file_access.hpp"
+#include "input_guard.hpp"
 
 #include <bcid/core/error.hpp>
+#include <bcid/core/input_limits.hpp>
 
 #include <array>
 #include <charconv>
@@ -45,7 +46,7 @@ std::optional<double> parse_number(std::string_view field) {
 }  // namespace
 
 PointTable read_point_table(const std::filesystem::path& path) {
-    require_readable_file(path);
+    check_input_file(path);
     const std::string source = path.string();
     std::ifstream in(path, std::ios::binary);
     std::vector<std::array<double, 6>> rows;
@@ -88,6 +89,9 @@ PointTable read_point_table(const std::filesystem::path& path) {
         for (size_t k = 0; k < columns; ++k)
             if (!std::isfinite(row[k]))
                 fail("{}: line {}: non-finite value '{}'", source, line, fields[k]);
+        if (static_cast<Index>(rows.size()) >= kMaxInputPoints)
+            fail("{}: line {}: more than {} points, more than bcid reads", source, line,
+                 kMaxInputPoints);
         rows.push_back(row);
         table.lines.push_back(line);
     }

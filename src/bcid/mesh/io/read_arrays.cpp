@@ -2,6 +2,7 @@
 #include <bcid/mesh/io/read_arrays.hpp>
 
 #include "file_access.hpp"
+#include "input_guard.hpp"
 #include "vtk_convert.hpp"
 
 #include <bcid/core/error.hpp>
@@ -57,10 +58,7 @@ std::vector<DataArray> convert_all(vtkDataSetAttributes* attributes,
 }
 
 template <typename Reader>
-MeshWithArrays read_grid(const fs::path& path) {
-    MeshWithArrays out;
-    out.source = path.string();
-    out.mesh = read_mesh(path);  // its checks and messages: cells, indices, coordinates
+void read_grid_arrays(MeshWithArrays& out) {
     detail::VtkErrorCapture capture;
     auto reader = vtkSmartPointer<Reader>::New();
     capture.watch(reader);
@@ -80,6 +78,15 @@ MeshWithArrays read_grid(const fs::path& path) {
         if (grid->GetCellType(c) == VTK_TETRA) tets.push_back(c);
     out.arrays.point_arrays = convert_all(grid->GetPointData(), points, nv, "point", out.source);
     out.arrays.cell_arrays = convert_all(grid->GetCellData(), tets, nc, "cell", out.source);
+}
+
+template <typename Reader>
+MeshWithArrays read_grid(const fs::path& path) {
+    MeshWithArrays out;
+    out.source = path.string();
+    out.mesh = read_mesh(path);  // its checks and messages: cells, indices, coordinates
+    detail::guard_library_call(out.source, "cannot read the VTK file",
+                               [&] { read_grid_arrays<Reader>(out); });
     return out;
 }
 

@@ -3,6 +3,9 @@
 
 #include "file_access.hpp"
 #include "gmsh_session.hpp"
+#include "input_guard.hpp"
+#include "xml_vtk_check.hpp"
+#include "legacy_vtk_check.hpp"
 #include "vtk_convert.hpp"
 
 #include <bcid/core/error.hpp>
@@ -12,6 +15,7 @@
 #include <vtkCellTypes.h>
 #include <vtkGenericCell.h>
 #include <vtkSmartPointer.h>
+#include <vtkUnsignedCharArray.h>
 #include <vtkUnstructuredGrid.h>
 #include <vtkUnstructuredGridReader.h>
 #include <vtkXMLUnstructuredGridReader.h>
@@ -42,6 +46,10 @@ TetMesh from_unstructured_grid(vtkUnstructuredGrid* grid, double scale, const st
     mesh.rest_positions = detail::from_vtk_points(grid->GetPoints(), scale, source);
     const vtkIdType nv = grid->GetNumberOfPoints();
     const vtkIdType nc = grid->GetNumberOfCells();
+    detail::check_cell_array(grid->GetCells(), nv, source, "cells");
+    const vtkUnsignedCharArray* types = grid->GetCellTypesArray();
+    if (nc > 0 && (types == nullptr || types->GetNumberOfValues() != nc))
+        fail("{}: {} cell types for {} cells", source, types ? types->GetNumberOfValues() : 0, nc);
     Index num_tets = 0;
     for (vtkIdType c = 0; c < nc; ++c) {
         const int type = grid->GetCellType(c);
@@ -78,13 +86,15 @@ TetMesh from_unstructured_grid(vtkUnstructuredGrid* grid, double scale, const st
 template <typename Reader>
 TetMesh read_vtk_grid(const fs::path& path, double scale) {
     const std::string source = path.string();
-    detail::VtkErrorCapture capture;
-    auto reader = vtkSmartPointer<Reader>::New();
-    capture.watch(reader);
-    reader->SetFileName(source.c_str());
-    reader->Update();
-    capture.throw_if_failed(reader, source, "cannot read the VTK file");
-    return from_unstructured_grid(reader->GetOutput(), scale, source);
+    return detail::guard_library_call(source, "cannot read the VTK file", [&] {
+        detail::VtkErrorCapture capture;
+        auto reader = vtkSmartPointer<Reader>::New();
+        capture.watch(reader);
+        reader->SetFileName(source.c_str());
+        reader->Update();
+        capture.throw_if_failed(reader, source, "cannot read the VTK file");
+        return from_unstructured_grid(reader->GetOutput(), scale, source);
+    });
 }
 
 }  // namespace
@@ -94,15 +104,18 @@ TetMesh read_mesh(const fs::path& path, LengthUnit unit) {
     if (ext != ".msh" && ext != ".vtk" && ext != ".vtu")
         fail("{}: unknown volume mesh extension '{}' (supported: .msh, .vtk, .vtu)", path.string(),
              ext);
-    detail::require_readable_file(path);
+    detail::check_input_file(path);
     const double scale = metres_per(unit);
     TetMesh mesh;
-    if (ext == ".msh")
+    if (ext == ".msh") {
         mesh = detail::read_msh(path, scale);
-    else if (ext == ".vtk")
+    } else if (ext == ".vtk") {
+        detail::check_legacy_vtk(path, detail::LegacyDataset::UnstructuredGrid);
         mesh = read_vtk_grid<vtkUnstructuredGridReader>(path, scale);
-    else
+    } else {
+        detail::check_xml_counts(path);
         mesh = read_vtk_grid<vtkXMLUnstructuredGridReader>(path, scale);
+    }
     if (mesh.num_tets() == 0)
         fail("{}: the file holds no tetrahedra ({} nodes)", path.string(), mesh.num_nodes());
     return mesh;

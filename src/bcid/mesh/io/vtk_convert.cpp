@@ -18,6 +18,7 @@
 
 #include <cmath>
 #include <set>
+#include <string_view>
 
 namespace bcid::mesh::io::detail {
 
@@ -41,6 +42,13 @@ std::string clean(const char* text) {
     for (char& c : s)
         if (c == '\n' || c == '\r') c = ' ';
     while (!s.empty() && s.back() == ' ') s.pop_back();
+    // The executive's "Algorithm vtkPLYReader(0x6110...) returned failure for request:
+    // vtkInformation (...) Debug: Off ..." says only which reader gave up, with addresses.
+    constexpr std::string_view kFailure = "Algorithm ";
+    if (s.rfind(kFailure, 0) == 0 && s.find(" returned failure for request") != std::string::npos) {
+        const std::string reader = s.substr(kFailure.size(), s.find('(') - kFailure.size());
+        s = reader + " gave up on the file without saying why (malformed header or data)";
+    }
     return s;
 }
 

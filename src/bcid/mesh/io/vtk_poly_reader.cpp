@@ -2,6 +2,10 @@
 #include "vtk_poly_reader.hpp"
 
 #include "file_access.hpp"
+#include "input_guard.hpp"
+#include "xml_vtk_check.hpp"
+#include "legacy_vtk_check.hpp"
+#include "surface_file_check.hpp"
 #include "vtk_convert.hpp"
 
 #include <bcid/core/error.hpp>
@@ -33,6 +37,12 @@ vtkSmartPointer<vtkPolyData> read_and_triangulate(vtkAlgorithm* reader, const st
     vtkPolyData* input = vtkPolyData::SafeDownCast(reader->GetOutputDataObject(0));
     if (input == nullptr || input->GetNumberOfPoints() == 0)
         fail("{}: the file holds no points (not a surface file, or empty)", source);
+    // The triangle filter follows the cell lists without bounds; a reader does not check them.
+    const vtkIdType nv = input->GetNumberOfPoints();
+    check_cell_array(input->GetVerts(), nv, source, "vertices");
+    check_cell_array(input->GetLines(), nv, source, "lines");
+    check_cell_array(input->GetPolys(), nv, source, "polygons");
+    check_cell_array(input->GetStrips(), nv, source, "triangle strips");
     auto triangulate = vtkSmartPointer<vtkTriangleFilter>::New();
     capture.watch(triangulate);
     triangulate->SetInputData(input);
@@ -78,8 +88,14 @@ vtkSmartPointer<vtkPolyData> read_poly_data(const fs::path& path) {
         fail("{}: unknown surface extension '{}' (supported: .stl, .obj, .ply, .vtp, .vtk)", source,
              ext);
     }
-    require_readable_file(path);
-    return read_and_triangulate(reader, source);
+    check_input_file(path);
+    if (ext == ".vtk") check_legacy_vtk(path, LegacyDataset::PolyData);
+    if (ext == ".vtp") check_xml_counts(path);
+    if (ext == ".ply") check_ply_header(path);
+    if (ext == ".stl") check_stl(path);
+    if (ext == ".obj") check_obj(path);
+    return guard_library_call(source, "cannot read the surface file",
+                              [&] { return read_and_triangulate(reader, source); });
 }
 
 MatX3i poly_triangles(vtkPolyData* poly, const std::string& source) {

@@ -5,6 +5,7 @@
 #include "gmsh_session.hpp"
 #include "vtk_convert.hpp"
 
+#include <bcid/core/atomic_file.hpp>
 #include <bcid/core/error.hpp>
 
 #include <vtkCellArray.h>
@@ -70,14 +71,14 @@ void write_mesh(const fs::path& path, const MatX3& positions, const MatX4i& tets
     if (ext != ".vtu" && ext != ".vtk" && ext != ".msh")
         fail("{}: unknown volume mesh extension '{}' (supported: .vtu, .vtk, .msh)", source, ext);
     if (ext == ".msh") {
-        detail::write_atomically(path, [&](const fs::path& temporary) {
+        write_atomically(path, [&](const fs::path& temporary) {
             detail::write_msh(path, temporary, positions, tets, msh);
         });
         return;
     }
     const vtkSmartPointer<vtkUnstructuredGrid> grid =
         to_unstructured_grid(positions, tets, arrays, source);
-    detail::write_atomically(path, [&](const fs::path& temporary) {
+    write_atomically(path, [&](const fs::path& temporary) {
         if (ext == ".vtu") {
             auto writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
             writer->SetDataModeToAppended();

@@ -4,6 +4,7 @@
 #include "file_access.hpp"
 #include "vtk_convert.hpp"
 
+#include <bcid/core/atomic_file.hpp>
 #include <bcid/core/error.hpp>
 
 #include <vtkCellArray.h>
@@ -62,7 +63,7 @@ void run_writer(Writer* writer, vtkPolyData* poly, const fs::path& temporary,
 }
 
 void write_vtp(const fs::path& path, vtkPolyData* poly) {
-    detail::write_atomically(path, [&](const fs::path& temporary) {
+    write_atomically(path, [&](const fs::path& temporary) {
         auto writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
         writer->SetDataModeToAppended();
         writer->EncodeAppendedDataOff();  // raw binary, not base64
@@ -83,7 +84,7 @@ void write_surface(const fs::path& path, const SurfaceMesh& surface, const MeshA
         write_vtp(path, poly);
         return;
     }
-    detail::write_atomically(path, [&](const fs::path& temporary) {
+    write_atomically(path, [&](const fs::path& temporary) {
         if (ext == ".stl") {
             auto writer = vtkSmartPointer<vtkSTLWriter>::New();
             writer->SetFileTypeToBinary();

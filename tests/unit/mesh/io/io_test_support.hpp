@@ -2,6 +2,7 @@
 #pragma once
 
 #include <bcid/config.hpp>
+#include <bcid/source_tree.hpp>
 #include <bcid/core/error.hpp>
 #include <bcid/mesh/surface_mesh.hpp>
 #include <bcid/mesh/tet_mesh.hpp>
@@ -18,6 +19,20 @@
 namespace bcid::mesh::io::test {
 
 namespace fs = std::filesystem;
+
+/// True in an AddressSanitizer build: it aborts on a huge allocation instead of throwing
+/// std::bad_alloc, so tests of what a library does out of memory skip there.
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool kUnderAddressSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+inline constexpr bool kUnderAddressSanitizer = true;
+#else
+inline constexpr bool kUnderAddressSanitizer = false;
+#endif
+#else
+inline constexpr bool kUnderAddressSanitizer = false;
+#endif
 
 /// Swaps two nodes of every negatively oriented tet.
 inline void orient_positively(TetMesh& mesh) {
@@ -110,6 +125,11 @@ inline void write_text(const fs::path& path, const std::string& text) {
 }
 
 /// Copies the first `fraction` of `from`'s bytes to `to`.
+inline std::string read_text(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
 inline void write_truncated(const fs::path& from, const fs::path& to, double fraction = 0.5) {
     std::ifstream in(from, std::ios::binary);
     std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
@@ -44,19 +46,39 @@ private:
 
 constexpr const char* kEnv = "BCID_GMSH_MODULE";
 
-TEST(GmshLoader, LooksInTheBuildTreeThenTheInstallDirectory) {
+// The test program lives in build/tests/; the build tree's module in build/lib/bcid/.
+fs::path build_tree_module() {
+    return (fs::read_symlink("/proc/self/exe").parent_path().parent_path() / "lib" / "bcid" /
+            config::kGmshModuleFile)
+        .lexically_normal();
+}
+
+TEST(GmshLoader, LooksBesideTheBinaryThenInTheInstallDirectory) {
     const ScopedEnv env(kEnv, std::nullopt);
-    const std::vector<fs::path> expected{config::kGmshModuleBuildPath,
-                                         config::kGmshModuleInstallPath};
+    const fs::path dir = fs::read_symlink("/proc/self/exe").parent_path();
+    // In this order, each once (from build/tests/ the install layout's ../lib/bcid is the build
+    // tree's module).
+    std::vector<fs::path> expected;
+    for (const fs::path& p :
+         {dir / config::kGmshModuleDirFromBin, dir / "bcid", dir / "lib" / "bcid", dir / ".." / "lib" / "bcid",
+          dir / config::kGmshModuleDirFromPython, dir / ".." / ".." / "lib" / "bcid",
+          fs::path(config::kGmshModuleInstallDir)}) {
+        const fs::path module = (p / config::kGmshModuleFile).lexically_normal();
+        if (std::find(expected.begin(), expected.end(), module) == expected.end()) expected.push_back(module);
+    }
+    EXPECT_NE(std::find(expected.begin(), expected.end(), build_tree_module()), expected.end());
+    EXPECT_EQ(expected.back(), fs::path(config::kGmshModuleInstallDir) / config::kGmshModuleFile);
     EXPECT_EQ(gmsh_module_candidates(), expected);
     const ScopedEnv empty(kEnv, "");
     EXPECT_EQ(gmsh_module_candidates(), expected);
+    // Relative to the binary: an installed tree moved elsewhere still finds its module.
+    EXPECT_TRUE(fs::path(config::kGmshModuleDirFromBin).is_relative()) << config::kGmshModuleDirFromBin;
 }
 
 TEST(GmshLoader, FindsTheModuleOfTheBuildTree) {
     const ScopedEnv env(kEnv, std::nullopt);
     const detail::GmshModule module = load_gmsh_module();
-    EXPECT_EQ(module.path, fs::path(config::kGmshModuleBuildPath));
+    EXPECT_EQ(module.path, build_tree_module());
     EXPECT_EQ(module.path.filename(), "libbcid_gmsh.so");
     EXPECT_NE(module.read, nullptr);
     EXPECT_NE(module.free_mesh, nullptr);
@@ -65,9 +87,9 @@ TEST(GmshLoader, FindsTheModuleOfTheBuildTree) {
 }
 
 TEST(GmshLoader, UsesOnlyTheModuleNamedByTheEnvironment) {
-    const ScopedEnv env(kEnv, config::kGmshModuleBuildPath);
-    EXPECT_EQ(gmsh_module_candidates(), std::vector<fs::path>{config::kGmshModuleBuildPath});
-    EXPECT_EQ(load_gmsh_module().path, fs::path(config::kGmshModuleBuildPath));
+    const ScopedEnv env(kEnv, build_tree_module().string());
+    EXPECT_EQ(gmsh_module_candidates(), std::vector<fs::path>{build_tree_module()});
+    EXPECT_EQ(load_gmsh_module().path, build_tree_module());
 }
 
 TEST(GmshLoader, MissingModuleNamedByTheEnvironmentIsAClearError) {

@@ -15,8 +15,9 @@ namespace {
 class ReadArrays : public ::testing::Test {
 protected:
     void SetUp() override {
-        dir = fs::temp_directory_path() / "bcid_test_read_arrays";
-        fs::create_directories(dir);
+        // A folder of its own (CTest runs the fixture's tests in parallel processes: a shared
+        // folder was removed under one test by another's TearDown).
+        dir = temp.path();
         mesh = cube_five_tets();
         MatX displacement(8, 3), stress(8, 1), kind(8, 1), cell(5, 1);
         for (int i = 0; i < 8; ++i) {
@@ -30,8 +31,8 @@ protected:
                                {"constraint_kind", kind, true}};
         arrays.cell_arrays = {{"von_mises", cell, false}};
     }
-    void TearDown() override { fs::remove_all(dir); }
 
+    TempDir temp;  // removed with the fixture
     fs::path dir;
     TetMesh mesh;
     MeshArrays arrays;

@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# The sanitizer step of CI: installs clang-14 if missing, builds build-san/ (clang, ASan + UBSan,
+# libFuzzer targets), runs the unit tests under the sanitizers (all but those of
+# sanitizer-skip.txt; the CLI tests run in the normal step; see README, Reliability) and each fuzz target for
+# a fixed number of executions with a fixed seed (fuzz/ci-runs.txt) from its seed corpus, but
+# those of fuzz/open-findings.txt. Any sanitizer report, test failure or fuzz finding fails the step.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build="$root/build-san"
+
+"$root/scripts/install-deps.sh" clang-14 libclang-rt-14-dev
+
+launcher=()
+command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+# -O1: the sanitizers' usual level (fast enough to run, quick to build); line tables for reports.
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 "${launcher[@]}" \
+  -DCMAKE_CXX_FLAGS_RELEASE="-O1 -gline-tables-only -DNDEBUG" \
+  -DBCID_SANITIZE=ON -DBCID_BUILD_FUZZERS=ON -DBCID_BUILD_TESTS=ON >/dev/null
+cmake --build "$build" -j"$(nproc)"
+
+source "$root/scripts/sanitizer-env.sh"
+
+# bcid_tests in two shards at once, without the tests of sanitizer-skip.txt (the CLI tests run
+# in the normal step). One process per shard: leaks are checked at its exit.
+filter="-$(grep -v '^#' "$root/scripts/sanitizer-skip.txt" | paste -sd:)"
+pids=()
+for shard in 0 1; do
+  GTEST_TOTAL_SHARDS=2 GTEST_SHARD_INDEX=$shard "$build/tests/bcid_tests" --gtest_filter="$filter" \
+    --gtest_brief=1 >"$build/sanitizer-tests-$shard.log" 2>&1 &
+  pids+=($!)
+done
+failed=0
+for pid in "${pids[@]}"; do wait "$pid" || failed=1; done
+for shard in 0 1; do
+  if ((failed)); then tail -80 "$build/sanitizer-tests-$shard.log"; else tail -1 "$build/sanitizer-tests-$shard.log"; fi
+done
+((failed == 0)) || exit 1
+
+# Each fuzz target from its seed corpus for a fixed number of executions with a fixed seed
+# (fuzz/ci-runs.txt, about 30 s each), two at once: the same mutations on every run, so a
+# finding is the change's, never the clock's.
+mkdir -p "$build/fuzz/artifacts"
+fuzz_one() {
+  local target=$1 runs=$2 corpus
+  corpus=$(mktemp -d)
+  local start=$SECONDS
+  if "$build/fuzz/fuzz_$target" "$corpus" "$root/fuzz/corpus/$target" -seed=1 -runs="$runs" \
+      -max_len=8192 -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
+      -artifact_prefix="$build/fuzz/artifacts/$target-" >"$build/fuzz/$target.log" 2>&1; then
+    echo "fuzz_$target: $runs runs, $((SECONDS - start)) s, $(grep -o 'stat::peak_rss_mb: *[0-9]*' "$build/fuzz/$target.log")"
+  else
+    echo "fuzz_$target: FINDING (seed 1, $runs runs)"
+    tail -40 "$build/fuzz/$target.log"
+    rm -rf "$corpus"
+    return 1
+  fi
+  rm -rf "$corpus"
+}
+pids=()
+status=0
+while read -r target; do
+  if grep -q "^$target " "$root/fuzz/open-findings.txt"; then
+    echo "fuzz_$target: skipped (fuzz/open-findings.txt)"
+    continue
+  fi
+  runs=$(awk -v t="$target" '$1 == t { print $2 }' "$root/fuzz/ci-runs.txt")
+  [[ -n $runs ]] || { echo "fuzz_$target: no entry in fuzz/ci-runs.txt"; exit 1; }
+  fuzz_one "$target" "$runs" &
+  pids+=($!)
+  if ((${#pids[@]} == 2)); then
+    wait "${pids[0]}" || status=1
+    pids=("${pids[1]}")
+  fi
+done <"$build/fuzz/targets.txt"
+for pid in "${pids[@]}"; do wait "$pid" || status=1; done
+exit $status

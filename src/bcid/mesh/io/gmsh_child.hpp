@@ -1,0 +1,35 @@
+// Reading a .msh file with the Gmsh module in a child process: Gmsh's parser trusts the counts
+// deep inside a file (a mutated MSH 4.1 entity record made it allocate 1.2e17 bytes), and a
+// crash or an exhausted memory there must become an error naming the file, not end bcid.
+#pragma once
+
+#include "gmsh_loader.hpp"
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace bcid::mesh::io::detail {
+
+/// What the module's bcid_gmsh_read returns, owned by the reading process.
+struct GmshFile {
+    struct Elements {
+        int type = 0;
+        int dim = 0;
+        std::string name;
+        std::vector<std::size_t> tags;
+        std::vector<std::size_t> node_tags;
+    };
+    std::vector<std::size_t> node_tags;
+    std::vector<double> coords;  ///< 3 per node, row after row
+    std::vector<Elements> elements;
+};
+
+/// Reads `path` with `gmsh` in a forked child, under an address-space limit of 1 GiB plus 64
+/// times the file's size (not under AddressSanitizer, whose shadow memory the limit would count),
+/// and copies the result back through a pipe. Throws bcid::Error naming `source` with Gmsh's
+/// message, or when the child dies (a signal, a non-zero exit) or sends a malformed result.
+GmshFile read_msh_in_child(const GmshModule& gmsh, const std::string& source,
+                           std::size_t file_size);
+
+}  // namespace bcid::mesh::io::detail

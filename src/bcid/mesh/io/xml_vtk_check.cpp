@@ -1,0 +1,373 @@
+// Checking the counts a VTK XML file declares, and the block headers and zlib blocks of its
+// compressed arrays, before VTK allocates what they say (vtkXMLDataParser::ReadBlock trusts the
+// block size, and dereferences null when a block does not inflate).
+#include "xml_vtk_check.hpp"
+
+#include "input_guard.hpp"
+
+#include <bcid/core/error.hpp>
+#include <bcid/core/input_limits.hpp>
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <zlib.h>
+
+namespace bcid::mesh::io::detail {
+
+namespace {
+
+// The value of attribute `name` inside the tag text `tag`, if present.
+std::optional<std::string_view> attribute(std::string_view tag, std::string_view name) {
+    for (size_t at = tag.find(name); at != std::string_view::npos; at = tag.find(name, at + 1)) {
+        const size_t equals = at + name.size();
+        if (at > 0 && tag[at - 1] != ' ' && tag[at - 1] != '\t' && tag[at - 1] != '\n') continue;
+        if (equals + 1 >= tag.size() || tag[equals] != '=') continue;
+        const char quote = tag[equals + 1];
+        if (quote != '"' && quote != '\'') continue;
+        const size_t close = tag.find(quote, equals + 2);
+        if (close == std::string_view::npos) return std::nullopt;
+        return tag.substr(equals + 2, close - equals - 2);
+    }
+    return std::nullopt;
+}
+
+int base64_value(char c) {
+    if (c >= 'A' && c <= 'Z') return c - 'A';
+    if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+    if (c >= '0' && c <= '9') return c - '0' + 52;
+    if (c == '+') return 62;
+    if (c == '/') return 63;
+    return -1;
+}
+
+// The first `count` bytes that the base64 text at `text` encodes (fewer if it ends).
+std::string base64_prefix(std::string_view text, size_t count) {
+    std::string out;
+    std::uint32_t bits = 0;
+    int held = 0;
+    for (const char c : text) {
+        if (out.size() >= count) break;
+        if (c == ' ' || c == '\n' || c == '\r' || c == '\t') continue;
+        const int v = base64_value(c);
+        if (v < 0) break;
+        bits = (bits << 6) | static_cast<std::uint32_t>(v);
+        held += 6;
+        if (held >= 8) {
+            held -= 8;
+            out.push_back(static_cast<char>((bits >> held) & 0xff));
+        }
+    }
+    return out;
+}
+
+// `count` bytes that the base64 text encodes after its first `skip` characters (white space
+// not counted): VTK encodes a compressed array's header and its blocks separately.
+std::string base64_after(std::string_view text, size_t skip, size_t count) {
+    size_t at = 0;
+    for (size_t seen = 0; at < text.size() && seen < skip; ++at)
+        if (text[at] != ' ' && text[at] != '\n' && text[at] != '\r' && text[at] != '\t') ++seen;
+    return base64_prefix(text.substr(at), count);
+}
+
+class XmlCheck {
+public:
+    XmlCheck(std::string bytes, std::string source)
+        : m_bytes(std::move(bytes)), m_source(std::move(source)) {
+        m_xml = std::string_view(m_bytes).substr(
+            0, std::min(m_bytes.find("<AppendedData"), m_bytes.size()));
+        m_compressed = m_xml.find("compressor=") != std::string_view::npos;
+        m_room = static_cast<std::int64_t>(m_bytes.size()) * (m_compressed ? kMaxCompressionRatio : 1);
+    }
+
+    void run() {
+        counts();
+        for (size_t at = m_xml.find("<DataArray"); at != std::string_view::npos;
+             at = m_xml.find("<DataArray", at + 1)) {
+            // VTK reads an unknown format as another and allocates what its bytes say.
+            const std::string_view format = attribute(tag_at(at), "format").value_or("ascii");
+            if (format != "ascii" && format != "binary" && format != "appended")
+                fail("{}: a data array has format \"{}\" (not ascii, binary or appended)",
+                     m_source, format);
+            // VTK reads an array with an offset as appended data, whatever its format says.
+            if (attribute(tag_at(at), "offset").has_value() != (format == "appended"))
+                fail("{}: a data array of format \"{}\" {}", m_source, format,
+                     format == "appended" ? "has no offset" : "has an offset");
+        }
+        if (!m_compressed) return;
+        const size_t file_tag = m_xml.find("<VTKFile");
+        const std::string_view vtk_file =
+            file_tag == std::string_view::npos ? std::string_view() : tag_at(file_tag);
+        m_word = attribute(vtk_file, "header_type").value_or("UInt32") == "UInt64" ? 8 : 4;
+        m_big_endian = attribute(vtk_file, "byte_order").value_or("") == "BigEndian";
+        m_compressor = std::string(attribute(vtk_file, "compressor").value_or(""));
+        appended();
+        for (size_t at = m_xml.find("<DataArray"); at != std::string_view::npos;
+             at = m_xml.find("<DataArray", at + 1))
+            data_array(at);
+    }
+
+private:
+    std::string_view tag_at(size_t at) const {
+        const size_t end = m_xml.find('>', at);
+        return m_xml.substr(at, end == std::string_view::npos ? std::string_view::npos : end - at);
+    }
+
+    void counts() const {
+        constexpr std::string_view kPrefix = "NumberOf";
+        std::int64_t values = 0;  // declared point coordinates and cells
+        for (size_t at = m_xml.find(kPrefix); at != std::string_view::npos;
+             at = m_xml.find(kPrefix, at + kPrefix.size())) {
+            const size_t equals = m_xml.find('=', at);
+            if (equals == std::string_view::npos) break;
+            const std::string_view name = m_xml.substr(at, equals - at);
+            if (name.find_first_of(" \t\r\n<>\"") != std::string_view::npos) continue;  // prose
+            if (at == 0) continue;
+            const std::optional<std::string_view> text = attribute(m_xml.substr(at - 1), name);
+            if (!text) continue;
+            const std::int64_t n = count(*text, name);
+            const std::int64_t limit = name == "NumberOfComponents" ? kMaxArrayComponents
+                                       : name == "NumberOfPoints"   ? kMaxInputPoints
+                                                                    : kMaxInputCells;
+            if (n > limit)
+                fail("{}: {}=\"{}\" is more than bcid reads ({})", m_source, name, n, limit);
+            if (name == "NumberOfPoints")
+                values += 3 * n;
+            else if (name != "NumberOfComponents" && name != "NumberOfTuples")
+                values += n;
+        }
+        if (values > m_room)
+            fail("{}: the file declares {} coordinates and cells, more than its {} bytes can hold",
+                 m_source, values, m_bytes.size());
+    }
+
+    std::int64_t count(std::string_view text, std::string_view name) const {
+        std::int64_t n = 0;
+        const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), n);
+        if (text.empty() || error != std::errc() || end != text.data() + text.size() || n < 0)
+            fail("{}: {}=\"{}\" is not a count", m_source, name, text);
+        return n;
+    }
+
+    // Where appended data starts (after its '_') and how it is encoded.
+    void appended() {
+        const size_t tag = m_bytes.find("<AppendedData");
+        if (tag == std::string::npos) return;
+        const size_t end = m_bytes.find('>', tag);
+        if (end == std::string::npos) return;  // VTK reports the unclosed tag itself
+        // VTK skips the white space after the tag and then one character, the '_' that starts
+        // the data, whatever it is: anything else there would shift every offset.
+        const size_t underscore = m_bytes.find_first_not_of(" \t\r\n\f\v", end + 1);
+        if (underscore == std::string::npos || m_bytes[underscore] != '_')
+            fail("{}: the appended data does not start with '_'", m_source);
+        const std::string_view text(m_bytes.data() + tag, end - tag);
+        m_appended_base64 = attribute(text, "encoding").value_or("raw") == "base64";
+        m_appended = underscore + 1;
+        if (m_appended_base64) {
+            // Base64 text only up to the closing tag: where this check's decoder and VTK's part
+            // on another byte (a NUL, say), VTK reads its block table from other bytes than
+            // were checked here.
+            const size_t close = m_bytes.find("</AppendedData", m_appended);
+            check_base64(std::string_view(m_bytes).substr(m_appended, close == std::string::npos
+                                                                           ? std::string::npos
+                                                                           : close - m_appended),
+                         "the appended base64 data");
+        }
+    }
+
+    void check_base64(std::string_view text, const char* what) const {
+        for (size_t i = 0; i < text.size(); ++i) {
+            const char c = text[i];
+            if (base64_value(c) >= 0 || c == '=' || c == ' ' || c == '\n' || c == '\r' || c == '\t') continue;
+            fail("{}: {} holds a byte that is not base64 (0x{:02x}, {} bytes in)", m_source, what,
+                 static_cast<unsigned>(static_cast<unsigned char>(c)), i);
+        }
+    }
+
+    void data_array(size_t at) {
+        const std::string_view tag = tag_at(at);
+        const std::string_view format = attribute(tag, "format").value_or("ascii");
+        std::string header;
+        size_t words = 3 * static_cast<size_t>(m_word);
+        std::string_view data;
+        if (format == "appended") {
+            if (m_appended == std::string::npos) return;
+            const std::optional<std::string_view> offset_text = attribute(tag, "offset");
+            if (!offset_text) return;
+            const std::int64_t offset = count(*offset_text, "offset");
+            if (offset > static_cast<std::int64_t>(m_bytes.size() - m_appended)) return;
+            data = std::string_view(m_bytes).substr(m_appended + static_cast<size_t>(offset));
+            header = m_appended_base64 ? base64_prefix(data, words)
+                                       : std::string(data.substr(0, words));
+        } else if (format == "binary") {
+            const size_t open = at + tag.size() + 1;
+            if (open >= m_xml.size()) return;
+            data = m_xml.substr(open);
+            check_base64(data.substr(0, data.find('<')), "a binary DataArray");
+            header = base64_prefix(data, words);
+        } else {
+            return;
+        }
+        if (header.size() < words) return;  // VTK reports the truncation itself
+        const std::int64_t blocks = word(header, 0);
+        const std::int64_t block_size = word(header, 1);
+        const std::int64_t last_size = word(header, 2);
+        const std::int64_t total =
+            blocks <= 0 ? 0
+                        : (blocks - 1 > m_room / std::max<std::int64_t>(block_size, 1)
+                               ? m_room + 1
+                               : (blocks - 1) * block_size + (last_size > 0 ? last_size : block_size));  // 0: a full last block
+        if (blocks > 0 && block_size == 0)  // VTK divides by the block size
+            fail("{}: a compressed data array declares {} blocks of 0 bytes", m_source, blocks);
+        if (blocks < 0 || block_size < 0 || last_size < 0 || blocks > m_room ||
+            block_size > m_room || last_size > m_room || total > m_room)
+            fail("{}: a compressed data array declares {} blocks of {} bytes (last {}), more than "
+                 "its {} bytes can hold",
+                 m_source, blocks, block_size, last_size, m_bytes.size());
+        // VTK finds a byte's block by dividing by the block size: a longer last block sends it
+        // to a block past the table (a fuzz finding: an allocation of a size read from there).
+        if (last_size > block_size)
+            fail("{}: a compressed data array's last block ({} bytes) is longer than its blocks "
+                 "({} bytes)",
+                 m_source, last_size, block_size);
+        // VTK reads the blocks that hold the values the file declares: fewer bytes than those
+        // values and it reads a block past its table (a null dereference in ReadBlock, a fuzz
+        // finding: three points declared, no block).
+        const std::int64_t needed = needed_bytes(at);
+        if (needed > total)
+            fail("{}: a compressed data array holds {} bytes, its declared values need {}", m_source,
+                 total, needed);
+        // Then one compressed size per block, each read into a buffer of that size.
+        const auto size = static_cast<std::int64_t>(m_bytes.size());
+        if (blocks > size / m_word)
+            fail("{}: a compressed data array declares {} blocks, more than its {} bytes hold",
+                 m_source, blocks, m_bytes.size());
+        words = static_cast<size_t>(3 + blocks) * static_cast<size_t>(m_word);
+        const bool base64 = format == "binary" || m_appended_base64;
+        header = base64 ? base64_prefix(data, words) : std::string(data.substr(0, words));
+        if (header.size() < words) return;  // VTK reports the truncation itself
+        std::vector<std::int64_t> compressed(static_cast<size_t>(blocks));
+        std::int64_t stored = 0;
+        for (std::int64_t b = 0; b < blocks; ++b) {
+            compressed[static_cast<size_t>(b)] = word(header, static_cast<size_t>(3 + b));
+            if (compressed[static_cast<size_t>(b)] < 0 || compressed[static_cast<size_t>(b)] > size)
+                fail("{}: compressed block {} of a data array declares {} bytes, the file has {}",
+                     m_source, b, compressed[static_cast<size_t>(b)], m_bytes.size());
+            stored += compressed[static_cast<size_t>(b)];
+        }
+        if (m_compressor != "vtkZLibDataCompressor" || stored > size) return;
+        // VTK dereferences null when a block does not inflate: each must, to its declared size.
+        const std::string blob =
+            base64 ? base64_after(data, 4 * ((words + 2) / 3), static_cast<size_t>(stored))
+                   : std::string(data.substr(std::min(words, data.size()), static_cast<size_t>(stored)));
+        if (static_cast<std::int64_t>(blob.size()) < stored) return;  // VTK reports the truncation
+        std::vector<unsigned char> out(static_cast<size_t>(std::max(block_size, last_size)) + 1);
+        std::int64_t offset = 0;
+        for (std::int64_t b = 0; b < blocks; ++b) {
+            const std::int64_t expected = b + 1 == blocks && last_size > 0 ? last_size : block_size;
+            uLongf length = static_cast<uLongf>(out.size());
+            const int status = ::uncompress(
+                out.data(), &length, reinterpret_cast<const Bytef*>(blob.data() + offset),
+                static_cast<uLong>(compressed[static_cast<size_t>(b)]));
+            if (status != Z_OK || static_cast<std::int64_t>(length) != expected)
+                fail("{}: compressed block {} of a data array does not inflate to its {} bytes "
+                     "(zlib: {})",
+                     m_source, b, expected, status == Z_OK ? "a different size" : zError(status));
+            offset += compressed[static_cast<size_t>(b)];
+        }
+    }
+
+    // True when the DataArray at `at` lies inside an element `name` (opened and not closed).
+    bool inside(size_t at, std::string_view name) const {
+        size_t open = std::string_view::npos, close = std::string_view::npos;
+        for (size_t p = m_xml.rfind(name, at); p != std::string_view::npos && p >= 1;
+             p = m_xml.rfind(name, p - 1)) {
+            const size_t end = p + name.size();
+            const char after = end < m_xml.size() ? m_xml[end] : '>';
+            const bool whole = after == ' ' || after == '>' || after == '\n' || after == '\t' || after == '\r';
+            if (whole && m_xml[p - 1] == '<' && open == std::string_view::npos) open = p - 1;
+            if (whole && p >= 2 && m_xml[p - 1] == '/' && m_xml[p - 2] == '<' && close == std::string_view::npos)
+                close = p - 2;
+            if (open != std::string_view::npos) break;  // a close after it was met first
+        }
+        return open != std::string_view::npos && (close == std::string_view::npos || close < open);
+    }
+
+    // The bytes VTK reads for the DataArray at `at`: its declared values (points, point or cell
+    // data, cell offsets and types) times their size; 0 where the count is not declared (a
+    // connectivity array, an unknown type).
+    std::int64_t needed_bytes(size_t at) const {
+        const std::string_view tag = tag_at(at);
+        const std::string_view type = attribute(tag, "type").value_or("");
+        const std::int64_t size = type == "Int8" || type == "UInt8" || type == "Char" ? 1
+                                  : type == "Int16" || type == "UInt16"            ? 2
+                                  : type == "Int32" || type == "UInt32" || type == "Float32" ? 4
+                                  : type == "Int64" || type == "UInt64" || type == "Float64" ? 8
+                                                                                               : 0;
+        const size_t piece_at = m_xml.rfind("<Piece", at);
+        if (size == 0 || piece_at == std::string_view::npos) return 0;
+        const std::string_view piece = tag_at(piece_at);
+        const auto declared = [&](std::string_view name) -> std::int64_t {
+            const std::optional<std::string_view> v = attribute(piece, name);
+            if (!v) return 0;
+            std::int64_t n = 0;
+            const auto [p, error] = std::from_chars(v->data(), v->data() + v->size(), n);
+            return error == std::errc() && n > 0 && n < m_room ? n : 0;
+        };
+        std::int64_t components = 1;
+        if (const auto c = attribute(tag, "NumberOfComponents")) {
+            const auto [p, error] = std::from_chars(c->data(), c->data() + c->size(), components);
+            if (error != std::errc() || components < 1 || components > m_room) return 0;
+        }
+        const std::string_view name = attribute(tag, "Name").value_or("");
+        const std::int64_t cells = declared("NumberOfCells") + declared("NumberOfVerts") + declared("NumberOfLines") +
+                                   declared("NumberOfStrips") + declared("NumberOfPolys");
+        std::int64_t values = 0;
+        if (inside(at, "Points") || inside(at, "PointData")) values = declared("NumberOfPoints") * components;
+        else if (inside(at, "CellData")) values = cells * components;
+        else if (inside(at, "Cells") && (name == "offsets" || name == "types")) values = declared("NumberOfCells");
+        else if (name == "offsets")
+            for (const auto& [section, count] : {std::pair<std::string_view, std::string_view>{"Verts", "NumberOfVerts"},
+                                                 {"Lines", "NumberOfLines"},
+                                                 {"Strips", "NumberOfStrips"},
+                                                 {"Polys", "NumberOfPolys"}})
+                if (inside(at, section)) values = declared(count);
+        return values > m_room / size ? m_room : values * size;
+    }
+
+    // Word `i` of a compressed-data header, as a signed count (huge values become negative).
+    std::int64_t word(const std::string& header, size_t i) const {
+        std::uint64_t v = 0;
+        for (int b = 0; b < m_word; ++b) {
+            const size_t k = i * static_cast<size_t>(m_word) +
+                             static_cast<size_t>(m_big_endian ? b : m_word - 1 - b);
+            v = (v << 8) | static_cast<unsigned char>(header[k]);
+        }
+        return v > static_cast<std::uint64_t>(INT64_MAX) ? -1 : static_cast<std::int64_t>(v);
+    }
+
+    std::string m_bytes;
+    std::string m_source;
+    std::string_view m_xml;
+    bool m_compressed = false;
+    std::int64_t m_room = 0;
+    int m_word = 4;
+    bool m_big_endian = false;
+    std::string m_compressor;  // of the VTKFile tag
+    size_t m_appended = std::string::npos;
+    bool m_appended_base64 = false;
+};
+
+}  // namespace
+
+void check_xml_counts(const std::filesystem::path& path) {
+    XmlCheck(read_input_bytes(path), path.string()).run();
+}
+
+}  // namespace bcid::mesh::io::detail

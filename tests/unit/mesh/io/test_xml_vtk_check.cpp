@@ -1,0 +1,216 @@
+// Tests of check_xml_counts (through read_mesh): declared counts and compressed block headers of
+// VTK XML files are checked before VTK allocates what they say.
+#include <bcid/mesh/io/read_mesh.hpp>
+#include <bcid/mesh/io/read_surface.hpp>
+#include <bcid/mesh/io/write_mesh.hpp>
+#include <bcid/mesh/io/write_surface.hpp>
+
+#include "io_test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+
+#include <vtkNew.h>
+#include <vtkPolyData.h>
+#include <vtkUnstructuredGrid.h>
+#include <vtkXMLPolyDataReader.h>
+#include <vtkXMLPolyDataWriter.h>
+#include <vtkXMLUnstructuredGridReader.h>
+#include <vtkXMLUnstructuredGridWriter.h>
+
+namespace bcid::mesh::io::test {
+namespace {
+
+std::string tet_vtu(const std::string& piece_attributes) {
+    return "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\"><UnstructuredGrid><Piece " +
+           piece_attributes +
+           "><Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">"
+           "0 0 0 1 0 0 0 1 0 0 0 1</DataArray></Points><Cells>"
+           "<DataArray type=\"Int32\" Name=\"connectivity\" format=\"ascii\">0 1 2 3</DataArray>"
+           "<DataArray type=\"Int32\" Name=\"offsets\" format=\"ascii\">4</DataArray>"
+           "<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">10</DataArray>"
+           "</Cells></Piece></UnstructuredGrid></VTKFile>\n";
+}
+
+TEST(XmlVtkCheck, XmlCountsMustBeCountsWithinTheLimitsAndTheFile) {
+    TempDir dir;
+    write_text(dir / "tet.vtu", tet_vtu("NumberOfPoints=\"4\" NumberOfCells=\"1\""));
+    EXPECT_EQ(read_mesh(dir / "tet.vtu").num_tets(), 1);
+    write_text(dir / "huge.vtu", tet_vtu("NumberOfPoints=\"4\" NumberOfCells=\"100000000\""));
+    BCID_EXPECT_IO_ERROR(read_mesh(dir / "huge.vtu"), dir / "huge.vtu", "more than bcid reads");
+    write_text(dir / "room.vtu", tet_vtu("NumberOfPoints=\"4000\" NumberOfCells=\"1\""));
+    BCID_EXPECT_IO_ERROR(read_mesh(dir / "room.vtu"), dir / "room.vtu", "can hold");
+    write_text(dir / "text.vtu", tet_vtu("NumberOfPoints=\"four\" NumberOfCells=\"1\""));
+    BCID_EXPECT_IO_ERROR(read_mesh(dir / "text.vtu"), dir / "text.vtu", "is not a count");
+    write_text(dir / "negative.vtu", tet_vtu("NumberOfPoints=\"-4\" NumberOfCells=\"1\""));
+    BCID_EXPECT_IO_ERROR(read_mesh(dir / "negative.vtu"), dir / "negative.vtu", "is not a count");
+}
+
+TEST(XmlVtkCheck, XmlCellListsAreCheckedBeforeUse) {
+    TempDir dir;
+    std::string text = tet_vtu("NumberOfPoints=\"4\" NumberOfCells=\"1\"");
+    text.replace(text.find(">4</DataArray>"), 14, ">40</DataArray>");
+    write_text(dir / "offsets.vtu", text);
+    BCID_EXPECT_IO_ERROR(read_mesh(dir / "offsets.vtu"), dir / "offsets.vtu", "offset");
+}
+
+// The fuzzer's finding: a zlib block header declaring a 256 GiB block (VTK allocated it).
+TEST(XmlVtkCheck, RefusesACompressedBlockLargerThanTheFileCanHold) {
+    const fs::path path = fs::path(config::kTestDataDir) / "fuzz_findings" /
+                          "mesh_vtu-zlib-block-size.vtu";
+    BCID_EXPECT_IO_ERROR(read_mesh(path), path, "compressed data array declares");
+    // And one whose compressed size is past the file (VTK allocated that).
+    const fs::path sizes = fs::path(config::kTestDataDir) / "fuzz_findings" /
+                           "mesh_vtu-zlib-compressed-size.vtu";
+    BCID_EXPECT_IO_ERROR(read_mesh(sizes), sizes, "compressed block 0");
+    const fs::path format = fs::path(config::kTestDataDir) / "fuzz_findings" /
+                            "mesh_vtu-unknown-format.vtu";
+    BCID_EXPECT_IO_ERROR(read_mesh(format), format, "format \"eppended\"");
+    // Blocks of 0 bytes: VTK divided by the block size (SIGFPE).
+    const fs::path zero = fs::path(config::kTestDataDir) / "fuzz_findings" /
+                          "mesh_vtu-zlib-zero-block-size.vtu";
+    BCID_EXPECT_IO_ERROR(read_mesh(zero), zero, "blocks of 0 bytes");
+    TempDir dir;
+    write_mesh(dir / "grid.vtu", grid_mesh(2, 0.01));  // appended, compressed: passes
+    EXPECT_EQ(read_mesh(dir / "grid.vtu").num_tets(), 48);
+}
+
+// A fuzz finding: appended data that does not start with '_' (VTK takes whatever character is
+// there for it, so every offset shifts and VTK sized a block table from the bytes it then read).
+TEST(XmlVtkCheck, AppendedDataStartsWithAnUnderscore) {
+    const fs::path path = fs::path(config::kTestDataDir) / "fuzz_findings" /
+                          "mesh_vtu-appended-without-underscore.vtu";
+    BCID_EXPECT_IO_ERROR(read_mesh(path), path, "the appended data does not start with '_'");
+    TempDir dir;
+    write_mesh(dir / "grid.vtu", grid_mesh(1, 0.01));
+    std::string bytes = read_text(dir / "grid.vtu");
+    const size_t underscore = bytes.find('_', bytes.find("<AppendedData"));
+    ASSERT_NE(underscore, std::string::npos);
+    bytes[underscore] = 'U';
+    write_text(dir / "shifted.vtu", bytes);
+    BCID_EXPECT_IO_ERROR(read_mesh(dir / "shifted.vtu"), dir / "shifted.vtu", "does not start with '_'");
+    // VTK reads an array with an offset as appended, whatever its format (a fuzz finding: a
+    // block table sized from the bytes there).
+    const fs::path offset =
+        fs::path(config::kTestDataDir) / "fuzz_findings" / "mesh_vtu-offset-without-format.vtu";
+    BCID_EXPECT_IO_ERROR(read_mesh(offset), offset, "a data array of format \"ascii\" has an offset");
+    std::string no_offset = read_text(dir / "grid.vtu");
+    const size_t first = no_offset.find(" offset=\"");
+    ASSERT_NE(first, std::string::npos);
+    no_offset.replace(first, 8, " offsex=");
+    write_text(dir / "no_offset.vtu", no_offset);
+    BCID_EXPECT_IO_ERROR(read_mesh(dir / "no_offset.vtu"), dir / "no_offset.vtu",
+                         "of format \"appended\" has no offset");
+}
+
+// Base64 text holds base64 only: a NUL in appended data (VTK read its block table from other
+// bytes than the check: the surface_vtp fuzz finding of 2026-12-20) or a stray byte in a binary
+// DataArray is named.
+TEST(XmlVtkCheck, Base64DataHoldsBase64Only) {
+    const fs::path finding = fs::path(config::kTestDataDir) / "fuzz_findings" / "surface_vtp-nul-in-base64.vtp";
+    BCID_EXPECT_IO_ERROR(read_surface(finding), finding, "the appended base64 data holds a byte that is not base64 (0x00");
+    TempDir dir;
+    write_mesh(dir / "grid.vtu", grid_mesh(1, 0.01));
+    vtkNew<vtkXMLUnstructuredGridReader> reader;
+    reader->SetFileName((dir / "grid.vtu").c_str());
+    reader->Update();
+    vtkNew<vtkXMLUnstructuredGridWriter> writer;
+    writer->SetDataMode(vtkXMLWriter::Binary);
+    writer->SetInputData(reader->GetOutput());
+    writer->SetFileName((dir / "binary.vtu").c_str());
+    ASSERT_EQ(writer->Write(), 1);
+    EXPECT_EQ(read_mesh(dir / "binary.vtu").num_tets(), 6);
+    std::string bytes = read_text(dir / "binary.vtu");
+    const size_t array = bytes.find("format=\"binary\"");
+    ASSERT_NE(array, std::string::npos);
+    const size_t content = bytes.find_first_not_of(" \n\t", bytes.find('>', array) + 1);
+    bytes[content + 2] = '!';
+    write_text(dir / "stray.vtu", bytes);
+    BCID_EXPECT_IO_ERROR(read_mesh(dir / "stray.vtu"), dir / "stray.vtu", "a binary DataArray holds a byte that is not base64 (0x21");
+}
+
+// A compressed array must hold the bytes of the values its piece declares (VTK reads the blocks
+// that hold them, past its block table when there are too few).
+TEST(XmlVtkCheck, CompressedArraysHoldTheirDeclaredValues) {
+    const fs::path finding = fs::path(config::kTestDataDir) / "fuzz_findings" / "surface_vtp-points-without-blocks.vtp";
+    BCID_EXPECT_IO_ERROR(read_surface(finding), finding, "a compressed data array holds 0 bytes, its declared values need 36");
+    TempDir dir;
+    write_mesh(dir / "grid.vtu", grid_mesh(1, 0.01));
+    std::string bytes = read_text(dir / "grid.vtu");
+    const size_t piece = bytes.find("NumberOfPoints=\"");
+    ASSERT_NE(piece, std::string::npos);
+    const size_t value = piece + std::string("NumberOfPoints=\"").size();
+    const size_t end = bytes.find('"', value);
+    const int points = std::stoi(bytes.substr(value, end - value));
+    bytes.replace(value, end - value, std::to_string(points + 1000));
+    write_text(dir / "more.vtu", bytes);
+    BCID_EXPECT_IO_ERROR(read_mesh(dir / "more.vtu"), dir / "more.vtu", "its declared values need");
+}
+
+// A zlib block that does not inflate (VTK dereferenced null: the surface_vtp fuzz finding) or
+// inflates to another size than its header says is refused; files VTK wrote pass.
+TEST(XmlVtkCheck, CompressedBlocksMustInflateToTheirSize) {
+    TempDir dir;
+    write_mesh(dir / "grid.vtu", grid_mesh(2, 0.01));
+    const std::string bytes = read_text(dir / "grid.vtu");
+    const size_t data = bytes.find('_', bytes.find("<AppendedData"));
+    const size_t stream = bytes.find("x\x9c", data);  // the first block's zlib header
+    ASSERT_NE(stream, std::string::npos);
+    std::string corrupt = bytes;
+    const fs::path last = fs::path(config::kTestDataDir) / "fuzz_findings" /
+                          "mesh_vtu-last-block-longer.vtu";
+    BCID_EXPECT_IO_ERROR(read_mesh(last), last, "last block (192 bytes) is longer than its blocks (128 bytes)");
+    for (size_t k = stream + 2; k < stream + 8; ++k) corrupt[k] = static_cast<char>(0xff);
+    write_text(dir / "corrupt.vtu", corrupt);
+    BCID_EXPECT_IO_ERROR(read_mesh(dir / "corrupt.vtu"), dir / "corrupt.vtu",
+                         "compressed block 0 of a data array does not inflate");
+}
+
+// Every encoding VTK's own writers produce passes the checks: ASCII, inline base64, appended
+// raw and base64, with and without zlib, blocks of 64 bytes (many per array), 32- and 64-bit
+// headers.
+TEST(XmlVtkCheck, PassesEveryEncodingVtkWrites) {
+    TempDir dir;
+    write_mesh(dir / "grid.vtu", grid_mesh(2, 0.01));
+    write_surface(dir / "octahedron.vtp", octahedron());
+    vtkNew<vtkXMLUnstructuredGridReader> grid;
+    grid->SetFileName((dir / "grid.vtu").c_str());
+    grid->Update();
+    vtkNew<vtkXMLPolyDataReader> surface;
+    surface->SetFileName((dir / "octahedron.vtp").c_str());
+    surface->Update();
+    int written = 0;
+    for (const int mode : {vtkXMLWriter::Ascii, vtkXMLWriter::Binary, vtkXMLWriter::Appended})
+        for (const bool base64 : {false, true})
+            for (const bool zlib : {false, true})
+                for (const int header : {vtkXMLWriter::UInt32, vtkXMLWriter::UInt64}) {
+                    if (mode != vtkXMLWriter::Appended && base64) continue;
+                    const std::string name = fmt::format("m{}_b{}_z{}_h{}", mode, base64, zlib, header);
+                    const auto configure = [&](vtkXMLWriter* writer) {
+                        writer->SetDataMode(mode);
+                        writer->SetEncodeAppendedData(base64);
+                        writer->SetHeaderType(header);
+                        writer->SetBlockSize(64);
+                        if (zlib) writer->SetCompressorTypeToZLib();
+                        else writer->SetCompressorTypeToNone();
+                    };
+                    vtkNew<vtkXMLUnstructuredGridWriter> mesh_writer;
+                    configure(mesh_writer);
+                    mesh_writer->SetInputData(grid->GetOutput());
+                    mesh_writer->SetFileName((dir / (name + ".vtu")).c_str());
+                    ASSERT_EQ(mesh_writer->Write(), 1) << name;
+                    EXPECT_EQ(read_mesh(dir / (name + ".vtu")).num_tets(), 48) << name;
+                    vtkNew<vtkXMLPolyDataWriter> surface_writer;
+                    configure(surface_writer);
+                    surface_writer->SetInputData(surface->GetOutput());
+                    surface_writer->SetFileName((dir / (name + ".vtp")).c_str());
+                    ASSERT_EQ(surface_writer->Write(), 1) << name;
+                    EXPECT_EQ(read_surface(dir / (name + ".vtp")).num_faces(), 8) << name;
+                    ++written;
+                }
+    EXPECT_EQ(written, 16);
+}
+
+}  // namespace
+}  // namespace bcid::mesh::io::test
