@@ -3,6 +3,7 @@
 
 #include <bcid/core/error.hpp>
 #include <bcid/fem/element_stiffness.hpp>
+#include <bcid/fem/hyperelastic.hpp>
 
 #include <algorithm>
 
@@ -65,6 +66,7 @@ void CorotationalModel::evaluate_into(const MatX3& displacements, Tangent tangen
     out.internal_forces.setZero(num_dofs());
     out.strain_energy = 0.0;
     out.tangent_fallbacks = 0;
+    out.inverted_elements = 0;
     if (with_stiffness) {
         if (out.stiffness.rows() == num_dofs() && out.stiffness.isCompressed() &&
             out.stiffness.nonZeros() == m_pattern.nonzeros())
@@ -72,18 +74,29 @@ void CorotationalModel::evaluate_into(const MatX3& displacements, Tangent tangen
         else
             out.stiffness = m_pattern.zero_matrix();
     }
+    const MaterialLaw law = m_material.law;
     for (Index t = 0; t < m_tets.rows(); ++t) {
         const TetShape& shape = m_shapes[static_cast<size_t>(t)];
-        const CorotatedStress s = corotated_stress_from_gradient(displacement_gradient(displacements, t), m_lame);
+        const Mat3 H = displacement_gradient(displacements, t);
+        if (law == MaterialLaw::Corotational) {
+            const CorotatedStress s = corotated_stress_from_gradient(H, m_lame);
+            out.strain_energy += shape.rest_volume * s.energy_density;
+            const Vec12 fe = element_force(shape, s.first_piola);
+            for (int a = 0; a < 4; ++a) out.internal_forces.segment<3>(3 * m_tets(t, a)) += fe.segment<3>(3 * a);
+            if (with_stiffness) {
+                bool fell_back = false;
+                const Mat9 T = corotated_tangent(s, m_lame, tangent, &fell_back);
+                out.tangent_fallbacks += fell_back ? 1 : 0;
+                m_pattern.scatter_add(t, element_stiffness(shape, T), out.stiffness);
+            }
+            continue;
+        }
+        const HyperelasticStress s = hyperelastic_stress(law, H, m_lame);
+        out.inverted_elements += s.J > 0.0 ? 0 : 1;
         out.strain_energy += shape.rest_volume * s.energy_density;
         const Vec12 fe = element_force(shape, s.first_piola);
         for (int a = 0; a < 4; ++a) out.internal_forces.segment<3>(3 * m_tets(t, a)) += fe.segment<3>(3 * a);
-        if (with_stiffness) {
-            bool fell_back = false;
-            const Mat9 H = corotated_tangent(s, m_lame, tangent, &fell_back);
-            out.tangent_fallbacks += fell_back ? 1 : 0;
-            m_pattern.scatter_add(t, element_stiffness(shape, H), out.stiffness);
-        }
+        if (with_stiffness) m_pattern.scatter_add(t, element_stiffness(shape, hyperelastic_tangent(law, s, m_lame, tangent)), out.stiffness);
     }
 }
 
@@ -101,8 +114,12 @@ SparseMatrix CorotationalModel::linear_stiffness() const {
 VonMisesField CorotationalModel::von_mises_stress(const MatX3& displacements) const {
     VonMisesField field;
     field.element.resize(m_tets.rows());
-    for (Index t = 0; t < m_tets.rows(); ++t)
-        field.element[t] = von_mises(corotated_stress_from_gradient(displacement_gradient(displacements, t), m_lame).stress);
+    for (Index t = 0; t < m_tets.rows(); ++t) {
+        const Mat3 H = displacement_gradient(displacements, t);
+        field.element[t] = m_material.law == MaterialLaw::Corotational
+                               ? von_mises(corotated_stress_from_gradient(H, m_lame).stress)
+                               : von_mises(hyperelastic_stress(m_material.law, H, m_lame).cauchy);
+    }
     field.nodal = volume_weighted_nodal_mean(m_tets, m_rest_volumes, field.element, num_nodes());
     return field;
 }

@@ -1,5 +1,6 @@
-// The co-rotational FE model of a tet mesh: rest-state precomputation, internal forces,
-// global stiffness, lumped mass and stresses.
+// The FE model of a tet mesh: rest-state precomputation, internal forces, global stiffness,
+// lumped mass and stresses, for the material's law (co-rotational linear, the default, or
+// hyperelastic: St. Venant-Kirchhoff, neo-Hookean).
 #pragma once
 
 #include <bcid/core/types.hpp>
@@ -20,6 +21,7 @@ struct ModelEvaluation {
     SparseMatrix stiffness;    ///< (3#V x 3#V) K = -d f_int / dx (N/m), both triangles stored
     double strain_energy = 0.0;  ///< J
     Index tangent_fallbacks = 0;  ///< elements where the consistent tangent fell back to R K R^T
+    Index inverted_elements = 0;  ///< elements with det F <= 0 (a neo-Hookean one has no energy there)
 };
 
 /// Owns the rest-state data of a mesh (shapes, volumes, sparsity pattern); evaluations are pure.

@@ -13,6 +13,21 @@ Lame lame_parameters(const Material& m) {
     return {E * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)), E / (2.0 * (1.0 + nu))};
 }
 
+const char* to_string(MaterialLaw law) {
+    switch (law) {
+        case MaterialLaw::Corotational: return "corotational";
+        case MaterialLaw::StVenantKirchhoff: return "stvk";
+        case MaterialLaw::NeoHookean: return "neo_hookean";
+    }
+    return "?";
+}
+
+MaterialLaw parse_material_law(const std::string& name, const std::string& source) {
+    for (const MaterialLaw law : {MaterialLaw::Corotational, MaterialLaw::StVenantKirchhoff, MaterialLaw::NeoHookean})
+        if (name == to_string(law)) return law;
+    fail("{}: law must be 'corotational', 'stvk' or 'neo_hookean', got '{}'", source, name);
+}
+
 void check_material(const Material& m, const std::string& source) {
     if (!std::isfinite(m.young_modulus) || !(m.young_modulus > 0.0))
         fail("{}: young_modulus must be positive, got {} Pa", source, m.young_modulus);

@@ -8,6 +8,7 @@ target_sources(bcid PRIVATE
     rigid_alignment.cpp
     prepared_target.cpp
     rebinding.cpp
+    regularised.cpp
     row_builder.cpp
     approach.cpp
     registration.cpp)

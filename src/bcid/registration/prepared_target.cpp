@@ -262,7 +262,9 @@ PreparedTarget prepare_target(const mesh::SurfaceMesh& target, const MatX3& targ
     }
     check_units(out.positions, source, name, source_name);
     if (options.align) {
-        const AlignmentResult& a = *(out.alignment = align_rigidly(out.positions, source, options.alignment));
+        const AlignmentResult& a = *(out.alignment = options.given_alignment
+                                                         ? *options.given_alignment
+                                                         : align_rigidly(out.positions, source, options.alignment));
         out.positions = a.transform.apply(out.positions);
         if (given_normals.rows()) given_normals = given_normals * a.transform.rotation.transpose();
         logger.info("rigid alignment: RMS distance {:.3e} m -> {:.3e} m, rotation {:.1f} deg, best of {} starts, "
@@ -272,7 +274,7 @@ PreparedTarget prepare_target(const mesh::SurfaceMesh& target, const MatX3& targ
                              "(warning above {:.2f} %); check the target's frame",
                              a.converged ? "far from the target" : "at its cap", a.rms_distance,
                              100.0 * a.rms_distance / a.size, a.size, 100.0 * options.alignment.warn_rms_fraction));
-        if (a.tied_poses > 1)
+        if (a.tied_poses > 1 && options.warn_tied_poses && !options.given_alignment)
             warn(fmt::format("rigid alignment: {} poses fit as well (a symmetric shape); took the smallest rotation",
                              a.tied_poses));
     }

@@ -22,6 +22,12 @@ struct TargetOptions {
     AlignmentOptions alignment;        ///< its controls and warning threshold
     SharpFeatureOptions sharp;         ///< sharp features of a surface target
     Index normal_neighbours = 8;       ///< k of a point cloud's normal estimation
+    /// With align: this alignment instead of a search (one of a search's tied poses, its
+    /// transform the pose to apply); no warning about tied poses is given then.
+    std::optional<AlignmentResult> given_alignment;
+    /// Warn that the alignment took the smallest of several tied rotations (off when the caller
+    /// chooses among them itself).
+    bool warn_tied_poses = true;
 };
 
 /// The target ready for binding, in the source's frame.

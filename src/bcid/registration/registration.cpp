@@ -15,6 +15,9 @@
 #include <memory>
 #include <cmath>
 #include <numbers>
+#include <optional>
+#include <string>
+#include <vector>
 
 namespace bcid::registration {
 
@@ -110,26 +113,14 @@ void read_forces(const fem::CorotationalModel& model, const VecX& gravity, const
     out.weight = (model.lumped_masses().sum() * problem.gravity).norm();
 }
 
-}  // namespace
-
-RegistrationResult register_mesh(const RegistrationProblem& problem, const RegistrationOptions& options,
+// Steps 2 to 6 of the pipeline onto a prepared target.
+RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh::BoundarySurface& boundary,
+                                 const mesh::SurfaceMesh& source_surface, const PreparedTarget& target,
+                                 const RegistrationProblem& problem, const RegistrationOptions& options,
                                  const Logger& logger) {
-    const auto start = std::chrono::steady_clock::now();
-    const fem::CorotationalModel model(problem.source, problem.material, problem.source_name);
     const MatX3& X = model.rest_positions();
     RegistrationResult out;
-    const mesh::BoundarySurface boundary = mesh::extract_closed_boundary(X, problem.source.tets, problem.source_name);
     out.boundary_faces = boundary.faces;
-    const mesh::SurfaceMesh source_surface = boundary.compact(X);
-
-    // 1. The target, prepared once.
-    TargetOptions target_options;
-    target_options.align = options.align;
-    target_options.alignment = options.alignment;
-    target_options.sharp = options.sharp;
-    target_options.normal_neighbours = options.normal_neighbours;
-    const PreparedTarget target = prepare_target(problem.target, problem.target_normals, problem.target_name,
-                                                 source_surface, problem.source_name, target_options, logger);
     out.alignment = target.alignment;
     out.warnings = target.warnings;
     out.point_cloud = target.point_cloud;
@@ -236,6 +227,28 @@ RegistrationResult register_mesh(const RegistrationProblem& problem, const Regis
         if (out.solve.converged) break;
     }
 
+    // 5b. The regularised identification: the target met within its noise level, the forces
+    // sparse over the surface, from the exact solution.
+    if (out.solve.converged && options.identification == Identification::Regularised) {
+        if (penalty || reverse) fail("the regularised identification takes the constraint method, target to mesh");
+        RegularisedOptions regularised;
+        if (options.noise_level > diagonal_of(X))
+            fail("the noise level {:.3e} m is larger than the organ ({:.3e} m across)", options.noise_level, diagonal_of(X));
+        regularised.noise_level = options.noise_level >= 0.0 ? options.noise_level : estimate_noise_level(target.positions, target.normals);
+        if (!(regularised.noise_level > 1e-9 * diagonal_of(X))) {
+            logger.info("regularised identification: noise level {:.3e} m, nothing to regularise: the exact rows' "
+                        "forces stand", regularised.noise_level);
+        } else {
+            logger.info("regularised identification: noise level {:.3e} m ({})", regularised.noise_level,
+                        options.noise_level >= 0.0 ? "given" : "estimated from the target");
+            RegularisedReport report;
+            solver::StaticResult r = identify_regularised(model, gravity, *rows, out.solve, regularised, options.solver,
+                                                          logger, report);
+            out.solve = std::move(r);
+            out.regularised = report;
+        }
+    }
+
     // 6. The final binding, and the forces read off it.
     if (reverse) rows->target_to_mesh(out.solve.positions, out.compliance);
     else rows->covered(out.solve.positions, out.compliance);
@@ -245,6 +258,102 @@ RegistrationResult register_mesh(const RegistrationProblem& problem, const Regis
     out.uncovered_nodes = rows->uncovered_nodes();
     out.uncovered_node_rows = reverse ? 0 : rows->fill_rows();
     read_forces(model, gravity, problem, options, !reverse, out);
+    return out;
+}
+
+// The alignment with its k-th candidate pose as the one taken.
+AlignmentResult with_pose(const AlignmentResult& a, Index k, double warn_rms_fraction) {
+    AlignmentResult out = a;
+    const AlignmentCandidate& c = a.candidates[static_cast<size_t>(k)];
+    out.transform = c.transform;
+    out.axis = c.transform.axis();
+    out.angle_deg = c.transform.angle_deg();
+    out.start = c.start;
+    out.rms_distance = c.rms;
+    out.far = c.rms > warn_rms_fraction * a.size;
+    return out;
+}
+
+}  // namespace
+
+RegistrationResult register_mesh(const RegistrationProblem& problem, const RegistrationOptions& options,
+                                 const Logger& logger) {
+    const auto start = std::chrono::steady_clock::now();
+    const fem::CorotationalModel model(problem.source, problem.material, problem.source_name);
+    const MatX3& X = model.rest_positions();
+    const mesh::BoundarySurface boundary = mesh::extract_closed_boundary(X, problem.source.tets, problem.source_name);
+    const mesh::SurfaceMesh source_surface = boundary.compact(X);
+
+    // 1. The target, prepared once.
+    TargetOptions target_options;
+    target_options.align = options.align;
+    target_options.alignment = options.alignment;
+    target_options.sharp = options.sharp;
+    target_options.normal_neighbours = options.normal_neighbours;
+    target_options.warn_tied_poses = !options.tied_poses_by_energy;
+    const PreparedTarget target = prepare_target(problem.target, problem.target_normals, problem.target_name,
+                                                 source_surface, problem.source_name, target_options, logger);
+    const Index tied = target.alignment ? std::min(target.alignment->tied_poses, kMostTiedPoses) : 1;
+    if (tied <= 1 || !options.tied_poses_by_energy) {
+        RegistrationResult out = register_onto(model, boundary, source_surface, target, problem, options, logger);
+        out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        return out;
+    }
+
+    // 1b. Several poses fit as well (a symmetric shape): the registration from each, silently,
+    // and the one of least potential energy kept; poses whose energies tie are copies of one
+    // another under a symmetry of the loads too, and the smallest rotation is kept among them.
+    const AlignmentResult& search = *target.alignment;
+    logger.info("rigid alignment: {} poses fit as well (a symmetric shape): registering from each{}", search.tied_poses,
+                tied < search.tied_poses ? fmt::format(" of the {} best", tied) : "");
+    std::optional<RegistrationResult> best;
+    std::vector<TiedPoseRegistration> poses;
+    Index chosen = 0;
+    const auto better = [&](const RegistrationResult& r, double angle) {
+        if (!best) return true;
+        if (r.solve.converged != best->solve.converged) return r.solve.converged;
+        const double e = r.potential_energy, e_best = best->potential_energy;
+        const double scale = std::max({std::abs(e), std::abs(e_best), 1e-300});
+        if (std::abs(e - e_best) <= kTiedEnergyFraction * scale) return angle < best->alignment->angle_deg;
+        return e < e_best;
+    };
+    for (Index k = 0; k < tied; ++k) {
+        TargetOptions pose_options = target_options;
+        pose_options.given_alignment = with_pose(search, k, options.alignment.warn_rms_fraction);
+        const PreparedTarget posed = prepare_target(problem.target, problem.target_normals, problem.target_name,
+                                                    source_surface, problem.source_name, pose_options);
+        RegistrationResult r = register_onto(model, boundary, source_surface, posed, problem, options, Logger{});
+        const double angle = pose_options.given_alignment->angle_deg;
+        poses.push_back({angle, pose_options.given_alignment->rms_distance, r.solve.converged, r.potential_energy});
+        logger.info("  pose {}: rotation {:.1f} deg, RMS {:.3e} m: {}", k + 1, angle, poses.back().rms,
+                    r.solve.converged ? fmt::format("potential energy {:.6e} J ({} iterations)", r.potential_energy,
+                                                    r.solve.iterations)
+                                      : fmt::format("did not converge ({})", r.solve.message));
+        if (better(r, angle)) {
+            best = std::move(r);
+            chosen = k;
+        }
+    }
+    RegistrationResult out = std::move(*best);
+    out.tied_poses = std::move(poses);
+    out.chosen_pose = chosen;
+    Index ties = 0;
+    for (const TiedPoseRegistration& p : out.tied_poses)
+        ties += p.converged && std::abs(p.potential_energy - out.potential_energy) <=
+                                   kTiedEnergyFraction * std::max(std::abs(out.potential_energy), 1e-300);
+    const std::string why =
+        ties > 1 ? fmt::format("{} of them tie in energy too (a symmetry of shape and loads): took the smallest "
+                               "rotation among those", ties)
+                 : "kept the one of least potential energy";
+    const std::string message = fmt::format("rigid alignment: {} poses fit as well (a symmetric shape); registered "
+                                            "from {}, {} (pose {}, rotation {:.1f} deg)",
+                                            search.tied_poses, tied, why, chosen + 1, out.alignment->angle_deg);
+    logger.warn("{}: {}", problem.target_name, message);
+    out.warnings.push_back(message);
+    logger.info("kept pose {}: {}", chosen + 1,
+                out.solve.converged ? fmt::format("converged in {} iterations, mean control distance {:.3e} m",
+                                                  out.solve.iterations, out.mean_distance)
+                                    : out.solve.message);
     out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return out;
 }

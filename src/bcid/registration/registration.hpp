@@ -10,6 +10,7 @@
 #include <bcid/registration/binding.hpp>
 #include <bcid/registration/force_identification.hpp>
 #include <bcid/registration/prepared_target.hpp>
+#include <bcid/registration/regularised.hpp>
 #include <bcid/registration/rigid_alignment.hpp>
 #include <bcid/registration/sharp_features.hpp>
 #include <bcid/solver/static_solve.hpp>
@@ -22,6 +23,11 @@ namespace bcid::registration {
 /// Constraint: Lagrange multipliers, the targets are met exactly (the paper). Penalty: springs
 /// of stiffness penalty_stiffness per row (the baseline the paper argues against).
 enum class RegistrationMethod { Constraint, Penalty };
+
+/// How the forces are identified once the rows hold. Exact (default, the paper's): the target
+/// is met exactly. Regularised: within its noise level, with forces sparse over the surface
+/// (registration/regularised.hpp states the problem).
+enum class Identification { Exact, Regularised };
 
 /// Which points the rows hold in the exact phase. TargetToMesh (default, the paper): the target's
 /// vertices slide on the FE surface. MeshToTarget: the FE surface nodes slide on the target
@@ -47,6 +53,10 @@ struct RegistrationProblem {
 /// Options of the registration (defaults are the paper's method).
 struct RegistrationOptions {
     RegistrationMethod method = RegistrationMethod::Constraint;
+    Identification identification = Identification::Exact;
+    /// The target's noise level sigma (m) for the regularised identification; < 0: estimated
+    /// from the target (estimate_noise_level).
+    double noise_level = -1.0;
     /// Penalty stiffness per row (N/m); <= 0: 10 times the mean diagonal of the rest stiffness.
     double penalty_stiffness = 0.0;
     ConstraintMode constraint = ConstraintMode::Bilateral;
@@ -60,6 +70,11 @@ struct RegistrationOptions {
     /// Rigid alignment of the target onto the source surface first (global search, then ICP).
     bool align = false;
     AlignmentOptions alignment;  ///< its controls and warning threshold
+    /// When the alignment leaves several poses of equal fit (a symmetric shape: eight for a
+    /// box-like beam), register from each (at most kMostTiedPoses, best fits first) and keep the
+    /// one of least potential energy: the pose the identified boundary forces explain with the
+    /// least strain and the most work of gravity. Off: the smallest rotation among them.
+    bool tied_poses_by_energy = true;
     /// A control point takes part only while the FE normal where it binds is within this angle
     /// (degrees) of the target's normal at the point; >= 180 disables the rejection. At
     /// convergence every point matches its own surface, so this only removes wrong-side
@@ -94,10 +109,29 @@ struct RegistrationOptions {
     RegionOptions regions;
 };
 
+/// Most tied alignment poses registered to choose among them (tied_poses_by_energy).
+inline constexpr Index kMostTiedPoses = 8;
+
+/// Potential energies (J) within this fraction of each other tie: the poses are copies of one
+/// another under a symmetry of the shape and of the loads, and the smallest rotation is kept.
+inline constexpr double kTiedEnergyFraction = 1e-6;
+
+/// The registration from one of the alignment's tied poses.
+struct TiedPoseRegistration {
+    double angle_deg = 0.0;         ///< rotation of the pose (degrees)
+    double rms = 0.0;               ///< its RMS distance to the source after the rigid fit (m)
+    bool converged = false;         ///< its registration converged
+    double potential_energy = 0.0;  ///< of its registered state (J)
+};
+
 /// Outcome of a registration.
 struct RegistrationResult {
     solver::StaticResult solve;
     std::optional<AlignmentResult> alignment;
+    /// One per tied pose registered (tied_poses_by_energy), the alignment's candidates' order;
+    /// empty when the alignment had one pose.
+    std::vector<TiedPoseRegistration> tied_poses;
+    Index chosen_pose = 0;              ///< the one kept, in tied_poses
     ControlPoints control_points;       ///< the target points used (aligned when align is set)
     Binding binding;                    ///< the final binding at equilibrium
     VecX point_lambda;                  ///< (#C) sum of the point's multipliers (N); > 0 pushes in
@@ -133,6 +167,8 @@ struct RegistrationResult {
     Index uncovered_nodes = 0;
     Index uncovered_node_rows = 0;
     double compliance = 0.0;            ///< the rows' compliance used (m/N)
+    /// The regularised identification's report, when it ran.
+    std::optional<RegularisedReport> regularised;
     geometry::SurfaceKind surface = geometry::SurfaceKind::Pn;  ///< the FE surface used
     double wall_time_s = 0.0;
 };

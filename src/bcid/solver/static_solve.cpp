@@ -145,10 +145,14 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
         if (force_ok && result.violation <= violation_tol) {
             result.converged = true;
             result.history.push_back(record);
-            logger.info("newton {:3d}: residual {:.3e} N ({:.2e} of load), violation {:.2e} m: converged "
+            logger.info("newton {:3d}/{}: residual {:.3e} N ({:.2e} of load), violation {:.2e} m: converged "
                         "(load scale {:.3e} N, {})",
-                        k, result.residual, result.load > 0 ? result.residual / result.load : 0.0,
-                        result.violation, result.load, to_string(result.load_source));
+                        k, options.max_iterations, result.residual,
+                        result.load > 0 ? result.residual / result.load : 0.0, result.violation,
+                        result.load, to_string(result.load_source));
+            logger.progress({"newton", k, options.max_iterations, result.residual,
+                             result.load > 0 ? result.residual / result.load : 0.0,
+                             result.violation, true});
             break;
         }
         if (options.stop && options.stop()) {
@@ -222,6 +226,9 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
         if (!step.dx.allFinite()) {
             result.history.push_back(record);
             result.message = fmt::format("Newton iteration {}: the step is not finite", k);
+            if (eval.inverted_elements > 0)
+                result.message += fmt::format(" ({} elements inverted, det F <= 0, where the {} law has no energy)",
+                                              eval.inverted_elements, fem::to_string(model.material().law));
             break;
         }
         record.step = step.dx.cwiseAbs().maxCoeff();
@@ -237,9 +244,13 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
                 result.load > 0 ? result.residual / result.load : 0.0);
             break;
         }
-        logger.info("newton {:3d}: residual {:.3e} N ({:.2e} of load), violation {:.2e} m, step "
+        logger.progress({"newton", k, options.max_iterations, result.residual,
+                         result.load > 0 ? result.residual / result.load : 0.0, result.violation,
+                         false});
+        logger.info("newton {:3d}/{}: residual {:.3e} N ({:.2e} of load), violation {:.2e} m, step "
                     "{:.2e} m, constraint solver {} it{}",
-                    k, result.residual, result.load > 0 ? result.residual / result.load : 0.0,
+                    k, options.max_iterations, result.residual,
+                    result.load > 0 ? result.residual / result.load : 0.0,
                     result.violation, record.step, step.report.iterations,
                     record.fell_back_to_rkr ? options.fallback_tangent == fem::Tangent::Projected ? " (projected tangent)" : " (R K R^T tangent)" : "");
         double alpha = 1.0;

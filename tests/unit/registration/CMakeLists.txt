@@ -7,5 +7,7 @@ target_sources(bcid_tests PRIVATE
     test_registration.cpp
     test_registration_scenarios.cpp
     test_registration_targets.cpp
+    test_registration_laws.cpp
+    test_registration_regularised.cpp
     test_ideal_binding.cpp
     test_registration_organs.cpp)

@@ -2,6 +2,7 @@
 // surfaces with creases that are artefacts of the triangulation, unlike the paper's beam. Skipped
 // when the shared data is not there.
 #include <bcid/config.hpp>
+#include <bcid/source_tree.hpp>
 #include <bcid/mesh/extract_boundary.hpp>
 #include <bcid/mesh/io/read_mesh.hpp>
 #include <bcid/metrics/force_localisation.hpp>

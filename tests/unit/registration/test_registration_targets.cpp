@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <iostream>
+#include <numbers>
 
 namespace bcid::registration {
 namespace {
@@ -22,6 +23,7 @@ constexpr double kMeanControlDistance = 1e-6;  // m, the issue's floor for full 
 // those points stay a few micrometres off (1.7e-6 m measured): what this version reaches.
 constexpr double kCloudDistanceReached = 5e-6;  // m
 constexpr double kCloudErrorReached = 0.03;     // 2.75 % measured: NOT within 1.5 times the clean 1.0 %
+constexpr double kRotatedFactor = 1.1;     // the floor for rotated targets
 
 struct Truth {
     simulation::SimulationScene scene;
@@ -46,7 +48,8 @@ struct Outcome {
     double mean_error = 0.0;  // mean nodal von Mises relative error
 };
 
-Outcome register_onto(const mesh::SurfaceMesh& target, const MatX3& normals, const std::string& name) {
+Outcome register_onto(const mesh::SurfaceMesh& target, const MatX3& normals, const std::string& name,
+                      const RegistrationOptions& options = {}) {
     const Truth& t = truth();
     RegistrationProblem p;
     p.source = t.scene.mesh;
@@ -59,7 +62,7 @@ Outcome register_onto(const mesh::SurfaceMesh& target, const MatX3& normals, con
     const Logger logger([&](LogLevel level, std::string_view message) {
         if (level == LogLevel::Warning) std::cout << "  warning: " << message << "\n";
     });
-    o.registered = register_mesh(p, {}, logger);
+    o.registered = register_mesh(p, options, logger);
     const VecX& st = t.result.von_mises.nodal;
     o.mean_error = ((o.registered.von_mises.nodal - st).cwiseAbs().array() / st.array()).mean();
     std::cout << name << ": von Mises error mean " << 100 * o.mean_error << " %\n";
@@ -154,6 +157,30 @@ TEST(RegistrationTargets, APartialViewHoldsOnlyWhereItHasData) {
     for (Index i = 0; i < X.rows(); ++i)
         if (X(i, 1) < 1e-9 && X(i, 2) > 0.01 && X(i, 2) < 0.05) unobserved += o.registered.forces.force.row(i).norm();
     EXPECT_LT(unobserved, 0.01 * total);
+}
+
+// The beam is box-like: eight poses of the target fit the source as well, and only one of them
+// puts the sag along gravity. Registered from each, the least potential energy finds it.
+TEST(RegistrationTargets, ARotatedTargetOfTheSymmetricBeamFindsItsPoseByEnergy) {
+    const mesh::SurfaceMesh& s = truth().surface;
+    const Vec3 centroid = s.positions.colwise().mean().transpose();
+    RigidTransform turn;
+    turn.rotation = Eigen::AngleAxisd(120.0 * std::numbers::pi / 180.0, Vec3(1, -2, 0.5).normalized()).toRotationMatrix();
+    turn.translation = centroid - turn.rotation * centroid + Vec3(0.01, -0.02, 0.005);
+    RegistrationOptions options;
+    options.align = true;
+    const Outcome o = register_onto(mesh::SurfaceMesh{turn.apply(s.positions), s.faces}, MatX3(), "rotated.stl", options);
+    expect_sound(o, kMeanControlDistance);
+    ASSERT_TRUE(o.registered.alignment);
+    EXPECT_GT(o.registered.tied_poses.size(), 1u);
+    // The pose kept undoes the turn (up to the 1.5 degrees by which a rigid fit of the sagging
+    // beam tilts; the other poses are 90 degrees or more away), and the others cost more energy.
+    EXPECT_LT(o.registered.alignment->transform.after(turn).angle_deg(), 5.0);
+    for (size_t k = 0; k < o.registered.tied_poses.size(); ++k)
+        if (static_cast<Index>(k) != o.registered.chosen_pose && o.registered.tied_poses[k].converged) {
+            EXPECT_GT(o.registered.tied_poses[k].potential_energy, o.registered.potential_energy);
+        }
+    EXPECT_LE(o.mean_error, kRotatedFactor * clean().mean_error);
 }
 
 }  // namespace

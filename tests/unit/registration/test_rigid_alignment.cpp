@@ -3,7 +3,7 @@
 // and deformed targets; symmetric poses, far results and the iteration cap are reported.
 #include <bcid/registration/rigid_alignment.hpp>
 
-#include <bcid/config.hpp>
+#include <bcid/source_tree.hpp>
 #include <bcid/core/error.hpp>
 #include <bcid/geometry/rotation_samples.hpp>
 #include <bcid/geometry/vertex_normals.hpp>
@@ -39,10 +39,6 @@ namespace fs = std::filesystem;
 // size).
 constexpr double kExactRotationDeg = 1e-6;
 constexpr double kExactTranslation = 1e-8;
-// A deformed target rotated and aligned against the same target aligned unrotated: the two
-// refinements stop within their tolerance of one minimum.
-constexpr double kSamePoseRotationDeg = 1e-3;
-constexpr double kSamePoseTranslation = 1e-5;
 // Another triangulation of the surface (liver-smooth onto liver), whole or in part, or a
 // deformed target: the best rigid fit is itself off the motion that made the target by about
 // a degree (measured: 0.68 degrees, 0.8 % for the point cloud; up to 1.5 degrees, 1.0 % for the

@@ -17,7 +17,6 @@ namespace {
 constexpr double kBalanceTol = 1e-8;
 constexpr double kScenarioTol = 1e-6;
 constexpr double kPenetrationTol = 1e-6;  // of the body size
-const fem::Material kMaterial{5000.0, 0.3, 1000.0};
 
 // A block 0.02 x 0.01 x 0.02 m (height along y) on the plane y = 0 with frictionless rollers on
 // its x = 0 and z = 0 faces (symmetry planes), so that contact alone carries its weight.

@@ -1,0 +1,157 @@
+// Iteratively reweighted compliant rows with the discrepancy principle.
+#include <bcid/registration/regularised.hpp>
+
+#include <bcid/core/error.hpp>
+#include <bcid/geometry/point_tree.hpp>
+#include <bcid/registration/rebinding.hpp>
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <vector>
+
+namespace bcid::registration {
+
+namespace {
+
+constexpr double kSameSideCosine = 0.866;  // cos 30 degrees
+
+// Each control point's force magnitude |sum over its rows of lambda n| (N) for the multipliers
+// of a solve whose rows are the binding's (then the uncovered nodes').
+VecX point_forces(const Binding& b, const VecX& lambda, Index points) {
+    MatX3 f = MatX3::Zero(points, 3);
+    for (size_t r = 0; r < b.row_info.size() && static_cast<Index>(r) < lambda.size(); ++r)
+        f.row(b.row_info[r].control_point) += lambda[static_cast<Index>(r)] * b.row_info[r].direction.transpose();
+    return f.rowwise().norm();
+}
+
+double rms_distance(const Binding& b, const MatX3& points) {
+    double sum = 0.0;
+    Index n = 0;
+    for (size_t i = 0; i < b.closest.size(); ++i) {
+        if (!b.active[i] || b.closest[i].face < 0) continue;
+        sum += (Vec3(points.row(static_cast<Index>(i))) - b.closest[i].point).squaredNorm();
+        ++n;
+    }
+    return n ? std::sqrt(sum / static_cast<double>(n)) : 0.0;
+}
+
+}  // namespace
+
+solver::StaticResult identify_regularised(const fem::CorotationalModel& model, const VecX& gravity, RowBuilder& rows,
+                                          const solver::StaticResult& exact, const RegularisedOptions& options,
+                                          const solver::StaticOptions& solver_options, const Logger& logger,
+                                          RegularisedReport& report) {
+    if (!(options.noise_level > 0.0)) fail("regularised identification: the noise level must be positive");
+    const double sigma = options.noise_level;
+    report = {};
+    report.noise_level = sigma;
+    const Index np = rows.control_points().positions.rows();
+    rows.covered(exact.positions, 0.0);
+    VecX force = point_forces(rows.binding(), exact.lambda, np);
+    const double mean_force = std::max(force.mean(), 1e-300);
+    // A first alpha: every point held by the mean force moves by about sigma.
+    double alpha = sigma * 1.0;  // m: c_i = alpha / (|f_i| + eps), so g_i = c_i |f_i| ~ alpha
+    solver::StaticResult r = exact;
+    const Logger quiet;  // FreezingRows keeps a reference
+    // Compliances spread over orders of magnitude leave conjugate gradients on W + C badly
+    // conditioned: the multipliers by the assembled W.
+    solver::StaticOptions o = solver_options;
+    o.constraints.strategy = constraints::ConstraintStrategy::Assembled;
+    for (report.passes = 1; report.passes <= options.passes; ++report.passes) {
+        VecX compliance(np);
+        for (Index i = 0; i < np; ++i) compliance[i] = alpha / (force[i] + options.epsilon * mean_force);
+        FreezingRows frozen(
+            [&](const MatX3& x, const VecX&) {
+                constraints::ConstraintSet set = rows.covered(x, alpha / mean_force);
+                const Binding& b = rows.binding();
+                for (size_t k = 0; k < b.row_info.size(); ++k)
+                    set.compliance[static_cast<Index>(k)] = compliance[b.row_info[k].control_point];
+                return set;
+            },
+            1e-9, 1e-3 * sigma, std::max<Index>(1, o.max_iterations / 2), "regularised", quiet);
+        solver::StaticResult next = solver::solve_static(
+            model, gravity, [&](const MatX3& x, const VecX& e) { return frozen(x, e); }, o, logger,
+            r.positions);
+        if (!next.converged) {
+            logger.info("regularised pass {}: did not converge ({}); kept the pass before", report.passes, next.message);
+            break;
+        }
+        r = std::move(next);
+        rows.covered(r.positions, alpha / mean_force);
+        force = point_forces(rows.binding(), r.lambda, np);
+        report.rms_distance = rms_distance(rows.binding(), rows.control_points().positions);
+        report.alpha = alpha;
+        const double ratio = report.rms_distance / sigma;
+        logger.info("regularised pass {}: alpha {:.3e} m, RMS distance {:.3e} m ({:.2f} sigma), {:.1f} % of the "
+                    "points carry 90 % of the force",
+                    report.passes, alpha, report.rms_distance, ratio, 100.0 * [&] {
+                        std::vector<double> f(force.data(), force.data() + force.size());
+                        std::sort(f.begin(), f.end(), std::greater<>());
+                        const double total = force.sum();
+                        double sum = 0.0;
+                        size_t k = 0;
+                        while (k < f.size() && sum < 0.9 * total) sum += f[k++];
+                        return static_cast<double>(k) / static_cast<double>(std::max<size_t>(1, f.size()));
+                    }());
+        const bool met = std::abs(ratio - 1.0) <= options.discrepancy_tolerance;
+        // Done when the discrepancy is met twice in a row: the weights have settled with it.
+        if (met && report.met) break;
+        report.met = met;
+        // The distance grows about in proportion to alpha: the secant in log space is a ratio.
+        if (ratio > 0.0) alpha /= ratio;
+        else alpha *= 10.0;
+    }
+    report.passes = std::min(report.passes, options.passes);
+    return r;
+}
+
+double estimate_noise_level(const MatX3& points, const MatX3& normals, Index neighbours) {
+    if (points.rows() <= neighbours) return 0.0;
+    const geometry::PointTree tree(points);
+    std::vector<double> residuals;
+    residuals.reserve(static_cast<size_t>(points.rows()));
+    for (Index i = 0; i < points.rows(); ++i) {
+        // The neighbours on the same side of any crease: normals within 30 degrees of the point's.
+        std::vector<Index> near;
+        for (const Index j : tree.nearest(Vec3(points.row(i)), neighbours))
+            if (normals.row(j).dot(normals.row(i)) > kSameSideCosine) near.push_back(j);
+        if (near.size() < 10) continue;
+        Vec3 c = Vec3::Zero();
+        for (const Index j : near) c += points.row(j).transpose();
+        c /= static_cast<double>(near.size());
+        Mat3 cov = Mat3::Zero();
+        for (const Index j : near) {
+            const Vec3 d = points.row(j).transpose() - c;
+            cov += d * d.transpose();
+        }
+        const Eigen::SelfAdjointEigenSolver<Mat3> eig(cov);
+        const Vec3 n = eig.eigenvectors().col(0), t1 = eig.eigenvectors().col(2), t2 = eig.eigenvectors().col(1);
+        // The height over the tangent plane fitted by a quadric (6 coefficients), so that the
+        // surface's own curvature is not taken for noise.
+        const Index k = static_cast<Index>(near.size());
+        MatX A(k, 6);
+        VecX h(k);
+        Index self = -1;
+        for (Index a = 0; a < k; ++a) {
+            const Vec3 d = points.row(near[static_cast<size_t>(a)]).transpose() - c;
+            const double u = t1.dot(d), v = t2.dot(d);
+            A.row(a) << 1.0, u, v, u * u, u * v, v * v;
+            h[a] = n.dot(d);
+            if (near[static_cast<size_t>(a)] == i) self = a;
+        }
+        if (self < 0) continue;
+        const VecX coefficients = A.colPivHouseholderQr().solve(h);
+        const double kk = static_cast<double>(k);
+        residuals.push_back(std::abs(h[self] - A.row(self).dot(coefficients)) * std::sqrt(kk / (kk - 6.0)));
+    }
+    if (residuals.empty()) return 0.0;
+    // The median absolute residual of a Gaussian is 0.6745 sigma; the median ignores the few
+    // points where the surface bends within the neighbourhood.
+    std::nth_element(residuals.begin(), residuals.begin() + static_cast<std::ptrdiff_t>(residuals.size() / 2), residuals.end());
+    return residuals[residuals.size() / 2] / 0.6745;
+}
+
+}  // namespace bcid::registration

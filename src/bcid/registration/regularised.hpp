@@ -1,0 +1,53 @@
+// The regularised identification (identification: regularised): the target is matched within
+// its noise level instead of exactly, and the boundary forces are sought sparse over the
+// surface. With rows of compliance c_i the registration solves
+//   min_x  Pi(x) + sum_i g_i(x)^2 / (2 c_i),
+// whose row forces are lambda_i = g_i / c_i and whose dual is the force prior
+// sum_i c_i lambda_i^2 / 2. Iteratively reweighted, c_i = alpha / (|f_i| + eps), that prior
+// becomes the group-L1 norm alpha sum_i |f_i| of the control points' force vectors f_i
+// (sparse: few points carry force); alpha is set by the discrepancy principle, so that the RMS
+// distance of the control points to the registered surface equals the noise level sigma.
+#pragma once
+
+#include <bcid/core/log.hpp>
+#include <bcid/fem/corotational_model.hpp>
+#include <bcid/registration/row_builder.hpp>
+#include <bcid/solver/static_solve.hpp>
+
+namespace bcid::registration {
+
+/// Controls of the regularised identification.
+struct RegularisedOptions {
+    double noise_level = 0.0;  ///< sigma (m): the data's noise, given or estimated (> 0)
+    Index passes = 12;         ///< reweighting passes at most
+    /// eps of the weights, as a fraction of the mean force magnitude of a control point.
+    double epsilon = 0.01;
+    /// The discrepancy is met when the RMS distance is within this fraction of sigma.
+    double discrepancy_tolerance = 0.05;
+};
+
+/// What it did.
+struct RegularisedReport {
+    double noise_level = 0.0;   ///< sigma used (m)
+    double alpha = 0.0;         ///< the force prior's weight found (m: compliance times force)
+    double rms_distance = 0.0;  ///< of the control points at the end (m)
+    Index passes = 0;
+    bool met = false;           ///< the discrepancy was met within its tolerance
+};
+
+/// Runs the reweighted, compliant rows from the exact registration `exact` (converged), the
+/// rows' control points bound by `rows` (covered rows, target to mesh). Returns the last solve
+/// (its lambda in the rows' order); `report` says what was found.
+solver::StaticResult identify_regularised(const fem::CorotationalModel& model, const VecX& gravity, RowBuilder& rows,
+                                          const solver::StaticResult& exact, const RegularisedOptions& options,
+                                          const solver::StaticOptions& solver, const Logger& logger,
+                                          RegularisedReport& report);
+
+/// Noise level (m) of a target estimated from its points (#P x 3, m) and unit normals (#P x 3):
+/// each point's distance to the quadric (a height over their tangent plane) fitted through those
+/// of its k nearest neighbours whose normals lie within 30 degrees of its own (one side of any
+/// crease), scaled for the fit's six degrees of freedom; sigma = median / 0.6745 (a Gaussian's
+/// median absolute value).
+double estimate_noise_level(const MatX3& points, const MatX3& normals, Index neighbours = 20);
+
+}  // namespace bcid::registration
