@@ -14,6 +14,11 @@ option(BCID_BUILD_BENCHMARKS "Build the Google Benchmark suite" OFF)
 option(BCID_BUILD_EXAMPLES "Build the examples" OFF)
 option(BCID_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 option(BCID_SANITIZE "Build with address and undefined-behaviour sanitisers" OFF)
+option(BCID_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang; use with BCID_SANITIZE)" OFF)
+option(BCID_BUILD_PYTHON "Build the Python package (pybind11, python3-dev; needs the app)" ${BCID_TOP_LEVEL})
+# Eigen, fmt and GoogleTest parsed once per target instead of once per file (bench/RESULTS.md,
+# Build time).
+option(BCID_PRECOMPILED_HEADERS "Precompile the third-party headers most files include" ON)
 # Copyleft back-ends (see README, section Licences).
 option(BCID_WITH_CHOLMOD "Sparse Cholesky by CHOLMOD (SuiteSparse; supernodal module is GPL)" ON)
 option(BCID_WITH_GMSH "Read and write Gmsh .msh files through the Gmsh SDK (GPL)" ON)
@@ -26,8 +31,11 @@ list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(bcid_warnings)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel FiltersCore IOXML IOLegacy IOGeometry IOPLY IOImage)
+set(BCID_VTK_COMPONENTS CommonCore CommonDataModel FiltersCore IOXML IOLegacy IOGeometry IOPLY IOImage)
+find_package(VTK 9.1 REQUIRED COMPONENTS ${BCID_VTK_COMPONENTS})
 find_package(TBB REQUIRED)
+# zlib (the licence of the same name): inflating compressed VTK XML blocks before VTK trusts them.
+find_package(ZLIB REQUIRED)
 # Header-only k-d tree (BSD) behind geometry::PointTree; used privately, not needed downstream.
 find_package(nanoflann REQUIRED)
 if(BCID_WITH_CHOLMOD)
@@ -41,16 +49,40 @@ if(BCID_WITH_GMSH)
 endif()
 # Only the module bcid_gmsh links Gmsh; bcid loads it on first .msh use (src/bcid/mesh/io).
 include(GNUInstallDirs)
+# The module is found relative to the binary that holds bcid's code (gmsh_loader.cpp): in the
+# build tree at lib/bcid/ beside it or one level up, installed at the install tree's relative path
+# from the binaries to the libraries. No absolute path of the build or source tree is installed.
 set(BCID_GMSH_MODULE_FILE ${CMAKE_SHARED_MODULE_PREFIX}bcid_gmsh${CMAKE_SHARED_MODULE_SUFFIX})
-set(BCID_GMSH_MODULE_BUILD_PATH ${PROJECT_BINARY_DIR}/lib/${BCID_GMSH_MODULE_FILE})
-set(BCID_GMSH_MODULE_INSTALL_PATH ${CMAKE_INSTALL_FULL_LIBDIR}/bcid/${BCID_GMSH_MODULE_FILE})
+file(RELATIVE_PATH BCID_GMSH_MODULE_DIR_FROM_BIN ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_FULL_LIBDIR}/bcid)
+set(BCID_GMSH_MODULE_INSTALL_DIR ${CMAKE_INSTALL_FULL_LIBDIR}/bcid)
+set(BCID_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
+    "Where cmake --install puts the Python package (relative to the prefix)")
+file(RELATIVE_PATH BCID_GMSH_MODULE_DIR_FROM_PYTHON ${CMAKE_INSTALL_PREFIX}/${BCID_PYTHON_INSTALL_DIR}/bcid
+     ${CMAKE_INSTALL_FULL_LIBDIR}/bcid)
+# The back-ends and the licence the build carries (bcid --version, summary.json).
+set(BCID_VTK_VERSION ${VTK_VERSION})
+set(BCID_EIGEN_VERSION ${Eigen3_VERSION})
+set(BCID_GMSH_VERSION "")
+if(BCID_WITH_GMSH)
+    file(STRINGS ${GMSH_INCLUDE_DIR}/gmsh.h _gmsh_version REGEX "#define GMSH_API_VERSION \"")
+    string(REGEX REPLACE ".*\"([^\"]*)\".*" "\\1" BCID_GMSH_VERSION "${_gmsh_version}")
+endif()
+if(BCID_WITH_CHOLMOD OR BCID_WITH_GMSH)
+    set(BCID_LICENCE "GPL-2.0-or-later")
+else()
+    set(BCID_LICENCE "BSD-3-Clause")
+endif()
 
 configure_file(src/bcid/config.hpp.in ${PROJECT_BINARY_DIR}/generated/bcid/config.hpp @ONLY)
+# Paths of the source tree, for the tests and benchmarks only (never installed).
+configure_file(tests/support/source_tree.hpp.in ${PROJECT_BINARY_DIR}/generated-dev/bcid/source_tree.hpp @ONLY)
 
 add_subdirectory(src/bcid)
 
 if(BCID_BUILD_APP)
     add_subdirectory(app)
+    add_subdirectory(report)
 endif()
 if(BCID_BUILD_TESTS)
     enable_testing()
@@ -58,6 +90,12 @@ if(BCID_BUILD_TESTS)
 endif()
 if(BCID_BUILD_BENCHMARKS)
     add_subdirectory(bench)
+endif()
+if(BCID_BUILD_PYTHON AND BCID_BUILD_APP AND NOT BCID_SANITIZE)
+    add_subdirectory(python)
+endif()
+if(BCID_BUILD_FUZZERS)
+    add_subdirectory(fuzz)
 endif()
 
 include(CMakePackageConfigHelpers)
@@ -76,3 +114,32 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/bcidConfigVersion.cmake
                                  COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/bcidConfig.cmake ${PROJECT_BINARY_DIR}/bcidConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/bcid)
+# pkg-config: bcid.pc, relocatable (its prefix is found from the .pc file's own directory). The
+# library is static, so what it links is in Requires.private and Libs.private (VTK ships no .pc
+# files in Debian: its libraries by path).
+set(_bcid_pc_private "")
+foreach(_c ${BCID_VTK_COMPONENTS})
+    string(APPEND _bcid_pc_private " $<TARGET_LINKER_FILE:VTK::${_c}>")
+endforeach()
+if(BCID_WITH_CHOLMOD)
+    string(APPEND _bcid_pc_private " ${CHOLMOD_LIBRARY} -llapack -lblas")
+endif()
+if(CMAKE_DL_LIBS)
+    string(APPEND _bcid_pc_private " -l${CMAKE_DL_LIBS}")
+endif()
+file(RELATIVE_PATH _bcid_pc_to_prefix ${CMAKE_INSTALL_FULL_LIBDIR}/pkgconfig ${CMAKE_INSTALL_PREFIX})
+string(REGEX REPLACE "/$" "" _bcid_pc_to_prefix "${_bcid_pc_to_prefix}")
+file(GENERATE OUTPUT ${PROJECT_BINARY_DIR}/bcid.pc CONTENT "prefix=\${pcfiledir}/${_bcid_pc_to_prefix}
+libdir=\${prefix}/${CMAKE_INSTALL_LIBDIR}
+includedir=\${prefix}/${CMAKE_INSTALL_INCLUDEDIR}
+
+Name: bcid
+Description: ${PROJECT_DESCRIPTION} (licence of this build: ${BCID_LICENCE})
+Version: ${PROJECT_VERSION}
+Requires: eigen3 fmt
+Requires.private: tbb zlib
+Libs: -L\${libdir} -lbcid
+Libs.private:${_bcid_pc_private} -lpthread
+Cflags: -I\${includedir}
+")
+install(FILES ${PROJECT_BINARY_DIR}/bcid.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

@@ -1,15 +1,35 @@
 // bcid command-line tool: subcommand dispatch only.
 #include "commands/commands.hpp"
+#include "commands/common.hpp"
 
 #include <bcid/config.hpp>
+#include <bcid/core/build_info.hpp>
 
 #include <CLI/CLI.hpp>
+#include <tbb/global_control.h>
+
+#include <memory>
 
 int main(int argc, char** argv) {
     using namespace bcid::app;
     CLI::App app{"bcid: model-based identification of anatomical boundary conditions"};
-    app.set_version_flag("--version", bcid::config::kVersion);
+    app.set_version_flag("--version", [] {
+        std::string text = bcid::build_info_text();
+        if (!text.empty() && text.back() == '\n') text.pop_back();  // CLI11 adds its own
+        return text;
+    }, "Version, back-ends and the licence of this build");
     app.require_subcommand(1);
+    app.fallthrough();  // --threads may follow the subcommand
+    int threads = 0;
+    app.add_option("--threads", threads,
+                   "Threads of the parallel loops (default: all cores; outputs are bit-identical "
+                   "for any count)")
+        ->check(CLI::Range(1, 1024));
+    std::string progress = "text";
+    app.add_option("--progress", progress,
+                   "Progress on stderr: text (elapsed time, level, message) or json (one JSON "
+                   "object per line: messages, and each Newton iteration with its cap)")
+        ->check(CLI::IsMember({"text", "json"}));
     const auto units = CLI::IsMember({"m", "cm", "mm"});
 
     InfoOptions info;
@@ -47,6 +67,10 @@ int main(int argc, char** argv) {
     reg_cmd->add_option("--source-length-unit", rf.source_length_unit, "Unit of the source")->check(units);
     reg_cmd->add_option("--target-length-unit", rf.target_length_unit, "Unit of the target")->check(units);
     reg_cmd->add_option("--young-modulus", rf.young_modulus, "E (Pa)");
+    reg_cmd->add_option("--law", rf.law, "Material law: corotational (default), stvk or neo_hookean");
+    reg_cmd->add_option("--identification", rf.identification, "exact (default) or regularised")
+        ->check(CLI::IsMember({"exact", "regularised"}));
+    reg_cmd->add_option("--noise-level", rf.noise_level, "Target noise (m) for regularised; default: estimated");
     reg_cmd->add_option("--poisson-ratio", rf.poisson_ratio, "nu");
     reg_cmd->add_option("--density", rf.density, "rho (kg/m^3)");
     reg_cmd->add_option("--gravity", rf.gravity, "Gravity GX GY GZ (m/s^2)")->expected(3);
@@ -62,6 +86,7 @@ int main(int argc, char** argv) {
     reg_cmd->add_option("--max-iterations", rf.max_iterations, "Newton iteration cap");
     reg_cmd->add_flag("--align", rf.align, "Rigid ICP pre-alignment of the target");
     reg_cmd->add_flag("-q,--quiet", reg.quiet, "No progress on stderr");
+    reg_cmd->add_flag("--report", reg.report, "Also report.html: the registration in one HTML file that opens offline");
 
     EvaluateOptions evaluate;
     auto* eval_cmd = app.add_subcommand("evaluate", "Compare a registration with the truth: metrics.json and figures");
@@ -81,12 +106,34 @@ int main(int argc, char** argv) {
     eval_cmd->add_option("--data-tolerance", evaluate.data_tolerance, "Under the data: within this fraction of the organ's size")
         ->capture_default_str()->check(CLI::NonNegativeNumber);
     eval_cmd->add_flag("-q,--quiet", evaluate.quiet, "No progress on stderr");
+    eval_cmd->add_flag("--report", evaluate.report, "Also report.html: the registration and this evaluation in one HTML file");
 
-    CLI11_PARSE(app, argc, argv);
+    ReportOptions report;
+    auto* report_cmd = app.add_subcommand("report", "One self-contained HTML file of a registration (and its evaluation)");
+    report_cmd->add_option("dir", report.dir, "The registration's output folder (registered.vtu, summary.json, ...)")->required();
+    report_cmd->add_option("-o,--output", report.output, "The HTML file")->required();
+    report_cmd->add_option("--evaluation", report.evaluation, "An evaluation's output folder (metrics.json): adds the truth's figures");
+    report_cmd->add_flag("-q,--quiet", report.quiet, "No progress on stderr");
+
+    set_command_line(argc, argv);
+    set_progress_format(ProgressFormat::Text);  // starts the elapsed-time clock
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+        print_error(fmt::format("{} (bcid --help lists the commands and options)", e.what()));
+        return kExitError;  // bad arguments are bad input: exit 1, like every other
+    }
+    set_progress_format(progress == "json" ? ProgressFormat::Json : ProgressFormat::Text);
+    std::unique_ptr<tbb::global_control> thread_limit;
+    if (threads > 0)
+        thread_limit = std::make_unique<tbb::global_control>(
+            tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
     if (reg_cmd->parsed()) return run_register(reg);
     if (info_cmd->parsed()) return run_info(info);
     if (beam_cmd->parsed()) return run_mesh_beam(beam);
     if (sim_cmd->parsed()) return run_simulate(simulate);
     if (eval_cmd->parsed()) return run_evaluate(evaluate);
+    if (report_cmd->parsed()) return run_report(report);
     return 1;
 }

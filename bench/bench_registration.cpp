@@ -2,7 +2,7 @@
 // and scenario 1 on the ~100k-tet beam; the rigid alignment of a target rotated by 120 degrees.
 #include "bench_support.hpp"
 
-#include <bcid/config.hpp>
+#include <bcid/source_tree.hpp>
 #include <bcid/mesh/extract_boundary.hpp>
 #include <bcid/mesh/io/read_surface.hpp>
 #include <bcid/registration/registration.hpp>

@@ -40,7 +40,10 @@ def main():
     parser.add_argument("--bcid", default=os.path.join(ROOT, "build", "bcid"))
     parser.add_argument("--data", default=os.environ.get("BCID_DATA_DIR", os.path.join(ROOT, "..", "shared", "data")))
     parser.add_argument("--out", default=os.path.join(ROOT, "out", "organ_table"))
+    parser.add_argument("--config", help="registration JSON passed to every `bcid register` (for example "
+                                         "{\"identification\": \"regularised\"}); its table goes to its own block")
     args = parser.parse_args()
+    config = [os.path.abspath(args.config)] if args.config else []
     lines = [
         "| case | nodes / tetrahedra | max sag | converged | median / mean von Mises error | "
         "localisation P / R | resultant error | mean / max control distance | "
@@ -70,7 +73,7 @@ def main():
             if r.returncode != 0:
                 sys.exit(f"{name}: subdividing the target failed:\n{r.stderr}")
             target = fine
-        rc, t_reg, err = run([args.bcid, "register", "--source", mesh, "--source-length-unit", "cm",
+        rc, t_reg, err = run([args.bcid, "register", *config, "--source", mesh, "--source-length-unit", "cm",
                               "--target", target,
                               "--young-modulus", str(young), "--poisson-ratio", "0.45",
                               "--density", "1000", "--gravity", *map(str, gravity),
@@ -93,7 +96,11 @@ def main():
             f"{t['potential_energy_J']:.4g} J | {t_direct:.2f} s / {t_reg:.2f} s |")
     table = "\n".join(lines)
     print(table)
-    write_block("organ table", "Real organ meshes (bench/organ_table.py)", table)
+    if args.config:
+        name = os.path.splitext(os.path.basename(args.config))[0]
+        write_block(f"organ table, {name}", f"Real organ meshes with {name} (bench/organ_table.py --config)", table)
+    else:
+        write_block("organ table", "Real organ meshes (bench/organ_table.py)", table)
 
 if __name__ == "__main__":
     main()

@@ -17,7 +17,7 @@ rm -rf "$out"
     --young-modulus 5000 --poisson-ratio 0.45 --density 1000 --gravity 0 -9.81 0 \
     --out "$out/registered"
 "$bcid" evaluate --truth "$out/truth/deformed.vtu" --registered "$out/registered/registered.vtu" \
-    --out "$out/evaluation"
+    --out "$out/evaluation" --report
 echo "== $out/registered/boundary_conditions.json (regions, abridged)"
 /usr/bin/python3 - "$out" <<'PY' || cat "$out/registered/boundary_conditions.json"
 import json, sys
@@ -30,3 +30,4 @@ print(f"resultant of all identified forces {[float(f'{f:.4g}') for f in b['resul
 PY
 echo "== $out/evaluation/summary.json"
 cat "$out/evaluation/summary.json"
+echo "== $out/evaluation/report.html: the registration and its evaluation, open it in a browser"

@@ -3,7 +3,11 @@ include(GoogleTest)
 
 add_executable(bcid_tests)
 target_link_libraries(bcid_tests PRIVATE bcid::bcid bcid::warnings GTest::gtest GTest::gtest_main TBB::tbb)
-target_include_directories(bcid_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(bcid_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated-dev)
+if(BCID_PRECOMPILED_HEADERS)
+    target_precompile_headers(bcid_tests PRIVATE <gtest/gtest.h> <Eigen/Core> <Eigen/Sparse>
+                              <fmt/format.h> <vector> <string> <random> <cmath>)
+endif()
 
 add_subdirectory(support)
 add_subdirectory(unit/core)
@@ -23,5 +27,8 @@ gtest_discover_tests(bcid_tests DISCOVERY_TIMEOUT 60
 
 # End-to-end checks of the command-line tool (exit codes, outputs, meshio as a client).
 if(BCID_BUILD_APP)
+    # The configuration readers of app/ (their limits) are unit-tested here too.
+    target_sources(bcid_tests PRIVATE unit/app/test_json_reader.cpp)
+    target_link_libraries(bcid_tests PRIVATE bcid_app_lib)
     add_subdirectory(cli)
 endif()

@@ -43,6 +43,7 @@ struct RegisterOptions {
     RegisterFlags flags;
     std::string out;
     bool quiet = false;
+    bool report = false;  ///< also report.html in the output folder
 };
 int run_register(const RegisterOptions& options);
 
@@ -59,7 +60,19 @@ struct EvaluateOptions {
     std::string data_length_unit = "m";  ///< unit of `data`
     double data_tolerance = 0.02;   ///< under the data: within this fraction of the size
     bool quiet = false;
+    bool report = false;            ///< also report.html (registration and evaluation) in `out`
 };
 int run_evaluate(const EvaluateOptions& options);
+/// The same, for the Python API: throws the error instead of printing it (the folder cleared).
+void evaluate_or_throw(const EvaluateOptions& options);
+
+/// Options of `bcid report DIR -o report.html`.
+struct ReportOptions {
+    std::string dir;                        ///< a registration's output folder
+    std::string output;                     ///< the HTML file
+    std::optional<std::string> evaluation;  ///< an evaluation's output folder (metrics.json)
+    bool quiet = false;
+};
+int run_report(const ReportOptions& options);
 
 }  // namespace bcid::app

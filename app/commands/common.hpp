@@ -2,9 +2,11 @@
 #pragma once
 
 #include <bcid/core/log.hpp>
+#include <bcid/fem/material.hpp>
 
 #include <nlohmann/json.hpp>
 
+#include <exception>
 #include <filesystem>
 #include <string>
 
@@ -17,19 +19,38 @@ enum ExitCode : int {
     kExitNotConverged = 2,  ///< a solve did not converge: summary.json says so, no result files
 };
 
-/// A Logger that prints progress to stderr through spdlog (silent when quiet).
+/// How progress goes to stderr: lines for people (elapsed time, level, message) or JSON lines
+/// for scripts (one object per message and per solver iteration; `--progress json`).
+enum class ProgressFormat { Text, Json };
+
+/// Sets the format of every stderr logger and error line made after it (main, from --progress).
+void set_progress_format(ProgressFormat format);
+
+/// A Logger that prints progress to stderr (silent when quiet): through spdlog as
+/// "[+1.234 s] info message", or as JSON lines.
 Logger make_stderr_logger(bool quiet);
 
 /// Prints an error line to stderr (always, even with --quiet).
 void print_error(const std::string& message);
 
-/// Creates the output directory (and parents); throws bcid::Error naming it on failure.
-void prepare_output_dir(const std::filesystem::path& dir);
+/// Prints the error that ended a command (a bcid::Error as it is, out of memory and any other
+/// exception said so) and returns kExitError.
+int exit_after_error(const std::exception& e);
 
-/// Writes `json` (indented) to `path` through a temporary file and a rename.
+/// Writes `json` (indented) to `path` atomically (a temporary beside it, flushed, renamed).
 void write_json(const std::filesystem::path& path, const nlohmann::json& json);
 
-/// Removes result files from an earlier run so that a failed run leaves none behind.
-void remove_stale(const std::filesystem::path& dir, std::initializer_list<const char*> names);
+/// The number of threads the library's parallel loops may use (TBB, set by --threads).
+int thread_count();
+
+/// Remembers the command line for run_json (main calls it once, before any command runs).
+void set_command_line(int argc, const char* const* argv);
+
+/// What every summary.json records of the run itself: bcid's version, the build's licence and
+/// back-ends, the command line, the working directory and the thread count.
+nlohmann::json run_json();
+
+/// The material as summary.json records it: law, young_modulus_Pa, poisson_ratio, density_kg_m3.
+nlohmann::json material_json(const fem::Material& material);
 
 }  // namespace bcid::app

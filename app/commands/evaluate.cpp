@@ -1,6 +1,8 @@
 // bcid evaluate: metrics and figures of a registration against the truth (docs/metrics.md).
 #include "commands/commands.hpp"
 #include "commands/common.hpp"
+#include "commands/output_folder.hpp"
+#include "commands/report.hpp"
 
 #include <bcid/config.hpp>
 #include <bcid/core/error.hpp>
@@ -207,164 +209,197 @@ void add_recovery_json(nlohmann::json& forces, const metrics::ForceRecovery& r,
 
 }  // namespace
 
+namespace {
+
+// The evaluation into `out`; throws on any error (the caller clears the folder).
+void evaluate_into(const EvaluateOptions& options, OutputFolder& out,
+                   std::chrono::steady_clock::time_point start) {
+    const Logger logger = make_stderr_logger(options.quiet);
+    const MeshWithArrays truth = mesh::io::read_arrays(options.truth);
+    const MeshWithArrays registered = mesh::io::read_arrays(options.registered);
+    check_same_nodes(truth, registered);
+    const MatX3& xt = truth.mesh.rest_positions;  // the files' points: deformed positions
+    const MatX3& xr = registered.mesh.rest_positions;
+    const VecX st = mesh::io::point_array(truth, "von_mises", 1).col(0);
+    const VecX sr = mesh::io::point_array(registered, "von_mises", 1).col(0);
+    const MatX3 ft = mesh::io::point_array(truth, "constraint_force", 3);
+    const MatX3 fr = mesh::io::point_array(registered, "constraint_force", 3);
+    const VecXi kinds = constraint_kinds(truth);
+    const std::optional<mesh::SurfaceMesh> data = read_data(options);
+    check_von_mises(truth, st, true);
+    check_von_mises(registered, sr, false);
+    const std::string pair = fmt::format("{} vs {}", options.registered, options.truth);
+
+    const auto vm = with_context(pair, [&] { return metrics::von_mises_error(st, sr); });
+    const auto disp = metrics::displacement_error(xt, xr);
+    const mesh::BoundarySurface boundary = with_context(
+        options.truth, [&] { return mesh::extract_boundary(truth.mesh.tets, xt.rows()); });
+    const mesh::SurfaceMesh surface_t = boundary.compact(xt);
+    const mesh::SurfaceMesh surface_r = boundary.compact(xr);
+    const auto dist =
+        with_context(pair, [&] { return metrics::surface_distance(surface_t, surface_r); });
+    metrics::ForceComparisonOptions fo;
+    fo.threshold_fraction = options.force_threshold;
+    fo.match_distance = options.match_distance;
+    fo.spread_radius = options.spread_radius;
+    const auto forces = with_context(
+        pair, [&] { return metrics::compare_forces(xt, boundary.faces, ft, xr, fr, fo); });
+    logger.info("von Mises error: median {:.3g} %, {} outliers; position error: mean {:.3g} m",
+                100 * vm.summary.median, vm.summary.outliers, disp.mean);
+    metrics::ForceRecoveryOptions ro;
+    ro.near_fraction = options.near_fraction;
+    ro.data_tolerance_fraction = options.data_tolerance;
+    const auto recovery = with_context(pair, [&] {
+        return metrics::force_recovery(xt, boundary.faces, ft, kinds, fr, ro, data);
+    });
+    logger.info(
+        "identified force near the truth: {:.3g} % within {:.3g} m; {} truth regions, worst "
+        "resultant error {:.3g} %; global balance error {:.3g} %",
+        100 * recovery.near.fraction, recovery.near_distance, recovery.regions.regions.size(),
+        100 * recovery.regions.worst_rel_error, 100 * recovery.global.rel_error);
+
+    out.begin();
+    // Box plot of the errors in percent.
+    std::vector<double> percent;
+    for (Index i = 0; i < vm.relative.size(); ++i)
+        if (!std::isnan(vm.relative[i])) percent.push_back(100.0 * vm.relative[i]);
+    metrics::BoxPlotLabels bl;
+    bl.title = "Nodal von Mises stress error of the registration";
+    bl.subtitle = fmt::format(
+        "e = |s_r - s_t| / s_t, s: nodal von Mises stress, registered (r) and truth (t); {} "
+        "nodes{}",
+        percent.size(),
+        vm.zero_truth_nodes
+            ? fmt::format(" ({} nodes with zero truth stress left out)", vm.zero_truth_nodes)
+            : "");
+    bl.y_label = "relative error e (%)";
+    bl.category = "nodes with s_t > 0";
+    bl.unit = "%";
+    metrics::write_text_file(out.path("boxplot.svg"), metrics::box_plot_svg(percent, bl));
+    // Forces on the truth surface, both fields at one scale.
+    const metrics::View view = metrics::choose_view(xt, ft, kViewAzimuthDeg, kViewElevationDeg);
+    metrics::ForceFigureInput fi;
+    fi.surface = surface_t;
+    fi.truth_points = rows_of(xt, forces.truth_significant);
+    fi.truth_forces = rows_of(ft, forces.truth_significant);
+    fi.identified_points = rows_of(xr, forces.identified_significant);
+    fi.identified_forces = rows_of(fr, forces.identified_significant);
+    fi.view = view;
+    fi.title = "Boundary forces: truth (red) and identified (green)";
+    fi.subtitle = fmt::format(
+        "nodal forces >= {:g} % of the largest of their field, arrows from the nodes; "
+        "seen at azimuth {:g} deg, elevation {:g} deg",
+        100 * fo.threshold_fraction, kViewAzimuthDeg, kViewElevationDeg);
+    metrics::write_text_file(out.path("forces.svg"), metrics::force_figure_svg(fi));
+    // von Mises stress of the registered surface, from above and below.
+    metrics::StressFigureInput si;
+    si.surface = surface_r;
+    si.stress.resize(boundary.nodes.size());
+    for (Index k = 0; k < boundary.nodes.size(); ++k) si.stress[k] = sr[boundary.nodes[k]];
+    si.panels = {
+        {view, "seen from above"},
+        {metrics::choose_view(xt, ft, kViewAzimuthDeg, -kViewElevationDeg), "seen from below"}};
+    si.title = "von Mises stress of the registered mesh";
+    si.subtitle =
+        fmt::format("{} (max {:.4g} Pa on the surface)",
+                    fs::path(options.registered).filename().string(), si.stress.maxCoeff());
+    metrics::write_png(out.path("von_mises.png"), metrics::stress_figure(si));
+
+    nlohmann::json j;
+    j["bcid_version"] = config::kVersion;
+    j["run"] = run_json();
+    j["truth"] = options.truth;
+    j["registered"] = options.registered;
+    j["nodes"] = xt.rows();
+    j["elements"] = truth.mesh.num_tets();
+    j["surface_vertices"] = boundary.nodes.size();
+    j["von_mises_rel_error"] = summary_json(vm);
+    j["displacement_error_m"] = {{"n", disp.distance.size()},
+                                 {"mean", disp.mean},
+                                 {"rms", disp.rms},
+                                 {"max", disp.max},
+                                 {"max_node", disp.max_node}};
+    j["surface_distance_m"] = {
+        {"mean", dist.mean},
+        {"max", dist.hausdorff},
+        {"truth_to_registered",
+         {{"mean", dist.truth_to_registered.mean}, {"max", dist.truth_to_registered.max}}},
+        {"registered_to_truth",
+         {{"mean", dist.registered_to_truth.mean}, {"max", dist.registered_to_truth.max}}}};
+    j["forces"] = forces_json(forces, fo);
+    add_recovery_json(j["forces"], recovery, options);
+    j["figures"] = {"boxplot.svg", "forces.svg", "von_mises.png"};
+    write_json(out.path("metrics.json"), j);
+    // The run's summary, as every command writes one: the headline figures of metrics.json.
+    nlohmann::json summary;
+    summary["bcid_version"] = config::kVersion;
+    summary["run"] = run_json();
+    summary["command"] = "evaluate";
+    summary["truth"] = options.truth;
+    summary["registered"] = options.registered;
+    summary["nodes"] = xt.rows();
+    summary["von_mises_rel_error_mean"] = vm.summary.mean;
+    summary["von_mises_rel_error_median"] = vm.summary.median;
+    summary["von_mises_rel_error_max"] = vm.summary.max;
+    summary["von_mises_outliers"] = vm.summary.outliers;
+    summary["displacement_error_max_m"] = disp.max;
+    summary["hausdorff_distance_m"] = dist.hausdorff;
+    summary["resultant_rel_error"] = j["forces"]["resultant_rel_error"];
+    summary["localisation_precision"] = j["forces"]["localisation"]["precision"];
+    summary["localisation_recall"] = j["forces"]["localisation"]["recall"];
+    summary["force_fraction_near_truth"] = j["forces"]["near_truth"]["force_fraction"];
+    summary["near_truth_distance_m"] = recovery.near_distance;
+    summary["truth_regions"] = recovery.regions.regions.size();
+    summary["region_balance_worst_rel_error"] = j["forces"]["truth_regions"]["worst_rel_error"];
+    summary["global_balance_rel_error"] = recovery.global.rel_error;
+    summary["truth_constraint_nodes"] = recovery.truth_nodes;
+    summary["truth_constraint_nodes_kept"] = recovery.kept_truth_nodes;
+    summary["outputs"] = {"metrics.json", "boxplot.svg", "forces.svg", "von_mises.png"};
+    summary["threads"] = thread_count();
+    summary["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (options.report) {
+        // The registration's folder is where registered.vtu lies.
+        fs::path registration = fs::path(options.registered).parent_path();
+        if (registration.empty()) registration = ".";
+        write_report(registration, out.path("report.html"), out.dir());
+        summary["outputs"].push_back("report.html");
+    }
+    write_json(out.path("summary.json"), summary);
+    logger.info("wrote {}/metrics.json, boxplot.svg, forces.svg, von_mises.png, {}summary.json", out.dir().string(),
+                options.report ? "report.html, " : "");
+}
+
+OutputFolder evaluation_folder(const EvaluateOptions& options) {
+    std::vector<std::string> files{"metrics.json", "boxplot.svg", "forces.svg", "von_mises.png", "summary.json"};
+    if (options.report) files.insert(files.end() - 1, "report.html");
+    OutputFolder out(options.out, files);
+    for (const auto& input : {options.truth, options.registered}) out.protect(input);
+    if (options.data) out.protect(*options.data);
+    return out;
+}
+
+}  // namespace
+
 int run_evaluate(const EvaluateOptions& options) {
-    const fs::path out = options.out;
     const auto start = std::chrono::steady_clock::now();
-    const std::vector<const char*> outputs{"metrics.json", "boxplot.svg", "forces.svg",
-                                           "von_mises.png", "summary.json"};
-    // A failed run leaves none of these, not even from an earlier run.
-    const auto remove_outputs = [&] {
-        for (const char* name : outputs) remove_stale(out, {name});
-    };
+    OutputFolder out = evaluation_folder(options);
     try {
-        remove_outputs();
-        const Logger logger = make_stderr_logger(options.quiet);
-        const MeshWithArrays truth = mesh::io::read_arrays(options.truth);
-        const MeshWithArrays registered = mesh::io::read_arrays(options.registered);
-        check_same_nodes(truth, registered);
-        const MatX3& xt = truth.mesh.rest_positions;  // the files' points: deformed positions
-        const MatX3& xr = registered.mesh.rest_positions;
-        const VecX st = mesh::io::point_array(truth, "von_mises", 1).col(0);
-        const VecX sr = mesh::io::point_array(registered, "von_mises", 1).col(0);
-        const MatX3 ft = mesh::io::point_array(truth, "constraint_force", 3);
-        const MatX3 fr = mesh::io::point_array(registered, "constraint_force", 3);
-        const VecXi kinds = constraint_kinds(truth);
-        const std::optional<mesh::SurfaceMesh> data = read_data(options);
-        check_von_mises(truth, st, true);
-        check_von_mises(registered, sr, false);
-        const std::string pair = fmt::format("{} vs {}", options.registered, options.truth);
-
-        const auto vm = with_context(pair, [&] { return metrics::von_mises_error(st, sr); });
-        const auto disp = metrics::displacement_error(xt, xr);
-        const mesh::BoundarySurface boundary = with_context(
-            options.truth, [&] { return mesh::extract_boundary(truth.mesh.tets, xt.rows()); });
-        const mesh::SurfaceMesh surface_t = boundary.compact(xt);
-        const mesh::SurfaceMesh surface_r = boundary.compact(xr);
-        const auto dist =
-            with_context(pair, [&] { return metrics::surface_distance(surface_t, surface_r); });
-        metrics::ForceComparisonOptions fo;
-        fo.threshold_fraction = options.force_threshold;
-        fo.match_distance = options.match_distance;
-        fo.spread_radius = options.spread_radius;
-        const auto forces = with_context(
-            pair, [&] { return metrics::compare_forces(xt, boundary.faces, ft, xr, fr, fo); });
-        logger.info("von Mises error: median {:.3g} %, {} outliers; position error: mean {:.3g} m",
-                    100 * vm.summary.median, vm.summary.outliers, disp.mean);
-        metrics::ForceRecoveryOptions ro;
-        ro.near_fraction = options.near_fraction;
-        ro.data_tolerance_fraction = options.data_tolerance;
-        const auto recovery = with_context(pair, [&] {
-            return metrics::force_recovery(xt, boundary.faces, ft, kinds, fr, ro, data);
-        });
-        logger.info(
-            "identified force near the truth: {:.3g} % within {:.3g} m; {} truth regions, worst "
-            "resultant error {:.3g} %; global balance error {:.3g} %",
-            100 * recovery.near.fraction, recovery.near_distance, recovery.regions.regions.size(),
-            100 * recovery.regions.worst_rel_error, 100 * recovery.global.rel_error);
-
-        prepare_output_dir(out);
-        // Box plot of the errors in percent.
-        std::vector<double> percent;
-        for (Index i = 0; i < vm.relative.size(); ++i)
-            if (!std::isnan(vm.relative[i])) percent.push_back(100.0 * vm.relative[i]);
-        metrics::BoxPlotLabels bl;
-        bl.title = "Nodal von Mises stress error of the registration";
-        bl.subtitle = fmt::format(
-            "e = |s_r - s_t| / s_t, s: nodal von Mises stress, registered (r) and truth (t); {} "
-            "nodes{}",
-            percent.size(),
-            vm.zero_truth_nodes
-                ? fmt::format(" ({} nodes with zero truth stress left out)", vm.zero_truth_nodes)
-                : "");
-        bl.y_label = "relative error e (%)";
-        bl.category = "nodes with s_t > 0";
-        bl.unit = "%";
-        metrics::write_text_file(out / "boxplot.svg", metrics::box_plot_svg(percent, bl));
-        // Forces on the truth surface, both fields at one scale.
-        const metrics::View view = metrics::choose_view(xt, ft, kViewAzimuthDeg, kViewElevationDeg);
-        metrics::ForceFigureInput fi;
-        fi.surface = surface_t;
-        fi.truth_points = rows_of(xt, forces.truth_significant);
-        fi.truth_forces = rows_of(ft, forces.truth_significant);
-        fi.identified_points = rows_of(xr, forces.identified_significant);
-        fi.identified_forces = rows_of(fr, forces.identified_significant);
-        fi.view = view;
-        fi.title = "Boundary forces: truth (red) and identified (green)";
-        fi.subtitle = fmt::format(
-            "nodal forces >= {:g} % of the largest of their field, arrows from the nodes; "
-            "seen at azimuth {:g} deg, elevation {:g} deg",
-            100 * fo.threshold_fraction, kViewAzimuthDeg, kViewElevationDeg);
-        metrics::write_text_file(out / "forces.svg", metrics::force_figure_svg(fi));
-        // von Mises stress of the registered surface, from above and below.
-        metrics::StressFigureInput si;
-        si.surface = surface_r;
-        si.stress.resize(boundary.nodes.size());
-        for (Index k = 0; k < boundary.nodes.size(); ++k) si.stress[k] = sr[boundary.nodes[k]];
-        si.panels = {
-            {view, "seen from above"},
-            {metrics::choose_view(xt, ft, kViewAzimuthDeg, -kViewElevationDeg), "seen from below"}};
-        si.title = "von Mises stress of the registered mesh";
-        si.subtitle =
-            fmt::format("{} (max {:.4g} Pa on the surface)",
-                        fs::path(options.registered).filename().string(), si.stress.maxCoeff());
-        metrics::write_png(out / "von_mises.png", metrics::stress_figure(si));
-
-        nlohmann::json j;
-        j["bcid_version"] = config::kVersion;
-        j["truth"] = options.truth;
-        j["registered"] = options.registered;
-        j["nodes"] = xt.rows();
-        j["elements"] = truth.mesh.num_tets();
-        j["surface_vertices"] = boundary.nodes.size();
-        j["von_mises_rel_error"] = summary_json(vm);
-        j["displacement_error_m"] = {{"n", disp.distance.size()},
-                                     {"mean", disp.mean},
-                                     {"rms", disp.rms},
-                                     {"max", disp.max},
-                                     {"max_node", disp.max_node}};
-        j["surface_distance_m"] = {
-            {"mean", dist.mean},
-            {"max", dist.hausdorff},
-            {"truth_to_registered",
-             {{"mean", dist.truth_to_registered.mean}, {"max", dist.truth_to_registered.max}}},
-            {"registered_to_truth",
-             {{"mean", dist.registered_to_truth.mean}, {"max", dist.registered_to_truth.max}}}};
-        j["forces"] = forces_json(forces, fo);
-        add_recovery_json(j["forces"], recovery, options);
-        j["figures"] = {"boxplot.svg", "forces.svg", "von_mises.png"};
-        write_json(out / "metrics.json", j);
-        // The run's summary, as every command writes one: the headline figures of metrics.json.
-        nlohmann::json summary;
-        summary["bcid_version"] = config::kVersion;
-        summary["command"] = "evaluate";
-        summary["truth"] = options.truth;
-        summary["registered"] = options.registered;
-        summary["nodes"] = xt.rows();
-        summary["von_mises_rel_error_mean"] = vm.summary.mean;
-        summary["von_mises_rel_error_median"] = vm.summary.median;
-        summary["von_mises_rel_error_max"] = vm.summary.max;
-        summary["von_mises_outliers"] = vm.summary.outliers;
-        summary["displacement_error_max_m"] = disp.max;
-        summary["hausdorff_distance_m"] = dist.hausdorff;
-        summary["resultant_rel_error"] = j["forces"]["resultant_rel_error"];
-        summary["localisation_precision"] = j["forces"]["localisation"]["precision"];
-        summary["localisation_recall"] = j["forces"]["localisation"]["recall"];
-        summary["force_fraction_near_truth"] = j["forces"]["near_truth"]["force_fraction"];
-        summary["near_truth_distance_m"] = recovery.near_distance;
-        summary["truth_regions"] = recovery.regions.regions.size();
-        summary["region_balance_worst_rel_error"] = j["forces"]["truth_regions"]["worst_rel_error"];
-        summary["global_balance_rel_error"] = recovery.global.rel_error;
-        summary["truth_constraint_nodes"] = recovery.truth_nodes;
-        summary["truth_constraint_nodes_kept"] = recovery.kept_truth_nodes;
-        summary["outputs"] = {"metrics.json", "boxplot.svg", "forces.svg", "von_mises.png"};
-        summary["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        write_json(out / "summary.json", summary);
-        logger.info("wrote {}/metrics.json, boxplot.svg, forces.svg, von_mises.png, summary.json", out.string());
+        evaluate_into(options, out, start);
         return kExitOk;
-    } catch (const Error& e) {
-        remove_outputs();
-        print_error(e.what());
-        return kExitError;
+    } catch (const std::exception& e) {
+        out.clear_after_failure();
+        return exit_after_error(e);
+    }
+}
+
+void evaluate_or_throw(const EvaluateOptions& options) {
+    const auto start = std::chrono::steady_clock::now();
+    OutputFolder out = evaluation_folder(options);
+    try {
+        evaluate_into(options, out, start);
+    } catch (...) {
+        out.clear_after_failure();
+        throw;
     }
 }
 

@@ -51,9 +51,8 @@ int run_info(const InfoOptions& options) {
                 q.inverted, q.degenerate);
         }
         return kExitOk;
-    } catch (const Error& e) {
-        print_error(e.what());
-        return kExitError;
+    } catch (const std::exception& e) {
+        return exit_after_error(e);
     }
 }
 

@@ -23,9 +23,8 @@ int run_mesh_beam(const BeamOptions& options) {
         std::cerr << "wrote " << options.output << ": " << m.num_nodes() << " nodes, " << m.num_tets()
                   << " tetrahedra\n";
         return kExitOk;
-    } catch (const Error& e) {
-        print_error(e.what());
-        return kExitError;
+    } catch (const std::exception& e) {
+        return exit_after_error(e);
     }
 }
 

@@ -1,6 +1,9 @@
 // bcid register: constraint-based registration and identification of boundary conditions.
 #include "commands/commands.hpp"
 #include "commands/common.hpp"
+#include "commands/output_folder.hpp"
+#include "commands/outputs.hpp"
+#include "commands/report.hpp"
 #include "config/parse_registration.hpp"
 
 #include <bcid/config.hpp>
@@ -54,13 +57,63 @@ nlohmann::json alignment_json(const registration::AlignmentResult& a, const regi
             {"warning", a.far || !a.converged}};
 }
 
+// The scene files' names of the tangents (parse_static_options).
+const char* tangent_name(fem::Tangent t) {
+    switch (t) {
+        case fem::Tangent::Consistent: return "consistent";
+        case fem::Tangent::RotatedLinear: return "rkr";
+        case fem::Tangent::Projected: return "projected";
+    }
+    return "?";
+}
+
+// Every option of the registration as it ran (the config's and the flags' values with the
+// defaults filled in), so that a summary says how its result was made.
+nlohmann::json options_json(const registration::RegistrationOptions& o) {
+    const auto& s = o.solver;
+    return {{"method", o.method == registration::RegistrationMethod::Penalty ? "penalty" : "constraint"},
+            {"identification", o.identification == registration::Identification::Regularised ? "regularised" : "exact"},
+            {"noise_level_m", o.noise_level >= 0.0 ? nlohmann::json(o.noise_level) : nlohmann::json("estimated")},
+            {"penalty_stiffness_N_per_m", o.penalty_stiffness},
+            {"constraint", o.constraint == registration::ConstraintMode::Bilateral ? "bilateral" : "unilateral"},
+            {"surface", o.surface == geometry::SurfaceKind::Pn ? "pn" : "flat"},
+            {"sharp_features", {{"rule", registration::to_string(o.sharp.rule)}, {"angle_deg", o.sharp.angle_deg}}},
+            {"control_stride", o.control_stride},
+            {"compliance_m_per_N", o.compliance},
+            {"align", o.align},
+            {"tied_poses_by_energy", o.tied_poses_by_energy},
+            {"normal_compatibility_deg", o.normal_compatibility_deg},
+            {"adapt_to_dense_targets", o.adapt_to_dense_targets},
+            {"max_correction_m", o.max_correction},
+            {"fill_uncovered_nodes", o.fill_uncovered_nodes},
+            {"rigid_start", o.rigid_start},
+            {"stiffness_decades", o.stiffness_decades},
+            {"line_search", o.line_search},
+            {"normal_neighbours", o.normal_neighbours},
+            {"regions", {{"relative_threshold", o.regions.relative_threshold},
+                         {"absolute_threshold_pa", o.regions.absolute_threshold},
+                         {"kind_fraction", o.regions.kind_fraction}}},
+            {"solver", {{"max_iterations", s.max_iterations},
+                        {"relative_tolerance", s.relative_tolerance},
+                        {"violation_tolerance_m", s.violation_tolerance},
+                        {"tangent", tangent_name(s.tangent)},
+                        {"fallback_tangent", tangent_name(s.fallback_tangent)},
+                        {"linear_solver", linalg::to_string(s.backend)}}}};
+}
+
 nlohmann::json summary_json(const ParsedRegistration& p, const registration::RegistrationResult& r,
                             double wall) {
     const auto& s = r.solve;
     nlohmann::json j;
     j["bcid_version"] = config::kVersion;
+    j["run"] = run_json();
+    j["threads"] = thread_count();
     j["source"] = p.source_path.string();
     j["target"] = p.target_path.string();
+    j["source_length_unit"] = p.source_length_unit;
+    j["target_length_unit"] = p.target_length_unit;
+    j["material"] = material_json(p.problem.material);
+    j["gravity_m_s2"] = vec_json(p.problem.gravity);
     j["method"] = p.options.method == registration::RegistrationMethod::Penalty ? "penalty" : "constraint";
     if (p.options.method == registration::RegistrationMethod::Penalty) j["penalty_stiffness_N_per_m"] = r.penalty_stiffness;
     j["constraint"] = p.options.constraint == registration::ConstraintMode::Bilateral ? "bilateral" : "unilateral";
@@ -107,7 +160,30 @@ nlohmann::json summary_json(const ParsedRegistration& p, const registration::Reg
     j["strain_energy_J"] = r.strain_energy;
     j["potential_energy_J"] = r.potential_energy;
     j["regions"] = r.regions.size();
-    if (r.alignment) j["alignment"] = alignment_json(*r.alignment, p.options.alignment);
+    j["identification"] = p.options.identification == registration::Identification::Regularised ? "regularised" : "exact";
+    if (r.regularised) {
+        const auto& g = *r.regularised;
+        j["regularised"] = {{"noise_level_m", g.noise_level}, {"noise_level_given", p.options.noise_level >= 0.0},
+                            {"alpha_m", g.alpha}, {"rms_distance_m", g.rms_distance}, {"passes", g.passes},
+                            {"discrepancy_met", g.met}};
+    }
+    if (r.alignment) {
+        j["alignment"] = alignment_json(*r.alignment, p.options.alignment);
+        if (!r.tied_poses.empty()) {
+            nlohmann::json poses = nlohmann::json::array();
+            for (const auto& t : r.tied_poses)
+                poses.push_back({{"angle_deg", t.angle_deg}, {"rms_m", t.rms}, {"converged", t.converged},
+                                 {"potential_energy_J", t.potential_energy}});
+            j["alignment"]["tied_pose_registrations"] = poses;
+            j["alignment"]["chosen_tied_pose"] = r.chosen_pose;
+        }
+    }
+    j["options"] = options_json(p.options);
+    nlohmann::json history = nlohmann::json::array();  // the exact rows' Newton solve
+    for (const auto& h : s.history)
+        history.push_back({{"iteration", h.iteration}, {"residual_N", h.residual},
+                           {"violation_m", h.violation}, {"step_m", h.step}});
+    j["history"] = history;
     j["wall_time_s"] = wall;
     return j;
 }
@@ -116,15 +192,49 @@ nlohmann::json summary_json(const ParsedRegistration& p, const registration::Reg
 
 int run_register(const RegisterOptions& options) {
     const auto start = std::chrono::steady_clock::now();
-    const std::filesystem::path out = options.out;
+    std::vector<std::string> files{"registered.vtu", "control_points.vtp", "boundary_conditions.json", "summary.json"};
+    if (options.report) files.insert(files.end() - 1, "report.html");
+    OutputFolder out(options.out, files);
+    for (const auto& input : {options.flags.config, options.flags.source, options.flags.target})
+        if (!input.empty()) out.protect(input);
     try {
         const ParsedRegistration parsed = parse_registration(options.flags);
+        out.protect(parsed.source_path);
+        out.protect(parsed.target_path);
         const Logger logger = make_stderr_logger(options.quiet);
         for (const auto& note : parsed.notes) logger.warn("{}", note);
-        prepare_output_dir(out);
-        remove_stale(out, {"registered.vtu", "control_points.vtp", "boundary_conditions.json", "summary.json"});
+        out.begin();
         const registration::RegistrationResult r =
             registration::register_mesh(parsed.problem, parsed.options, logger);
+        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        write_registration_outputs(out, parsed, r, wall);
+        if (r.solve.converged && options.report) write_report(out.dir(), out.path("report.html"));
+        if (!r.solve.converged) {
+            print_error(fmt::format("registration did not converge: {}", r.solve.message));
+            return kExitNotConverged;
+        }
+        logger.info("wrote {}/registered.vtu, control_points.vtp, boundary_conditions.json, summary.json ({:.3f} s)",
+                    out.dir().string(), wall);
+        return kExitOk;
+    } catch (const std::exception& e) {
+        out.clear_after_failure();
+        return exit_after_error(e);
+    }
+}
+
+nlohmann::json registration_summary(const ParsedRegistration& parsed,
+                                    const registration::RegistrationResult& r, double wall_time_s) {
+    return summary_json(parsed, r, wall_time_s);
+}
+
+nlohmann::json boundary_conditions_json(const registration::RegistrationResult& r,
+                                        const registration::RegistrationOptions& options) {
+    return regions_json(r, options);
+}
+
+nlohmann::json write_registration_outputs(const OutputFolder& out, const ParsedRegistration& parsed,
+                                          const registration::RegistrationResult& r, double wall) {
+    {
         if (r.solve.converged) {
             mesh::io::MeshArrays a;
             a.point_arrays.push_back({"displacement", MatX(r.displacement), false});
@@ -132,7 +242,7 @@ int run_register(const RegisterOptions& options) {
             a.point_arrays.push_back({"constraint_force", MatX(r.forces.force), false});
             a.point_arrays.push_back({"force_density", MatX(r.forces.force_density), false});
             a.cell_arrays.push_back({"von_mises", MatX(r.von_mises.element), false});
-            mesh::io::write_mesh(out / "registered.vtu", r.solve.positions, parsed.problem.source.tets, a);
+            mesh::io::write_mesh(out.path("registered.vtu"), r.solve.positions, parsed.problem.source.tets, a);
             const Index nc = r.control_points.positions.rows();
             MatX normals(nc, 3);
             VecX rows(nc);
@@ -141,26 +251,21 @@ int run_register(const RegisterOptions& options) {
                 const auto& d = r.control_points.directions[static_cast<size_t>(i)];
                 rows[i] = d.empty() ? 1.0 : static_cast<double>(d.size());
             }
-            mesh::io::write_point_cloud(out / "control_points.vtp", r.control_points.positions,
+            mesh::io::write_point_cloud(out.path("control_points.vtp"), r.control_points.positions,
                                         {{"lambda", MatX(r.point_lambda), false},
                                          {"normal", normals, false},
                                          {"force", MatX(r.point_force), false},
                                          {"distance", MatX(r.point_distance), false},
                                          {"rows", MatX(rows), true}});
-            write_json(out / "boundary_conditions.json", regions_json(r, parsed.options));
+            write_json(out.path("boundary_conditions.json"), regions_json(r, parsed.options));
         }
-        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        write_json(out / "summary.json", summary_json(parsed, r, wall));
-        if (!r.solve.converged) {
-            print_error(fmt::format("registration did not converge: {}", r.solve.message));
-            return kExitNotConverged;
-        }
-        logger.info("wrote {}/registered.vtu, control_points.vtp, boundary_conditions.json, summary.json ({:.3f} s)",
-                    out.string(), wall);
-        return kExitOk;
-    } catch (const Error& e) {
-        print_error(e.what());
-        return kExitError;
+        nlohmann::json summary = summary_json(parsed, r, wall);
+        summary["outputs"] = r.solve.converged
+                                 ? std::vector<std::string>{"registered.vtu", "control_points.vtp",
+                                                            "boundary_conditions.json"}
+                                 : std::vector<std::string>{};
+        write_json(out.path("summary.json"), summary);
+        return summary;
     }
 }
 

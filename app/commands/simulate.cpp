@@ -1,6 +1,8 @@
 // bcid simulate: the direct simulation of a scene to static equilibrium, with its outputs.
 #include "commands/commands.hpp"
 #include "commands/common.hpp"
+#include "commands/output_folder.hpp"
+#include "commands/outputs.hpp"
 #include "config/parse_scene.hpp"
 
 #include <bcid/config.hpp>
@@ -25,10 +27,12 @@ nlohmann::json summary_json(const ParsedScene& parsed, const simulation::Simulat
     const auto& s = r.solve;
     nlohmann::json j;
     j["bcid_version"] = config::kVersion;
+    j["run"] = run_json();
     j["scene"] = parsed.scene_path.string();
     j["mesh"] = parsed.mesh_path.string();
     j["nodes"] = parsed.scene.mesh.num_nodes();
     j["elements"] = parsed.scene.mesh.num_tets();
+    j["material"] = material_json(parsed.scene.material);
     j["converged"] = s.converged;
     if (!s.converged) j["message"] = s.message;
     j["iterations"] = r.total_iterations;
@@ -79,6 +83,7 @@ nlohmann::json summary_json(const ParsedScene& parsed, const simulation::Simulat
     j["max_von_mises_Pa"] = r.von_mises.nodal.maxCoeff();
     j["strain_energy_J"] = r.strain_energy;
     j["potential_energy_J"] = r.potential_energy;
+    j["threads"] = thread_count();
     j["wall_time_s"] = wall_time_s;
     nlohmann::json history = nlohmann::json::array();
     for (const auto& h : s.history)
@@ -103,39 +108,56 @@ mesh::io::MeshArrays result_arrays(const simulation::SimulationResult& r) {
 
 }  // namespace
 
+nlohmann::json simulation_summary(const ParsedScene& parsed, const simulation::SimulationResult& r,
+                                  double wall_time_s) {
+    return summary_json(parsed, r, wall_time_s);
+}
+
+nlohmann::json write_simulation_outputs(const OutputFolder& out, const ParsedScene& parsed,
+                                        const simulation::SimulationResult& r, double wall_time_s) {
+    std::vector<std::string> written;
+    if (r.solve.converged) {
+        const std::string name = parsed.mesh_path.empty() ? parsed.scene.mesh_source : parsed.mesh_path.string();
+        const mesh::BoundarySurface boundary =
+            mesh::extract_closed_boundary(r.solve.positions, parsed.scene.mesh.tets, name);
+        mesh::io::write_mesh(out.path("deformed.vtu"), r.solve.positions, parsed.scene.mesh.tets,
+                             result_arrays(r));
+        const mesh::SurfaceMesh surface = boundary.compact(r.solve.positions);
+        mesh::io::write_surface(out.path("surface.stl"), surface);
+        mesh::io::write_surface(out.path("surface.vtp"), surface);
+        written = {"deformed.vtu", "surface.stl", "surface.vtp"};
+    }
+    nlohmann::json summary = summary_json(parsed, r, wall_time_s);
+    summary["outputs"] = written;
+    write_json(out.path("summary.json"), summary);
+    return summary;
+}
+
 int run_simulate(const SimulateOptions& options) {
     const auto start = std::chrono::steady_clock::now();
-    const std::filesystem::path out = options.out;
+    OutputFolder out(options.out, {"deformed.vtu", "surface.stl", "surface.vtp", "summary.json"});
+    out.protect(options.scene);
     try {
         std::optional<LengthUnit> unit;
         if (options.length_unit) unit = parse_length_unit(*options.length_unit);
         const ParsedScene parsed = parse_scene(options.scene, unit);
+        out.protect(parsed.mesh_path);
         const Logger logger = make_stderr_logger(options.quiet);
-        prepare_output_dir(out);
-        remove_stale(out, {"deformed.vtu", "surface.stl", "surface.vtp", "summary.json"});
+        out.begin();
         const simulation::SimulationResult r = simulation::run_simulation(parsed.scene, logger);
-        if (r.solve.converged) {
-            const mesh::BoundarySurface boundary = mesh::extract_closed_boundary(
-                r.solve.positions, parsed.scene.mesh.tets, parsed.mesh_path.string());
-            mesh::io::write_mesh(out / "deformed.vtu", r.solve.positions, parsed.scene.mesh.tets,
-                                 result_arrays(r));
-            const mesh::SurfaceMesh surface = boundary.compact(r.solve.positions);
-            mesh::io::write_surface(out / "surface.stl", surface);
-            mesh::io::write_surface(out / "surface.vtp", surface);
-        }
         const double wall =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        write_json(out / "summary.json", summary_json(parsed, r, wall));
+        write_simulation_outputs(out, parsed, r, wall);
         if (!r.solve.converged) {
             print_error(fmt::format("{}: {}", options.scene, r.solve.message));
             return kExitNotConverged;
         }
         logger.info("wrote {}/deformed.vtu, surface.stl, surface.vtp, summary.json ({:.3f} s)",
-                    out.string(), wall);
+                    out.dir().string(), wall);
         return kExitOk;
-    } catch (const Error& e) {
-        print_error(e.what());
-        return kExitError;
+    } catch (const std::exception& e) {
+        out.clear_after_failure();
+        return exit_after_error(e);
     }
 }
 

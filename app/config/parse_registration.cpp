@@ -8,9 +8,25 @@
 #include <bcid/mesh/io/read_mesh.hpp>
 #include <bcid/mesh/io/read_target.hpp>
 
+#include <bcid/core/units.hpp>
+
+#include <cmath>
+
 namespace bcid::app {
 
 namespace {
+
+registration::Identification parse_identification(const std::string& name, const std::string& where) {
+    if (name == "exact") return registration::Identification::Exact;
+    if (name == "regularised") return registration::Identification::Regularised;
+    fail("{}: identification must be 'exact' or 'regularised', got '{}'", where, name);
+}
+
+double checked_noise_level(double sigma, const std::string& where) {
+    if (!(sigma >= 0.0) || !std::isfinite(sigma)) fail("{}: noise_level must be non-negative (m), got {}", where, sigma);
+    return sigma;
+}
+
 
 registration::RegistrationMethod parse_method(const std::string& s) {
     if (s == "constraint") return registration::RegistrationMethod::Constraint;
@@ -31,19 +47,29 @@ geometry::SurfaceKind parse_surface(const std::string& s) {
 }  // namespace
 
 ParsedRegistration parse_registration(const RegisterFlags& flags) {
+    if (flags.config.empty()) return parse_registration_json(nullptr, "register", ".", flags);
+    const std::filesystem::path path = flags.config;
+    const nlohmann::json json = read_json_file(path.string());
+    return parse_registration_json(&json, path.string(), path.parent_path(), flags);
+}
+
+ParsedRegistration parse_registration_json(const nlohmann::json* config, const std::string& name,
+                                           const std::filesystem::path& base_dir,
+                                           const RegisterFlags& flags, const GivenInputs& given) {
     ParsedRegistration out;
     auto& problem = out.problem;
     auto& o = out.options;
     std::string source = flags.source, target = flags.target;
     std::string source_unit = "m", target_unit = "m";
     bool have_material = false;
-    if (!flags.config.empty()) {
-        const std::filesystem::path path = flags.config;
-        const nlohmann::json json = read_json_file(path.string());
-        const JsonReader r(json, path.string());
+    if (config != nullptr) {
+        const nlohmann::json& json = *config;
+        // `path` names the config in messages (a file, or the Python API's dict).
+        const std::filesystem::path path = name;
+        const JsonReader r(json, name);
         const auto resolve = [&](const std::string& file) {
             const std::filesystem::path p = file;
-            return (p.is_absolute() ? p : path.parent_path() / p).string();
+            return (p.is_absolute() ? p : base_dir / p).string();
         };
         if (r.has("source")) source = resolve(r.string("source"));
         if (r.has("target")) target = resolve(r.string("target"));
@@ -55,11 +81,14 @@ ParsedRegistration parse_registration(const RegisterFlags& flags) {
             problem.material.young_modulus = m.number("young_modulus");
             problem.material.poisson_ratio = m.number("poisson_ratio");
             problem.material.density = m.number("density");
+            problem.material.law = fem::parse_material_law(m.string("law", "corotational"), path.string() + ": material");
             m.reject_unknown_keys();
             have_material = true;
         }
         problem.gravity = r.vec3("gravity", Vec3::Zero());
         o.method = parse_method(r.string("method", "constraint"));
+        o.identification = parse_identification(r.string("identification", "exact"), path.string());
+        if (r.has("noise_level")) o.noise_level = checked_noise_level(r.number("noise_level"), path.string());
         o.penalty_stiffness = r.number("penalty_stiffness", o.penalty_stiffness);
         o.constraint = parse_mode(r.string("constraint", "bilateral"));
         o.surface = parse_surface(r.string("surface", "pn"));
@@ -70,6 +99,7 @@ ParsedRegistration parse_registration(const RegisterFlags& flags) {
             o.alignment.max_iterations = a.integer("max_iterations", o.alignment.max_iterations);
             o.alignment.warn_rms_fraction = a.number("warn_rms_fraction", o.alignment.warn_rms_fraction);
             o.alignment.keep_fraction = a.number("keep_fraction", o.alignment.keep_fraction);
+            o.tied_poses_by_energy = a.boolean("tied_poses_by_energy", o.tied_poses_by_energy);
             a.reject_unknown_keys();
         }
         o.max_correction = r.number("max_correction", o.max_correction);
@@ -115,6 +145,9 @@ ParsedRegistration parse_registration(const RegisterFlags& flags) {
     if (flags.young_modulus) problem.material.young_modulus = *flags.young_modulus;
     if (flags.poisson_ratio) problem.material.poisson_ratio = *flags.poisson_ratio;
     if (flags.density) problem.material.density = *flags.density;
+    if (flags.law) problem.material.law = fem::parse_material_law(*flags.law, "--law");
+    if (flags.identification) o.identification = parse_identification(*flags.identification, "--identification");
+    if (flags.noise_level) o.noise_level = checked_noise_level(*flags.noise_level, "--noise-level");
     have_material = have_material || (flags.young_modulus && flags.poisson_ratio && flags.density);
     if (flags.gravity) {
         if (flags.gravity->size() != 3) fail("--gravity takes three numbers");
@@ -131,12 +164,16 @@ ParsedRegistration parse_registration(const RegisterFlags& flags) {
     if (flags.max_iterations) o.solver.max_iterations = *flags.max_iterations;
     if (flags.align) o.align = true;
 
-    if (source.empty()) fail("register: no source mesh (config 'source' or --source)");
-    if (target.empty()) fail("register: no target surface (config 'target' or --target)");
+    if (given.source != nullptr && !source.empty())
+        fail("{}: a source mesh was given and 'source' names a file too: give one of them", name);
+    if (given.target != nullptr && !target.empty())
+        fail("{}: a target was given and 'target' names a file too: give one of them", name);
+    if (source.empty() && given.source == nullptr) fail("register: no source mesh (config 'source' or --source)");
+    if (target.empty() && given.target == nullptr) fail("register: no target surface (config 'target' or --target)");
     if (!have_material)
         fail("register: the material is needed (config 'material' or --young-modulus, "
              "--poisson-ratio and --density)");
-    fem::check_material(problem.material, flags.config.empty() ? "register" : flags.config);
+    fem::check_material(problem.material, config != nullptr ? name : std::string("register"));
     if (o.control_stride < 1) fail("register: control point stride must be at least 1");
     if (o.compliance < 0.0) fail("register: compliance must be non-negative");
     if (o.alignment.max_iterations < 1) fail("register: alignment.max_iterations must be at least 1");
@@ -144,14 +181,33 @@ ParsedRegistration parse_registration(const RegisterFlags& flags) {
         fail("register: alignment.warn_rms_fraction must be positive, got {}", o.alignment.warn_rms_fraction);
     if (!(o.alignment.keep_fraction > 0.0 && o.alignment.keep_fraction <= 1.0))
         fail("register: alignment.keep_fraction must be in (0, 1], got {}", o.alignment.keep_fraction);
-    out.source_path = source;
-    out.target_path = target;
-    problem.source = mesh::io::read_mesh(source, parse_length_unit(source_unit));
-    problem.source_name = source;
-    const mesh::io::TargetInput input = mesh::io::read_target(target, parse_length_unit(target_unit));
+    out.source_length_unit = source_unit;
+    out.target_length_unit = target_unit;
+    out.source_path = given.source != nullptr ? std::string(given.source_name) : source;
+    out.target_path = given.target != nullptr ? std::string(given.target_name) : target;
+    if (given.source != nullptr) {
+        problem.source = *given.source;  // in source_length_unit, as a file's would be
+        problem.source.rest_positions *= metres_per(parse_length_unit(source_unit));
+        mesh::check_for_simulation(problem.source, given.source_name);
+        problem.source_name = given.source_name;
+    } else {
+        problem.source = mesh::io::read_mesh(source, parse_length_unit(source_unit));
+        problem.source_name = source;
+    }
+    mesh::io::TargetInput input;
+    if (given.target != nullptr) {
+        input = *given.target;
+        const double unit = metres_per(parse_length_unit(target_unit));
+        input.positions *= unit;
+        if (!input.positions.allFinite())
+            fail("{}: the target has a non-finite coordinate", given.target_name);
+        problem.target_name = given.target_name;
+    } else {
+        input = mesh::io::read_target(target, parse_length_unit(target_unit));
+        problem.target_name = target;
+    }
     problem.target = mesh::SurfaceMesh{input.positions, input.faces};
     problem.target_normals = input.normals;
-    problem.target_name = target;
     if (input.zero_normals > 0)
         out.notes.push_back(fmt::format("{}: {} zero normals in the file: its normals are ignored and estimated",
                                         target, input.zero_normals));

@@ -197,21 +197,34 @@ simulation::RigidBox parse_rigid_body(const nlohmann::json& j, const std::string
 ParsedScene parse_scene(const std::filesystem::path& scene_path,
                         const std::optional<LengthUnit>& unit_override) {
     const nlohmann::json json = read_json_file(scene_path.string());
-    const std::string name = scene_path.string();
+    ParsedScene out = parse_scene_json(json, scene_path.string(), scene_path.parent_path(), unit_override);
+    out.scene_path = scene_path;
+    return out;
+}
+
+ParsedScene parse_scene_json(const nlohmann::json& json, const std::string& name,
+                             const std::filesystem::path& base_dir,
+                             const std::optional<LengthUnit>& unit_override,
+                             const mesh::TetMesh* given_mesh) {
     const JsonReader r(json, name);
     ParsedScene out;
-    out.scene_path = scene_path;
+    out.scene_path = name;
     out.length_unit = parse_length_unit(r.string("length_unit", "m"));
     if (unit_override) out.length_unit = *unit_override;
     const double unit = metres_per(out.length_unit);
-    const std::filesystem::path mesh = r.string("mesh");
-    out.mesh_path = mesh.is_absolute() ? mesh : scene_path.parent_path() / mesh;
+    if (given_mesh != nullptr && r.has("mesh"))
+        fail("{}: 'mesh' names a file but a mesh was given too: give one of them", name);
+    if (given_mesh == nullptr) {
+        const std::filesystem::path mesh = r.string("mesh");
+        out.mesh_path = mesh.is_absolute() ? mesh : base_dir / mesh;
+    }
 
     simulation::SimulationScene& s = out.scene;
     const JsonReader material = r.object("material");
     s.material.young_modulus = material.number("young_modulus");
     s.material.poisson_ratio = material.number("poisson_ratio");
     s.material.density = material.number("density");
+    s.material.law = fem::parse_material_law(material.string("law", "corotational"), name + ": material");
     material.reject_unknown_keys();
     fem::check_material(s.material, name + ": material");
     s.gravity = r.vec3("gravity", Vec3::Zero());
@@ -254,8 +267,15 @@ ParsedScene parse_scene(const std::filesystem::path& scene_path,
     if (r.has("solver")) parse_static_options(r.object("solver"), s.solver);
     r.reject_unknown_keys();
 
-    s.mesh = mesh::io::read_mesh(out.mesh_path, out.length_unit);
-    s.mesh_source = out.mesh_path.string();
+    if (given_mesh != nullptr) {
+        s.mesh = *given_mesh;
+        s.mesh.rest_positions *= unit;  // in the scene's length unit, as a file's would be
+        s.mesh_source = name + ": the given mesh";
+        mesh::check_for_simulation(s.mesh, s.mesh_source);
+    } else {
+        s.mesh = mesh::io::read_mesh(out.mesh_path, out.length_unit);
+        s.mesh_source = out.mesh_path.string();
+    }
     return out;
 }
 

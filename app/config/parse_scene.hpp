@@ -27,6 +27,14 @@ struct ParsedScene {
 ParsedScene parse_scene(const std::filesystem::path& scene_path,
                         const std::optional<LengthUnit>& unit_override = std::nullopt);
 
+/// The same from a JSON object already read (the Python API's dict): `name` names it in errors,
+/// relative paths resolve against `base_dir`; `mesh`, when given, is the scene's mesh in its
+/// length_unit (the "mesh" key must then be absent), checked as a file's would be.
+ParsedScene parse_scene_json(const nlohmann::json& json, const std::string& name,
+                             const std::filesystem::path& base_dir,
+                             const std::optional<LengthUnit>& unit_override = std::nullopt,
+                             const mesh::TetMesh* mesh = nullptr);
+
 /// Parses the "solver" object shared by scene and registration configs.
 void parse_static_options(const JsonReader& reader, solver::StaticOptions& options);
 

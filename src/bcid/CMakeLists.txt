@@ -11,8 +11,12 @@ target_include_directories(bcid PUBLIC
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(bcid
     PUBLIC Eigen3::Eigen fmt::fmt
-    PRIVATE $<BUILD_INTERFACE:bcid::warnings> TBB::tbb ${VTK_LIBRARIES}
+    PRIVATE $<BUILD_INTERFACE:bcid::warnings> TBB::tbb ${VTK_LIBRARIES} ZLIB::ZLIB
             $<BUILD_INTERFACE:nanoflann::nanoflann>)  # header-only: nothing to export
+if(BCID_PRECOMPILED_HEADERS)
+    target_precompile_headers(bcid PRIVATE <Eigen/Core> <Eigen/Sparse> <fmt/format.h> <vector>
+                              <string> <algorithm>)
+endif()
 if(BCID_WITH_CHOLMOD)
     target_include_directories(bcid PRIVATE ${CHOLMOD_INCLUDE_DIR})
     target_link_libraries(bcid PRIVATE ${CHOLMOD_LIBRARY} LAPACK::LAPACK)

@@ -119,6 +119,28 @@ class Simulate(unittest.TestCase):
             self.assertEqual(len(surf.points), 632)
             self.assertLess(surf.points[:, 1].min(), -0.004)  # it sags, in metres
 
+    def test_material_laws(self):
+        # Each law runs the paper's scenario 1 and is recorded; they sag alike but not the same.
+        example = json.load(open(os.path.join(ARGS.source, "examples", "beam-fixed-both-ends.json")))
+        example["mesh"] = os.path.join(ARGS.source, "examples", example["mesh"])
+        sags = {}
+        with tempfile.TemporaryDirectory() as d:
+            for law in ("corotational", "stvk", "neo_hookean"):
+                path = os.path.join(d, f"{law}.json")
+                with open(path, "w") as f:
+                    json.dump({**example, "material": {**example["material"], "law": law}}, f)
+                out = os.path.join(d, law)
+                r = run("simulate", path, "--out", out, "-q")
+                self.assertEqual(r.returncode, 0, r.stderr)
+                s = json.load(open(os.path.join(out, "summary.json")))
+                self.assertEqual(s["material"]["law"], law)
+                self.assertEqual(s["material"]["young_modulus_Pa"], example["material"]["young_modulus"])
+                import meshio
+                sags[law] = meshio.read(os.path.join(out, "deformed.vtu")).point_data["displacement"][:, 1].min()
+        for law in ("stvk", "neo_hookean"):
+            self.assertLess(abs(sags[law] / sags["corotational"] - 1), 0.1)
+            self.assertGreater(abs(sags[law] / sags["corotational"] - 1), 1e-6)
+
     def test_scenario_two(self):
         with tempfile.TemporaryDirectory() as d:
             r = run("simulate", os.path.join(ARGS.source, "examples", "beam-on-plane-with-cube.json"), "--out", d)
@@ -522,6 +544,11 @@ class BadInput(unittest.TestCase):
         s = scene(self.good_mesh())
         s["material"]["poisson_ratio"] = 0.5
         self.expect_failure(s, "scene.json", "poisson_ratio")
+
+    def test_unknown_material_law(self):
+        s = scene(self.good_mesh())
+        s["material"]["law"] = "mooney_rivlin"
+        self.expect_failure(s, "scene.json", "law", "mooney_rivlin")
 
     def test_non_positive_young_modulus(self):
         s = scene(self.good_mesh())

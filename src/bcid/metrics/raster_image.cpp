@@ -1,9 +1,9 @@
 // RGB raster drawing (rectangles, lines, bitmap text), downsampling and PNG output.
 #include <bcid/metrics/raster_image.hpp>
 
-#include "../mesh/io/file_access.hpp"
 #include "../mesh/io/vtk_convert.hpp"
 
+#include <bcid/core/atomic_file.hpp>
 #include <bcid/core/error.hpp>
 #include <bcid/metrics/bitmap_font.hpp>
 
@@ -124,7 +124,7 @@ RgbImage downsample(const RgbImage& image, int factor) {
 
 void write_png(const std::filesystem::path& path, const RgbImage& image) {
     const std::string source = path.string();
-    mesh::io::detail::write_atomically(path, [&](const std::filesystem::path& temporary) {
+    write_atomically(path, [&](const std::filesystem::path& temporary) {
         mesh::io::detail::VtkErrorCapture capture;
         auto data = vtkSmartPointer<vtkImageData>::New();
         data->SetDimensions(image.width, image.height, 1);

@@ -1,13 +1,11 @@
 // SVG markup assembly and text file output.
 #include <bcid/metrics/svg_document.hpp>
 
-#include "../mesh/io/file_access.hpp"
-
+#include <bcid/core/atomic_file.hpp>
 #include <bcid/core/error.hpp>
 
 #include <fmt/format.h>
 
-#include <fstream>
 
 namespace bcid::metrics {
 
@@ -76,12 +74,7 @@ std::string SvgDocument::str() const {
 }
 
 void write_text_file(const std::filesystem::path& path, const std::string& text) {
-    mesh::io::detail::write_atomically(path, [&](const std::filesystem::path& temporary) {
-        std::ofstream out(temporary, std::ios::binary);
-        out << text;
-        out.close();
-        if (!out) fail("{}: write failed", path.string());
-    });
+    write_file_atomically(path, text);
 }
 
 }  // namespace bcid::metrics

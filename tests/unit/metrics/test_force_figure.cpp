@@ -16,11 +16,10 @@ ForceFigureInput beam_input(Index truth_arrows, Index identified_arrows) {
     ForceFigureInput in;
     in.surface = mesh::extract_boundary(beam.tets, beam.num_nodes()).compact(beam.rest_positions);
     in.truth_points = beam.rest_positions.topRows(truth_arrows);
-    in.truth_forces = MatX3::Zero(truth_arrows, 3);
-    in.truth_forces.col(1).setConstant(1e-3);
+    // replicate, not col(1) of a matrix that may be empty (a null pointer offset: UB).
+    in.truth_forces = Eigen::RowVector3d(0.0, 1e-3, 0.0).replicate(truth_arrows, 1);
     in.identified_points = beam.rest_positions.bottomRows(identified_arrows);
-    in.identified_forces = MatX3::Zero(identified_arrows, 3);
-    in.identified_forces.col(1).setConstant(2e-3);
+    in.identified_forces = Eigen::RowVector3d(0.0, 2e-3, 0.0).replicate(identified_arrows, 1);
     MatX3 support = MatX3::Zero(beam.num_nodes(), 3);
     support.col(1).setConstant(1e-3);
     in.view = choose_view(beam.rest_positions, support, 30.0, 25.0);
