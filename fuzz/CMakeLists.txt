@@ -9,7 +9,7 @@ endif()
 # One object for every target: fuzz_input.cpp picks the input from the executable's name
 # (fuzz_<name>), so the targets differ only at link time.
 set(BCID_FUZZ_NAMES scene_json registration_json mesh_vtu mesh_vtk mesh_msh surface_stl
-    surface_obj surface_ply surface_vtp surface_vtk cloud_xyz cloud_csv)
+    surface_obj surface_ply surface_vtp surface_vtu surface_vtk cloud_xyz cloud_csv)
 
 add_library(bcid_fuzz_input OBJECT fuzz_input.cpp)
 target_compile_definitions(bcid_fuzz_input PRIVATE

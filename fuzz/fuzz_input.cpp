@@ -41,7 +41,8 @@ constexpr Input kInputs[] = {
     {"mesh_vtu", Kind::Mesh, ".vtu"},         {"mesh_vtk", Kind::Mesh, ".vtk"},
     {"mesh_msh", Kind::Mesh, ".msh"},         {"surface_stl", Kind::Surface, ".stl"},
     {"surface_obj", Kind::Surface, ".obj"},   {"surface_ply", Kind::Surface, ".ply"},
-    {"surface_vtp", Kind::Surface, ".vtp"},   {"surface_vtk", Kind::Surface, ".vtk"},
+    {"surface_vtp", Kind::Surface, ".vtp"},   {"surface_vtu", Kind::Surface, ".vtu"},
+    {"surface_vtk", Kind::Surface, ".vtk"},
     {"cloud_xyz", Kind::Target, ".xyz"},      {"cloud_csv", Kind::Target, ".csv"},
 };
 

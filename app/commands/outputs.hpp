@@ -18,7 +18,7 @@ nlohmann::json simulation_summary(const ParsedScene& parsed, const simulation::S
                                   double wall_time_s);
 
 /// Writes a finished simulation into `out` (begun) as bcid simulate does: deformed.vtu,
-/// surface.stl and surface.vtp when it converged, summary.json last; returns the summary.
+/// surface.stl and surface.vtu when it converged, summary.json last; returns the summary.
 nlohmann::json write_simulation_outputs(const OutputFolder& out, const ParsedScene& parsed,
                                         const simulation::SimulationResult& r, double wall_time_s);
 
@@ -31,7 +31,7 @@ nlohmann::json boundary_conditions_json(const registration::RegistrationResult& 
                                         const registration::RegistrationOptions& options);
 
 /// Writes a finished registration into `out` (begun) as bcid register does: registered.vtu,
-/// control_points.vtp and boundary_conditions.json when it converged, summary.json last;
+/// control_points.vtu and boundary_conditions.json when it converged, summary.json last;
 /// returns the summary.
 nlohmann::json write_registration_outputs(const OutputFolder& out, const ParsedRegistration& parsed,
                                           const registration::RegistrationResult& r, double wall_time_s);

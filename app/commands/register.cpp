@@ -192,7 +192,7 @@ nlohmann::json summary_json(const ParsedRegistration& p, const registration::Reg
 
 int run_register(const RegisterOptions& options) {
     const auto start = std::chrono::steady_clock::now();
-    std::vector<std::string> files{"registered.vtu", "control_points.vtp", "boundary_conditions.json", "summary.json"};
+    std::vector<std::string> files{"registered.vtu", "control_points.vtu", "boundary_conditions.json", "summary.json"};
     if (options.report) files.insert(files.end() - 1, "report.html");
     OutputFolder out(options.out, files);
     for (const auto& input : {options.flags.config, options.flags.source, options.flags.target})
@@ -213,7 +213,7 @@ int run_register(const RegisterOptions& options) {
             print_error(fmt::format("registration did not converge: {}", r.solve.message));
             return kExitNotConverged;
         }
-        logger.info("wrote {}/registered.vtu, control_points.vtp, boundary_conditions.json, summary.json ({:.3f} s)",
+        logger.info("wrote {}/registered.vtu, control_points.vtu, boundary_conditions.json, summary.json ({:.3f} s)",
                     out.dir().string(), wall);
         return kExitOk;
     } catch (const std::exception& e) {
@@ -251,7 +251,7 @@ nlohmann::json write_registration_outputs(const OutputFolder& out, const ParsedR
                 const auto& d = r.control_points.directions[static_cast<size_t>(i)];
                 rows[i] = d.empty() ? 1.0 : static_cast<double>(d.size());
             }
-            mesh::io::write_point_cloud(out.path("control_points.vtp"), r.control_points.positions,
+            mesh::io::write_point_cloud(out.path("control_points.vtu"), r.control_points.positions,
                                         {{"lambda", MatX(r.point_lambda), false},
                                          {"normal", normals, false},
                                          {"force", MatX(r.point_force), false},
@@ -261,7 +261,7 @@ nlohmann::json write_registration_outputs(const OutputFolder& out, const ParsedR
         }
         nlohmann::json summary = summary_json(parsed, r, wall);
         summary["outputs"] = r.solve.converged
-                                 ? std::vector<std::string>{"registered.vtu", "control_points.vtp",
+                                 ? std::vector<std::string>{"registered.vtu", "control_points.vtu",
                                                             "boundary_conditions.json"}
                                  : std::vector<std::string>{};
         write_json(out.path("summary.json"), summary);

@@ -124,8 +124,10 @@ nlohmann::json write_simulation_outputs(const OutputFolder& out, const ParsedSce
                              result_arrays(r));
         const mesh::SurfaceMesh surface = boundary.compact(r.solve.positions);
         mesh::io::write_surface(out.path("surface.stl"), surface);
-        mesh::io::write_surface(out.path("surface.vtp"), surface);
-        written = {"deformed.vtu", "surface.stl", "surface.vtp"};
+        // In double precision, each vertex with its node of deformed.vtu (0-based).
+        mesh::io::write_surface(out.path("surface.vtu"), surface,
+                                {{{"node", MatX(boundary.nodes.cast<double>()), true}}, {}});
+        written = {"deformed.vtu", "surface.stl", "surface.vtu"};
     }
     nlohmann::json summary = summary_json(parsed, r, wall_time_s);
     summary["outputs"] = written;
@@ -135,7 +137,7 @@ nlohmann::json write_simulation_outputs(const OutputFolder& out, const ParsedSce
 
 int run_simulate(const SimulateOptions& options) {
     const auto start = std::chrono::steady_clock::now();
-    OutputFolder out(options.out, {"deformed.vtu", "surface.stl", "surface.vtp", "summary.json"});
+    OutputFolder out(options.out, {"deformed.vtu", "surface.stl", "surface.vtu", "summary.json"});
     out.protect(options.scene);
     try {
         std::optional<LengthUnit> unit;
@@ -152,7 +154,7 @@ int run_simulate(const SimulateOptions& options) {
             print_error(fmt::format("{}: {}", options.scene, r.solve.message));
             return kExitNotConverged;
         }
-        logger.info("wrote {}/deformed.vtu, surface.stl, surface.vtp, summary.json ({:.3f} s)",
+        logger.info("wrote {}/deformed.vtu, surface.stl, surface.vtu, summary.json ({:.3f} s)",
                     out.dir().string(), wall);
         return kExitOk;
     } catch (const std::exception& e) {

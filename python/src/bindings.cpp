@@ -94,7 +94,7 @@ SimulationRun simulate(const std::string& scene_json, const std::string& name,
     }
     const double wall = seconds_since(start);
     nlohmann::json summary = app::simulation_summary(parsed, run.result, wall);
-    write_outputs(out, {"deformed.vtu", "surface.stl", "surface.vtp", "summary.json"},
+    write_outputs(out, {"deformed.vtu", "surface.stl", "surface.vtu", "summary.json"},
                   {parsed.mesh_path}, [&](const app::OutputFolder& folder) {
                       summary = app::write_simulation_outputs(folder, parsed, run.result, wall);
                   });
@@ -124,7 +124,7 @@ RegistrationRun register_(const std::string& config_json, const std::string& nam
     }
     const double wall = seconds_since(start);
     nlohmann::json summary = app::registration_summary(parsed, run.result, wall);
-    write_outputs(out, {"registered.vtu", "control_points.vtp", "boundary_conditions.json", "summary.json"},
+    write_outputs(out, {"registered.vtu", "control_points.vtu", "boundary_conditions.json", "summary.json"},
                   {source ? std::filesystem::path() : parsed.source_path,
                    target ? std::filesystem::path() : parsed.target_path},
                   [&](const app::OutputFolder& folder) {

@@ -275,15 +275,19 @@ class Register(unittest.TestCase):
             for name, shape in (("displacement", (1080, 3)), ("constraint_force", (1080, 3)), ("force_density", (1080, 3))):
                 self.assertEqual(m.point_data[name].shape, shape)
             self.assertEqual(m.point_data["von_mises"].size, 1080)
-            # meshio 5 reads no .vtp: check it with VTK's own reader (python3-vtk9).
-            import vtk
-            reader = vtk.vtkXMLPolyDataReader()
-            reader.SetFileName(os.path.join(out, "control_points.vtp"))
-            reader.Update()
-            cp = reader.GetOutput()
-            self.assertEqual(cp.GetNumberOfPoints(), 632)
-            for name in ("lambda", "normal", "force", "distance"):
-                self.assertIsNotNone(cp.GetPointData().GetArray(name), name)
+            # The control points open in meshio as vertex cells, one per point, with their arrays.
+            cp = meshio.read(os.path.join(out, "control_points.vtu"))
+            self.assertEqual(cp.points.shape, (632, 3))
+            self.assertEqual([c.type for c in cp.cells], ["vertex"])
+            self.assertEqual(sorted(cp.cells[0].data.ravel().tolist()), list(range(632)))
+            for name, width in (("lambda", 1), ("normal", 3), ("force", 3), ("distance", 1)):
+                self.assertEqual(cp.point_data[name].reshape(632, -1).shape, (632, width), name)
+            # A point with one row pushes along its normal with its multiplier's magnitude.
+            one = cp.point_data["rows"].ravel() == 1
+            self.assertGreater(one.sum(), 400)
+            f, lam, n = cp.point_data["force"][one], cp.point_data["lambda"].ravel()[one], cp.point_data["normal"][one]
+            np.testing.assert_allclose(np.linalg.norm(f, axis=1), np.abs(lam), rtol=1e-9, atol=1e-12)
+            np.testing.assert_allclose(np.abs(np.sum(f * n, axis=1)), np.abs(lam), rtol=1e-9, atol=1e-12)
             bc = json.load(open(os.path.join(out, "boundary_conditions.json")))
             self.assertGreaterEqual(len(bc["regions"]), 2)
             for region in bc["regions"]:

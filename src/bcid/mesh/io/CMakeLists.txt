@@ -13,7 +13,8 @@ target_sources(bcid PRIVATE
     xml_vtk_check.cpp
     surface_file_check.cpp
     gmsh_session.cpp
-    vtk_convert.cpp)
+    vtk_convert.cpp
+    vtu_grid.cpp)
 
 # Gmsh (GPL, ~90 shared libraries, most of the tool's start-up time) lives in a module that
 # gmsh_loader.cpp dlopens on first .msh use, so commands that touch no .msh never load it.

@@ -101,8 +101,8 @@ TargetInput read_target(const fs::path& path, LengthUnit unit) {
     const bool table = ext == ".xyz" || ext == ".csv";
     if (!table && !detail::is_poly_data_extension(ext))
         fail(
-            "{}: unknown target extension '{}' (supported: surfaces .stl, .obj, .ply, .vtp, "
-            ".vtk; point clouds .xyz, .csv, .ply, .vtp, .vtk)",
+            "{}: unknown target extension '{}' (supported: surfaces .stl, .obj, .ply, .vtp, .vtu, "
+            ".vtk; point clouds .xyz, .csv, .ply, .vtp, .vtu, .vtk)",
             source, ext);
     TargetInput target = table ? read_table(path, unit) : read_vtk(path, unit);
     if (target.positions.rows() == 0) fail("{}: the file holds no points", source);

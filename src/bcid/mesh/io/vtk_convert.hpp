@@ -1,6 +1,7 @@
 // Private helpers of mesh I/O over VTK: error capture, points and named arrays.
 #pragma once
 
+#include <bcid/core/error.hpp>
 #include <bcid/core/types.hpp>
 #include <bcid/mesh/io/data_array.hpp>
 
@@ -52,5 +53,19 @@ MatX3 from_vtk_points(vtkPoints* points, double scale, const std::string& source
 /// bcid::Error naming `source` and the array on a row count mismatch, an empty or repeated name.
 void add_arrays(vtkDataSetAttributes* attributes, const std::vector<DataArray>& arrays, Index rows,
                 const char* kind, const std::string& source);
+
+/// Runs a VTK file writer on `data` into `file`; throws bcid::Error "`source`: cannot write the
+/// `what` (first VTK message)" when it fails.
+template <typename Writer, typename Data>
+void run_writer(Writer* writer, Data* data, const std::string& file, const std::string& source,
+                const std::string& what) {
+    VtkErrorCapture capture;
+    capture.watch(writer);
+    writer->SetFileName(file.c_str());
+    writer->SetInputData(data);
+    const int ok = writer->Write();
+    capture.throw_if_failed(writer, source, "cannot write the " + what);
+    if (ok != 1) fail("{}: cannot write the {} (the writer reported failure)", source, what);
+}
 
 }  // namespace bcid::mesh::io::detail

@@ -12,6 +12,8 @@
 
 #include <vtkAlgorithm.h>
 #include <vtkCellArray.h>
+#include <vtkCellType.h>
+#include <vtkCellTypes.h>
 #include <vtkOBJReader.h>
 #include <vtkPLYReader.h>
 #include <vtkPointData.h>
@@ -19,7 +21,10 @@
 #include <vtkPolyDataReader.h>
 #include <vtkSTLReader.h>
 #include <vtkTriangleFilter.h>
+#include <vtkUnsignedCharArray.h>
+#include <vtkUnstructuredGrid.h>
 #include <vtkXMLPolyDataReader.h>
+#include <vtkXMLUnstructuredGridReader.h>
 
 namespace bcid::mesh::io::detail {
 
@@ -29,12 +34,54 @@ namespace {
 
 // Runs `reader` and triangulates its polygons and strips; vertices and lines are dropped, the
 // points (and their order) are kept as the reader gave them.
+// The vertices, surface cells and their point data of an unstructured grid (a .vtu surface or
+// point cloud) as poly data; lines are dropped as for poly data, volume and other cells refused.
+vtkSmartPointer<vtkPolyData> grid_as_poly_data(vtkUnstructuredGrid* grid, const std::string& source) {
+    auto poly = vtkSmartPointer<vtkPolyData>::New();
+    if (grid == nullptr || grid->GetNumberOfPoints() == 0) return poly;
+    const vtkIdType nv = grid->GetNumberOfPoints();
+    const vtkIdType nc = grid->GetNumberOfCells();
+    check_cell_array(grid->GetCells(), nv, source, "cells");
+    const vtkUnsignedCharArray* types = grid->GetCellTypesArray();
+    if (nc > 0 && (types == nullptr || types->GetNumberOfValues() != nc))
+        fail("{}: {} cell types for {} cells", source, types ? types->GetNumberOfValues() : 0, nc);
+    auto verts = vtkSmartPointer<vtkCellArray>::New();
+    auto polys = vtkSmartPointer<vtkCellArray>::New();
+    auto strips = vtkSmartPointer<vtkCellArray>::New();
+    for (vtkIdType c = 0; c < nc; ++c) {
+        const int type = grid->GetCellType(c);
+        vtkCellArray* into = nullptr;
+        if (type == VTK_VERTEX || type == VTK_POLY_VERTEX) into = verts;
+        else if (type == VTK_TRIANGLE || type == VTK_QUAD || type == VTK_POLYGON) into = polys;
+        else if (type == VTK_TRIANGLE_STRIP) into = strips;
+        else if (type != VTK_LINE && type != VTK_POLY_LINE)
+            fail(
+                "{}: cell {} is a {} (VTK type {}); a target is a surface of triangles, quads or "
+                "polygons, or a point cloud of vertex cells (the boundary of a tet mesh: bcid "
+                "simulate writes surface.vtu)",
+                source, c, vtkCellTypes::GetClassNameFromTypeId(type), type);
+        if (into == nullptr) continue;
+        vtkIdType npts = 0;
+        const vtkIdType* pts = nullptr;
+        grid->GetCellPoints(c, npts, pts);
+        into->InsertNextCell(npts, pts);
+    }
+    poly->SetPoints(grid->GetPoints());
+    poly->GetPointData()->ShallowCopy(grid->GetPointData());
+    poly->SetVerts(verts);
+    poly->SetPolys(polys);
+    poly->SetStrips(strips);
+    return poly;
+}
+
 vtkSmartPointer<vtkPolyData> read_and_triangulate(vtkAlgorithm* reader, const std::string& source) {
     VtkErrorCapture capture;
     capture.watch(reader);
     reader->Update();
     capture.throw_if_failed(reader, source, "cannot read the surface file");
-    vtkPolyData* input = vtkPolyData::SafeDownCast(reader->GetOutputDataObject(0));
+    vtkSmartPointer<vtkPolyData> input = vtkPolyData::SafeDownCast(reader->GetOutputDataObject(0));
+    if (auto* grid = vtkUnstructuredGrid::SafeDownCast(reader->GetOutputDataObject(0)))
+        input = grid_as_poly_data(grid, source);
     if (input == nullptr || input->GetNumberOfPoints() == 0)
         fail("{}: the file holds no points (not a surface file, or empty)", source);
     // The triangle filter follows the cell lists without bounds; a reader does not check them.
@@ -65,7 +112,7 @@ vtkSmartPointer<Reader> make_reader(const std::string& source) {
 
 bool is_poly_data_extension(const std::string& lower_extension) {
     return lower_extension == ".stl" || lower_extension == ".obj" || lower_extension == ".ply" ||
-           lower_extension == ".vtp" || lower_extension == ".vtk";
+           lower_extension == ".vtp" || lower_extension == ".vtu" || lower_extension == ".vtk";
 }
 
 vtkSmartPointer<vtkPolyData> read_poly_data(const fs::path& path) {
@@ -82,15 +129,17 @@ vtkSmartPointer<vtkPolyData> read_poly_data(const fs::path& path) {
         reader = make_reader<vtkPLYReader>(source);
     } else if (ext == ".vtp") {
         reader = make_reader<vtkXMLPolyDataReader>(source);
+    } else if (ext == ".vtu") {
+        reader = make_reader<vtkXMLUnstructuredGridReader>(source);
     } else if (ext == ".vtk") {
         reader = make_reader<vtkPolyDataReader>(source);
     } else {
-        fail("{}: unknown surface extension '{}' (supported: .stl, .obj, .ply, .vtp, .vtk)", source,
-             ext);
+        fail("{}: unknown surface extension '{}' (supported: .stl, .obj, .ply, .vtp, .vtu, .vtk)",
+             source, ext);
     }
     check_input_file(path);
     if (ext == ".vtk") check_legacy_vtk(path, LegacyDataset::PolyData);
-    if (ext == ".vtp") check_xml_counts(path);
+    if (ext == ".vtp" || ext == ".vtu") check_xml_counts(path);
     if (ext == ".ply") check_ply_header(path);
     if (ext == ".stl") check_stl(path);
     if (ext == ".obj") check_obj(path);

@@ -3,21 +3,26 @@
 
 #include "file_access.hpp"
 #include "vtk_convert.hpp"
+#include "vtu_grid.hpp"
 
 #include <bcid/core/atomic_file.hpp>
 #include <bcid/core/error.hpp>
 
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
+#include <vtkCellType.h>
 #include <vtkOBJWriter.h>
 #include <vtkPLYWriter.h>
 #include <vtkPointData.h>
 #include <vtkPolyData.h>
 #include <vtkSTLWriter.h>
+#include <vtkUnstructuredGrid.h>
 #include <vtkSmartPointer.h>
 #include <vtkXMLPolyDataWriter.h>
 
+#include <numeric>
 #include <string>
+#include <vector>
 
 namespace bcid::mesh::io {
 
@@ -49,26 +54,13 @@ vtkSmartPointer<vtkPolyData> to_poly_data(const SurfaceMesh& surface, const Mesh
     return poly;
 }
 
-template <typename Writer>
-void run_writer(Writer* writer, vtkPolyData* poly, const fs::path& temporary,
-                const std::string& source) {
-    detail::VtkErrorCapture capture;
-    capture.watch(writer);
-    const std::string name = temporary.string();
-    writer->SetFileName(name.c_str());
-    writer->SetInputData(poly);
-    const int ok = writer->Write();
-    capture.throw_if_failed(writer, source, "cannot write the surface file");
-    if (ok != 1) fail("{}: cannot write the surface file (the writer reported failure)", source);
-}
-
 void write_vtp(const fs::path& path, vtkPolyData* poly) {
     write_atomically(path, [&](const fs::path& temporary) {
         auto writer = vtkSmartPointer<vtkXMLPolyDataWriter>::New();
         writer->SetDataModeToAppended();
         writer->EncodeAppendedDataOff();  // raw binary, not base64
         writer->SetHeaderTypeToUInt64();  // meshio 5.0 misreads raw data with UInt32 headers
-        run_writer(writer.Get(), poly, temporary, path.string());
+        detail::run_writer(writer.Get(), poly, temporary.string(), path.string(), "surface file");
     });
 }
 
@@ -77,8 +69,15 @@ void write_vtp(const fs::path& path, vtkPolyData* poly) {
 void write_surface(const fs::path& path, const SurfaceMesh& surface, const MeshArrays& arrays) {
     const std::string ext = detail::lower_extension(path);
     const std::string source = path.string();
-    if (ext != ".stl" && ext != ".vtp" && ext != ".ply" && ext != ".obj")
-        fail("{}: unknown surface extension '{}' (supported: .stl, .vtp, .ply, .obj)", source, ext);
+    if (ext != ".stl" && ext != ".vtu" && ext != ".vtp" && ext != ".ply" && ext != ".obj")
+        fail("{}: unknown surface extension '{}' (supported: .stl, .vtu, .vtp, .ply, .obj)", source,
+             ext);
+    if (ext == ".vtu") {
+        detail::write_vtu(path, detail::make_grid(surface.positions, VTK_TRIANGLE, 3,
+                                                  surface.faces.data(), surface.num_faces(), arrays,
+                                                  source, "triangle"));
+        return;
+    }
     const vtkSmartPointer<vtkPolyData> poly = to_poly_data(surface, arrays, source);
     if (ext == ".vtp") {
         write_vtp(path, poly);
@@ -88,14 +87,14 @@ void write_surface(const fs::path& path, const SurfaceMesh& surface, const MeshA
         if (ext == ".stl") {
             auto writer = vtkSmartPointer<vtkSTLWriter>::New();
             writer->SetFileTypeToBinary();
-            run_writer(writer.Get(), poly, temporary, source);
+            detail::run_writer(writer.Get(), poly.Get(), temporary.string(), source, "surface file");
         } else if (ext == ".ply") {
             auto writer = vtkSmartPointer<vtkPLYWriter>::New();
             writer->SetFileTypeToBinary();
-            run_writer(writer.Get(), poly, temporary, source);
+            detail::run_writer(writer.Get(), poly.Get(), temporary.string(), source, "surface file");
         } else {
             auto writer = vtkSmartPointer<vtkOBJWriter>::New();
-            run_writer(writer.Get(), poly, temporary, source);
+            detail::run_writer(writer.Get(), poly.Get(), temporary.string(), source, "surface file");
         }
     });
 }
@@ -103,9 +102,16 @@ void write_surface(const fs::path& path, const SurfaceMesh& surface, const MeshA
 void write_point_cloud(const fs::path& path, const MatX3& points,
                        const std::vector<DataArray>& point_arrays) {
     const std::string source = path.string();
-    if (detail::lower_extension(path) != ".vtp")
-        fail("{}: unknown point cloud extension '{}' (supported: .vtp)", source,
-             detail::lower_extension(path));
+    const std::string ext = detail::lower_extension(path);
+    if (ext != ".vtu" && ext != ".vtp")
+        fail("{}: unknown point cloud extension '{}' (supported: .vtu, .vtp)", source, ext);
+    std::vector<int> ids(static_cast<std::size_t>(points.rows()));
+    std::iota(ids.begin(), ids.end(), 0);
+    if (ext == ".vtu") {
+        detail::write_vtu(path, detail::make_grid(points, VTK_VERTEX, 1, ids.data(), points.rows(),
+                                                  {point_arrays, {}}, source, "vertex"));
+        return;
+    }
     auto verts = vtkSmartPointer<vtkCellArray>::New();
     verts->AllocateExact(points.rows(), points.rows());
     for (vtkIdType i = 0; i < points.rows(); ++i) verts->InsertNextCell(1, &i);

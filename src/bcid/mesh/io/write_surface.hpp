@@ -1,4 +1,4 @@
-// Writing triangle surfaces (.stl, .vtp, .ply, .obj) and point clouds (.vtp).
+// Writing triangle surfaces (.stl, .vtu, .vtp, .ply, .obj) and point clouds (.vtu, .vtp).
 #pragma once
 
 #include <bcid/mesh/io/data_array.hpp>
@@ -8,14 +8,15 @@
 
 namespace bcid::mesh::io {
 
-/// Writes a surface (m) to .stl (binary, float32), .vtp (Float64, with the point and cell arrays),
-/// .ply (binary, float32) or .obj, chosen by the extension; only .vtp keeps arrays. Written to a
+/// Writes a surface (m) to .stl (binary, float32), .vtu (triangle cells; Float64, with the point
+/// and cell arrays; meshio reads it), .vtp (likewise, as poly data), .ply (binary, float32) or
+/// .obj, chosen by the extension; only .vtu and .vtp keep arrays. Written to a
 /// temporary name and renamed; errors (bad array length, directory) name `path`.
 void write_surface(const std::filesystem::path& path, const SurfaceMesh& surface,
                    const MeshArrays& arrays = {});
 
-/// Writes points (#P x 3, m) as a .vtp poly data with one vertex cell per point and named point
-/// arrays (#P rows each).
+/// Writes points (#P x 3, m) with one vertex cell per point and named point arrays (#P rows
+/// each): .vtu (an unstructured grid, which meshio reads) or .vtp (poly data).
 void write_point_cloud(const std::filesystem::path& path, const MatX3& points,
                        const std::vector<DataArray>& point_arrays);
 

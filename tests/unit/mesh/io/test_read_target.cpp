@@ -1,6 +1,7 @@
 // Tests of read_target: imperfect surfaces read as they are, point clouds from text tables and
 // vertex-only VTK files (with and without normals), and the errors that name file and line.
 #include <bcid/mesh/io/read_target.hpp>
+#include <bcid/mesh/io/write_mesh.hpp>
 #include <bcid/mesh/io/write_surface.hpp>
 
 #include "io_test_support.hpp"
@@ -216,6 +217,32 @@ TEST(ReadTarget, VtpPointCloudWithANormalsArray) {
     EXPECT_EQ(read_target(dir / "bare.vtp").normals.rows(), 0);
     write_point_cloud(dir / "tiny.vtp", points.topRows(5), {});
     BCID_EXPECT_IO_ERROR(read_target(dir / "tiny.vtp"), dir / "tiny.vtp", "at least 10");
+}
+
+// .vtu targets as bcid writes them (surface.vtu of simulate, control_points.vtu of register):
+// triangle cells give a surface, vertex cells a cloud with its normals; volume cells are refused.
+TEST(ReadTarget, VtuSurfacesAndPointClouds) {
+    TempDir dir;
+    const auto [points, normals] = sphere_points(30);
+    write_point_cloud(dir / "cloud.vtu", points, {{"Normals", MatX(3.0 * normals), false}});
+    const TargetInput cloud = read_target(dir / "cloud.vtu");
+    EXPECT_TRUE(cloud.is_point_cloud());
+    ASSERT_EQ(cloud.normals.rows(), 30);
+    EXPECT_LE((cloud.positions - points).cwiseAbs().maxCoeff(), kExactTolerance);
+    EXPECT_LE((cloud.normals - normals).cwiseAbs().maxCoeff(), 4 * kUnitTolerance);
+    const SurfaceMesh octa = octahedron();
+    write_surface(dir / "octa.vtu", octa);
+    const TargetInput surface = read_target(dir / "octa.vtu");
+    EXPECT_FALSE(surface.is_point_cloud());
+    EXPECT_EQ(surface.faces, octa.faces);
+    EXPECT_LE((surface.positions - octa.positions).cwiseAbs().maxCoeff(), kExactTolerance);
+    MatX3 corners(4, 3);
+    corners << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
+    MatX4i tet(1, 4);
+    tet << 0, 1, 2, 3;
+    write_mesh(dir / "tet.vtu", corners, tet);
+    BCID_EXPECT_IO_ERROR(read_target(dir / "tet.vtu"), dir / "tet.vtu", "vtkTetra");
+    BCID_EXPECT_IO_ERROR(read_target(dir / "tet.vtu"), dir / "tet.vtu", "surface.vtu");
 }
 
 TEST(ReadTarget, VtpNormalsAttributeAndLegacyVtkCloud) {

@@ -56,7 +56,8 @@ TEST_P(WriteSurfaceRoundTrip, OctahedronComesBack) {
 INSTANTIATE_TEST_SUITE_P(
     WriteSurface, WriteSurfaceRoundTrip,
     ::testing::Values(SurfaceFormat{".stl", true, false}, SurfaceFormat{".obj", true, true},
-                      SurfaceFormat{".ply", true, true}, SurfaceFormat{".vtp", false, true}),
+                      SurfaceFormat{".ply", true, true}, SurfaceFormat{".vtp", false, true},
+                      SurfaceFormat{".vtu", false, true}),
     [](const auto& test_info) { return std::string(test_info.param.extension + 1); });
 
 vtkSmartPointer<vtkPolyData> read_vtp(const fs::path& path) {
