@@ -16,12 +16,14 @@ pybind11_add_module(_bcid NO_EXTRAS src/bindings.cpp)
 set_target_properties(_bcid PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_link_libraries(_bcid PRIVATE bcid_app_lib bcid::warnings)
 set_target_properties(_bcid PROPERTIES LIBRARY_OUTPUT_DIRECTORY $<1:${_pkg}>)
-foreach(_py __init__.py _dask.py)
+set(_bcid_python_files __init__.py _dask.py figures.py)
+foreach(_py IN LISTS _bcid_python_files)
     configure_file(bcid/${_py} ${_pkg}/${_py} COPYONLY)
 endforeach()
 
 install(TARGETS _bcid LIBRARY DESTINATION ${BCID_PYTHON_INSTALL_DIR}/bcid)
-install(FILES bcid/__init__.py bcid/_dask.py DESTINATION ${BCID_PYTHON_INSTALL_DIR}/bcid)
+list(TRANSFORM _bcid_python_files PREPEND bcid/)
+install(FILES ${_bcid_python_files} DESTINATION ${BCID_PYTHON_INSTALL_DIR}/bcid)
 
 # pytest on the package (Debian python3-pytest), with the module of this build.
 if(BCID_BUILD_TESTS)

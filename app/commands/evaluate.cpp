@@ -1,4 +1,5 @@
-// bcid evaluate: metrics and figures of a registration against the truth (docs/metrics.md).
+// bcid evaluate: metrics of a registration against the truth (docs/metrics.md); the figures are
+// the report's (--report) and, as static images, python/bcid/figures.py's.
 #include "commands/commands.hpp"
 #include "commands/common.hpp"
 #include "commands/output_folder.hpp"
@@ -10,14 +11,10 @@
 #include <bcid/mesh/extract_boundary.hpp>
 #include <bcid/mesh/io/read_arrays.hpp>
 #include <bcid/mesh/io/read_target.hpp>
-#include <bcid/metrics/box_plot.hpp>
 #include <bcid/metrics/displacement_error.hpp>
 #include <bcid/metrics/force_comparison.hpp>
-#include <bcid/metrics/force_figure.hpp>
 #include <bcid/metrics/force_recovery.hpp>
-#include <bcid/metrics/stress_figure.hpp>
 #include <bcid/metrics/surface_distance.hpp>
-#include <bcid/metrics/svg_document.hpp>
 #include <bcid/metrics/von_mises_error.hpp>
 
 #include <chrono>
@@ -32,9 +29,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using mesh::io::MeshWithArrays;
-
-constexpr double kViewAzimuthDeg = 30.0;
-constexpr double kViewElevationDeg = 25.0;
 
 nlohmann::json vec_json(const Vec3& v) {
     return {v.x(), v.y(), v.z()};
@@ -103,12 +97,6 @@ const char* kind_name(int kind) {
         case 2: return "contact";
         default: return "unspecified";
     }
-}
-
-MatX3 rows_of(const MatX3& m, const std::vector<Index>& rows) {
-    MatX3 out(static_cast<Index>(rows.size()), 3);
-    for (size_t k = 0; k < rows.size(); ++k) out.row(static_cast<Index>(k)) = m.row(rows[k]);
-    return out;
 }
 
 nlohmann::json summary_json(const metrics::VonMisesError& e) {
@@ -259,52 +247,6 @@ void evaluate_into(const EvaluateOptions& options, OutputFolder& out,
         100 * recovery.regions.worst_rel_error, 100 * recovery.global.rel_error);
 
     out.begin();
-    // Box plot of the errors in percent.
-    std::vector<double> percent;
-    for (Index i = 0; i < vm.relative.size(); ++i)
-        if (!std::isnan(vm.relative[i])) percent.push_back(100.0 * vm.relative[i]);
-    metrics::BoxPlotLabels bl;
-    bl.title = "Nodal von Mises stress error of the registration";
-    bl.subtitle = fmt::format(
-        "e = |s_r - s_t| / s_t, s: nodal von Mises stress, registered (r) and truth (t); {} "
-        "nodes{}",
-        percent.size(),
-        vm.zero_truth_nodes
-            ? fmt::format(" ({} nodes with zero truth stress left out)", vm.zero_truth_nodes)
-            : "");
-    bl.y_label = "relative error e (%)";
-    bl.category = "nodes with s_t > 0";
-    bl.unit = "%";
-    metrics::write_text_file(out.path("boxplot.svg"), metrics::box_plot_svg(percent, bl));
-    // Forces on the truth surface, both fields at one scale.
-    const metrics::View view = metrics::choose_view(xt, ft, kViewAzimuthDeg, kViewElevationDeg);
-    metrics::ForceFigureInput fi;
-    fi.surface = surface_t;
-    fi.truth_points = rows_of(xt, forces.truth_significant);
-    fi.truth_forces = rows_of(ft, forces.truth_significant);
-    fi.identified_points = rows_of(xr, forces.identified_significant);
-    fi.identified_forces = rows_of(fr, forces.identified_significant);
-    fi.view = view;
-    fi.title = "Boundary forces: truth (red) and identified (green)";
-    fi.subtitle = fmt::format(
-        "nodal forces >= {:g} % of the largest of their field, arrows from the nodes; "
-        "seen at azimuth {:g} deg, elevation {:g} deg",
-        100 * fo.threshold_fraction, kViewAzimuthDeg, kViewElevationDeg);
-    metrics::write_text_file(out.path("forces.svg"), metrics::force_figure_svg(fi));
-    // von Mises stress of the registered surface, from above and below.
-    metrics::StressFigureInput si;
-    si.surface = surface_r;
-    si.stress.resize(boundary.nodes.size());
-    for (Index k = 0; k < boundary.nodes.size(); ++k) si.stress[k] = sr[boundary.nodes[k]];
-    si.panels = {
-        {view, "seen from above"},
-        {metrics::choose_view(xt, ft, kViewAzimuthDeg, -kViewElevationDeg), "seen from below"}};
-    si.title = "von Mises stress of the registered mesh";
-    si.subtitle =
-        fmt::format("{} (max {:.4g} Pa on the surface)",
-                    fs::path(options.registered).filename().string(), si.stress.maxCoeff());
-    metrics::write_png(out.path("von_mises.png"), metrics::stress_figure(si));
-
     nlohmann::json j;
     j["bcid_version"] = config::kVersion;
     j["run"] = run_json();
@@ -328,7 +270,6 @@ void evaluate_into(const EvaluateOptions& options, OutputFolder& out,
          {{"mean", dist.registered_to_truth.mean}, {"max", dist.registered_to_truth.max}}}};
     j["forces"] = forces_json(forces, fo);
     add_recovery_json(j["forces"], recovery, options);
-    j["figures"] = {"boxplot.svg", "forces.svg", "von_mises.png"};
     write_json(out.path("metrics.json"), j);
     // The run's summary, as every command writes one: the headline figures of metrics.json.
     nlohmann::json summary;
@@ -354,7 +295,7 @@ void evaluate_into(const EvaluateOptions& options, OutputFolder& out,
     summary["global_balance_rel_error"] = recovery.global.rel_error;
     summary["truth_constraint_nodes"] = recovery.truth_nodes;
     summary["truth_constraint_nodes_kept"] = recovery.kept_truth_nodes;
-    summary["outputs"] = {"metrics.json", "boxplot.svg", "forces.svg", "von_mises.png"};
+    summary["outputs"] = {"metrics.json"};
     summary["threads"] = thread_count();
     summary["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (options.report) {
@@ -365,12 +306,12 @@ void evaluate_into(const EvaluateOptions& options, OutputFolder& out,
         summary["outputs"].push_back("report.html");
     }
     write_json(out.path("summary.json"), summary);
-    logger.info("wrote {}/metrics.json, boxplot.svg, forces.svg, von_mises.png, {}summary.json", out.dir().string(),
+    logger.info("wrote {}/metrics.json, {}summary.json", out.dir().string(),
                 options.report ? "report.html, " : "");
 }
 
 OutputFolder evaluation_folder(const EvaluateOptions& options) {
-    std::vector<std::string> files{"metrics.json", "boxplot.svg", "forces.svg", "von_mises.png", "summary.json"};
+    std::vector<std::string> files{"metrics.json", "summary.json"};
     if (options.report) files.insert(files.end() - 1, "report.html");
     OutputFolder out(options.out, files);
     for (const auto& input : {options.truth, options.registered}) out.protect(input);

@@ -216,11 +216,11 @@ def register(config, source=None, target=None, out=None, quiet=True):
 
 def evaluate(truth, registered, out=None, force_threshold=0.05, match_distance=0.002,
              spread_radius=0.002, near_fraction=0.05, data=None, data_length_unit="m",
-             data_tolerance=0.02, quiet=True):
+             data_tolerance=0.02, quiet=True, figures=False):
     """bcid evaluate: the registration scored against the truth. `truth` and `registered` are
     Simulation / Registration results or the paths of deformed.vtu / registered.vtu. Writes
-    metrics.json and the figures into `out` (a temporary folder if None) and returns metrics.json
-    as a dict."""
+    metrics.json (and with `figures` the static figures of bcid.figures: boxplot.png, forces.png,
+    von_mises.png) into `out` (a temporary folder if None) and returns metrics.json as a dict."""
     with _tempfile.TemporaryDirectory() as tmp:
         def path(obj, what):
             if isinstance(obj, (Simulation, Registration)):
@@ -229,11 +229,16 @@ def evaluate(truth, registered, out=None, force_threshold=0.05, match_distance=0
                 return obj.write(sub)
             return _os.fspath(obj)
         folder = _os.fspath(out) if out is not None else _os.path.join(tmp, "evaluation")
-        _bcid.evaluate(path(truth, "truth"), path(registered, "registered"), folder, force_threshold,
+        truth_path, registered_path = path(truth, "truth"), path(registered, "registered")
+        _bcid.evaluate(truth_path, registered_path, folder, force_threshold,
                        match_distance, spread_radius, near_fraction,
                        None if data is None else _os.fspath(data), data_length_unit, data_tolerance, quiet)
         with open(_os.path.join(folder, "metrics.json")) as f:
-            return _json.load(f)
+            metrics = _json.load(f)
+        if figures:
+            from .figures import evaluation_figures
+            evaluation_figures(truth_path, registered_path, folder, force_threshold)
+        return metrics
 
 
 def batch(function, cases, client=None):

@@ -64,7 +64,7 @@ def test_simulate_writes_what_the_cli_writes(source, tmp_path):
     out = tmp_path / "truth"
     py = bcid.simulate(os.path.join(source, "examples", "beam-fixed-both-ends.json"), out=out)
     assert sorted(p for p in os.listdir(out) if not p.startswith(".")) == [
-        "deformed.vtu", "summary.json", "surface.stl", "surface.vtp"]
+        "deformed.vtu", "summary.json", "surface.stl", "surface.vtu"]
     cli = tmp_path / "cli"
     subprocess.run([os.environ.get("BCID_CLI", os.path.join(source, "build", "bcid")), "simulate",
                     os.path.join(source, "examples", "beam-fixed-both-ends.json"), "--out", cli, "-q"],
@@ -99,11 +99,12 @@ def test_evaluate_scores_against_the_truth_as_the_cli_does(source, truth, truth_
     reg = bcid.register({"material": MATERIAL, "gravity": [0, -9.81, 0]},
                         source=os.path.join(source, "examples", "beam.vtu"),
                         target=truth_folder / "surface.stl", out=tmp_path / "reg")
-    metrics = bcid.evaluate(truth, reg, out=tmp_path / "eval")
+    metrics = bcid.evaluate(truth, reg, out=tmp_path / "eval", figures=True)
     assert metrics["forces"]["localisation"]["precision"] == pytest.approx(1.0)
     assert metrics["forces"]["localisation"]["recall"] == pytest.approx(1.0)
     assert metrics["von_mises_rel_error"]["mean"] < 0.0101
-    assert (tmp_path / "eval" / "boxplot.svg").exists()
+    assert sorted(f for f in os.listdir(tmp_path / "eval") if not f.startswith(".")) == ["boxplot.png", "forces.png", "metrics.json",
+                                                     "summary.json", "von_mises.png"]
     cli = tmp_path / "cli"
     subprocess.run([os.environ.get("BCID_CLI", os.path.join(source, "build", "bcid")), "evaluate",
                     "--truth", truth_folder / "deformed.vtu", "--registered", tmp_path / "reg" / "registered.vtu",

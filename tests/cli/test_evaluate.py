@@ -3,18 +3,14 @@ for identical inputs, a known perturbation, the figures, and bad input."""
 import argparse
 import json
 import os
-import struct
 import subprocess
 import sys
 import tempfile
 import unittest
-import xml.etree.ElementTree as ET
 
 import numpy as np
 
 ARGS = None
-PNG_SIZE = (1200, 860)  # von_mises.png (metrics::kStressFigureWidth, kStressFigureHeight)
-SVG_SIZES = {"boxplot.svg": (720, 600), "forces.svg": (1000, 720)}
 TOLERANCE = 1e-12  # relative, for statistics recomputed from the same files
 # Scenario 1's force recovery (issue 11's floors): the identified force lies at the clamped ends,
 # each end's resultant is found and the totals balance.
@@ -41,13 +37,6 @@ def register(truth_dir, out):
             "--poisson-ratio", 0.45, "--density", 1000, "--gravity", 0, -9.81, 0, "--out", out, "-q")
     assert r.returncode == 0, r.stderr
     return os.path.join(out, "registered.vtu")
-
-
-def png_size(path):
-    with open(path, "rb") as f:
-        header = f.read(24)
-    assert header[:8] == b"\x89PNG\r\n\x1a\n", "not a PNG"
-    return struct.unpack(">II", header[16:24])
 
 
 def surface_nodes(mesh):
@@ -265,19 +254,10 @@ class Evaluate(unittest.TestCase):
         self.assertGreater(f["localisation"]["recall"], 0.9)
         self.assertLess(f["direction"]["mean_angle_deg"], 30.0)
 
-    def test_figures_exist_with_their_sizes(self):
-        self.assertEqual(png_size(os.path.join(self.out, "von_mises.png")), PNG_SIZE)
-        self.assertGreater(os.path.getsize(os.path.join(self.out, "von_mises.png")), 20000)
-        for name, (w, h) in SVG_SIZES.items():
-            root = ET.parse(os.path.join(self.out, name)).getroot()
-            self.assertEqual(root.tag, "{http://www.w3.org/2000/svg}svg")
-            self.assertEqual((int(root.get("width")), int(root.get("height"))), (w, h))
-            self.assertGreater(len(list(root.iter())), 50, name)
-        box = open(os.path.join(self.out, "boxplot.svg")).read()
-        self.assertEqual(box.count("<circle"), self.metrics()["von_mises_rel_error"]["outliers"] + 1)  # + key
-        forces = open(os.path.join(self.out, "forces.svg")).read()
-        self.assertIn("truth (", forces)
-        self.assertIn("identified (", forces)
+    def test_writes_numbers_not_pictures(self):
+        """The figures are the report's and bcid.figures' (python/bcid/figures.py)."""
+        self.assertEqual(sorted(os.listdir(self.out)), [".bcid-outputs.json", "metrics.json", "summary.json"])
+        self.assertNotIn("figures", self.metrics())
 
     def test_identical_inputs_give_zero_error(self):
         m = self.evaluate(self.truth, self.truth, "same")

@@ -14,9 +14,9 @@ import unittest
 
 ARGS = None
 MANIFEST = ".bcid-outputs.json"
-SIMULATE_FILES = {"deformed.vtu", "surface.stl", "surface.vtp", "summary.json"}
-REGISTER_FILES = {"registered.vtu", "control_points.vtp", "boundary_conditions.json", "summary.json"}
-EVALUATE_FILES = {"metrics.json", "boxplot.svg", "forces.svg", "von_mises.png", "summary.json"}
+SIMULATE_FILES = {"deformed.vtu", "surface.stl", "surface.vtu", "summary.json"}
+REGISTER_FILES = {"registered.vtu", "control_points.vtu", "boundary_conditions.json", "summary.json"}
+EVALUATE_FILES = {"metrics.json", "summary.json"}
 # Keys of summary.json that legitimately differ between runs of the same inputs.
 # "run": the record of the run itself (command line, working directory, thread count).
 VOLATILE_KEYS = {"wall_time_s", "threads", "run"}

@@ -12,13 +12,4 @@ target_sources(bcid PRIVATE
     constraint_regions.cpp
     force_balance.cpp
     nodes_under_data.cpp
-    force_recovery.cpp
-    axis_ticks.cpp
-    bitmap_font.cpp
-    colour_map.cpp
-    raster_image.cpp
-    svg_document.cpp
-    figure_view.cpp
-    box_plot.cpp
-    force_figure.cpp
-    stress_figure.cpp)
+    force_recovery.cpp)

@@ -1,5 +1,5 @@
 # tests of bcid::metrics (suites Statistics, VonMisesError, MetricsDisplacementError,
-# SurfaceDistance, Force*, NearestNode, ConstraintRegions, NodesUnderData, Figure*)
+# SurfaceDistance, Force*, NearestNode, ConstraintRegions, NodesUnderData)
 target_sources(bcid_tests PRIVATE
     test_statistics.cpp
     test_von_mises_error.cpp
@@ -13,15 +13,4 @@ target_sources(bcid_tests PRIVATE
     test_constraint_regions.cpp
     test_force_balance.cpp
     test_nodes_under_data.cpp
-    test_force_recovery.cpp
-    test_axis_ticks.cpp
-    test_bitmap_font.cpp
-    test_colour_map.cpp
-    test_raster_image.cpp
-    test_svg_document.cpp
-    test_figure_view.cpp
-    test_box_plot.cpp
-    test_force_figure.cpp
-    test_stress_figure.cpp)
-
-target_link_libraries(bcid_tests PRIVATE ${VTK_LIBRARIES})
+    test_force_recovery.cpp)
