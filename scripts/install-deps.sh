@@ -16,6 +16,8 @@ packages=(
   libvtk9-dev              # .vtu/.vtk/.vtp/.stl/.obj/.ply I/O (BSD)
   zlib1g-dev               # checking compressed VTK XML blocks before VTK reads them (zlib licence)
   libgmsh-dev              # .msh I/O (BCID_WITH_GMSH; GPL)
+  libinsighttoolkit5-dev   # the image path: NIfTI, NRRD, MetaImage I/O (BCID_WITH_IMAGING; ITK, Apache-2.0)
+  libcgal-dev              # tetrahedral meshes of label images and surfaces (BCID_WITH_CGAL; Mesh_3 GPL-3.0+)
   libgtest-dev libbenchmark-dev    # tests and benchmarks
   python3-numpy python3-meshio python3-vtk9  # checking outputs as a client would (/usr/bin/python3)
   pybind11-dev python3-dev                    # the Python package (BSD, PSF)

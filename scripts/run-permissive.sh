@@ -11,7 +11,7 @@ build="$root/build-permissive"
 launcher=()
 command -v ccache >/dev/null && [[ -z ${CCACHE_DISABLE:-} ]] && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" \
-  -DBCID_WITH_CHOLMOD=OFF -DBCID_WITH_GMSH=OFF -DBCID_BUILD_TESTS=ON -DBCID_BUILD_PYTHON=OFF \
+  -DBCID_WITH_CHOLMOD=OFF -DBCID_WITH_GMSH=OFF -DBCID_WITH_CGAL=OFF -DBCID_BUILD_TESTS=ON -DBCID_BUILD_PYTHON=OFF \
   -DBCID_WARNINGS_AS_ERRORS=ON >/dev/null
 cmake --build "$build" -j"$(nproc)" --target bcid_cli bcid_run bcid_report_assets
 "$build/bcid" --version | grep -q "^licence of this build: BSD-3-Clause" ||

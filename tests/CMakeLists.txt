@@ -20,6 +20,9 @@ add_subdirectory(unit/solver)
 add_subdirectory(unit/simulation)
 add_subdirectory(unit/registration)
 add_subdirectory(unit/metrics)
+if(BCID_WITH_IMAGING)
+    add_subdirectory(unit/imaging)
+endif()
 
 # OMP_THREAD_LIMIT=1: see app/launcher.cpp (CHOLMOD starts 4 OpenMP threads for a trivial loop).
 gtest_discover_tests(bcid_tests DISCOVERY_TIMEOUT 60

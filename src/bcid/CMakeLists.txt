@@ -36,3 +36,7 @@ add_subdirectory(solver)
 add_subdirectory(simulation)
 add_subdirectory(registration)
 add_subdirectory(metrics)
+
+if(BCID_WITH_IMAGING)
+    add_subdirectory(imaging)
+endif()

@@ -46,15 +46,17 @@ class Version(unittest.TestCase):
         self.assertTrue(any(b.startswith(".msh I/O: ") for b in backends), backends)
         self.assertTrue(any(b.startswith("mesh and surface I/O: VTK 9.") for b in backends), backends)
         gpl = [b for b in backends if "(GPL-" in b]
+        cgal = any("CGAL Mesh_3" in b for b in backends)
         if gpl:
-            self.assertIn("GPL-2.0-or-later", licence)
+            # CGAL's GPL-3.0-or-later makes the combined work GPL-3.0-or-later.
+            self.assertIn("GPL-3.0-or-later" if cgal else "GPL-2.0-or-later", licence)
             self.assertIn("combined work", licence)
-            self.assertIn("-DBCID_WITH_CHOLMOD=OFF -DBCID_WITH_GMSH=OFF", licence)
+            self.assertIn("-DBCID_WITH_CHOLMOD=OFF -DBCID_WITH_GMSH=OFF -DBCID_WITH_CGAL=OFF", licence)
         else:
             self.assertTrue(licence.startswith("licence of this build: BSD-3-Clause"), licence)
         cholmod = any("CHOLMOD" in b for b in backends)
         gmsh = any("Gmsh SDK" in b for b in backends)
-        self.assertEqual(bool(gpl), cholmod or gmsh)
+        self.assertEqual(bool(gpl), cholmod or gmsh or cgal)
 
 
 class ExitCodes(unittest.TestCase):

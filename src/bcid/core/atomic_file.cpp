@@ -39,6 +39,15 @@ std::string temporary_prefix(const fs::path& path) {
     return prefix;
 }
 
+// The extension a temporary keeps: the last one, or the last two for a compressed file
+// ("x.nii.gz": ".nii.gz"), since writers (ITK) choose the format by them.
+std::string kept_extension(const fs::path& path) {
+    const std::string last = path.extension().string();
+    if (last == ".gz" && !path.stem().extension().empty())
+        return path.stem().extension().string() + last;
+    return last;
+}
+
 // The process id in a temporary's name, or -1 when the name is not one of `path`'s temporaries.
 long temporary_pid(const fs::path& file, const fs::path& path) {
     const std::string name = file.filename().string();
@@ -52,7 +61,7 @@ long temporary_pid(const fs::path& file, const fs::path& path) {
     if (i == digits || i >= name.size() || name[i] != '-') return -1;
     const size_t counter = ++i;
     while (i < name.size() && name[i] >= '0' && name[i] <= '9') ++i;
-    if (i == counter || name.substr(i) != path.extension().string()) return -1;
+    if (i == counter || name.substr(i) != kept_extension(path)) return -1;
     return pid;
 }
 
@@ -97,7 +106,7 @@ void pause_if_testing(const fs::path& path) {
 fs::path temporary_path(const fs::path& path) {
     static std::atomic<unsigned> counter{0};
     return path.parent_path() / (temporary_prefix(path) + std::to_string(::getpid()) + "-" +
-                                 std::to_string(counter++) + path.extension().string());
+                                 std::to_string(counter++) + kept_extension(path));
 }
 
 bool is_temporary_of(const fs::path& file, const fs::path& path) {

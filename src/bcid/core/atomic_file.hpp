@@ -10,7 +10,7 @@ namespace bcid {
 
 /// Name of the temporary file written for `path` by this process: `.NAME.tmp-PID-N.EXT` in the
 /// same directory (hidden, unique per process and call, keeps the extension for writers that
-/// choose the format by it).
+/// choose the format by it; both of `.nii.gz` and other `.X.gz`).
 std::filesystem::path temporary_path(const std::filesystem::path& path);
 
 /// Whether `file` is a temporary of `path` (any process, any counter).

@@ -41,6 +41,19 @@ BuildInfo make_build_info() {
 #else
     b.push_back({".msh I/O", "none (.msh files are refused)", "", "", false});
 #endif
+#if BCID_WITH_CGAL
+    b.push_back({"tetrahedral meshing of images and surfaces", "CGAL Mesh_3 (header-only)",
+                 config::kCgalVersion, "GPL-3.0-or-later", true});
+#else
+    b.push_back({"tetrahedral meshing of images and surfaces", "none (bcid mesh image and bcid "
+                 "mesh surface are refused)", "", "", false});
+#endif
+#if BCID_WITH_IMAGING
+    b.push_back({"image I/O (NIfTI, NRRD, MetaImage)", "ITK", config::kItkVersion, "Apache-2.0",
+                 false});
+#else
+    b.push_back({"image I/O", "none (the image commands are refused)", "", "", false});
+#endif
     b.push_back({"mesh and surface I/O", "VTK", config::kVtkVersion, "BSD-3-Clause", false});
     b.push_back({"linear algebra", "Eigen",
                  fmt::format("{}.{}.{}", EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION,
@@ -69,7 +82,7 @@ std::string build_info_text() {
     int copyleft = 0;
     for (const Backend& b : info.backends)
         if (b.copyleft) {
-            gpl += (gpl.empty() ? "" : " and ") + b.name.substr(0, b.name.find(' '));
+            gpl += (gpl.empty() ? "" : ", ") + b.name.substr(0, b.name.find(' '));
             ++copyleft;
         }
     std::string out = fmt::format("bcid {}\n", info.version);
@@ -79,7 +92,8 @@ std::string build_info_text() {
         out += fmt::format(
             "licence of this build: {} (bcid's own code is BSD-3-Clause; this build links {}, "
             "{} GPL: the binaries are a combined work under the GPL; configure with "
-            "-DBCID_WITH_CHOLMOD=OFF -DBCID_WITH_GMSH=OFF for a BSD-3-Clause build)\n",
+            "-DBCID_WITH_CHOLMOD=OFF -DBCID_WITH_GMSH=OFF -DBCID_WITH_CGAL=OFF for a BSD-3-Clause "
+            "build)\n",
             info.licence, gpl, copyleft > 1 ? "which are" : "which is");
     out += "back-ends:\n";
     for (const Backend& b : info.backends) {

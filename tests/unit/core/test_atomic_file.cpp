@@ -67,6 +67,12 @@ TEST_F(AtomicFile, TemporaryIsHiddenBesideAndKeepsTheExtension) {
     EXPECT_FALSE(bcid::is_temporary_of(m_dir / "deformed.vtu", p));
     EXPECT_FALSE(bcid::is_temporary_of(m_dir / ".deformed.vtu.tmp-12-x.vtu", p));
     EXPECT_FALSE(bcid::is_temporary_of(m_dir / ".other.vtu.tmp-12-0.vtu", p));
+    // A compressed image keeps both extensions: ITK picks NIfTI by ".nii.gz".
+    const fs::path image = m_dir / "labels.nii.gz";
+    const std::string name = bcid::temporary_path(image).filename().string();
+    EXPECT_EQ(name.substr(name.size() - 7), ".nii.gz") << name;
+    EXPECT_TRUE(bcid::is_temporary_of(m_dir / name, image));
+    EXPECT_FALSE(bcid::is_temporary_of(m_dir / ".labels.nii.gz.tmp-12-0.gz", image));
 }
 
 TEST_F(AtomicFile, FailingWriterLeavesTheOldFileAndNoTemporary) {

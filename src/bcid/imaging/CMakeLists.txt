@@ -1,0 +1,26 @@
+# bcid_imaging (bcid::imaging): the image path, in its own library because it pulls ITK (image
+# I/O, Apache-2.0), more of VTK (label surfaces) and optionally CGAL (meshing, GPL).
+find_package(ITK 5.2 REQUIRED COMPONENTS ITKCommon ITKIOImageBase ITKIONIFTI ITKIONRRD ITKIOMeta)
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel FiltersCore FiltersGeneral)
+
+add_library(bcid_imaging STATIC
+    image3.cpp
+    image_io.cpp
+    surface_from_labels.cpp
+    voxelize.cpp
+    dice.cpp
+    warp_image.cpp)
+add_library(bcid::imaging ALIAS bcid_imaging)
+target_compile_features(bcid_imaging PUBLIC cxx_std_20)
+set_target_properties(bcid_imaging PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(bcid_imaging
+    PUBLIC bcid::bcid
+    PRIVATE bcid::warnings TBB::tbb ${ITK_LIBRARIES} VTK::CommonCore VTK::CommonDataModel
+            VTK::FiltersCore VTK::FiltersGeneral $<BUILD_INTERFACE:nanoflann::nanoflann>)
+# ITK's headers are third-party: no warnings from them.
+target_include_directories(bcid_imaging SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
+if(BCID_WITH_CGAL)
+    find_package(CGAL 5.5 REQUIRED)
+    target_sources(bcid_imaging PRIVATE mesh_from_labels.cpp)
+    target_link_libraries(bcid_imaging PRIVATE CGAL::CGAL)
+endif()

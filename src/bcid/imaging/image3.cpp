@@ -1,0 +1,118 @@
+// Grids of images: transforms, checks and sampling.
+#include <bcid/imaging/image3.hpp>
+
+#include <bcid/core/error.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace bcid::imaging {
+
+namespace {
+
+// A point this close (in voxels) outside the outermost centres is on them: rounding of a
+// position that lies on the edge of the grid.
+constexpr double kEdgeTolerance = 1e-9;
+
+}  // namespace
+
+GridTransform::GridTransform(const Image3& image)
+    : index_to_world(image.direction * image.spacing.asDiagonal()),
+      world_to_index(index_to_world.inverse()),
+      origin(image.origin) {}
+
+Image3 image_like(const Image3& like, float value) {
+    Image3 image;
+    image.size = like.size;
+    image.origin = like.origin;
+    image.spacing = like.spacing;
+    image.direction = like.direction;
+    image.values.assign(static_cast<std::size_t>(like.num_voxels()), value);
+    return image;
+}
+
+void check_image(const Image3& image, const std::string& what) {
+    for (int a = 0; a < 3; ++a)
+        if (image.size[a] <= 0)
+            fail("{}: the image has {} x {} x {} voxels (empty)", what, image.size[0],
+                 image.size[1], image.size[2]);
+    if (static_cast<Index>(image.values.size()) != image.num_voxels())
+        fail("{}: {} values for {} voxels", what, image.values.size(), image.num_voxels());
+    if (!image.origin.allFinite())
+        fail("{}: the origin is not finite", what);
+    if (!image.spacing.allFinite() || (image.spacing.array() <= 0).any())
+        fail("{}: the spacing ({}, {}, {}) m is not positive", what, image.spacing.x(),
+             image.spacing.y(), image.spacing.z());
+    const double det = image.direction.determinant();
+    if (!image.direction.allFinite() || !std::isfinite(det) || std::abs(det) < 1e-6)
+        fail("{}: the direction matrix is singular or not finite (determinant {})", what, det);
+    for (std::size_t v = 0; v < image.values.size(); ++v)
+        if (!std::isfinite(image.values[v]))
+            fail("{}: voxel {} is not finite", what, v);
+}
+
+bool same_grid(const Image3& a, const Image3& b, double tolerance) {
+    const double length = tolerance * std::min(a.spacing.minCoeff(), b.spacing.minCoeff());
+    return a.size == b.size && (a.origin - b.origin).cwiseAbs().maxCoeff() <= length &&
+           (a.spacing - b.spacing).cwiseAbs().maxCoeff() <= length &&
+           (a.direction - b.direction).cwiseAbs().maxCoeff() <= tolerance;
+}
+
+void check_same_grid(const Image3& a, const std::string& what_a, const Image3& b,
+                     const std::string& what_b) {
+    if (same_grid(a, b)) return;
+    std::string why;
+    if (a.size != b.size)
+        why = fmt::format("{} x {} x {} and {} x {} x {} voxels", a.size[0], a.size[1], a.size[2],
+                          b.size[0], b.size[1], b.size[2]);
+    else if ((a.spacing - b.spacing).cwiseAbs().maxCoeff() > 0)
+        why = fmt::format("spacing ({:g}, {:g}, {:g}) and ({:g}, {:g}, {:g}) mm", 1e3 * a.spacing.x(),
+                          1e3 * a.spacing.y(), 1e3 * a.spacing.z(), 1e3 * b.spacing.x(),
+                          1e3 * b.spacing.y(), 1e3 * b.spacing.z());
+    else if ((a.origin - b.origin).cwiseAbs().maxCoeff() > 0)
+        why = fmt::format("origin ({:g}, {:g}, {:g}) and ({:g}, {:g}, {:g}) mm", 1e3 * a.origin.x(),
+                          1e3 * a.origin.y(), 1e3 * a.origin.z(), 1e3 * b.origin.x(),
+                          1e3 * b.origin.y(), 1e3 * b.origin.z());
+    else
+        why = "direction matrices";
+    fail("{} and {}: the grids differ ({}); resample one onto the other first (bcid warp)", what_a,
+         what_b, why);
+}
+
+float sample_linear(const Image3& image, const Vec3& ijk, float outside) {
+    Vec3 base;
+    Vec3 t;
+    std::array<Index, 3> lo{};
+    for (int a = 0; a < 3; ++a) {
+        const double last = static_cast<double>(image.size[a] - 1);
+        if (!(ijk[a] >= -kEdgeTolerance && ijk[a] <= last + kEdgeTolerance)) return outside;
+        const double at = std::clamp(ijk[a], 0.0, last);
+        base[a] = std::min(std::floor(at), std::max(last - 1.0, 0.0));
+        t[a] = image.size[a] == 1 ? 0.0 : at - base[a];
+        lo[a] = static_cast<Index>(base[a]);
+    }
+    double value = 0.0;
+    for (int c = 0; c < 8; ++c) {
+        double w = 1.0;
+        std::array<Index, 3> at = lo;
+        for (int a = 0; a < 3; ++a) {
+            const bool up = (c >> a) & 1;
+            w *= up ? t[a] : 1.0 - t[a];
+            if (up) at[a] = std::min(at[a] + 1, image.size[a] - 1);
+        }
+        if (w != 0.0) value += w * image.at(at[0], at[1], at[2]);
+    }
+    return static_cast<float>(value);
+}
+
+float sample_nearest(const Image3& image, const Vec3& ijk, float outside) {
+    std::array<Index, 3> at{};
+    for (int a = 0; a < 3; ++a) {
+        const double r = std::round(ijk[a]);
+        if (!(r >= 0.0 && r <= static_cast<double>(image.size[a] - 1))) return outside;
+        at[a] = static_cast<Index>(r);
+    }
+    return image.at(at[0], at[1], at[2]);
+}
+
+}  // namespace bcid::imaging

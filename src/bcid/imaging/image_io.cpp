@@ -1,0 +1,234 @@
+// Images through ITK: NIfTI, NRRD and MetaImage with their geometry, millimetres on disk.
+#include <bcid/imaging/image_io.hpp>
+
+#include <bcid/core/atomic_file.hpp>
+#include <bcid/core/error.hpp>
+#include <bcid/core/input_limits.hpp>
+
+#include <itkImage.h>
+#include <itkImageFileReader.h>
+#include <itkImageFileWriter.h>
+#include <itkImageIOBase.h>
+#include <itkImageIOFactory.h>
+#include <itkMetaImageIOFactory.h>
+#include <itkNiftiImageIOFactory.h>
+#include <itkNrrdImageIOFactory.h>
+
+#include <algorithm>
+#include <fstream>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <string>
+
+namespace bcid::imaging {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kMetresPerMillimetre = 1e-3;
+// Most voxels read: 2^31 (8 GiB of float), beyond any CT or MR volume of one organ.
+constexpr Index kMaxVoxels = Index{1} << 31;
+// A NIfTI-1 file's voxels start at vox_offset, at least its 348-byte header and 4 bytes of
+// extension flags.
+constexpr Index kNiftiMinimumOffset = 352;
+
+using FloatImage = itk::Image<float, 3>;
+using LabelImage = itk::Image<short, 3>;
+
+// The formats bcid reads, registered once (without ITK's global factory registration, which
+// would need ITK's CMake machinery in every consumer).
+void register_formats() {
+    static std::once_flag once;
+    std::call_once(once, [] {
+        itk::NiftiImageIOFactory::RegisterOneFactory();
+        itk::NrrdImageIOFactory::RegisterOneFactory();
+        itk::MetaImageIOFactory::RegisterOneFactory();
+    });
+}
+
+std::string lower(std::string s) {
+    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+    return s;
+}
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// ITK's message without its file and line preamble.
+std::string itk_message(const itk::ExceptionObject& e) {
+    std::string m = e.GetDescription();
+    while (!m.empty() && (m.back() == '\n' || m.back() == ' ')) m.pop_back();
+    return m;
+}
+
+// Whether the voxel data of an attached-header file is compressed (or text), so that it may
+// hold fewer bytes than it declares; from the extension and the header's own key.
+bool data_may_be_smaller(const fs::path& path, const std::string& name) {
+    if (ends_with(name, ".nii.gz")) return true;
+    if (ends_with(name, ".nii")) return false;
+    std::ifstream in(path, std::ios::binary);
+    std::string header(64 * 1024, '\0');
+    in.read(header.data(), static_cast<std::streamsize>(header.size()));
+    header.resize(static_cast<std::size_t>(in.gcount()));
+    header = lower(header);
+    if (ends_with(name, ".nrrd")) {
+        const auto at = header.find("\nencoding:");
+        if (at == std::string::npos) return true;  // ITK refuses it below
+        const std::string value = header.substr(at + 11, header.find('\n', at + 1) - at - 11);
+        return value.find("raw") == std::string::npos;
+    }
+    const auto at = header.find("compresseddata");
+    return at != std::string::npos && header.substr(at, header.find('\n', at) - at).find("true") != std::string::npos;
+}
+
+// Refuses a header that declares more voxel data than its file can hold: a truncated file, or
+// one whose sizes would exhaust memory before ITK noticed (ITK reads short files silently).
+void check_declared_size(const fs::path& path, const std::string& name, Index declared_bytes) {
+    if (ends_with(name, ".nhdr") || ends_with(name, ".mhd")) return;  // data in another file
+    const auto bytes = static_cast<Index>(fs::file_size(path));
+    if (data_may_be_smaller(path, name)) {
+        if (declared_bytes / kMaxCompressionRatio > bytes)
+            fail("{}: declares {} bytes of voxels, more than {} times the file's {} bytes", path.string(),
+                 declared_bytes, kMaxCompressionRatio, bytes);
+    } else if (const Index header = ends_with(name, ".nii") ? kNiftiMinimumOffset : 0;
+               declared_bytes + header > bytes) {
+        fail("{}: declares {} bytes of voxels, the file holds {} (truncated?)", path.string(),
+             declared_bytes, bytes);
+    }
+}
+
+template <typename ItkImage>
+void copy_geometry(const Image3& image, ItkImage* out) {
+    typename ItkImage::SizeType size;
+    typename ItkImage::SpacingType spacing;
+    typename ItkImage::PointType origin;
+    typename ItkImage::DirectionType direction;
+    for (unsigned a = 0; a < 3; ++a) {
+        size[a] = static_cast<itk::SizeValueType>(image.size[a]);
+        spacing[a] = image.spacing[a] / kMetresPerMillimetre;
+        origin[a] = image.origin[a] / kMetresPerMillimetre;
+        for (unsigned b = 0; b < 3; ++b) direction(a, b) = image.direction(a, b);
+    }
+    typename ItkImage::RegionType region;
+    region.SetSize(size);
+    out->SetRegions(region);
+    out->SetSpacing(spacing);
+    out->SetOrigin(origin);
+    out->SetDirection(direction);
+    out->Allocate();
+}
+
+template <typename ItkImage>
+void write_itk(const fs::path& path, const fs::path& temporary, const ItkImage* image) {
+    auto writer = itk::ImageFileWriter<ItkImage>::New();
+    writer->SetFileName(temporary.string());
+    writer->SetInput(image);
+    writer->SetUseCompression(true);
+    try {
+        writer->Update();
+    } catch (const itk::ExceptionObject& e) {
+        fail("{}: cannot write the image ({})", path.string(), itk_message(e));
+    }
+}
+
+}  // namespace
+
+bool is_image_path(const fs::path& path) {
+    const std::string name = lower(path.filename().string());
+    for (const char* ext : {".nii", ".nii.gz", ".nrrd", ".nhdr", ".mha", ".mhd"})
+        if (ends_with(name, ext)) return true;
+    return false;
+}
+
+Image3 read_image(const fs::path& path) {
+    const std::string source = path.string();
+    if (!is_image_path(path))
+        fail("{}: unknown image extension (supported: .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd)",
+             source);
+    std::error_code ec;
+    if (!fs::exists(path, ec)) fail("{}: no such file", source);
+    if (!fs::is_regular_file(path, ec)) fail("{}: not a regular file", source);
+    register_formats();
+    itk::ImageIOBase::Pointer io =
+        itk::ImageIOFactory::CreateImageIO(source.c_str(), itk::ImageIOFactory::IOFileModeEnum::ReadMode);
+    if (!io) fail("{}: not a readable NIfTI, NRRD or MetaImage file", source);
+    Image3 image;
+    try {
+        io->SetFileName(source);
+        io->ReadImageInformation();
+        const unsigned dims = io->GetNumberOfDimensions();
+        if (dims < 2 || dims > 3)
+            fail("{}: a {}-dimensional image; bcid reads 3D images (2D as one slice)", source, dims);
+        Index voxels = 1;
+        for (unsigned a = 0; a < dims; ++a) {
+            const auto n = static_cast<Index>(io->GetDimensions(a));
+            if (n <= 0) fail("{}: axis {} has no voxels", source, a);
+            if (voxels > kMaxVoxels / n)
+                fail("{}: more than {} voxels declared; bcid reads at most that many", source,
+                     kMaxVoxels);
+            voxels *= n;
+        }
+        check_declared_size(path, lower(path.filename().string()),
+                            voxels * static_cast<Index>(io->GetNumberOfComponents()) *
+                                static_cast<Index>(io->GetComponentSize()));
+        auto reader = itk::ImageFileReader<FloatImage>::New();
+        reader->SetFileName(source);
+        reader->SetImageIO(io);
+        reader->Update();
+        const FloatImage* itk_image = reader->GetOutput();
+        const auto region = itk_image->GetLargestPossibleRegion();
+        for (unsigned a = 0; a < 3; ++a) {
+            image.size[a] = static_cast<Index>(region.GetSize()[a]);
+            image.spacing[a] = itk_image->GetSpacing()[a] * kMetresPerMillimetre;
+            image.origin[a] = itk_image->GetOrigin()[a] * kMetresPerMillimetre;
+            for (unsigned b = 0; b < 3; ++b) image.direction(a, b) = itk_image->GetDirection()(a, b);
+        }
+        const float* data = itk_image->GetBufferPointer();
+        image.values.assign(data, data + image.num_voxels());
+    } catch (const itk::ExceptionObject& e) {
+        fail("{}: cannot read the image ({})", source, itk_message(e));
+    } catch (const std::bad_alloc&) {
+        fail("{}: not enough memory to read the image", source);
+    }
+    check_image(image, source);
+    return image;
+}
+
+void write_image(const fs::path& path, const Image3& image, PixelKind kind) {
+    const std::string source = path.string();
+    if (!is_image_path(path))
+        fail("{}: unknown image extension (supported: .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd)",
+             source);
+    if (lower(path.extension().string()) == ".nhdr" || lower(path.extension().string()) == ".mhd")
+        fail("{}: detached headers are not written (the data file could not be renamed with "
+             "it); write .nrrd or .mha",
+             source);
+    check_image(image, source);
+    register_formats();
+    write_atomically(path, [&](const fs::path& temporary) {
+        if (kind == PixelKind::Label) {
+            auto out = LabelImage::New();
+            copy_geometry(image, out.GetPointer());
+            short* data = out->GetBufferPointer();
+            for (std::size_t v = 0; v < image.values.size(); ++v) {
+                const float value = std::round(image.values[v]);
+                if (value < std::numeric_limits<short>::min() ||
+                    value > std::numeric_limits<short>::max())
+                    fail("{}: voxel {} holds {}, outside the 16-bit labels", source, v,
+                         image.values[v]);
+                data[v] = static_cast<short>(value);
+            }
+            write_itk(path, temporary, out.GetPointer());
+        } else {
+            auto out = FloatImage::New();
+            copy_geometry(image, out.GetPointer());
+            std::copy(image.values.begin(), image.values.end(), out->GetBufferPointer());
+            write_itk(path, temporary, out.GetPointer());
+        }
+    });
+}
+
+}  // namespace bcid::imaging

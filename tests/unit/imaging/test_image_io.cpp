@@ -1,0 +1,122 @@
+// Tests of image_io: round trips of every format with oblique geometry, NIfTI's RAS read as LPS,
+// labels, atomic writes and errors naming the file.
+#include <bcid/core/error.hpp>
+#include <bcid/imaging/image_io.hpp>
+
+#include "imaging_test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <fstream>
+
+namespace bcid::imaging::test {
+namespace {
+
+Image3 oblique_image() {
+    return image_of({7, 5, 4}, Vec3(0.012, -0.034, 0.056), Vec3(0.0008, 0.001, 0.0012),
+                    rotation(30.0, Vec3(1, 2, 3)),
+                    [](const Vec3& x) { return static_cast<float>(1e3 * x.x() + 1e4 * x.y() * x.z()); });
+}
+
+class ImageFormat : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ImageFormat, RoundTripKeepsValuesAndGeometry) {
+    TempDir dir;
+    const Image3 image = oblique_image();
+    const fs::path path = dir / (std::string("image") + GetParam());
+    write_image(path, image, PixelKind::Intensity);
+    const Image3 back = read_image(path);
+    EXPECT_EQ(back.size, image.size);
+    // NIfTI stores its geometry in single precision (mm): 1e-8 m is its rounding at 60 mm.
+    EXPECT_LE((back.origin - image.origin).cwiseAbs().maxCoeff(), 1e-8);
+    EXPECT_LE((back.spacing - image.spacing).cwiseAbs().maxCoeff(), 1e-10);
+    EXPECT_LE((back.direction - image.direction).cwiseAbs().maxCoeff(), 1e-6);
+    ASSERT_EQ(back.values.size(), image.values.size());
+    for (std::size_t v = 0; v < image.values.size(); ++v) ASSERT_EQ(back.values[v], image.values[v]) << v;
+}
+
+INSTANTIATE_TEST_SUITE_P(ImageIo, ImageFormat, ::testing::Values(".nii", ".nii.gz", ".nrrd", ".mha"),
+                         [](const auto& test_info) {
+                             std::string name = test_info.param + 1;
+                             for (char& c : name)
+                                 if (c == '.') c = '_';
+                             return name;
+                         });
+
+TEST(ImageIo, LabelsAreWrittenAsIntegers) {
+    TempDir dir;
+    Image3 labels = oblique_image();
+    for (float& v : labels.values) v = std::round(v / 10.0f);
+    write_image(dir / "labels.nii.gz", labels, PixelKind::Label);
+    const Image3 back = read_image(dir / "labels.nii.gz");
+    EXPECT_EQ(back.values, labels.values);
+    labels.values[2] = 1e6f;
+    const std::string m = error_of([&] { write_image(dir / "big.nrrd", labels, PixelKind::Label); });
+    EXPECT_NE(m.find("big.nrrd"), std::string::npos) << m;
+    EXPECT_NE(m.find("16-bit"), std::string::npos) << m;
+    EXPECT_FALSE(fs::exists(dir / "big.nrrd"));
+}
+
+// A NIfTI-1 file written byte by byte: qform RAS origin (10, 20, 30) mm, identity rotation,
+// 2 x 2 x 2 float voxels of 1, 2 and 3 mm. ITK, hence bcid, reads it in LPS: x and y negated.
+TEST(ImageIo, NiftiRasIsReadAsLps) {
+    TempDir dir;
+    std::vector<char> bytes(352 + 8 * 4, 0);
+    auto put = [&](std::size_t at, auto value) { std::memcpy(&bytes[at], &value, sizeof value); };
+    put(0, std::int32_t{348});
+    const std::int16_t dims[8] = {3, 2, 2, 2, 1, 1, 1, 1};
+    std::memcpy(&bytes[40], dims, sizeof dims);
+    put(70, std::int16_t{16});  // float32
+    put(72, std::int16_t{32});
+    const float pixdim[8] = {1, 1, 2, 3, 1, 1, 1, 1};
+    std::memcpy(&bytes[76], pixdim, sizeof pixdim);
+    put(108, 352.0f);           // vox_offset
+    put(252, std::int16_t{1});  // qform_code: scanner
+    put(268, 10.0f);
+    put(272, 20.0f);
+    put(276, 30.0f);
+    std::memcpy(&bytes[344], "n+1\0", 4);
+    for (int v = 0; v < 8; ++v) put(352 + 4 * v, static_cast<float>(v));
+    {
+        std::ofstream out(dir / "ras.nii", std::ios::binary);
+        out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    }
+    const Image3 image = read_image(dir / "ras.nii");
+    EXPECT_LE((image.origin - Vec3(-0.010, -0.020, 0.030)).norm(), 1e-12);
+    EXPECT_LE((image.direction - Vec3(-1, -1, 1).asDiagonal().toDenseMatrix()).norm(), 1e-12);
+    EXPECT_LE((image.spacing - Vec3(0.001, 0.002, 0.003)).norm(), 1e-12);
+    EXPECT_EQ(image.values[5], 5.0f);
+}
+
+TEST(ImageIo, BadFilesAreNamedErrors) {
+    TempDir dir;
+    auto expect = [](const fs::path& path, const std::string& fragment) {
+        const std::string m = error_of([&] { (void)read_image(path); });
+        EXPECT_NE(m.find(path.filename().string()), std::string::npos) << path << ": " << m;
+        EXPECT_NE(m.find(fragment), std::string::npos) << path << ": " << m;
+    };
+    expect(dir / "missing.nii.gz", "no such file");
+    expect(dir / "image.png", "unknown image extension");
+    {
+        std::ofstream(dir / "garbage.nii") << "not an image at all";
+        std::ofstream(dir / "garbage.mha") << "ObjectType = Image\nNDims = 3\nDimSize = 1000 1000 1000\n"
+                                              "ElementType = MET_FLOAT\nElementDataFile = LOCAL\n";
+    }
+    expect(dir / "garbage.nii", "garbage.nii: ");
+    expect(dir / "garbage.mha", "declares 4000000000 bytes of voxels, the file holds 102");
+    const Image3 image = oblique_image();
+    write_image(dir / "cut.nrrd", image, PixelKind::Intensity);
+    fs::resize_file(dir / "cut.nrrd", fs::file_size(dir / "cut.nrrd") / 2);
+    expect(dir / "cut.nrrd", "cut.nrrd: ");
+    write_image(dir / "cut.nii", image, PixelKind::Intensity);
+    fs::resize_file(dir / "cut.nii", fs::file_size(dir / "cut.nii") - 40);
+    expect(dir / "cut.nii", "truncated");
+    const std::string m = error_of([&] { write_image(dir / "no" / "such" / "dir.nii", image, PixelKind::Intensity); });
+    EXPECT_NE(m.find("dir.nii"), std::string::npos) << m;
+    EXPECT_TRUE(is_image_path("A.NII.GZ"));
+    EXPECT_FALSE(is_image_path("a.gz"));
+}
+
+}  // namespace
+}  // namespace bcid::imaging::test
