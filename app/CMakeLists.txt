@@ -13,12 +13,16 @@ add_library(bcid_app_lib STATIC
     commands/simulate.cpp
     commands/register.cpp
     commands/evaluate.cpp
-    commands/report.cpp)
+    commands/report.cpp
+    commands/imaging.cpp)
 target_include_directories(bcid_app_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(bcid_app_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)  # the Python module links it
 target_link_libraries(bcid_app_lib
     PUBLIC bcid::bcid nlohmann_json::nlohmann_json CLI11::CLI11 spdlog::spdlog TBB::tbb
     PRIVATE bcid::warnings)
+if(BCID_WITH_IMAGING)
+    target_link_libraries(bcid_app_lib PUBLIC bcid::imaging)
+endif()
 
 # The tool itself, and the dependency-free launcher `bcid` that sets OMP_THREAD_LIMIT before the
 # tool's libraries load (see launcher.cpp).

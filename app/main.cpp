@@ -73,7 +73,10 @@ int main(int argc, char** argv) {
     reg_cmd->add_option("--noise-level", rf.noise_level, "Target noise (m) for regularised; default: estimated");
     reg_cmd->add_option("--poisson-ratio", rf.poisson_ratio, "nu");
     reg_cmd->add_option("--density", rf.density, "rho (kg/m^3)");
-    reg_cmd->add_option("--gravity", rf.gravity, "Gravity GX GY GZ (m/s^2)")->expected(3);
+    reg_cmd->add_option("--gravity", rf.gravity, "Gravity GX GY GZ (m/s^2) of the target's configuration")->expected(3);
+    reg_cmd->add_option("--gravity-source", rf.gravity_source,
+                        "Gravity of the source's configuration (a loaded source: the forces identified are the change of loads)")
+        ->expected(3);
     reg_cmd->add_option("--method", rf.method, "constraint (default) or penalty")->check(CLI::IsMember({"constraint", "penalty"}));
     reg_cmd->add_option("--penalty-stiffness", rf.penalty_stiffness, "Penalty stiffness per row (N/m)");
     reg_cmd->add_option("--constraint", rf.constraint, "bilateral (default) or unilateral")->check(CLI::IsMember({"bilateral", "unilateral"}));
@@ -108,6 +111,81 @@ int main(int argc, char** argv) {
     eval_cmd->add_flag("-q,--quiet", evaluate.quiet, "No progress on stderr");
     eval_cmd->add_flag("--report", evaluate.report, "Also report.html: the registration and this evaluation in one HTML file");
 
+    // The image path (src/bcid/imaging; README, The image path).
+    auto add_sizes = [&](CLI::App* cmd, MeshSizeOptions& s) {
+        cmd->add_option("--cell-size", s.cell_size, "Largest tet circumradius (in --length-unit; 0: chosen)");
+        cmd->add_option("--facet-size", s.facet_size, "Largest boundary facet size (0: the cell size)");
+        cmd->add_option("--facet-distance", s.facet_distance, "Largest facet distance to the surface (0: chosen)");
+        cmd->add_option("--facet-angle", s.facet_angle, "Smallest boundary facet angle (degrees)")->capture_default_str();
+        cmd->add_option("--radius-edge-ratio", s.radius_edge_ratio, "Largest tet circumradius over shortest edge")
+            ->capture_default_str();
+        cmd->add_option("--target-elements", s.target_elements, "About this many tetrahedra (sizes scaled to reach it)");
+        cmd->add_flag("--no-optimise", s.no_optimise, "Skip the sliver perturbation and exudation");
+        cmd->add_option("--length-unit", s.length_unit, "Unit of the size options")->capture_default_str()->check(units);
+    };
+    SurfaceFromLabelsOptions surface;
+    auto* surface_cmd = app.add_subcommand("surface", "A label's boundary in a label image as a closed, smooth surface");
+    surface_cmd->add_option("labels", surface.labels, "Label image (.nii, .nii.gz, .nrrd, .mha, .mhd)")->required();
+    surface_cmd->add_option("--label", surface.label, "The label's value")->required();
+    surface_cmd->add_option("-o,--output", surface.output, "Output surface (.stl, .vtu, .vtp, .ply, .obj)")->required();
+    surface_cmd->add_option("--smoothing-iterations", surface.smoothing_iterations, "Windowed-sinc iterations")
+        ->capture_default_str();
+    surface_cmd->add_option("--pass-band", surface.pass_band, "Windowed-sinc pass band (0, 2)")->capture_default_str();
+    surface_cmd->add_option("--target-triangles", surface.target_triangles, "Decimate to about this many triangles");
+    surface_cmd->add_option("--output-unit", surface.output_unit, "Unit of the written coordinates (mm for 3D Slicer)")
+        ->capture_default_str()->check(units);
+    surface_cmd->add_option("--summary", surface.summary, "Also write this summary JSON");
+    surface_cmd->add_flag("-q,--quiet", surface.quiet, "No progress on stderr");
+
+    MeshFromInputOptions mesh_image;
+    auto* mesh_image_cmd = mesh_cmd->add_subcommand("image", "Tetrahedral mesh of a label in a label image (CGAL Mesh_3)");
+    mesh_image_cmd->add_option("labels", mesh_image.input, "Label image (.nii, .nii.gz, .nrrd, .mha, .mhd)")->required();
+    mesh_image_cmd->add_option("--label", mesh_image.label, "The label's value")->required();
+    mesh_image_cmd->add_option("-o,--output", mesh_image.output, "Output mesh (.vtu, .vtk, .msh)")->required();
+    add_sizes(mesh_image_cmd, mesh_image.size);
+    mesh_image_cmd->add_option("--summary", mesh_image.summary, "Also write this summary JSON");
+    mesh_image_cmd->add_flag("-q,--quiet", mesh_image.quiet, "No progress on stderr");
+
+    MeshFromInputOptions mesh_surface;
+    auto* mesh_surface_cmd = mesh_cmd->add_subcommand("surface", "Tetrahedral mesh of the inside of a closed surface (CGAL Mesh_3)");
+    mesh_surface_cmd->add_option("surface", mesh_surface.input, "Closed surface (.stl, .obj, .ply, .vtp, .vtu, .vtk)")->required();
+    mesh_surface_cmd->add_option("--surface-length-unit", mesh_surface.input_length_unit, "Unit of the surface")
+        ->capture_default_str()->check(units);
+    mesh_surface_cmd->add_option("-o,--output", mesh_surface.output, "Output mesh (.vtu, .vtk, .msh)")->required();
+    add_sizes(mesh_surface_cmd, mesh_surface.size);
+    mesh_surface_cmd->add_option("--summary", mesh_surface.summary, "Also write this summary JSON");
+    mesh_surface_cmd->add_flag("-q,--quiet", mesh_surface.quiet, "No progress on stderr");
+
+    VoxelizeOptions voxelize;
+    auto* voxelize_cmd = app.add_subcommand("voxelize", "Rasterise a tetrahedral mesh onto an image's grid");
+    voxelize_cmd->add_option("mesh", voxelize.mesh, "Tetrahedral mesh (.vtu, .vtk, .msh)")->required();
+    voxelize_cmd->add_option("--like", voxelize.like, "Image whose grid the labels take")->required();
+    voxelize_cmd->add_option("-o,--output", voxelize.output, "Output label image")->required();
+    voxelize_cmd->add_option("--value", voxelize.value, "Label of voxels inside the mesh")->capture_default_str();
+    voxelize_cmd->add_option("--length-unit", voxelize.length_unit, "Unit of the mesh")->capture_default_str()->check(units);
+    voxelize_cmd->add_option("--summary", voxelize.summary, "Also write this summary JSON");
+    voxelize_cmd->add_flag("-q,--quiet", voxelize.quiet, "No progress on stderr");
+
+    WarpCommandOptions warp;
+    auto* warp_cmd = app.add_subcommand("warp", "Resample an image through the deformation of a registration");
+    warp_cmd->add_option("--source-mesh", warp.source_mesh, "The registration's source mesh")->required();
+    warp_cmd->add_option("--registered", warp.registered, "registered.vtu of bcid register")->required();
+    warp_cmd->add_option("--image", warp.image, "Image on the source side")->required();
+    warp_cmd->add_option("--reference", warp.reference, "Image whose grid the output takes (the target side)")->required();
+    warp_cmd->add_option("-o,--output", warp.output, "Output image")->required();
+    warp_cmd->add_flag("--labels", warp.labels, "A label image: nearest-neighbour sampling, integer labels written");
+    warp_cmd->add_option("--outside", warp.outside, "Value where the pulled-back point leaves the image")->capture_default_str();
+    warp_cmd->add_option("--length-unit", warp.length_unit, "Unit of the source mesh")->capture_default_str()->check(units);
+    warp_cmd->add_option("--summary", warp.summary, "Also write this summary JSON");
+    warp_cmd->add_flag("-q,--quiet", warp.quiet, "No progress on stderr");
+
+    DiceOptions dice;
+    auto* dice_cmd = app.add_subcommand("dice", "Dice overlap of two label images on the same grid");
+    dice_cmd->add_option("a", dice.a, "Label image A")->required();
+    dice_cmd->add_option("b", dice.b, "Label image B")->required();
+    dice_cmd->add_option("--label", dice.label, "Count this label only (default: every non-zero voxel)");
+    dice_cmd->add_flag("--json", dice.json, "The figures as JSON on stdout");
+
     ReportOptions report;
     auto* report_cmd = app.add_subcommand("report", "One self-contained HTML file of a registration (and its evaluation)");
     report_cmd->add_option("dir", report.dir, "The registration's output folder (registered.vtu, summary.json, ...)")->required();
@@ -135,5 +213,11 @@ int main(int argc, char** argv) {
     if (sim_cmd->parsed()) return run_simulate(simulate);
     if (eval_cmd->parsed()) return run_evaluate(evaluate);
     if (report_cmd->parsed()) return run_report(report);
+    if (surface_cmd->parsed()) return run_surface(surface);
+    if (mesh_image_cmd->parsed()) return run_mesh_image(mesh_image);
+    if (mesh_surface_cmd->parsed()) return run_mesh_surface(mesh_surface);
+    if (voxelize_cmd->parsed()) return run_voxelize(voxelize);
+    if (warp_cmd->parsed()) return run_warp(warp);
+    if (dice_cmd->parsed()) return run_dice(dice);
     return 1;
 }

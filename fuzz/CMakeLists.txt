@@ -10,6 +10,9 @@ endif()
 # (fuzz_<name>), so the targets differ only at link time.
 set(BCID_FUZZ_NAMES scene_json registration_json mesh_vtu mesh_vtk mesh_msh surface_stl
     surface_obj surface_ply surface_vtp surface_vtu surface_vtk cloud_xyz cloud_csv)
+if(BCID_WITH_IMAGING)
+    list(APPEND BCID_FUZZ_NAMES image_nii image_nii_gz image_nrrd image_mha)
+endif()
 
 add_library(bcid_fuzz_input OBJECT fuzz_input.cpp)
 target_compile_definitions(bcid_fuzz_input PRIVATE

@@ -5,6 +5,7 @@
 #include "config/parse_registration.hpp"
 #include "config/parse_scene.hpp"
 
+#include <bcid/config.hpp>
 #include <bcid/core/error.hpp>
 #include <bcid/mesh/extract_boundary.hpp>
 #include <bcid/mesh/io/read_arrays.hpp>
@@ -12,6 +13,9 @@
 #include <bcid/mesh/io/read_surface.hpp>
 #include <bcid/mesh/io/read_target.hpp>
 #include <bcid/mesh/io/write_surface.hpp>
+#if BCID_WITH_IMAGING
+#include <bcid/imaging/image_io.hpp>
+#endif
 
 #include <cstddef>
 #include <cstdint>
@@ -28,7 +32,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-enum class Kind { Scene, Registration, Mesh, Surface, Target };
+enum class Kind { Scene, Registration, Mesh, Surface, Target, Image };
 
 struct Input {
     std::string_view name;
@@ -44,6 +48,8 @@ constexpr Input kInputs[] = {
     {"surface_vtp", Kind::Surface, ".vtp"},   {"surface_vtu", Kind::Surface, ".vtu"},
     {"surface_vtk", Kind::Surface, ".vtk"},
     {"cloud_xyz", Kind::Target, ".xyz"},      {"cloud_csv", Kind::Target, ".csv"},
+    {"image_nii", Kind::Image, ".nii"},       {"image_nii_gz", Kind::Image, ".nii.gz"},
+    {"image_nrrd", Kind::Image, ".nrrd"},     {"image_mha", Kind::Image, ".mha"},
 };
 
 const Input* g_input = nullptr;
@@ -121,6 +127,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                 break;
             case Kind::Target:
                 (void)bcid::mesh::io::read_target(input);
+                break;
+            case Kind::Image:
+#if BCID_WITH_IMAGING
+                (void)bcid::imaging::read_image(input);
+#endif
                 break;
         }
     } catch (const bcid::Error& e) {

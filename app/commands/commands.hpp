@@ -75,4 +75,80 @@ struct ReportOptions {
 };
 int run_report(const ReportOptions& options);
 
+/// Size and quality options of `bcid mesh image` and `bcid mesh surface` (lengths in
+/// `length_unit`; 0 = chosen by the mesher, see imaging::MeshingOptions).
+struct MeshSizeOptions {
+    double cell_size = 0.0;
+    double facet_size = 0.0;
+    double facet_distance = 0.0;
+    double facet_angle = 25.0;       ///< degrees
+    double radius_edge_ratio = 3.0;
+    long target_elements = 0;
+    bool no_optimise = false;
+    std::string length_unit = "m";  ///< unit of the lengths above
+};
+
+/// Options of `bcid surface LABELS --label L -o SURFACE`.
+struct SurfaceFromLabelsOptions {
+    std::string labels;
+    int label = 1;
+    std::string output;
+    int smoothing_iterations = 20;
+    double pass_band = 0.05;
+    long target_triangles = 0;
+    std::string output_unit = "m";  ///< unit of the written coordinates (mm overlays in 3D Slicer)
+    std::optional<std::string> summary;  ///< a summary.json to write
+    bool quiet = false;
+};
+int run_surface(const SurfaceFromLabelsOptions& options);
+
+/// Options of `bcid mesh image LABELS --label L -o MESH` and `bcid mesh surface SURFACE -o MESH`.
+struct MeshFromInputOptions {
+    std::string input;
+    int label = 1;                        ///< mesh image only
+    std::string input_length_unit = "m";  ///< mesh surface only: unit of the surface
+    std::string output;
+    MeshSizeOptions size;
+    std::optional<std::string> summary;
+    bool quiet = false;
+};
+int run_mesh_image(const MeshFromInputOptions& options);
+int run_mesh_surface(const MeshFromInputOptions& options);
+
+/// Options of `bcid voxelize MESH --like IMAGE -o LABELS`.
+struct VoxelizeOptions {
+    std::string mesh;
+    std::string like;
+    std::string output;
+    double value = 1.0;
+    std::string length_unit = "m";  ///< of the mesh
+    std::optional<std::string> summary;
+    bool quiet = false;
+};
+int run_voxelize(const VoxelizeOptions& options);
+
+/// Options of `bcid warp --source-mesh S --registered R --image IMG --reference REF -o OUT`.
+struct WarpCommandOptions {
+    std::string source_mesh;
+    std::string registered;
+    std::string image;
+    std::string reference;
+    std::string output;
+    bool labels = false;            ///< nearest-neighbour sampling, 16-bit labels written
+    double outside = 0.0;           ///< value where the pulled-back point leaves the image
+    std::string length_unit = "m";  ///< of the source mesh (registered.vtu is in m)
+    std::optional<std::string> summary;
+    bool quiet = false;
+};
+int run_warp(const WarpCommandOptions& options);
+
+/// Options of `bcid dice A B [--label L]`.
+struct DiceOptions {
+    std::string a;
+    std::string b;
+    std::optional<int> label;
+    bool json = false;  ///< the figures as JSON on stdout
+};
+int run_dice(const DiceOptions& options);
+
 }  // namespace bcid::app

@@ -114,6 +114,9 @@ nlohmann::json summary_json(const ParsedRegistration& p, const registration::Reg
     j["target_length_unit"] = p.target_length_unit;
     j["material"] = material_json(p.problem.material);
     j["gravity_m_s2"] = vec_json(p.problem.gravity);
+    j["gravity_source_m_s2"] = vec_json(p.problem.gravity_source);
+    // What loads the source: the change of gravity (the source is the reference configuration).
+    j["load_gravity_m_s2"] = vec_json(p.problem.load_gravity());
     j["method"] = p.options.method == registration::RegistrationMethod::Penalty ? "penalty" : "constraint";
     if (p.options.method == registration::RegistrationMethod::Penalty) j["penalty_stiffness_N_per_m"] = r.penalty_stiffness;
     j["constraint"] = p.options.constraint == registration::ConstraintMode::Bilateral ? "bilateral" : "unilateral";

@@ -86,6 +86,7 @@ ParsedRegistration parse_registration_json(const nlohmann::json* config, const s
             have_material = true;
         }
         problem.gravity = r.vec3("gravity", Vec3::Zero());
+        problem.gravity_source = r.vec3("gravity_source", Vec3::Zero());
         o.method = parse_method(r.string("method", "constraint"));
         o.identification = parse_identification(r.string("identification", "exact"), path.string());
         if (r.has("noise_level")) o.noise_level = checked_noise_level(r.number("noise_level"), path.string());
@@ -152,6 +153,11 @@ ParsedRegistration parse_registration_json(const nlohmann::json* config, const s
     if (flags.gravity) {
         if (flags.gravity->size() != 3) fail("--gravity takes three numbers");
         problem.gravity = Vec3((*flags.gravity)[0], (*flags.gravity)[1], (*flags.gravity)[2]);
+    }
+    if (flags.gravity_source) {
+        if (flags.gravity_source->size() != 3) fail("--gravity-source takes three numbers");
+        problem.gravity_source =
+            Vec3((*flags.gravity_source)[0], (*flags.gravity_source)[1], (*flags.gravity_source)[2]);
     }
     if (flags.method) o.method = parse_method(*flags.method);
     if (flags.constraint) o.constraint = parse_mode(*flags.constraint);

@@ -25,6 +25,7 @@ struct RegisterFlags {
     std::optional<std::string> identification;  ///< exact or regularised
     std::optional<double> noise_level;          ///< m
     std::optional<std::vector<double>> gravity;
+    std::optional<std::vector<double>> gravity_source;
     std::optional<std::string> method, constraint, surface, sharp_rule;
     std::optional<double> sharp_angle_deg, penalty_stiffness, compliance;
     std::optional<Index> control_stride, max_iterations;

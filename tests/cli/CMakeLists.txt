@@ -23,6 +23,20 @@ foreach(suite Reruns Killed Determinism)
                      --bcid $<TARGET_FILE:bcid_cli> --source ${PROJECT_SOURCE_DIR} ${suite})
     set_tests_properties(cli.outputs.${suite} PROPERTIES TIMEOUT 300)
 endforeach()
+# The image path: label surfaces, meshes of labels and surfaces, voxelizing, warping, Dice.
+if(BCID_WITH_IMAGING)
+    foreach(suite ImagePath ImagePathBadInput)
+        add_test(NAME cli.imaging.${suite}
+                 COMMAND ${BCID_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_imaging.py
+                         --bcid $<TARGET_FILE:bcid_cli> --source ${PROJECT_SOURCE_DIR} ${suite})
+        set_tests_properties(cli.imaging.${suite} PROPERTIES TIMEOUT 300)
+    endforeach()
+endif()
+# The change of loads: a loaded source (gravity_source), against the truth.
+add_test(NAME cli.change_of_loads
+         COMMAND ${BCID_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_change_of_loads.py
+                 --bcid $<TARGET_FILE:bcid_cli> --source ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.change_of_loads PROPERTIES TIMEOUT 300)
 # The README's table of bad inputs: each row run, its exit code and message checked.
 add_test(NAME cli.bad_inputs
          COMMAND ${BCID_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs.py

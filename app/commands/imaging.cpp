@@ -1,0 +1,337 @@
+// The image path: bcid surface, bcid mesh image, bcid mesh surface, bcid voxelize, bcid warp and
+// bcid dice (docs in the README, The image path; library in src/bcid/imaging).
+#include "commands/commands.hpp"
+#include "commands/common.hpp"
+
+#include <bcid/config.hpp>
+#include <bcid/core/error.hpp>
+#include <bcid/core/units.hpp>
+
+#if BCID_WITH_IMAGING
+#include <bcid/imaging/dice.hpp>
+#include <bcid/imaging/image_io.hpp>
+#include <bcid/imaging/mesh_from_labels.hpp>
+#include <bcid/imaging/surface_from_labels.hpp>
+#include <bcid/imaging/voxelize.hpp>
+#include <bcid/imaging/warp_image.hpp>
+#include <bcid/mesh/io/read_mesh.hpp>
+#include <bcid/mesh/io/read_surface.hpp>
+#include <bcid/mesh/io/write_mesh.hpp>
+#include <bcid/mesh/io/write_surface.hpp>
+#include <bcid/mesh/repair_surface.hpp>
+#endif
+
+#include <chrono>
+#include <iostream>
+
+namespace bcid::app {
+
+namespace {
+
+#if !BCID_WITH_IMAGING
+[[noreturn]] void no_imaging(const char* command) {
+    fail("bcid {}: this build has no image path (configured with BCID_WITH_IMAGING=OFF; it needs "
+         "ITK, Debian libinsighttoolkit5-dev)",
+         command);
+}
+#endif
+
+#if BCID_WITH_IMAGING
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+    return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+nlohmann::json grid_json(const imaging::Image3& image) {
+    nlohmann::json direction = nlohmann::json::array();
+    for (int r = 0; r < 3; ++r)
+        direction.push_back({image.direction(r, 0), image.direction(r, 1), image.direction(r, 2)});
+    return {{"size", {image.size[0], image.size[1], image.size[2]}},
+            {"spacing_m", {image.spacing.x(), image.spacing.y(), image.spacing.z()}},
+            {"origin_m", {image.origin.x(), image.origin.y(), image.origin.z()}},
+            {"direction", direction},
+            {"frame", "LPS"}};
+}
+
+// The run record every command's summary starts with.
+nlohmann::json command_summary(const char* command) {
+    nlohmann::json j;
+    j["bcid_version"] = config::kVersion;
+    j["run"] = run_json();
+    j["command"] = command;
+    return j;
+}
+
+void finish_summary(nlohmann::json& j, const std::optional<std::string>& path,
+                    Clock::time_point start) {
+    j["threads"] = thread_count();
+    j["wall_time_s"] = seconds_since(start);
+    if (path) write_json(*path, j);
+}
+
+#if BCID_WITH_CGAL
+imaging::MeshingOptions meshing_options(const MeshSizeOptions& s) {
+    const double unit = metres_per(parse_length_unit(s.length_unit));
+    imaging::MeshingOptions o;
+    o.cell_size = s.cell_size * unit;
+    o.facet_size = s.facet_size * unit;
+    o.facet_distance = s.facet_distance * unit;
+    o.facet_angle_deg = s.facet_angle;
+    o.radius_edge_ratio = s.radius_edge_ratio;
+    o.target_elements = s.target_elements;
+    o.optimise = !s.no_optimise;
+    return o;
+}
+
+nlohmann::json meshing_json(const imaging::MeshingReport& r) {
+    return {{"nodes", r.nodes},         {"tetrahedra", r.tets},
+            {"volume_m3", r.volume},    {"min_dihedral_deg", r.min_dihedral_deg},
+            {"cell_size_m", r.cell_size}, {"attempts", r.attempts}};
+}
+#endif
+
+#endif
+
+}  // namespace
+
+int run_surface(const SurfaceFromLabelsOptions& options) {
+    try {
+#if BCID_WITH_IMAGING
+        const auto start = Clock::now();
+        const Logger logger = make_stderr_logger(options.quiet);
+        const double out_unit = metres_per(parse_length_unit(options.output_unit));
+        const imaging::Image3 labels = imaging::read_image(options.labels);
+        logger.info("read {}: {} x {} x {} voxels", options.labels, labels.size[0], labels.size[1],
+                    labels.size[2]);
+        imaging::LabelSurfaceOptions so;
+        so.smoothing_iterations = options.smoothing_iterations;
+        so.pass_band = options.pass_band;
+        so.target_triangles = options.target_triangles;
+        imaging::LabelSurfaceReport report;
+        mesh::SurfaceMesh surface =
+            imaging::surface_from_labels(labels, options.label, so, options.labels, &report);
+        surface.positions /= out_unit;
+        mesh::io::write_surface(options.output, surface);
+        logger.info("wrote {}: {} triangles, {} components, enclosing {:.4g} m^3 (label {}: {} voxels, {:.4g} m^3)",
+                    options.output, report.triangles, report.components, report.volume,
+                    options.label, report.label_voxels,
+                    static_cast<double>(report.label_voxels) * labels.voxel_volume());
+        nlohmann::json j = command_summary("surface");
+        j["labels"] = options.labels;
+        j["label"] = options.label;
+        j["grid"] = grid_json(labels);
+        j["label_voxels"] = report.label_voxels;
+        j["label_volume_m3"] = static_cast<double>(report.label_voxels) * labels.voxel_volume();
+        j["surface"] = {{"path", options.output},        {"triangles", report.triangles},
+                        {"vertices", report.vertices},   {"components", report.components},
+                        {"volume_m3", report.volume},    {"length_unit", options.output_unit}};
+        j["options"] = {{"smoothing_iterations", so.smoothing_iterations},
+                        {"pass_band", so.pass_band},
+                        {"target_triangles", so.target_triangles}};
+        finish_summary(j, options.summary, start);
+        return kExitOk;
+#else
+        (void)options;
+        no_imaging("surface");
+#endif
+    } catch (const std::exception& e) {
+        return exit_after_error(e);
+    }
+}
+
+namespace {
+
+// bcid mesh image and bcid mesh surface: `mesh` reads the input, records it in the summary and
+// meshes it; the rest (the mesh written, its figures logged and recorded) is shared.
+template <typename Mesher>
+int run_mesher(const char* command, const MeshFromInputOptions& options, Mesher&& mesh) {
+    try {
+#if BCID_WITH_IMAGING && BCID_WITH_CGAL
+        const auto start = Clock::now();
+        const Logger logger = make_stderr_logger(options.quiet);
+        nlohmann::json j = command_summary(command);
+        imaging::MeshingReport report;
+        const mesh::TetMesh m = mesh(meshing_options(options.size), logger, j, &report);
+        mesh::io::write_mesh(options.output, m);
+        logger.info("wrote {}: {} nodes, {} tetrahedra, {:.4g} m^3, smallest dihedral angle {:.3g} deg",
+                    options.output, report.nodes, report.tets, report.volume, report.min_dihedral_deg);
+        j["mesh"] = meshing_json(report);
+        j["mesh"]["path"] = options.output;
+        finish_summary(j, options.summary, start);
+        return kExitOk;
+#elif BCID_WITH_IMAGING
+        (void)options;
+        (void)mesh;
+        fail("bcid {}: this build has no tetrahedral mesher (configured with BCID_WITH_CGAL=OFF; "
+             "CGAL, Debian libcgal-dev, GPL)",
+             command);
+#else
+        (void)options;
+        (void)mesh;
+        no_imaging(command);
+#endif
+    } catch (const std::exception& e) {
+        return exit_after_error(e);
+    }
+}
+
+}  // namespace
+
+int run_mesh_image(const MeshFromInputOptions& options) {
+    return run_mesher("mesh image", options, [&](const auto& meshing, const Logger& logger,
+                                                 nlohmann::json& j, auto* report) {
+#if BCID_WITH_IMAGING && BCID_WITH_CGAL
+        const imaging::Image3 labels = imaging::read_image(options.input);
+        logger.info("read {}: {} x {} x {} voxels; meshing label {}", options.input, labels.size[0],
+                    labels.size[1], labels.size[2], options.label);
+        j["labels"] = options.input;
+        j["label"] = options.label;
+        j["grid"] = grid_json(labels);
+        return imaging::mesh_from_labels(labels, options.label, meshing, options.input, report);
+#else
+        (void)meshing, (void)logger, (void)j, (void)report;
+        return 0;
+#endif
+    });
+}
+
+int run_mesh_surface(const MeshFromInputOptions& options) {
+    return run_mesher("mesh surface", options, [&](const auto& meshing, const Logger& logger,
+                                                   nlohmann::json& j, auto* report) {
+#if BCID_WITH_IMAGING && BCID_WITH_CGAL
+        const mesh::SurfaceMesh read =
+            mesh::io::read_surface(options.input, parse_length_unit(options.input_length_unit));
+        const mesh::SurfaceRepair repaired = mesh::repair_surface(read);
+        if (!repaired.report.closed)
+            fail("{}: the surface is not closed ({}); bcid mesh surface needs a closed surface",
+                 options.input, mesh::describe(repaired.report));
+        logger.info("read {}: {} triangles", options.input, repaired.surface.num_faces());
+        j["surface"] = options.input;
+        j["surface_volume_m3"] = mesh::enclosed_volume(repaired.surface);
+        return imaging::mesh_from_surface(repaired.surface, meshing, options.input, report);
+#else
+        (void)meshing, (void)logger, (void)j, (void)report;
+        return 0;
+#endif
+    });
+}
+
+int run_voxelize(const VoxelizeOptions& options) {
+    try {
+#if BCID_WITH_IMAGING
+        const auto start = Clock::now();
+        const Logger logger = make_stderr_logger(options.quiet);
+        const mesh::TetMesh m = mesh::io::read_mesh(options.mesh, parse_length_unit(options.length_unit));
+        const imaging::Image3 like = imaging::read_image(options.like);
+        const imaging::Image3 labels = imaging::voxelize(
+            m.rest_positions, m.tets, like, static_cast<float>(options.value),
+            fmt::format("{} on the grid of {}", options.mesh, options.like));
+        Index inside = 0;
+        for (const float v : labels.values) inside += v != 0.0f;
+        imaging::write_image(options.output, labels, imaging::PixelKind::Label);
+        logger.info("wrote {}: {} voxels of {} labelled {:g} ({:.4g} m^3)", options.output, inside,
+                    labels.num_voxels(), options.value,
+                    static_cast<double>(inside) * labels.voxel_volume());
+        nlohmann::json j = command_summary("voxelize");
+        j["mesh"] = options.mesh;
+        j["like"] = options.like;
+        j["output"] = options.output;
+        j["grid"] = grid_json(labels);
+        j["value"] = options.value;
+        j["labelled_voxels"] = inside;
+        j["labelled_volume_m3"] = static_cast<double>(inside) * labels.voxel_volume();
+        finish_summary(j, options.summary, start);
+        return kExitOk;
+#else
+        (void)options;
+        no_imaging("voxelize");
+#endif
+    } catch (const std::exception& e) {
+        return exit_after_error(e);
+    }
+}
+
+int run_warp(const WarpCommandOptions& options) {
+    try {
+#if BCID_WITH_IMAGING
+        const auto start = Clock::now();
+        const Logger logger = make_stderr_logger(options.quiet);
+        const mesh::TetMesh source =
+            mesh::io::read_mesh(options.source_mesh, parse_length_unit(options.length_unit));
+        const mesh::TetMesh registered = mesh::io::read_mesh(options.registered);
+        if (registered.num_nodes() != source.num_nodes() || registered.tets != source.tets)
+            fail("{} and {}: not the same mesh ({} and {} nodes, {} and {} tetrahedra); the "
+                 "registered mesh is bcid register's registered.vtu of this source",
+                 options.source_mesh, options.registered, source.num_nodes(),
+                 registered.num_nodes(), source.num_tets(), registered.num_tets());
+        const imaging::Image3 image = imaging::read_image(options.image);
+        const imaging::Image3 reference = imaging::read_image(options.reference);
+        imaging::WarpOptions wo;
+        wo.interpolation = options.labels ? imaging::Interpolation::Nearest : imaging::Interpolation::Linear;
+        wo.outside = static_cast<float>(options.outside);
+        imaging::WarpReport report;
+        logger.info("warping {} onto the grid of {} ({} voxels)", options.image, options.reference,
+                    reference.num_voxels());
+        const imaging::Image3 out =
+            imaging::warp_image(source.rest_positions, registered.rest_positions, source.tets,
+                                image, reference, wo, options.image, &report);
+        imaging::write_image(options.output, out,
+                             options.labels ? imaging::PixelKind::Label : imaging::PixelKind::Intensity);
+        logger.info("wrote {}: {} voxels inside the registered mesh, {} moved by the extended displacement",
+                    options.output, report.inside_voxels, report.outside_voxels);
+        nlohmann::json j = command_summary("warp");
+        j["source_mesh"] = options.source_mesh;
+        j["registered"] = options.registered;
+        j["image"] = options.image;
+        j["reference"] = options.reference;
+        j["output"] = options.output;
+        j["interpolation"] = options.labels ? "nearest" : "linear";
+        j["grid"] = grid_json(out);
+        j["inside_voxels"] = report.inside_voxels;
+        j["outside_voxels"] = report.outside_voxels;
+        j["outside_extension"] = {{"method", "inverse-distance weighting (power 2)"},
+                                  {"neighbours", wo.neighbours}};
+        finish_summary(j, options.summary, start);
+        return kExitOk;
+#else
+        (void)options;
+        no_imaging("warp");
+#endif
+    } catch (const std::exception& e) {
+        return exit_after_error(e);
+    }
+}
+
+int run_dice(const DiceOptions& options) {
+    try {
+#if BCID_WITH_IMAGING
+        const imaging::Image3 a = imaging::read_image(options.a);
+        const imaging::Image3 b = imaging::read_image(options.b);
+        const imaging::DiceResult r = imaging::dice(a, options.a, b, options.b, options.label);
+        if (options.json) {
+            nlohmann::json j = command_summary("dice");
+            j["a"] = options.a;
+            j["b"] = options.b;
+            j["label"] = options.label ? nlohmann::json(*options.label) : nlohmann::json(nullptr);
+            j["dice"] = r.dice;
+            j["voxels_a"] = r.a;
+            j["voxels_b"] = r.b;
+            j["voxels_both"] = r.both;
+            std::cout << j.dump(2) << '\n';
+        } else {
+            std::cout << fmt::format("dice {:.6f} ({} voxels in A, {} in B, {} in both)\n", r.dice,
+                                     r.a, r.b, r.both);
+        }
+        return kExitOk;
+#else
+        (void)options;
+        no_imaging("dice");
+#endif
+    } catch (const std::exception& e) {
+        return exit_after_error(e);
+    }
+}
+
+}  // namespace bcid::app
