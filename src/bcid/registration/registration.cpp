@@ -110,7 +110,7 @@ void read_forces(const fem::CorotationalModel& model, const VecX& gravity, const
     out.forces = surface_forces(out.solve.positions, out.boundary_faces, out.solve.constraint_forces);
     out.regions = identify_regions(out.forces, out.solve.positions, out.boundary_faces, options.regions);
     out.resultant = out.solve.constraint_forces.colwise().sum().transpose();
-    out.weight = (model.lumped_masses().sum() * problem.gravity).norm();
+    out.weight = (model.lumped_masses().sum() * problem.load_gravity()).norm();
 }
 
 // Steps 2 to 6 of the pipeline onto a prepared target.
@@ -163,7 +163,7 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
                     points.positions.rows(), boundary.nodes.size(), exact_compliance);
     }
     out.surface = row_options.fe_surface;
-    const VecX gravity = model.gravity_forces(problem.gravity);
+    const VecX gravity = model.gravity_forces(problem.load_gravity());
 
     // 3. Where to start: at rest, or from the source moved rigidly onto the target. A rigid
     // motion that explains most of the target's displacement (the RMS distance down to a fifth)

@@ -47,7 +47,16 @@ struct RegistrationProblem {
     MatX3 target_normals;
     std::string target_name = "target";
     fem::Material material;
+    /// The target configuration's gravity (m/s^2).
     Vec3 gravity = Vec3::Zero();
+    /// The source configuration's gravity (m/s^2): zero for a source at rest. With a loaded
+    /// source (a scan), the source is taken as the reference configuration and loaded by the
+    /// change of gravity, so the identified forces are the change of the boundary forces between
+    /// the two configurations (the paper's section 4.2; README, The change of loads).
+    Vec3 gravity_source = Vec3::Zero();
+
+    /// The gravity that loads the source: gravity - gravity_source.
+    [[nodiscard]] Vec3 load_gravity() const { return gravity - gravity_source; }
 };
 
 /// Options of the registration (defaults are the paper's method).
