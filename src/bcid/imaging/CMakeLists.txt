@@ -19,6 +19,11 @@ target_link_libraries(bcid_imaging
             VTK::FiltersCore VTK::FiltersGeneral $<BUILD_INTERFACE:nanoflann::nanoflann>)
 # ITK's headers are third-party: no warnings from them.
 target_include_directories(bcid_imaging SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
+# Debian's ITK 5.2 detects GCC only ("Unsupported compiler" otherwise): clang, the sanitizer and
+# fuzzing build's compiler, gets what that detection would give it (cmake/itk_clang_compat.h).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    target_compile_options(bcid_imaging PRIVATE -include ${PROJECT_SOURCE_DIR}/cmake/itk_clang_compat.h)
+endif()
 if(BCID_WITH_CGAL)
     find_package(CGAL 5.5 REQUIRED)
     target_sources(bcid_imaging PRIVATE mesh_from_labels.cpp)
