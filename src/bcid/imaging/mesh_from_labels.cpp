@@ -369,8 +369,10 @@ void insert_seeds(Complex<LabelDomain>& c3t3, const LabelDomain& domain,
         c3t3.set_dimension(vertex, 2);
         c3t3.set_index(vertex, std::get<1>(hit));
     }
-    // Degenerate seeds (all coplanar): fall back on CGAL's random initial points.
-    if (tr.dimension() != 3) CGAL::Mesh_3::internal::init_c3t3(c3t3, domain, criteria, -1);
+    // And CGAL's own initial points (rays from the centre) as make_mesh_3 would insert them:
+    // six points alone may leave no facet whose dual crosses the surface, and refinement then
+    // cannot start (a liver label at 2 mm did); together they also cover coplanar seeds.
+    CGAL::Mesh_3::internal::init_c3t3(c3t3, domain, criteria, -1);
 }
 
 // ---- surfaces ----------------------------------------------------------------------------
