@@ -15,7 +15,7 @@ target_compile_features(bcid_imaging PUBLIC cxx_std_20)
 set_target_properties(bcid_imaging PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(bcid_imaging
     PUBLIC bcid::bcid
-    PRIVATE bcid::warnings TBB::tbb ${ITK_LIBRARIES} VTK::CommonCore VTK::CommonDataModel
+    PRIVATE bcid::warnings TBB::tbb ZLIB::ZLIB ${ITK_LIBRARIES} VTK::CommonCore VTK::CommonDataModel
             VTK::FiltersCore VTK::FiltersGeneral $<BUILD_INTERFACE:nanoflann::nanoflann>)
 # ITK's headers are third-party: no warnings from them.
 target_include_directories(bcid_imaging SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})

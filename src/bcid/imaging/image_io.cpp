@@ -14,12 +14,15 @@
 #include <itkNiftiImageIOFactory.h>
 #include <itkNrrdImageIOFactory.h>
 
+#include <zlib.h>
+
 #include <algorithm>
 #include <fstream>
 #include <cmath>
 #include <limits>
 #include <mutex>
 #include <string>
+#include <vector>
 
 namespace bcid::imaging {
 
@@ -84,6 +87,62 @@ bool data_may_be_smaller(const fs::path& path, const std::string& name) {
     return at != std::string::npos && header.substr(at, header.find('\n', at) - at).find("true") != std::string::npos;
 }
 
+// Where the compressed voxels of an attached-header file start: the whole file for .nii.gz,
+// after the blank line that ends a NRRD header, after MetaImage's "ElementDataFile = LOCAL".
+// -1 when the header says no compression bcid can check (text encodings).
+std::streamoff compressed_offset(const fs::path& path, const std::string& name) {
+    if (ends_with(name, ".nii.gz")) return 0;
+    std::ifstream in(path, std::ios::binary);
+    std::string head(64 * 1024, '\0');
+    in.read(head.data(), static_cast<std::streamsize>(head.size()));
+    head.resize(static_cast<std::size_t>(in.gcount()));
+    if (ends_with(name, ".nrrd")) {
+        const std::string low = lower(head);
+        const auto encoding = low.find("\nencoding:");
+        if (encoding == std::string::npos) return -1;
+        const std::string value = low.substr(encoding + 11, low.find('\n', encoding + 1) - encoding - 11);
+        if (value.find("gz") == std::string::npos) return -1;  // ascii, hex, bzip2: ITK's checks
+        const auto end = head.find("\n\n");
+        return end == std::string::npos ? -1 : static_cast<std::streamoff>(end + 2);
+    }
+    const auto local = head.find("ElementDataFile = LOCAL");
+    if (local == std::string::npos) return -1;
+    const auto line_end = head.find('\n', local);
+    return line_end == std::string::npos ? -1 : static_cast<std::streamoff>(line_end + 1);
+}
+
+// The bytes the zlib or gzip stream from `offset` of `path` inflates to; throws bcid::Error
+// naming the file if the stream is corrupt or ends early. ITK 5.2's NrrdIO leaks its state on
+// a gzip stream that ends early, and its NIfTI and MetaImage readers read short data silently:
+// the stream is checked here before ITK reads it.
+Index inflated_bytes(const fs::path& path, std::streamoff offset) {
+    std::ifstream in(path, std::ios::binary);
+    in.seekg(offset);
+    z_stream z{};
+    if (inflateInit2(&z, 15 + 32) != Z_OK)  // zlib or gzip, by its header
+        fail("{}: cannot start inflating the voxels", path.string());
+    std::vector<unsigned char> input(1 << 16), output(1 << 16);
+    Index total = 0;
+    int status = Z_OK;
+    while (status != Z_STREAM_END) {
+        if (z.avail_in == 0) {
+            in.read(reinterpret_cast<char*>(input.data()), static_cast<std::streamsize>(input.size()));
+            z.avail_in = static_cast<unsigned>(in.gcount());
+            z.next_in = input.data();
+            if (z.avail_in == 0) break;  // the file ended inside the stream
+        }
+        z.avail_out = static_cast<unsigned>(output.size());
+        z.next_out = output.data();
+        status = inflate(&z, Z_NO_FLUSH);
+        total += static_cast<Index>(output.size() - z.avail_out);
+        if (status != Z_OK && status != Z_STREAM_END && status != Z_BUF_ERROR) break;
+    }
+    inflateEnd(&z);
+    if (status != Z_STREAM_END)
+        fail("{}: the compressed voxels are corrupt or end early (after {} bytes)", path.string(), total);
+    return total;
+}
+
 // Refuses a header that declares more voxel data than its file can hold: a truncated file, or
 // one whose sizes would exhaust memory before ITK noticed (ITK reads short files silently).
 void check_declared_size(const fs::path& path, const std::string& name, Index declared_bytes) {
@@ -93,6 +152,12 @@ void check_declared_size(const fs::path& path, const std::string& name, Index de
         if (declared_bytes / kMaxCompressionRatio > bytes)
             fail("{}: declares {} bytes of voxels, more than {} times the file's {} bytes", path.string(),
                  declared_bytes, kMaxCompressionRatio, bytes);
+        if (const std::streamoff offset = compressed_offset(path, name); offset >= 0) {
+            const Index header = ends_with(name, ".nii.gz") ? kNiftiMinimumOffset : 0;
+            if (const Index inflated = inflated_bytes(path, offset); inflated < declared_bytes + header)
+                fail("{}: declares {} bytes of voxels, its compressed data holds {} (truncated?)",
+                     path.string(), declared_bytes, inflated - header);
+        }
     } else if (const Index header = ends_with(name, ".nii") ? kNiftiMinimumOffset : 0;
                declared_bytes + header > bytes) {
         fail("{}: declares {} bytes of voxels, the file holds {} (truncated?)", path.string(),

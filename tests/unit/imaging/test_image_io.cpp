@@ -108,7 +108,13 @@ TEST(ImageIo, BadFilesAreNamedErrors) {
     const Image3 image = oblique_image();
     write_image(dir / "cut.nrrd", image, PixelKind::Intensity);
     fs::resize_file(dir / "cut.nrrd", fs::file_size(dir / "cut.nrrd") / 2);
-    expect(dir / "cut.nrrd", "cut.nrrd: ");
+    expect(dir / "cut.nrrd", "compressed voxels are corrupt or end early");
+    write_image(dir / "cut.nii.gz", image, PixelKind::Intensity);
+    fs::resize_file(dir / "cut.nii.gz", fs::file_size(dir / "cut.nii.gz") - 12);
+    expect(dir / "cut.nii.gz", "end early");
+    write_image(dir / "cut.mha", image, PixelKind::Intensity);
+    fs::resize_file(dir / "cut.mha", fs::file_size(dir / "cut.mha") - 30);
+    expect(dir / "cut.mha", "cut.mha: ");
     write_image(dir / "cut.nii", image, PixelKind::Intensity);
     fs::resize_file(dir / "cut.nii", fs::file_size(dir / "cut.nii") - 40);
     expect(dir / "cut.nii", "truncated");
