@@ -42,11 +42,11 @@ done
 # finding is the change's, never the clock's.
 mkdir -p "$build/fuzz/artifacts"
 fuzz_one() {
-  local target=$1 runs=$2 corpus
+  local target=$1 runs=$2 timeout=$3 corpus
   corpus=$(mktemp -d)
   local start=$SECONDS
   if "$build/fuzz/fuzz_$target" "$corpus" "$root/fuzz/corpus/$target" -seed=1 -runs="$runs" \
-      -max_len=8192 -rss_limit_mb=2048 -timeout=10 -print_final_stats=1 \
+      -max_len=8192 -rss_limit_mb=2048 -timeout="$timeout" -print_final_stats=1 \
       -artifact_prefix="$build/fuzz/artifacts/$target-" >"$build/fuzz/$target.log" 2>&1; then
     echo "fuzz_$target: $runs runs, $((SECONDS - start)) s, $(grep -o 'stat::peak_rss_mb: *[0-9]*' "$build/fuzz/$target.log")"
   else
@@ -65,8 +65,9 @@ while read -r target; do
     continue
   fi
   runs=$(awk -v t="$target" '$1 == t { print $2 }' "$root/fuzz/ci-runs.txt")
+  timeout=$(awk -v t="$target" '$1 == t { print ($3 == "" ? 10 : $3) }' "$root/fuzz/ci-runs.txt")
   [[ -n $runs ]] || { echo "fuzz_$target: no entry in fuzz/ci-runs.txt"; exit 1; }
-  fuzz_one "$target" "$runs" &
+  fuzz_one "$target" "$runs" "$timeout" &
   pids+=($!)
   if ((${#pids[@]} == 2)); then
     wait "${pids[0]}" || status=1

@@ -17,6 +17,8 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <array>
+#include <cstring>
 #include <fstream>
 #include <cmath>
 #include <limits>
@@ -165,6 +167,73 @@ void check_declared_size(const fs::path& path, const std::string& name, Index de
     }
 }
 
+// The NIfTI header's geometry must be finite before ITK sees it: ITK 5.2 builds its direction
+// from the qform or sform with vnl's SVD, which aborts the process on a NaN or infinity.
+// NIfTI-1 (348-byte header, float fields) and NIfTI-2 (540 bytes, double fields), either byte
+// order, .nii or .nii.gz.
+void check_nifti_geometry(const fs::path& path, const std::string& name) {
+    std::array<unsigned char, 540> h{};
+    int got = 0;
+    if (ends_with(name, ".nii.gz")) {
+        gzFile gz = gzopen(path.c_str(), "rb");
+        if (gz == nullptr) fail("{}: cannot open the file", path.string());
+        got = gzread(gz, h.data(), static_cast<unsigned>(h.size()));
+        gzclose(gz);
+    } else {
+        std::ifstream in(path, std::ios::binary);
+        in.read(reinterpret_cast<char*>(h.data()), static_cast<std::streamsize>(h.size()));
+        got = static_cast<int>(in.gcount());
+    }
+    const auto read = [&](std::size_t at, std::size_t size, bool swap) {
+        std::array<unsigned char, 8> b{};
+        std::copy(h.begin() + static_cast<std::ptrdiff_t>(at),
+                  h.begin() + static_cast<std::ptrdiff_t>(at + size), b.begin());
+        if (swap) std::reverse(b.begin(), b.begin() + static_cast<std::ptrdiff_t>(size));
+        return b;
+    };
+    const auto int32 = [&](std::size_t at, bool swap) {
+        std::int32_t v;
+        const auto b = read(at, 4, swap);
+        std::memcpy(&v, b.data(), 4);
+        return v;
+    };
+    const auto real = [&](std::size_t at, bool wide, bool swap) {
+        const auto b = read(at, wide ? 8 : 4, swap);
+        if (wide) {
+            double d;
+            std::memcpy(&d, b.data(), 8);
+            return d;
+        }
+        float f;
+        std::memcpy(&f, b.data(), 4);
+        return static_cast<double>(f);
+    };
+    if (got < 348) fail("{}: the NIfTI header is cut short ({} bytes)", path.string(), got);
+    bool swap = false, wide = false;
+    if (int32(0, false) == 348) {
+    } else if (int32(0, true) == 348) {
+        swap = true;
+    } else if (int32(0, false) == 540 || int32(0, true) == 540) {
+        wide = true;
+        swap = int32(0, false) != 540;
+        if (got < 540) fail("{}: the NIfTI-2 header is cut short ({} bytes)", path.string(), got);
+    } else {
+        return;  // not NIfTI: ITK says so
+    }
+    // Offsets of pixdim[8], quatern_b..qoffset_z (6) and srow_x..srow_z (12) in each version.
+    const std::size_t pixdim = wide ? 104 : 76, quatern = wide ? 352 : 256, srow = wide ? 400 : 280;
+    const std::size_t step = wide ? 8 : 4;
+    for (std::size_t k = 0; k < 8; ++k)
+        if (!std::isfinite(real(pixdim + k * step, wide, swap)))
+            fail("{}: the NIfTI header's pixdim[{}] is not finite", path.string(), k);
+    for (std::size_t k = 0; k < 6; ++k)
+        if (!std::isfinite(real(quatern + k * step, wide, swap)))
+            fail("{}: the NIfTI header's qform (quaternion or offset) is not finite", path.string());
+    for (std::size_t k = 0; k < 12; ++k)
+        if (!std::isfinite(real(srow + k * step, wide, swap)))
+            fail("{}: the NIfTI header's sform is not finite", path.string());
+}
+
 template <typename ItkImage>
 void copy_geometry(const Image3& image, ItkImage* out) {
     typename ItkImage::SizeType size;
@@ -216,6 +285,8 @@ Image3 read_image(const fs::path& path) {
     std::error_code ec;
     if (!fs::exists(path, ec)) fail("{}: no such file", source);
     if (!fs::is_regular_file(path, ec)) fail("{}: not a regular file", source);
+    const std::string name = lower(path.filename().string());
+    if (ends_with(name, ".nii") || ends_with(name, ".nii.gz")) check_nifti_geometry(path, name);
     register_formats();
     itk::ImageIOBase::Pointer io =
         itk::ImageIOFactory::CreateImageIO(source.c_str(), itk::ImageIOFactory::IOFileModeEnum::ReadMode);

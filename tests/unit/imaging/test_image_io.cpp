@@ -2,6 +2,7 @@
 // labels, atomic writes and errors naming the file.
 #include <bcid/core/error.hpp>
 #include <bcid/imaging/image_io.hpp>
+#include <bcid/source_tree.hpp>
 
 #include "imaging_test_support.hpp"
 
@@ -122,6 +123,19 @@ TEST(ImageIo, BadFilesAreNamedErrors) {
     EXPECT_NE(m.find("dir.nii"), std::string::npos) << m;
     EXPECT_TRUE(is_image_path("A.NII.GZ"));
     EXPECT_FALSE(is_image_path("a.gz"));
+}
+
+// Inputs the fuzz targets found (tests/data/fuzz_findings): a NIfTI whose geometry is not finite
+// (ITK's SVD aborted the process on it), malformed NRRD and MetaImage headers (ITK leaks on them,
+// scripts/lsan.supp): each a clear error naming the file.
+TEST(ImageIo, FuzzFindingsAreErrors) {
+    const fs::path dir = fs::path(config::kTestDataDir) / "fuzz_findings";
+    for (const auto& [name, fragment] : {std::pair<const char*, const char*>{"image_nii-nonfinite-geometry.nii", "not finite"},
+                                         {"image_nrrd-malformed-header.nrrd", "image_nrrd-malformed-header.nrrd: "},
+                                         {"image_mha-malformed-header.mha", "image_mha-malformed-header.mha: "}}) {
+        const std::string m = error_of([&] { (void)read_image(dir / name); });
+        EXPECT_NE(m.find(fragment), std::string::npos) << name << ": " << m;
+    }
 }
 
 }  // namespace
