@@ -130,11 +130,12 @@ TEST(ImageIo, BadFilesAreNamedErrors) {
 // scripts/lsan.supp): each a clear error naming the file.
 TEST(ImageIo, FuzzFindingsAreErrors) {
     const fs::path dir = fs::path(config::kTestDataDir) / "fuzz_findings";
-    for (const auto& [name, fragment] : {std::pair<const char*, const char*>{"image_nii-nonfinite-geometry.nii", "not finite"},
-                                         {"image_nrrd-malformed-header.nrrd", "image_nrrd-malformed-header.nrrd: "},
-                                         {"image_mha-malformed-header.mha", "image_mha-malformed-header.mha: "}}) {
-        const std::string m = error_of([&] { (void)read_image(dir / name); });
-        EXPECT_NE(m.find(fragment), std::string::npos) << name << ": " << m;
+    for (const auto& finding : {std::pair<const char*, const char*>{"image_nii-nonfinite-geometry.nii", "not finite"},
+                                {"image_nrrd-malformed-header.nrrd", "image_nrrd-malformed-header.nrrd: "},
+                                {"image_mha-malformed-header.mha", "image_mha-malformed-header.mha: "}}) {
+        const fs::path file = dir / finding.first;  // clang 14 captures no structured binding
+        const std::string m = error_of([&] { (void)read_image(file); });
+        EXPECT_NE(m.find(finding.second), std::string::npos) << file << ": " << m;
     }
 }
 
