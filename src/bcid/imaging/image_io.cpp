@@ -234,6 +234,39 @@ void check_nifti_geometry(const fs::path& path, const std::string& name) {
             fail("{}: the NIfTI header's sform is not finite", path.string());
 }
 
+// ITK 5.2's MetaIO copies each header key into a 255-byte buffer with strcpy and each value
+// into 4096 slots, reading a key up to the next '=' across lines: a longer key or value
+// overflows it (the image_mha fuzz target found one). The header is checked here first: lines
+// of "key = value" up to ElementDataFile, keys of printable characters shorter than 255, values
+// of at most 4000 characters.
+void check_metaimage_header(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::string line;
+    int number = 0;
+    while (std::getline(in, line)) {
+        ++number;
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        if (line.find_first_not_of(" \t") == std::string::npos) continue;
+        const auto equals = line.find('=');
+        if (equals == std::string::npos)
+            fail("{}: header line {} is not 'key = value'", path.string(), number);
+        std::string key = line.substr(0, equals);
+        key.erase(key.find_last_not_of(" \t") + 1);
+        key.erase(0, key.find_first_not_of(" \t"));
+        if (key.empty() || key.size() >= 255)
+            fail("{}: header line {} has a key of {} characters (1 to 254)", path.string(), number, key.size());
+        for (const char c : key)
+            if (c < 0x21 || c > 0x7e)
+                fail("{}: header line {} has a key with a control or non-ASCII character", path.string(), number);
+        if (line.size() - equals - 1 > 4000)
+            fail("{}: header line {} has a value of {} characters (at most 4000)", path.string(), number,
+                 line.size() - equals - 1);
+        if (key == "ElementDataFile") return;
+        if (number > 1000) break;
+    }
+    fail("{}: no ElementDataFile line ends the MetaImage header", path.string());
+}
+
 template <typename ItkImage>
 void copy_geometry(const Image3& image, ItkImage* out) {
     typename ItkImage::SizeType size;
@@ -287,6 +320,7 @@ Image3 read_image(const fs::path& path) {
     if (!fs::is_regular_file(path, ec)) fail("{}: not a regular file", source);
     const std::string name = lower(path.filename().string());
     if (ends_with(name, ".nii") || ends_with(name, ".nii.gz")) check_nifti_geometry(path, name);
+    if (ends_with(name, ".mha") || ends_with(name, ".mhd")) check_metaimage_header(path);
     register_formats();
     itk::ImageIOBase::Pointer io =
         itk::ImageIOFactory::CreateImageIO(source.c_str(), itk::ImageIOFactory::IOFileModeEnum::ReadMode);
