@@ -238,7 +238,7 @@ void check_nifti_geometry(const fs::path& path, const std::string& name) {
 // into 4096 slots, reading a key up to the next '=' across lines: a longer key or value
 // overflows it (the image_mha fuzz target found one). The header is checked here first: lines
 // of "key = value" up to ElementDataFile, keys of printable characters shorter than 255, values
-// of at most 4000 characters.
+// of at most 4000 characters, NDims 2 or 3.
 void check_metaimage_header(const fs::path& path) {
     std::ifstream in(path, std::ios::binary);
     std::string line;
@@ -261,6 +261,16 @@ void check_metaimage_header(const fs::path& path) {
         if (line.size() - equals - 1 > 4000)
             fail("{}: header line {} has a value of {} characters (at most 4000)", path.string(), number,
                  line.size() - equals - 1);
+        // MetaIO reads NDims values for every array field: a huge NDims hangs it.
+        if (key == "NDims") {
+            const std::string value = line.substr(equals + 1);
+            const auto first = value.find_first_not_of(" \t");
+            const auto last = value.find_last_not_of(" \t");
+            const std::string digits = first == std::string::npos ? "" : value.substr(first, last - first + 1);
+            if (digits != "2" && digits != "3")
+                fail("{}: NDims = {}; bcid reads 3D images (2D as one slice)", path.string(),
+                     digits.substr(0, 40));
+        }
         if (key == "ElementDataFile") return;
         if (number > 1000) break;
     }

@@ -127,14 +127,15 @@ TEST(ImageIo, BadFilesAreNamedErrors) {
 
 // Inputs the fuzz targets found (tests/data/fuzz_findings): a NIfTI whose geometry is not finite
 // (ITK's SVD aborted the process on it), malformed NRRD and MetaImage headers (ITK leaks on them,
-// scripts/lsan.supp), a MetaImage header key longer than MetaIO's buffer (it overflowed it):
-// each a clear error naming the file.
+// scripts/lsan.supp), a MetaImage header key longer than MetaIO's buffer (it overflowed it) and
+// one with NDims in the billions (MetaIO hung reading as many values): each a clear error.
 TEST(ImageIo, FuzzFindingsAreErrors) {
     const fs::path dir = fs::path(config::kTestDataDir) / "fuzz_findings";
     for (const auto& finding : {std::pair<const char*, const char*>{"image_nii-nonfinite-geometry.nii", "not finite"},
                                 {"image_nrrd-malformed-header.nrrd", "image_nrrd-malformed-header.nrrd: "},
                                 {"image_mha-malformed-header.mha", "image_mha-malformed-header.mha: "},
-                                {"image_mha-long-header-key.mha", "not 'key = value'"}}) {
+                                {"image_mha-long-header-key.mha", "not 'key = value'"},
+                                {"image_mha-huge-ndims.mha", "NDims = 77057591664"}}) {
         const fs::path file = dir / finding.first;  // clang 14 captures no structured binding
         const std::string m = error_of([&] { (void)read_image(file); });
         EXPECT_NE(m.find(finding.second), std::string::npos) << file << ": " << m;
