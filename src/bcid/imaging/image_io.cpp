@@ -38,6 +38,8 @@ constexpr Index kMaxVoxels = Index{1} << 31;
 // A NIfTI-1 file's voxels start at vox_offset, at least its 348-byte header and 4 bytes of
 // extension flags.
 constexpr Index kNiftiMinimumOffset = 352;
+// Largest length (mm) a NIfTI header's spacing, offsets and sform may hold: a kilometre.
+constexpr double kMaxNiftiLength = 1e6;
 
 using FloatImage = itk::Image<float, 3>;
 using LabelImage = itk::Image<short, 3>;
@@ -218,20 +220,28 @@ void check_nifti_geometry(const fs::path& path, const std::string& name) {
         swap = int32(0, false) != 540;
         if (got < 540) fail("{}: the NIfTI-2 header is cut short ({} bytes)", path.string(), got);
     } else {
-        return;  // not NIfTI: ITK says so
+        // ITK's NIfTI library accepted a header of any size here and then overran its buffer.
+        fail("{}: not a NIfTI file (its header size field is {}, not 348 or 540)", path.string(),
+             int32(0, false));
     }
     // Offsets of pixdim[8], quatern_b..qoffset_z (6) and srow_x..srow_z (12) in each version.
     const std::size_t pixdim = wide ? 104 : 76, quatern = wide ? 352 : 256, srow = wide ? 400 : 280;
     const std::size_t step = wide ? 8 : 4;
+    // Finite, and within what a scanner writes (lengths in mm): extreme finite values made the
+    // same SVD iterate without end (a fuzz finding).
+    const auto bounded = [](double v, double limit) { return std::isfinite(v) && std::abs(v) <= limit; };
     for (std::size_t k = 0; k < 8; ++k)
-        if (!std::isfinite(real(pixdim + k * step, wide, swap)))
-            fail("{}: the NIfTI header's pixdim[{}] is not finite", path.string(), k);
+        if (!bounded(real(pixdim + k * step, wide, swap), kMaxNiftiLength))
+            fail("{}: the NIfTI header's pixdim[{}] is not finite or beyond {} mm", path.string(), k,
+                 kMaxNiftiLength);
     for (std::size_t k = 0; k < 6; ++k)
-        if (!std::isfinite(real(quatern + k * step, wide, swap)))
-            fail("{}: the NIfTI header's qform (quaternion or offset) is not finite", path.string());
+        if (!bounded(real(quatern + k * step, wide, swap), k < 3 ? 1.0 + 1e-6 : kMaxNiftiLength))
+            fail("{}: the NIfTI header's qform (quaternion or offset) is not finite or out of range",
+                 path.string());
     for (std::size_t k = 0; k < 12; ++k)
-        if (!std::isfinite(real(srow + k * step, wide, swap)))
-            fail("{}: the NIfTI header's sform is not finite", path.string());
+        if (!bounded(real(srow + k * step, wide, swap), kMaxNiftiLength))
+            fail("{}: the NIfTI header's sform is not finite or beyond {} mm", path.string(),
+                 kMaxNiftiLength);
 }
 
 // ITK 5.2's MetaIO copies each header key into a 255-byte buffer with strcpy and each value

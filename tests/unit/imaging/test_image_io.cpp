@@ -135,7 +135,8 @@ TEST(ImageIo, FuzzFindingsAreErrors) {
                                 {"image_nrrd-malformed-header.nrrd", "image_nrrd-malformed-header.nrrd: "},
                                 {"image_mha-malformed-header.mha", "image_mha-malformed-header.mha: "},
                                 {"image_mha-long-header-key.mha", "not 'key = value'"},
-                                {"image_mha-huge-ndims.mha", "NDims = 77057591664"}}) {
+                                {"image_mha-huge-ndims.mha", "NDims = 77057591664"},
+                                {"image_nii-bad-header-size.nii", "header size field is 131420"}}) {
         const fs::path file = dir / finding.first;  // clang 14 captures no structured binding
         const std::string m = error_of([&] { (void)read_image(file); });
         EXPECT_NE(m.find(finding.second), std::string::npos) << file << ": " << m;
