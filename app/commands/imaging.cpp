@@ -141,6 +141,8 @@ int run_surface(const SurfaceFromLabelsOptions& options) {
     }
 }
 
+#if BCID_WITH_IMAGING && BCID_WITH_CGAL
+
 namespace {
 
 // bcid mesh image and bcid mesh surface: `mesh` reads the input, records it in the summary and
@@ -148,7 +150,6 @@ namespace {
 template <typename Mesher>
 int run_mesher(const char* command, const MeshFromInputOptions& options, Mesher&& mesh) {
     try {
-#if BCID_WITH_IMAGING && BCID_WITH_CGAL
         const auto start = Clock::now();
         const Logger logger = make_stderr_logger(options.quiet);
         nlohmann::json j = command_summary(command);
@@ -161,17 +162,6 @@ int run_mesher(const char* command, const MeshFromInputOptions& options, Mesher&
         j["mesh"]["path"] = options.output;
         finish_summary(j, options.summary, start);
         return kExitOk;
-#elif BCID_WITH_IMAGING
-        (void)options;
-        (void)mesh;
-        fail("bcid {}: this build has no tetrahedral mesher (configured with BCID_WITH_CGAL=OFF; "
-             "CGAL, Debian libcgal-dev, GPL)",
-             command);
-#else
-        (void)options;
-        (void)mesh;
-        no_imaging(command);
-#endif
     } catch (const std::exception& e) {
         return exit_after_error(e);
     }
@@ -180,9 +170,8 @@ int run_mesher(const char* command, const MeshFromInputOptions& options, Mesher&
 }  // namespace
 
 int run_mesh_image(const MeshFromInputOptions& options) {
-    return run_mesher("mesh image", options, [&](const auto& meshing, const Logger& logger,
-                                                 nlohmann::json& j, auto* report) {
-#if BCID_WITH_IMAGING && BCID_WITH_CGAL
+    return run_mesher("mesh image", options, [&](const imaging::MeshingOptions& meshing, const Logger& logger,
+                                                 nlohmann::json& j, imaging::MeshingReport* report) {
         const imaging::Image3 labels = imaging::read_image(options.input);
         logger.info("read {}: {} x {} x {} voxels; meshing label {}", options.input, labels.size[0],
                     labels.size[1], labels.size[2], options.label);
@@ -190,17 +179,12 @@ int run_mesh_image(const MeshFromInputOptions& options) {
         j["label"] = options.label;
         j["grid"] = grid_json(labels);
         return imaging::mesh_from_labels(labels, options.label, meshing, options.input, report);
-#else
-        (void)meshing, (void)logger, (void)j, (void)report;
-        return 0;
-#endif
     });
 }
 
 int run_mesh_surface(const MeshFromInputOptions& options) {
-    return run_mesher("mesh surface", options, [&](const auto& meshing, const Logger& logger,
-                                                   nlohmann::json& j, auto* report) {
-#if BCID_WITH_IMAGING && BCID_WITH_CGAL
+    return run_mesher("mesh surface", options, [&](const imaging::MeshingOptions& meshing, const Logger& logger,
+                                                   nlohmann::json& j, imaging::MeshingReport* report) {
         const mesh::SurfaceMesh read =
             mesh::io::read_surface(options.input, parse_length_unit(options.input_length_unit));
         const mesh::SurfaceRepair repaired = mesh::repair_surface(read);
@@ -211,12 +195,34 @@ int run_mesh_surface(const MeshFromInputOptions& options) {
         j["surface"] = options.input;
         j["surface_volume_m3"] = mesh::enclosed_volume(repaired.surface);
         return imaging::mesh_from_surface(repaired.surface, meshing, options.input, report);
-#else
-        (void)meshing, (void)logger, (void)j, (void)report;
-        return 0;
-#endif
     });
 }
+
+#else
+
+namespace {
+
+// A build without the mesher: the command is refused as every bad input is.
+int no_mesher(const char* command) {
+    try {
+#if BCID_WITH_IMAGING
+        fail("bcid {}: this build has no tetrahedral mesher (configured with BCID_WITH_CGAL=OFF; "
+             "CGAL, Debian libcgal-dev, GPL)",
+             command);
+#else
+        no_imaging(command);
+#endif
+    } catch (const std::exception& e) {
+        return exit_after_error(e);
+    }
+}
+
+}  // namespace
+
+int run_mesh_image(const MeshFromInputOptions&) { return no_mesher("mesh image"); }
+int run_mesh_surface(const MeshFromInputOptions&) { return no_mesher("mesh surface"); }
+
+#endif
 
 int run_voxelize(const VoxelizeOptions& options) {
     try {

@@ -71,48 +71,41 @@ std::string itk_message(const itk::ExceptionObject& e) {
     return m;
 }
 
-// Whether the voxel data of an attached-header file is compressed (or text), so that it may
-// hold fewer bytes than it declares; from the extension and the header's own key.
-bool data_may_be_smaller(const fs::path& path, const std::string& name) {
-    if (ends_with(name, ".nii.gz")) return true;
-    if (ends_with(name, ".nii")) return false;
-    std::ifstream in(path, std::ios::binary);
-    std::string header(64 * 1024, '\0');
-    in.read(header.data(), static_cast<std::streamsize>(header.size()));
-    header.resize(static_cast<std::size_t>(in.gcount()));
-    header = lower(header);
-    if (ends_with(name, ".nrrd")) {
-        const auto at = header.find("\nencoding:");
-        if (at == std::string::npos) return true;  // ITK refuses it below
-        const std::string value = header.substr(at + 11, header.find('\n', at + 1) - at - 11);
-        return value.find("raw") == std::string::npos;
-    }
-    const auto at = header.find("compresseddata");
-    return at != std::string::npos && header.substr(at, header.find('\n', at) - at).find("true") != std::string::npos;
-}
+// How an attached-header file stores its voxels, from the extension and the header's own keys
+// (read once): whether they may take fewer bytes than they declare (compressed or text), and
+// where a zlib or gzip stream of them starts (the whole file for .nii.gz, after the blank line
+// that ends a NRRD header, after MetaImage's "ElementDataFile = LOCAL"; -1 when there is none
+// bcid can check: raw data, or a text or bzip2 encoding, which ITK checks itself).
+struct VoxelStorage {
+    bool may_be_smaller = false;
+    std::streamoff compressed_offset = -1;
+};
 
-// Where the compressed voxels of an attached-header file start: the whole file for .nii.gz,
-// after the blank line that ends a NRRD header, after MetaImage's "ElementDataFile = LOCAL".
-// -1 when the header says no compression bcid can check (text encodings).
-std::streamoff compressed_offset(const fs::path& path, const std::string& name) {
-    if (ends_with(name, ".nii.gz")) return 0;
+VoxelStorage voxel_storage(const fs::path& path, const std::string& name) {
+    if (ends_with(name, ".nii.gz")) return {true, 0};
+    if (ends_with(name, ".nii")) return {false, -1};
     std::ifstream in(path, std::ios::binary);
     std::string head(64 * 1024, '\0');
     in.read(head.data(), static_cast<std::streamsize>(head.size()));
     head.resize(static_cast<std::size_t>(in.gcount()));
+    const std::string low = lower(head);
     if (ends_with(name, ".nrrd")) {
-        const std::string low = lower(head);
         const auto encoding = low.find("\nencoding:");
-        if (encoding == std::string::npos) return -1;
+        if (encoding == std::string::npos) return {true, -1};  // ITK refuses it below
         const std::string value = low.substr(encoding + 11, low.find('\n', encoding + 1) - encoding - 11);
-        if (value.find("gz") == std::string::npos) return -1;  // ascii, hex, bzip2: ITK's checks
+        if (value.find("raw") != std::string::npos) return {false, -1};
         const auto end = head.find("\n\n");
-        return end == std::string::npos ? -1 : static_cast<std::streamoff>(end + 2);
+        return {true, value.find("gz") != std::string::npos && end != std::string::npos
+                          ? static_cast<std::streamoff>(end + 2)
+                          : -1};
     }
+    const auto compressed = low.find("compresseddata");
+    if (compressed == std::string::npos ||
+        low.substr(compressed, low.find('\n', compressed) - compressed).find("true") == std::string::npos)
+        return {false, -1};
     const auto local = head.find("ElementDataFile = LOCAL");
-    if (local == std::string::npos) return -1;
-    const auto line_end = head.find('\n', local);
-    return line_end == std::string::npos ? -1 : static_cast<std::streamoff>(line_end + 1);
+    const auto line_end = local == std::string::npos ? local : head.find('\n', local);
+    return {true, line_end == std::string::npos ? -1 : static_cast<std::streamoff>(line_end + 1)};
 }
 
 // The bytes the zlib or gzip stream from `offset` of `path` inflates to; throws bcid::Error
@@ -152,13 +145,14 @@ Index inflated_bytes(const fs::path& path, std::streamoff offset) {
 void check_declared_size(const fs::path& path, const std::string& name, Index declared_bytes) {
     if (ends_with(name, ".nhdr") || ends_with(name, ".mhd")) return;  // data in another file
     const auto bytes = static_cast<Index>(fs::file_size(path));
-    if (data_may_be_smaller(path, name)) {
+    if (const VoxelStorage storage = voxel_storage(path, name); storage.may_be_smaller) {
         if (declared_bytes / kMaxCompressionRatio > bytes)
             fail("{}: declares {} bytes of voxels, more than {} times the file's {} bytes", path.string(),
                  declared_bytes, kMaxCompressionRatio, bytes);
-        if (const std::streamoff offset = compressed_offset(path, name); offset >= 0) {
+        if (storage.compressed_offset >= 0) {
             const Index header = ends_with(name, ".nii.gz") ? kNiftiMinimumOffset : 0;
-            if (const Index inflated = inflated_bytes(path, offset); inflated < declared_bytes + header)
+            if (const Index inflated = inflated_bytes(path, storage.compressed_offset);
+                inflated < declared_bytes + header)
                 fail("{}: declares {} bytes of voxels, its compressed data holds {} (truncated?)",
                      path.string(), declared_bytes, inflated - header);
         }
