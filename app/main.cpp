@@ -193,6 +193,15 @@ int main(int argc, char** argv) {
     report_cmd->add_option("--evaluation", report.evaluation, "An evaluation's output folder (metrics.json): adds the truth's figures");
     report_cmd->add_flag("-q,--quiet", report.quiet, "No progress on stderr");
 
+    ExportOptions export_options;
+    auto* export_cmd = app.add_subcommand("export", "A registration's identified boundary conditions as a bcid scene, SOFA scene, FEBio model or CSV");
+    export_cmd->add_option("dir", export_options.dir, "The registration's output folder (registered.vtu, summary.json, boundary_conditions.json)")->required();
+    export_cmd->add_option("--format", export_options.format, "scene (for bcid simulate; the mesh is written beside as NAME.mesh.vtu), sofa, febio (febio_spec 4.0) or csv")
+        ->check(CLI::IsMember({"scene", "sofa", "febio", "csv"}));
+    export_cmd->add_option("-o,--output", export_options.output, "The file to write")->required();
+    export_cmd->add_option("--summary", export_options.summary, "Also write a summary JSON here");
+    export_cmd->add_flag("-q,--quiet", export_options.quiet, "No progress on stderr");
+
     set_command_line(argc, argv);
     set_progress_format(ProgressFormat::Text);  // starts the elapsed-time clock
     try {
@@ -213,6 +222,7 @@ int main(int argc, char** argv) {
     if (sim_cmd->parsed()) return run_simulate(simulate);
     if (eval_cmd->parsed()) return run_evaluate(evaluate);
     if (report_cmd->parsed()) return run_report(report);
+    if (export_cmd->parsed()) return run_export(export_options);
     if (surface_cmd->parsed()) return run_surface(surface);
     if (mesh_image_cmd->parsed()) return run_mesh_image(mesh_image);
     if (mesh_surface_cmd->parsed()) return run_mesh_surface(mesh_surface);

@@ -66,6 +66,16 @@ int run_evaluate(const EvaluateOptions& options);
 /// The same, for the Python API: throws the error instead of printing it (the folder cleared).
 void evaluate_or_throw(const EvaluateOptions& options);
 
+/// Options of `bcid export DIR --format F -o FILE`.
+struct ExportOptions {
+    std::string dir;                     ///< a registration's output folder
+    std::string format = "scene";        ///< scene, sofa, febio or csv
+    std::string output;                  ///< the file written
+    std::optional<std::string> summary;  ///< a summary.json to write
+    bool quiet = false;
+};
+int run_export(const ExportOptions& options);
+
 /// Options of `bcid report DIR -o report.html`.
 struct ReportOptions {
     std::string dir;                        ///< a registration's output folder

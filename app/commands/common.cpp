@@ -1,6 +1,7 @@
 // Logging, JSON writing and the thread count for the commands.
 #include "commands/common.hpp"
 
+#include <bcid/config.hpp>
 #include <bcid/core/atomic_file.hpp>
 #include <bcid/core/build_info.hpp>
 #include <bcid/core/error.hpp>
@@ -118,6 +119,24 @@ nlohmann::json material_json(const fem::Material& material) {
             {"young_modulus_Pa", material.young_modulus},
             {"poisson_ratio", material.poisson_ratio},
             {"density_kg_m3", material.density}};
+}
+
+double seconds_since(Clock::time_point start) {
+    return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+nlohmann::json command_summary(const char* command) {
+    nlohmann::json j;
+    j["bcid_version"] = config::kVersion;
+    j["run"] = run_json();
+    j["command"] = command;
+    return j;
+}
+
+void finish_summary(nlohmann::json& j, const std::optional<std::string>& path, Clock::time_point start) {
+    j["threads"] = thread_count();
+    j["wall_time_s"] = seconds_since(start);
+    if (path) write_json(*path, j);
 }
 
 namespace {

@@ -6,8 +6,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <exception>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 namespace bcid::app {
@@ -52,5 +54,17 @@ nlohmann::json run_json();
 
 /// The material as summary.json records it: law, young_modulus_Pa, poisson_ratio, density_kg_m3.
 nlohmann::json material_json(const fem::Material& material);
+
+using Clock = std::chrono::steady_clock;
+
+/// Seconds from `start` to now.
+double seconds_since(Clock::time_point start);
+
+/// The run record that the summary of a one-file command (surface, warp, export, ...) starts
+/// with: version, run, command.
+nlohmann::json command_summary(const char* command);
+
+/// Adds threads and wall time to `j` and writes it to `path` if given.
+void finish_summary(nlohmann::json& j, const std::optional<std::string>& path, Clock::time_point start);
 
 }  // namespace bcid::app

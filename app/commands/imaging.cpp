@@ -38,12 +38,6 @@ namespace {
 
 #if BCID_WITH_IMAGING
 
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point start) {
-    return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
 nlohmann::json grid_json(const imaging::Image3& image) {
     nlohmann::json direction = nlohmann::json::array();
     for (int r = 0; r < 3; ++r)
@@ -53,22 +47,6 @@ nlohmann::json grid_json(const imaging::Image3& image) {
             {"origin_m", {image.origin.x(), image.origin.y(), image.origin.z()}},
             {"direction", direction},
             {"frame", "LPS"}};
-}
-
-// The run record every command's summary starts with.
-nlohmann::json command_summary(const char* command) {
-    nlohmann::json j;
-    j["bcid_version"] = config::kVersion;
-    j["run"] = run_json();
-    j["command"] = command;
-    return j;
-}
-
-void finish_summary(nlohmann::json& j, const std::optional<std::string>& path,
-                    Clock::time_point start) {
-    j["threads"] = thread_count();
-    j["wall_time_s"] = seconds_since(start);
-    if (path) write_json(*path, j);
 }
 
 #if BCID_WITH_CGAL

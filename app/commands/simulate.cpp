@@ -78,6 +78,12 @@ nlohmann::json summary_json(const ParsedScene& parsed, const simulation::Simulat
     j["obstacles"] = obstacles;
     j["total_rigid_body_weight_N"] = r.total_body_weight;
     j["total_weight_N"] = r.total_weight;
+    const auto& scene = parsed.scene;
+    if (scene.nodal_forces.rows() != 0) {
+        const Vec3 f = scene.nodal_forces.colwise().sum().transpose();
+        j["nodal_force_resultant_N"] = {f.x(), f.y(), f.z()};
+    }
+    j["start"] = scene.start_positions.rows() != 0 ? "given" : "rest";
     j["total_constraint_force_N"] = vec_json(r.total_constraint_force);
     j["max_displacement_m"] = r.displacement.rowwise().norm().maxCoeff();
     j["max_von_mises_Pa"] = r.von_mises.nodal.maxCoeff();

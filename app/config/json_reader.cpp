@@ -104,6 +104,24 @@ std::vector<Index> JsonReader::indices(const std::string& key) const {
     return out;
 }
 
+MatX3 JsonReader::vec3_rows(const std::string& key) const {
+    const auto& v = get(key);
+    if (!v.is_array()) fail("{}: '{}' must be an array of [x, y, z] rows", m_where, key);
+    MatX3 out(static_cast<Index>(v.size()), 3);
+    for (size_t r = 0; r < v.size(); ++r) {
+        const auto& row = v[r];
+        if (!row.is_array() || row.size() != 3)
+            fail("{}: '{}'[{}] must be an array of 3 numbers, got {}", m_where, key, r, row.dump());
+        for (int i = 0; i < 3; ++i) {
+            if (!row[static_cast<size_t>(i)].is_number())
+                fail("{}: '{}'[{}] must be an array of 3 numbers, got {}", m_where, key, r, row.dump());
+            out(static_cast<Index>(r), i) = row[static_cast<size_t>(i)].get<double>();
+            if (!std::isfinite(out(static_cast<Index>(r), i))) fail("{}: '{}'[{}] must be finite", m_where, key, r);
+        }
+    }
+    return out;
+}
+
 JsonReader JsonReader::object(const std::string& key) const {
     return JsonReader(get(key), m_where + ": " + key);
 }

@@ -28,6 +28,8 @@ public:
     [[nodiscard]] Vec3 vec3(const std::string& key) const;
     [[nodiscard]] Vec3 vec3(const std::string& key, const Vec3& fallback) const;
     [[nodiscard]] std::vector<Index> indices(const std::string& key) const;
+    /// An array of [x, y, z] rows of finite numbers, one matrix row each.
+    [[nodiscard]] MatX3 vec3_rows(const std::string& key) const;
     [[nodiscard]] JsonReader object(const std::string& key) const;
     /// The raw value of an array member, each element to be read by the caller.
     [[nodiscard]] const nlohmann::json& array(const std::string& key) const;

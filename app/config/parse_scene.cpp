@@ -64,9 +64,15 @@ simulation::PrescribedMotion parse_motion(const JsonReader& r, double unit) {
 }
 
 simulation::NodeSelector parse_selector(const nlohmann::json& j, const std::string& where,
-                                        double unit, simulation::PrescribedMotion& motion) {
+                                        double unit, simulation::PrescribedMotion& motion, MatX3& positions) {
     const JsonReader r(j, where);
     if (r.has("motion")) motion = parse_motion(r.object("motion"), unit);
+    if (r.has("positions")) {
+        if (!r.has("nodes")) fail("{}: 'positions' (where the nodes end) needs the nodes by 'nodes'", where);
+        positions = r.vec3_rows("positions") * unit;
+        if (positions.rows() != static_cast<Index>(r.indices("nodes").size()))
+            fail("{}: {} positions for {} nodes", where, positions.rows(), r.indices("nodes").size());
+    }
     int kinds = 0;
     simulation::NodeSelector out;
     if (r.has("box")) {
@@ -210,6 +216,7 @@ ParsedScene parse_scene_json(const nlohmann::json& json, const std::string& name
     ParsedScene out;
     out.scene_path = name;
     out.length_unit = parse_length_unit(r.string("length_unit", "m"));
+    (void)r.string("notes", "");  // free text for the reader (bcid export says what it wrote)
     if (unit_override) out.length_unit = *unit_override;
     const double unit = metres_per(out.length_unit);
     if (given_mesh != nullptr && r.has("mesh"))
@@ -220,6 +227,13 @@ ParsedScene parse_scene_json(const nlohmann::json& json, const std::string& name
     }
 
     simulation::SimulationScene& s = out.scene;
+    std::vector<Index> nodal_force_ids;
+    MatX3 nodal_force_values(0, 3);
+    std::filesystem::path start_path;
+    if (r.has("start")) {
+        const std::filesystem::path start = r.string("start");
+        start_path = start.is_absolute() ? start : base_dir / start;
+    }
     const JsonReader material = r.object("material");
     s.material.young_modulus = material.number("young_modulus");
     s.material.poisson_ratio = material.number("poisson_ratio");
@@ -232,11 +246,24 @@ ParsedScene parse_scene_json(const nlohmann::json& json, const std::string& name
         const auto& fixed = r.array("fixed");
         for (size_t i = 0; i < fixed.size(); ++i) {
             simulation::PrescribedMotion motion;
-            s.fixed.push_back(parse_selector(fixed[i], fmt::format("{}: fixed[{}]", name, i), unit, motion));
+            MatX3 positions(0, 3);
+            s.fixed.push_back(parse_selector(fixed[i], fmt::format("{}: fixed[{}]", name, i), unit, motion, positions));
             s.fixed_motion.push_back(motion);
+            s.fixed_positions.push_back(positions);
         }
+        if (std::all_of(s.fixed_positions.begin(), s.fixed_positions.end(), [](const MatX3& p) { return p.rows() == 0; }))
+            s.fixed_positions.clear();
         if (std::all_of(s.fixed_motion.begin(), s.fixed_motion.end(), [](const auto& m) { return m.is_identity(); }))
             s.fixed_motion.clear();
+    }
+    if (r.has("nodal_forces")) {
+        // {"nodes": [i, ...], "forces": [[fx, fy, fz], ...]} in newtons, added to gravity's load.
+        const JsonReader f = r.object("nodal_forces");
+        nodal_force_ids = f.indices("nodes");
+        nodal_force_values = f.vec3_rows("forces");
+        f.reject_unknown_keys();
+        if (nodal_force_values.rows() != static_cast<Index>(nodal_force_ids.size()))
+            fail("{}: nodal_forces: {} forces for {} nodes", name, nodal_force_values.rows(), nodal_force_ids.size());
     }
     s.selection_tolerance = r.number("selection_tolerance", 0.0) * unit;
     if (r.has("obstacles")) {
@@ -275,6 +302,24 @@ ParsedScene parse_scene_json(const nlohmann::json& json, const std::string& name
     } else {
         s.mesh = mesh::io::read_mesh(out.mesh_path, out.length_unit);
         s.mesh_source = out.mesh_path.string();
+    }
+    if (!start_path.empty()) {
+        // "start": a mesh with the same nodes and tets whose points are where Newton starts.
+        const mesh::TetMesh start = mesh::io::read_mesh(start_path, out.length_unit);
+        if (start.num_nodes() != s.mesh.num_nodes() || start.num_tets() != s.mesh.num_tets() || start.tets != s.mesh.tets)
+            fail("{}: start: {} is not the mesh of {} in another configuration ({} nodes, {} tets; the mesh has {}, {})",
+                 name, start_path.string(), s.mesh_source, start.num_nodes(), start.num_tets(), s.mesh.num_nodes(),
+                 s.mesh.num_tets());
+        s.start_positions = start.rest_positions;
+    }
+    if (!nodal_force_ids.empty()) {
+        s.nodal_forces = MatX3::Zero(s.mesh.num_nodes(), 3);
+        for (size_t k = 0; k < nodal_force_ids.size(); ++k) {
+            const Index v = nodal_force_ids[k];
+            if (v < 0 || v >= s.mesh.num_nodes())
+                fail("{}: nodal_forces: node {} is not a node of {} ({} nodes)", name, v, s.mesh_source, s.mesh.num_nodes());
+            s.nodal_forces.row(v) += nodal_force_values.row(static_cast<Index>(k));
+        }
     }
     return out;
 }

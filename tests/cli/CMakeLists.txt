@@ -37,6 +37,11 @@ add_test(NAME cli.change_of_loads
          COMMAND ${BCID_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_change_of_loads.py
                  --bcid $<TARGET_FILE:bcid_cli> --source ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.change_of_loads PROPERTIES TIMEOUT 300)
+# bcid export: the scene's closed loop through bcid simulate, SOFA and FEBio parsed back, the CSV.
+add_test(NAME cli.export
+         COMMAND ${BCID_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_export.py
+                 --bcid $<TARGET_FILE:bcid_cli> --source ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli.export PROPERTIES TIMEOUT 300)
 # The README's table of bad inputs: each row run, its exit code and message checked.
 add_test(NAME cli.bad_inputs
          COMMAND ${BCID_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs.py

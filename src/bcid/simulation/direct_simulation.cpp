@@ -62,6 +62,31 @@ SelectedFixed select_fixed(const SimulationScene& scene, const MatX3& X, double 
     return out;
 }
 
+// Per fixed node (rows as selected.fixed.nodes): where scene.fixed_positions puts it at t = 1
+// less where its motion alone would (zero for a node without a given position).
+MatX3 fixed_end_offsets(const SimulationScene& scene, const SelectedFixed& selected, const MatX3& X) {
+    MatX3 offset = MatX3::Zero(static_cast<Index>(selected.fixed.nodes.size()), 3);
+    if (scene.fixed_positions.empty()) return offset;
+    if (scene.fixed_positions.size() != scene.fixed.size())
+        fail("{} fixed position lists for {} fixed selectors", scene.fixed_positions.size(), scene.fixed.size());
+    const PrescribedMotion no_motion;
+    for (size_t k = 0; k < selected.fixed.nodes.size(); ++k) {
+        const size_t s = selected.selector[k];
+        const MatX3& positions = scene.fixed_positions[s];
+        if (positions.rows() == 0) continue;
+        const auto* ids = std::get_if<NodeIdSelector>(&scene.fixed[s]);
+        if (ids == nullptr) fail("fixed[{}]: end positions need a selector by node ids", s);
+        if (static_cast<Index>(ids->ids.size()) != positions.rows())
+            fail("fixed[{}]: {} end positions for {} nodes", s, positions.rows(), ids->ids.size());
+        if (!positions.allFinite()) fail("fixed[{}]: an end position is not finite", s);
+        const Index node = selected.fixed.nodes[k];
+        const auto row = std::find(ids->ids.begin(), ids->ids.end(), node) - ids->ids.begin();
+        const PrescribedMotion& motion = scene.fixed_motion.empty() ? no_motion : scene.fixed_motion[s];
+        offset.row(static_cast<Index>(k)) = positions.row(row) - motion.apply(X.row(node), 1.0).transpose();
+    }
+    return offset;
+}
+
 // Mean edge length of the boundary faces (m).
 double mean_edge(const MatX3& X, const MatX3i& faces) {
     double sum = 0.0;
@@ -110,6 +135,15 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
         check_motion(scene.obstacle_motion[k], fmt::format("obstacles[{}]", k));
     const SelectedFixed selected = select_fixed(scene, X, tol);
     constraints::FixedNodes fixed = selected.fixed;
+    const MatX3 end_offset = fixed_end_offsets(scene, selected, X);
+    if (scene.nodal_forces.rows() != 0 && scene.nodal_forces.rows() != X.rows())
+        fail("{} rows of nodal forces for {} nodes of {}", scene.nodal_forces.rows(), X.rows(), scene.mesh_source);
+    if (scene.start_positions.rows() != 0 && scene.start_positions.rows() != X.rows())
+        fail("{} start positions for {} nodes of {}", scene.start_positions.rows(), X.rows(), scene.mesh_source);
+    if (scene.start_positions.rows() != 0 && !scene.start_positions.allFinite())
+        fail("the start positions of {}: a value is not finite", scene.mesh_source);
+    if (scene.nodal_forces.rows() != 0 && !scene.nodal_forces.allFinite())
+        fail("nodal forces on {}: a value is not finite", scene.mesh_source);
     const mesh::BoundarySurface boundary = mesh::extract_boundary(scene.mesh.tets, model.num_nodes());
     const std::vector<Index> surface(boundary.nodes.data(), boundary.nodes.data() + boundary.nodes.size());
     const Index n = model.num_dofs();
@@ -208,7 +242,8 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
                                           obstacle_radius(start_obstacles[o]));
     }
     for (size_t k = 0; k < fixed.nodes.size(); ++k)
-        travel = std::max(travel, fixed_motion(k).path_length(X.row(fixed.nodes[k])));
+        travel = std::max(travel, fixed_motion(k).path_length(X.row(fixed.nodes[k])) +
+                                      end_offset.row(static_cast<Index>(k)).norm());
     // Per step, nothing travels more than a quarter of the mean surface edge, nor a quarter of
     // the radius of a moving obstacle (a small indenter must not pass through the surface within
     // one step).
@@ -216,14 +251,17 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
     for (size_t o = 0; o < scene.obstacles.size(); ++o)
         if (!motions[o].is_identity() && obstacle_radius(start_obstacles[o]) > 0.0)
             step_travel = std::min(step_travel, kAutoStepTravel * obstacle_radius(start_obstacles[o]));
+    const bool started = scene.start_positions.rows() != 0;
     const Index steps = scene.load_steps > 0 ? scene.load_steps
+                        : started        ? 1
                         : travel > 0.0 ? std::clamp<Index>(static_cast<Index>(std::ceil(travel / step_travel)), 1, kMaxAutoSteps)
                                        : 1;
     std::vector<Obstacle> obstacles = scene.obstacles;
     const auto set_load = [&](double t) {
         for (size_t o = 0; o < obstacles.size(); ++o) obstacles[o] = moved(start_obstacles[o], obstacle_motion(o), t);
         for (size_t k = 0; k < fixed.nodes.size(); ++k)
-            fixed.targets.row(static_cast<Index>(k)) = fixed_motion(k).apply(X.row(fixed.nodes[k]), t).transpose();
+            fixed.targets.row(static_cast<Index>(k)) =
+                fixed_motion(k).apply(X.row(fixed.nodes[k]), t).transpose() + t * end_offset.row(static_cast<Index>(k));
     };
     const ContactGeometry geometry{&surface, &obstacles, &scene.rigid_bodies, num_dofs, n,
                                    &scene.obstacle_friction, kTouchFraction * margin,
@@ -253,7 +291,8 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
         pairs = std::move(contact.pairs);
         return concatenate(concatenate(fixed_set, contact.rows), body_locks(scene, centers, num_dofs, n));
     };
-    const VecX f_ext = model.gravity_forces(scene.gravity);
+    VecX f_ext = model.gravity_forces(scene.gravity);
+    if (scene.nodal_forces.rows() != 0) f_ext += flat(scene.nodal_forces);
     const solver::LoadSolve solve_at = [&](double t, const MatX3& from, const VecX& from_extra) {
         set_load(t);
         anchors = committed_anchors;  // a failed attempt leaves no anchors behind
@@ -263,7 +302,7 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
         return solver::solve_static(model, t * f_ext, rows, scene.solver, logger, from, e);
     };
     const solver::ContinuationResult path = solver::solve_continuation(
-        solve_at, X, extra.initial, {steps, scene.max_step_halvings}, logger,
+        solve_at, started ? scene.start_positions : X, extra.initial, {steps, scene.max_step_halvings}, logger,
         [&](double, const solver::StaticResult&) { committed_anchors = anchors; });
     out.solve = path.last;
     if (!path.converged && path.attempts.size() > 1) out.solve.message = path.message;

@@ -27,6 +27,16 @@ struct SimulationScene {
     /// Motion of each fixed selector's nodes along the load path (empty: every fixed node held
     /// at rest; else one per selector). A node selected twice follows its first selector.
     std::vector<PrescribedMotion> fixed_motion;
+    /// Where each fixed selector's nodes end (empty: none does; else one per selector, 0 rows for
+    /// a selector without). Rows follow a NodeIdSelector's ids; a node goes to its row at load
+    /// factor 1 on the path motion(X, t) + t (row - motion(X, 1)). Only for NodeIdSelectors.
+    std::vector<MatX3> fixed_positions;
+    /// External nodal forces (N), ramped with the load like gravity (0 rows: none; else #V x 3).
+    MatX3 nodal_forces;
+    /// Where Newton starts (m; 0 rows: the rest shape; else #V x 3). With a start and automatic
+    /// load steps the whole load is solved in one step from there: for loads whose equilibrium
+    /// from rest is not unique (dead forces that hold a body, as bcid export writes them).
+    MatX3 start_positions;
     double selection_tolerance = 0.0;  ///< m; <= 0: 1e-9 of the bounding-box diagonal
     std::vector<Obstacle> obstacles;   ///< rigid obstacles, at rest (t = 0)
     /// Motion of each obstacle along the load path (empty: all fixed; else one per obstacle).

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 namespace bcid::simulation {
 namespace {
 
@@ -54,6 +56,64 @@ TEST(DirectSimulation, SelectorThatSelectsNothingIsAnError) {
     } catch (const Error& e) {
         EXPECT_NE(std::string(e.what()).find("fixed[2]"), std::string::npos);
     }
+}
+
+// Nodal forces are loads like gravity: the fixed nodes carry their sum and the weight.
+TEST(DirectSimulation, NodalForcesAreCarriedByTheFixedNodes) {
+    SimulationScene s = scenario_one();
+    s.nodal_forces = MatX3::Zero(s.mesh.num_nodes(), 3);
+    Index mid = 0;  // the node nearest the middle of the top face
+    (s.mesh.rest_positions.rowwise() - Vec3(0.005, 0.01, 0.03).transpose()).rowwise().squaredNorm().minCoeff(&mid);
+    s.nodal_forces.row(mid) = Vec3(0.01, -0.02, 0.0).transpose();
+    const SimulationResult r = run_simulation(s);
+    ASSERT_TRUE(r.solve.converged) << r.solve.message;
+    const Vec3 load = Vec3(0.01, -0.02, 0.0) + Vec3(0.0, -r.total_weight, 0.0);
+    EXPECT_LT((r.total_constraint_force + load).norm(), 1e-8 * load.norm());
+    // The force pulls the node down beyond gravity's sag alone.
+    const SimulationResult g = run_simulation(scenario_one());
+    EXPECT_LT(r.displacement(mid, 1), g.displacement(mid, 1) - 1e-4);
+    s.nodal_forces.resize(3, 3);
+    EXPECT_THROW(run_simulation(s), Error);
+}
+
+// Fixed nodes given end positions go there: the beam's free end pulled to a point.
+TEST(DirectSimulation, FixedNodesGoToTheirGivenPositions) {
+    SimulationScene s = scenario_one();
+    s.gravity.setZero();
+    const std::vector<Index> end = select_nodes(HalfSpaceSelector{Vec3(0, 0, 0.06), Vec3(0, 0, -1)},
+                                                s.mesh.rest_positions, 1e-9);
+    s.fixed[1] = NodeIdSelector{end};
+    MatX3 to(static_cast<Index>(end.size()), 3);
+    for (size_t k = 0; k < end.size(); ++k)
+        to.row(static_cast<Index>(k)) = s.mesh.rest_positions.row(end[k]) + Vec3(0.0, 0.004 + 1e-4 * static_cast<double>(k % 3), 0.001).transpose();
+    s.fixed_positions = {MatX3(0, 3), to};
+    const SimulationResult r = run_simulation(s);
+    ASSERT_TRUE(r.solve.converged) << r.solve.message;
+    for (size_t k = 0; k < end.size(); ++k)
+        EXPECT_LT((r.solve.positions.row(end[k]) - to.row(static_cast<Index>(k))).norm(), 1e-12);
+    s.fixed_positions = {MatX3(0, 3), to.topRows(2)};  // not one row per node
+    EXPECT_THROW(run_simulation(s), Error);
+    s.fixed_positions = {to, MatX3(0, 3)};  // positions on a box selector
+    EXPECT_THROW(run_simulation(s), Error);
+}
+
+// Started at its equilibrium, a scene converges there at once; started elsewhere, it gets there.
+TEST(DirectSimulation, AStartAtTheEquilibriumConvergesAtOnce) {
+    const SimulationResult truth = run_simulation(scenario_one());
+    ASSERT_TRUE(truth.solve.converged);
+    SimulationScene s = scenario_one();
+    s.start_positions = truth.solve.positions;
+    const SimulationResult r = run_simulation(s);
+    ASSERT_TRUE(r.solve.converged) << r.solve.message;
+    EXPECT_LE(r.total_iterations, 1);
+    EXPECT_LT((r.solve.positions - truth.solve.positions).cwiseAbs().maxCoeff(), 1e-9);
+    s.start_positions = s.mesh.rest_positions + 0.3 * truth.displacement;
+    const SimulationResult from_near = run_simulation(s);
+    ASSERT_TRUE(from_near.solve.converged);
+    EXPECT_GT(from_near.total_iterations, 1);
+    EXPECT_LT((from_near.solve.positions - truth.solve.positions).cwiseAbs().maxCoeff(), 1e-9);
+    s.start_positions.row(3).x() = std::nan("");
+    EXPECT_THROW(run_simulation(s), Error);
 }
 
 }  // namespace
