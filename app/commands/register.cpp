@@ -1,6 +1,7 @@
 // bcid register: constraint-based registration and identification of boundary conditions.
 #include "commands/commands.hpp"
 #include "commands/common.hpp"
+#include "commands/configurations.hpp"
 #include "commands/output_folder.hpp"
 #include "commands/outputs.hpp"
 #include "commands/report.hpp"
@@ -194,6 +195,12 @@ nlohmann::json summary_json(const ParsedRegistration& p, const registration::Reg
 }  // namespace
 
 int run_register(const RegisterOptions& options) {
+    try {
+        nlohmann::json config;
+        if (has_configurations(options, config)) return run_register_configurations(options, config);
+    } catch (const std::exception& e) {
+        return exit_after_error(e);
+    }
     const auto start = std::chrono::steady_clock::now();
     std::vector<std::string> files{"registered.vtu", "control_points.vtu", "boundary_conditions.json", "summary.json"};
     if (options.report) files.insert(files.end() - 1, "report.html");

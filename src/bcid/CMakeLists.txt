@@ -36,6 +36,7 @@ add_subdirectory(solver)
 add_subdirectory(simulation)
 add_subdirectory(registration)
 add_subdirectory(metrics)
+add_subdirectory(configurations)
 
 if(BCID_WITH_IMAGING)
     add_subdirectory(imaging)

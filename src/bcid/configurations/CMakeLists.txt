@@ -1,0 +1,2 @@
+target_sources(bcid PRIVATE
+    absolute_loads.cpp)

@@ -1,0 +1,387 @@
+// Absolute loads and the rest shape from several loaded configurations (absolute_loads.hpp).
+#include <bcid/configurations/absolute_loads.hpp>
+
+#include <bcid/core/error.hpp>
+#include <bcid/fem/corotational_model.hpp>
+#include <bcid/geometry/vertex_normals.hpp>
+#include <bcid/mesh/extract_boundary.hpp>
+#include <bcid/simulation/direct_simulation.hpp>
+
+#include <Eigen/Dense>
+#include <Eigen/SVD>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace bcid::configurations {
+
+namespace {
+
+double diagonal_of(const MatX3& x) { return (x.colwise().maxCoeff() - x.colwise().minCoeff()).norm(); }
+
+Mat3 cross_matrix(const Vec3& v) {
+    Mat3 m;
+    m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+    return m;
+}
+
+// Three nodes far apart and not on one line (they hold the rigid modes of a forward solve).
+std::array<Index, 3> spread_nodes(const MatX3& x) {
+    const Vec3 c = x.colwise().mean().transpose();
+    Index a = 0, b = 0, d = 0;
+    (x.rowwise() - c.transpose()).rowwise().squaredNorm().maxCoeff(&a);
+    (x.rowwise() - x.row(a)).rowwise().squaredNorm().maxCoeff(&b);
+    const Vec3 axis = (x.row(b) - x.row(a)).transpose().normalized();
+    VecX off(x.rows());
+    for (Index i = 0; i < x.rows(); ++i) {
+        const Vec3 v = (x.row(i) - x.row(a)).transpose();
+        off[i] = (v - v.dot(axis) * axis).squaredNorm();
+    }
+    off.maxCoeff(&d);
+    return {a, b, d};
+}
+
+// `moving` rigidly moved so that its rows `nodes` come nearest (least squares) to those of `fixed`.
+MatX3 place_rigidly(const MatX3& moving, const MatX3& fixed, const std::vector<Index>& nodes) {
+    Vec3 c0 = Vec3::Zero(), c1 = Vec3::Zero();
+    for (const Index v : nodes) {
+        c0 += moving.row(v).transpose();
+        c1 += fixed.row(v).transpose();
+    }
+    c0 /= static_cast<double>(nodes.size());
+    c1 /= static_cast<double>(nodes.size());
+    Mat3 h = Mat3::Zero();
+    for (const Index v : nodes) h += (moving.row(v).transpose() - c0) * (fixed.row(v).transpose() - c1).transpose();
+    const Eigen::JacobiSVD<Mat3> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Mat3 d = Mat3::Identity();
+    d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
+    const Mat3 rotation = svd.matrixV() * d * svd.matrixU().transpose();
+    MatX3 out(moving.rows(), 3);
+    for (Index i = 0; i < moving.rows(); ++i) out.row(i) = (rotation * (moving.row(i).transpose() - c0) + c1).transpose();
+    return out;
+}
+
+}  // namespace
+
+MatX3 sparsest_absolute_forces(const std::vector<MatX3>& changes, const std::vector<Index>& nodes, const MatX3& x,
+                               const VecX& masses, const Vec3& gravity, int iterations, int* passes) {
+    const Index n = x.rows();
+    const Index k = static_cast<Index>(nodes.size());
+    if (k < 3) fail("absolute loads: {} surface nodes carry forces, three are needed", k);
+    // Balance about the centroid c: A F = b with rows (sum F) and (sum (x - c) x F).
+    const Vec3 c = x.colwise().mean().transpose();
+    Vec3 weight_force = Vec3::Zero(), weight_moment = Vec3::Zero();
+    for (Index v = 0; v < n; ++v) {
+        weight_force += masses[v] * gravity;
+        weight_moment += (x.row(v).transpose() - c).cross(masses[v] * gravity);
+    }
+    Eigen::Matrix<double, 6, 1> b;
+    b << -weight_force, -weight_moment;
+    std::vector<Eigen::Matrix<double, 6, 3>> a(static_cast<size_t>(k));
+    for (Index j = 0; j < k; ++j) {
+        a[static_cast<size_t>(j)].topRows<3>() = Mat3::Identity();
+        a[static_cast<size_t>(j)].bottomRows<3>() = cross_matrix(x.row(nodes[static_cast<size_t>(j)]).transpose() - c);
+    }
+    double scale = 0.0;
+    for (const MatX3& d : changes)
+        for (const Index v : nodes) scale = std::max(scale, d.row(v).norm());
+    scale = std::max(scale, weight_force.norm() / static_cast<double>(k));
+    const double floor = 1e-9 * scale;
+    // Weighted least squares: minimise sum_i sum_v w_iv |F_v + d_iv|^2 subject to A F = b; per node
+    // the free minimiser F0_v = -(sum_i w_iv d_iv) / W_v with W_v = sum_i w_iv, then
+    // F = F0 + W^-1 A^T mu with (A W^-1 A^T) mu = b - A F0. Weights w_iv = 1 / max(|F_v + d_iv|, floor).
+    MatX3 f = MatX3::Zero(k, 3);
+    std::vector<VecX> w(changes.size(), VecX::Ones(k));
+    int pass = 0;
+    for (; pass < iterations; ++pass) {
+        MatX3 f0(k, 3);
+        VecX total(k);
+        for (Index j = 0; j < k; ++j) {
+            Vec3 s = Vec3::Zero();
+            double wsum = 0.0;
+            for (size_t i = 0; i < changes.size(); ++i) {
+                s += w[i][j] * changes[i].row(nodes[static_cast<size_t>(j)]).transpose();
+                wsum += w[i][j];
+            }
+            f0.row(j) = (-s / wsum).transpose();
+            total[j] = wsum;
+        }
+        Eigen::Matrix<double, 6, 6> m = Eigen::Matrix<double, 6, 6>::Zero();
+        Eigen::Matrix<double, 6, 1> r = b;
+        for (Index j = 0; j < k; ++j) {
+            const auto& aj = a[static_cast<size_t>(j)];
+            m += aj * aj.transpose() / total[j];
+            r -= aj * f0.row(j).transpose();
+        }
+        const Eigen::Matrix<double, 6, 1> mu = m.ldlt().solve(r);
+        MatX3 next(k, 3);
+        for (Index j = 0; j < k; ++j)
+            next.row(j) = f0.row(j) + (a[static_cast<size_t>(j)].transpose() * mu).transpose() / total[j];
+        const double change = (next - f).cwiseAbs().maxCoeff();
+        f = next;
+        for (size_t i = 0; i < changes.size(); ++i)
+            for (Index j = 0; j < k; ++j)
+                w[i][j] = 1.0 / std::max((f.row(j) + changes[i].row(nodes[static_cast<size_t>(j)])).norm(), floor);
+        if (pass > 0 && change <= 1e-10 * scale) {
+            ++pass;
+            break;
+        }
+    }
+    if (passes != nullptr) *passes = pass;
+    MatX3 out = MatX3::Zero(n, 3);
+    for (Index j = 0; j < k; ++j) out.row(nodes[static_cast<size_t>(j)]) = f.row(j);
+    return out;
+}
+
+MatX3 smallest_compressive_forces(const std::vector<MatX3>& changes, const std::vector<Index>& nodes,
+                                  const MatX3& normals) {
+    MatX3 out = MatX3::Zero(normals.rows(), 3);
+    for (const Index v : nodes) {
+        const Vec3 n = normals.row(v).transpose();
+        // Candidates: no force in the source configuration, or the force that leaves configuration
+        // i without one (-dF_i). Each is scored by the total force over all configurations; one
+        // that leaves a configuration pulling on the surface (F_i . n > 0) is not a contact.
+        double best = std::numeric_limits<double>::infinity();
+        bool best_pushes = false;
+        Vec3 chosen = Vec3::Zero();
+        for (size_t c = 0; c <= changes.size(); ++c) {
+            const Vec3 candidate = c == 0 ? Vec3::Zero() : Vec3(-changes[c - 1].row(v).transpose());
+            double total = 0.0;
+            bool pushes = true;
+            for (const MatX3& d : changes) {
+                const Vec3 f = candidate + d.row(v).transpose();
+                total += f.norm();
+                if (f.dot(n) > 1e-3 * f.norm()) pushes = false;
+            }
+            if ((pushes && !best_pushes) || (pushes == best_pushes && total < best)) {
+                best = total;
+                best_pushes = pushes;
+                chosen = candidate;
+            }
+        }
+        out.row(v) = chosen.transpose();
+    }
+    return out;
+}
+
+MatX3 forward_from_rest(const mesh::TetMesh& mesh, const MatX3& rest, const fem::Material& material, const Vec3& gravity,
+                        const MatX3& forces, const MatX3& deformed, const std::vector<Index>& held_nodes) {
+    simulation::SimulationScene scene;
+    scene.mesh = mesh;
+    scene.mesh.rest_positions = rest;
+    scene.mesh_source = "the rest shape's forward solve";
+    scene.material = material;
+    scene.gravity = gravity;
+    const std::array<Index, 3> spread = spread_nodes(deformed);
+    const std::vector<Index> held = held_nodes.empty() ? std::vector<Index>(spread.begin(), spread.end()) : held_nodes;
+    scene.fixed.push_back(simulation::NodeIdSelector{held});
+    MatX3 to(static_cast<Index>(held.size()), 3);
+    for (size_t k = 0; k < held.size(); ++k) to.row(static_cast<Index>(k)) = deformed.row(held[k]);
+    scene.fixed_positions = {to};
+    scene.nodal_forces = forces;
+    scene.start_positions = deformed;
+    scene.solver.relative_tolerance = 1e-10;
+    const simulation::SimulationResult r = simulation::run_simulation(scene);
+    if (!r.solve.converged) fail("the forward solve from the rest shape did not converge: {}", r.solve.message);
+    return r.solve.positions;
+}
+
+AbsoluteResult estimate_absolute_loads(std::vector<registration::RegistrationProblem> problems, size_t source_index,
+                                       const registration::RegistrationOptions& options,
+                                       const AbsoluteOptions& absolute, const Logger& logger) {
+    if (problems.size() < 2)
+        fail("absolute loads need at least two configurations (got {}): one configuration gives only the change of "
+             "loads",
+             problems.size());
+    if (source_index >= problems.size()) fail("the source configuration {} is not one of the {}", source_index, problems.size());
+    const mesh::TetMesh& source = problems[source_index].source;
+    for (const auto& p : problems)
+        if (p.source.num_nodes() != source.num_nodes() || p.source.num_tets() != source.num_tets() ||
+            p.source.tets != source.tets || p.source.rest_positions != source.rest_positions)
+            fail("absolute loads: every configuration must start from the same source mesh");
+    const Vec3 g_s = problems[source_index].gravity;
+    AbsoluteResult out;
+
+    // 1. The change of loads onto every configuration.
+    std::vector<MatX3> changes;
+    for (size_t i = 0; i < problems.size(); ++i) {
+        registration::RegistrationProblem p = problems[i];
+        p.gravity_source = g_s;
+        logger.info("configuration {} of {}: change of loads from the source ({})", i + 1, problems.size(), p.target_name);
+        out.changes.push_back(registration::register_mesh(p, options, logger));
+        const auto& r = out.changes.back();
+        if (!r.solve.converged) fail("configuration {} ({}): the change-of-loads registration did not converge: {}", i + 1,
+                                     p.target_name, r.solve.message);
+        changes.push_back(r.solve.constraint_forces);
+    }
+
+    const fem::CorotationalModel model(source, problems[source_index].material, problems[source_index].source_name);
+    const mesh::BoundarySurface boundary = mesh::extract_boundary(source.tets, source.num_nodes());
+    const std::vector<Index> surface(boundary.nodes.data(), boundary.nodes.data() + boundary.nodes.size());
+    const MatX3& xs = source.rest_positions;
+    const double size = diagonal_of(xs);
+    // The held support: surface nodes that stay where they are in every configuration.
+    double largest_move = 0.0;
+    VecX move = VecX::Zero(xs.rows());
+    for (const auto& r : out.changes) {
+        move = move.cwiseMax(r.displacement.rowwise().norm());
+        largest_move = std::max(largest_move, r.displacement.rowwise().norm().maxCoeff());
+    }
+    for (const Index v : surface)
+        if (move[v] <= absolute.held_fraction * largest_move) out.held.push_back(v);
+    if (out.held.size() < 3) out.held.clear();
+    // Where the changes are significant, in connected surface regions: those that touch the held
+    // nodes are the held support's reactions (held with it), the others contacts.
+    std::vector<Index> contact_nodes;
+    if (!out.held.empty()) {
+        std::vector<char> significant(static_cast<size_t>(xs.rows()), 0), held(static_cast<size_t>(xs.rows()), 0);
+        for (const Index v : out.held) held[static_cast<size_t>(v)] = 1;
+        for (const auto& r : out.changes) {
+            const VecX f = r.solve.constraint_forces.rowwise().norm();
+            double top = 0.0;  // the largest off the held nodes (theirs are the support's couples)
+            for (const Index v : surface)
+                if (!held[static_cast<size_t>(v)]) top = std::max(top, f[v]);
+            for (const Index v : surface)
+                if (top > 0.0 && f[v] >= absolute.support_fraction * top) significant[static_cast<size_t>(v)] = 1;
+        }
+        std::vector<std::vector<Index>> next(static_cast<size_t>(xs.rows()));
+        for (Index f = 0; f < boundary.faces.rows(); ++f)
+            for (int a = 0; a < 3; ++a)
+                for (int b = 0; b < 3; ++b)
+                    if (a != b) next[static_cast<size_t>(boundary.faces(f, a))].push_back(boundary.faces(f, b));
+        std::vector<int> component(static_cast<size_t>(xs.rows()), -1);
+        int count = 0;
+        for (const Index seed : surface) {
+            if (!significant[static_cast<size_t>(seed)] || held[static_cast<size_t>(seed)] ||
+                component[static_cast<size_t>(seed)] >= 0)
+                continue;
+            std::vector<Index> members{seed}, stack{seed};
+            component[static_cast<size_t>(seed)] = count;
+            bool touches_held = false;
+            while (!stack.empty()) {
+                const Index v = stack.back();
+                stack.pop_back();
+                for (const Index w : next[static_cast<size_t>(v)]) {
+                    if (held[static_cast<size_t>(w)]) touches_held = true;
+                    if (!significant[static_cast<size_t>(w)] || held[static_cast<size_t>(w)] ||
+                        component[static_cast<size_t>(w)] >= 0)
+                        continue;
+                    component[static_cast<size_t>(w)] = count;
+                    members.push_back(w);
+                    stack.push_back(w);
+                }
+            }
+            ++count;
+            auto& into = touches_held ? out.support_reaction : contact_nodes;
+            into.insert(into.end(), members.begin(), members.end());
+        }
+        std::sort(out.support_reaction.begin(), out.support_reaction.end());
+        std::sort(contact_nodes.begin(), contact_nodes.end());
+    }
+    // The forward model holds the held nodes only: the registration spreads their reactions onto
+    // the nodes around them (sliding rows cannot carry shear across a flat face), which carry no
+    // force of their own.
+    const std::vector<Index>& forward_held = out.held;
+    const std::vector<Index>& free_surface = contact_nodes;
+    const MatX3 normals = geometry::vertex_normals(xs, boundary.faces);
+    logger.info("{} of {} surface nodes stay within {:.1e} m in every configuration{}", out.held.size(), surface.size(),
+                absolute.held_fraction * largest_move,
+                out.held.empty() ? ": no held support, the forces are the sparsest balanced ones"
+                                 : fmt::format(": held, with {} nodes of their reactions; {} nodes of contact regions",
+                                               out.support_reaction.size(), contact_nodes.size()));
+    MatX3 rest = xs;
+    for (out.outer_iterations = 1;; ++out.outer_iterations) {
+        // 2. The source configuration's absolute forces off the held support: each node's smallest
+        // compressive normal force that leaves every configuration's compressive; without a held
+        // support, the sparsest balanced forces.
+        out.source_forces = out.held.empty()
+                                ? sparsest_absolute_forces(changes, surface, xs, model.lumped_masses(), g_s,
+                                                           absolute.irls_iterations, &out.irls_passes)
+                                : smallest_compressive_forces(changes, free_surface, normals);
+        // 3. The rest shape: R <- R + (x_s - y(R)), y(R) the forward solve from R under g_s and F_s,
+        // the held support where it is in the source.
+        // A step that takes the forward solve farther from the source (or fails) is halved.
+        out.rest_converged = false;
+        double omega = 1.0, last = std::numeric_limits<double>::infinity();
+        MatX3 last_rest = rest, last_step = MatX3::Zero(xs.rows(), 3);
+        for (out.rest_iterations = 0; out.rest_iterations < absolute.max_rest_iterations; ++out.rest_iterations) {
+            MatX3 y;
+            bool solved = true;
+            try {
+                y = forward_from_rest(source, rest, problems[source_index].material, g_s, out.source_forces, xs,
+                                      forward_held);
+            } catch (const Error&) {
+                solved = false;
+            }
+            const double residual = solved ? (y - xs).rowwise().norm().maxCoeff() : std::numeric_limits<double>::infinity();
+            logger.info("pass {}, rest shape {:3d}: the forward solve is {:.3e} m from the source", out.outer_iterations,
+                        out.rest_iterations, residual);
+            if (!(residual < last) && out.rest_iterations > 0) {
+                omega *= 0.5;
+                if (omega < 1e-3) break;
+                rest = last_rest + omega * last_step;
+                continue;
+            }
+            out.rest_residual = residual;
+            if (residual <= absolute.rest_tolerance * size) {
+                out.rest_converged = true;
+                break;
+            }
+            last = residual;
+            last_rest = rest;
+            last_step = xs - y;
+            omega = std::min(1.0, 2.0 * omega);
+            rest += omega * last_step;
+        }
+        if (!out.rest_converged) rest = last_rest;
+        if (!out.rest_converged) {
+            out.message = fmt::format("the rest shape's fixed point did not reach {:.1e} of the size in {} iterations "
+                                      "(the forward solve from the best rest shape ends {:.3e} m from the source; are "
+                                      "the deformations too large for the supports to be told from the change of loads?)",
+                                      absolute.rest_tolerance, out.rest_iterations, out.rest_residual);
+            out.rest = rest;
+            break;
+        }
+        if (out.held.empty()) {
+            std::vector<Index> supports;
+            const double largest = out.source_forces.rowwise().norm().maxCoeff();
+            for (Index v = 0; v < xs.rows(); ++v)
+                if (out.source_forces.row(v).norm() >= absolute.support_fraction * largest) supports.push_back(v);
+            if (supports.size() >= 3) rest = place_rigidly(rest, xs, supports);
+        }
+        const double moved = out.rest.rows() == rest.rows() ? (rest - out.rest).rowwise().norm().maxCoeff()
+                                                             : (rest - xs).rowwise().norm().maxCoeff();
+        out.rest = rest;
+
+        // 4. Each configuration from the rest shape under its own gravity.
+        out.absolute.clear();
+        for (size_t i = 0; i < problems.size(); ++i) {
+            registration::RegistrationProblem p = problems[i];
+            p.source.rest_positions = out.rest;
+            p.gravity_source = Vec3::Zero();
+            logger.info("pass {}, configuration {} of {}: absolute loads from the rest shape ({})", out.outer_iterations,
+                        i + 1, problems.size(), p.target_name);
+            out.absolute.push_back(registration::register_mesh(p, options, logger));
+            if (!out.absolute.back().solve.converged) {
+                out.message = fmt::format("configuration {} ({}): the registration from the rest shape did not converge: {}",
+                                          i + 1, p.target_name, out.absolute.back().solve.message);
+                out.rest_converged = false;
+                return out;
+            }
+        }
+        // The rest shape moved by `moved` in this pass: done when that is small against how far
+        // it is from the source, else the changes between the configurations, now measured from
+        // the rest shape instead of the loaded source, make the next pass.
+        out.rest_change = moved;
+        const double scale = (out.rest - xs).rowwise().norm().maxCoeff();
+        logger.info("pass {}: the rest shape moved {:.3e} m ({:.2e} of its distance to the source)", out.outer_iterations,
+                    moved, scale > 0.0 ? moved / scale : 0.0);
+        if (moved <= absolute.pass_tolerance * scale || out.outer_iterations >= absolute.max_passes) break;
+        const MatX3& fs = out.absolute[source_index].solve.constraint_forces;
+        for (size_t i = 0; i < problems.size(); ++i) changes[i] = out.absolute[i].solve.constraint_forces - fs;
+    }
+    return out;
+}
+
+}  // namespace bcid::configurations
