@@ -16,6 +16,7 @@ add_library(bcid_app_lib STATIC
     commands/report.cpp
     commands/export.cpp
     commands/configurations.cpp
+    commands/predict.cpp
     commands/imaging.cpp)
 target_include_directories(bcid_app_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 set_target_properties(bcid_app_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)  # the Python module links it

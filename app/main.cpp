@@ -193,6 +193,13 @@ int main(int argc, char** argv) {
     report_cmd->add_option("--evaluation", report.evaluation, "An evaluation's output folder (metrics.json): adds the truth's figures");
     report_cmd->add_flag("-q,--quiet", report.quiet, "No progress on stderr");
 
+    PredictOptions predict;
+    auto* predict_cmd = app.add_subcommand("predict", "Simulate a new configuration from identified boundary conditions (a run of register with loads: absolute)");
+    predict_cmd->add_option("--identified", predict.identified, "Output folder of bcid register with loads: absolute (rest.vtu, summary.json)")->required();
+    predict_cmd->add_option("--gravity", predict.gravity, "Gravity GX GY GZ (m/s^2) of the new configuration")->expected(3)->required();
+    predict_cmd->add_option("--out", predict.out, "Output directory")->required();
+    predict_cmd->add_flag("-q,--quiet", predict.quiet, "No progress on stderr");
+
     ExportOptions export_options;
     auto* export_cmd = app.add_subcommand("export", "A registration's identified boundary conditions as a bcid scene, SOFA scene, FEBio model or CSV");
     export_cmd->add_option("dir", export_options.dir, "The registration's output folder (registered.vtu, summary.json, boundary_conditions.json)")->required();
@@ -223,6 +230,7 @@ int main(int argc, char** argv) {
     if (eval_cmd->parsed()) return run_evaluate(evaluate);
     if (report_cmd->parsed()) return run_report(report);
     if (export_cmd->parsed()) return run_export(export_options);
+    if (predict_cmd->parsed()) return run_predict(predict);
     if (surface_cmd->parsed()) return run_surface(surface);
     if (mesh_image_cmd->parsed()) return run_mesh_image(mesh_image);
     if (mesh_surface_cmd->parsed()) return run_mesh_surface(mesh_surface);

@@ -19,7 +19,25 @@ import sys
 
 import numpy as np
 
-GRAVITY = {"0deg": [0.0, -9.81, 0.0], "90deg": [-9.81, 0.0, 0.0], "180deg": [0.0, 9.81, 0.0]}
+# Gravity turned by 0, 90 and 180 degrees about each organ's long axis; one held patch; a plane
+# under the organ in the first configuration.
+ORGANS = {
+    "beam": {  # the paper's beam (long axis z), held on its end face z = 0
+        "mesh": ("examples", "beam.vtu"), "length_unit": "m",
+        "gravity": {"0deg": [0.0, -9.81, 0.0], "90deg": [-9.81, 0.0, 0.0], "180deg": [0.0, 9.81, 0.0]},
+        "fixed": {"box": {"min": [-1, -1, -1e-9], "max": [1, 1, 1e-9]}},
+        "plane": {"point": [0, -0.0015, 0], "normal": [0, 1, 0]},
+        "young": [500000.0, 100000.0],
+    },
+    "liver": {  # SOFA's liver (cm; long axis x), held on its top (y >= 4.6 cm)
+        "mesh": ("shared", "sofa", "liver.msh"), "length_unit": "cm",
+        "gravity": {"0deg": [0.0, -9.81, 0.0], "90deg": [0.0, 0.0, -9.81], "180deg": [0.0, 9.81, 0.0]},
+        "fixed": {"half_space": {"point": [0, 4.6, 0], "normal": [0, -1, 0]}},
+        "plane": {"point": [0, 0.19, 0], "normal": [0, 1, 0]},
+        "young": [20000.0],
+    },
+}
+GRAVITY = ORGANS["beam"]["gravity"]
 
 
 def run(bcid, *args, check=True):
@@ -29,21 +47,29 @@ def run(bcid, *args, check=True):
     return r
 
 
-def truth(bcid, source_dir, out, young):
+def mesh_path(source_dir, organ):
+    where = ORGANS[organ]["mesh"]
+    if where[0] == "shared":
+        return os.path.join(source_dir, "..", "shared", "data", *where[1:])
+    return os.path.join(source_dir, *where)
+
+
+def truth(bcid, source_dir, out, young, organ):
     """The three configurations simulated from the rest shape; returns their folders."""
     import meshio
-    mesh = os.path.join(source_dir, "examples", "beam.vtu")
+    o = ORGANS[organ]
     folders = {}
-    for i, (name, g) in enumerate(GRAVITY.items()):
+    for i, (name, g) in enumerate(o["gravity"].items()):
         scene = {
-            "mesh": mesh,
+            "mesh": os.path.abspath(mesh_path(source_dir, organ)),
+            "length_unit": o["length_unit"],
             "material": {"young_modulus": young, "poisson_ratio": 0.45, "density": 1000.0},
             "gravity": g,
-            "fixed": [{"box": {"min": [-1, -1, -1e-9], "max": [1, 1, 1e-9]}}],
+            "fixed": [o["fixed"]],
             "solver": {"max_iterations": 50, "relative_tolerance": 1e-10},
         }
-        if i == 0:  # a plane under the free end
-            scene["obstacles"] = [{"plane": {"point": [0, -0.0015, 0], "normal": [0, 1, 0]}}]
+        if i == 0:  # a plane under the organ
+            scene["obstacles"] = [{"plane": o["plane"]}]
         path = os.path.join(out, f"truth-{name}.json")
         with open(path, "w") as f:
             json.dump(scene, f)
@@ -51,13 +77,85 @@ def truth(bcid, source_dir, out, young):
         run(bcid, "simulate", path, "--out", folders[name], "-q")
     first = meshio.read(os.path.join(folders["0deg"], "deformed.vtu"))
     meshio.write(os.path.join(out, "source.vtu"), meshio.Mesh(first.points, first.cells))
-    return folders
+    rest = meshio.read(os.path.join(folders["0deg"], "deformed.vtu"))
+    rest_points = rest.points - rest.point_data["displacement"]  # the rest shape in metres
+    fixed = rest.point_data["constraint_kind"] == 1
+    return folders, rest_points, fixed
 
 
-def case(bcid, source_dir, out, young):
+def surface_distance(points, surface_vtu):
+    """Mean distance (m) of `points` to the triangles of a surface .vtu (VTK's cell locator)."""
+    import vtk
+    reader = vtk.vtkXMLUnstructuredGridReader()
+    reader.SetFileName(surface_vtu)
+    reader.Update()
+    locator = vtk.vtkCellLocator()
+    locator.SetDataSet(reader.GetOutput())
+    locator.BuildLocator()
+    closest, cell, sub, d2 = [0.0, 0.0, 0.0], vtk.reference(0), vtk.reference(0), vtk.reference(0.0)
+    total = 0.0
+    for p in points:
+        locator.FindClosestPoint(list(map(float, p)), closest, cell, sub, d2)
+        total += float(d2) ** 0.5
+    return total / len(points)
+
+
+def boundary_nodes(mesh):
+    tets = mesh.cells_dict["tetra"]
+    faces = np.sort(np.concatenate([tets[:, [0, 1, 2]], tets[:, [0, 1, 3]], tets[:, [0, 2, 3]], tets[:, [1, 2, 3]]]), axis=1)
+    unique, count = np.unique(faces, axis=0, return_counts=True)
+    return np.unique(unique[count == 1])
+
+
+def prediction(bcid, out, folders, young, organ):
+    """Identified from the first two configurations, the third predicted, against its truth."""
+    import meshio
+    GRAVITY = ORGANS[organ]["gravity"]
+    names = list(GRAVITY)
+    config = {
+        "source": "source.vtu",
+        "material": {"young_modulus": young, "poisson_ratio": 0.45, "density": 1000.0},
+        "loads": "absolute",
+        "configurations": [{"name": n, "target": os.path.join(folders[n], "surface.vtu"), "gravity": GRAVITY[n]}
+                           for n in names[:2]],
+    }
+    with open(os.path.join(out, "two.json"), "w") as f:
+        json.dump(config, f, indent=2)
+    run(bcid, "register", os.path.join(out, "two.json"), "--out", os.path.join(out, "two"), "-q")
+    run(bcid, "predict", "--identified", os.path.join(out, "two"), "--gravity", *GRAVITY[names[2]], "--out",
+        os.path.join(out, "predicted"), "-q")
+    # The baseline: the loaded source as the rest shape, held on the largest region identified by
+    # the change of loads onto the second configuration, loaded by the change of gravity.
+    config["loads"] = "change"
+    with open(os.path.join(out, "two-change.json"), "w") as f:
+        json.dump(config, f, indent=2)
+    run(bcid, "register", os.path.join(out, "two-change.json"), "--out", os.path.join(out, "two-change"), "-q")
+    with open(os.path.join(out, "two-change", names[1], "boundary_conditions.json")) as f:
+        regions = json.load(f)["regions"]
+    largest = max(regions, key=lambda g: g["area_m2"])
+    change = (np.array(GRAVITY[names[2]]) - np.array(GRAVITY[names[0]])).tolist()
+    scene = {"mesh": "source.vtu", "material": config["material"], "gravity": change,
+             "fixed": [{"nodes": largest["node_ids"]}]}
+    with open(os.path.join(out, "baseline.json"), "w") as f:
+        json.dump(scene, f)
+    run(bcid, "simulate", os.path.join(out, "baseline.json"), "--out", os.path.join(out, "baseline"), "-q")
+    truth3 = os.path.join(folders[names[2]], "surface.vtu")
+    first = meshio.read(os.path.join(folders[names[0]], "deformed.vtu"))
+    nodes = boundary_nodes(first)
+    reference = surface_distance(first.points[nodes], truth3)
+    predicted = meshio.read(os.path.join(out, "predicted", "deformed.vtu")).points[nodes]
+    baseline = meshio.read(os.path.join(out, "baseline", "deformed.vtu")).points[nodes]
+    return {"distance_1_to_3_m": reference, "predicted_to_3_m": surface_distance(predicted, truth3),
+            "baseline_to_3_m": surface_distance(baseline, truth3),
+            "predicted_fraction": surface_distance(predicted, truth3) / reference,
+            "baseline_fraction": surface_distance(baseline, truth3) / reference}
+
+
+def case(bcid, source_dir, out, young, organ="beam"):
     import meshio
     os.makedirs(out, exist_ok=True)
-    folders = truth(bcid, source_dir, out, young)
+    GRAVITY = ORGANS[organ]["gravity"]
+    folders, rest_true, fixed_true = truth(bcid, source_dir, out, young, organ)
     config = {
         "source": "source.vtu",
         "material": {"young_modulus": young, "poisson_ratio": 0.45, "density": 1000.0},
@@ -71,16 +169,14 @@ def case(bcid, source_dir, out, young):
     run(bcid, "register", os.path.join(out, "configurations.json"), "--out", reg, "-q")
     with open(os.path.join(reg, "summary.json")) as f:
         summary = json.load(f)
-    rest_true = meshio.read(os.path.join(source_dir, "examples", "beam.vtu")).points
     rest = meshio.read(os.path.join(reg, "rest.vtu")).points
     shapes = {n: meshio.read(os.path.join(folders[n], "deformed.vtu")).points for n in GRAVITY}
     between = max(np.linalg.norm(shapes[a] - shapes[b], axis=1).max() for a in GRAVITY for b in GRAVITY)
-    row = {"E_Pa": young, "largest_displacement_between_configurations_m": float(between),
+    row = {"organ": organ, "E_Pa": young, "largest_displacement_between_configurations_m": float(between),
            "rest_error_max_m": float(np.linalg.norm(rest - rest_true, axis=1).max()),
            "source_to_rest_max_m": float(np.linalg.norm(shapes["0deg"] - rest_true, axis=1).max()),
            "rest_iterations": summary["absolute"]["rest_iterations"], "configurations": {}}
     row["rest_error_fraction"] = row["rest_error_max_m"] / between
-    fixed_true = np.abs(rest_true[:, 2]) < 1e-9
     for c in summary["configurations"]:
         name = c["name"]
         ev = os.path.join(out, f"evaluation-{name}")
@@ -97,6 +193,7 @@ def case(bcid, source_dir, out, young):
             "force_on_fixed_patch": float(force[fixed_true].sum() / force.sum()),
             "fixed_patch_found": bool((force[fixed_true] >= 0.05 * force.max()).mean() > 0.5),
         }
+    row["prediction"] = prediction(bcid, out, folders, young, organ)
     return row
 
 
@@ -105,9 +202,11 @@ def main():
     parser.add_argument("--bcid", default="build/bcid")
     parser.add_argument("--source", default=os.path.join(os.path.dirname(__file__), ".."))
     parser.add_argument("--out", default="out/configurations")
-    parser.add_argument("--young", type=float, nargs="*", default=[500000.0])
+    parser.add_argument("--organ", choices=sorted(ORGANS), nargs="*", default=sorted(ORGANS))
+    parser.add_argument("--young", type=float, nargs="*", help="Young's moduli (Pa; default: each organ's)")
     args = parser.parse_args()
-    rows = [case(args.bcid, args.source, os.path.join(args.out, f"E{int(e)}"), e) for e in args.young]
+    rows = [case(args.bcid, args.source, os.path.join(args.out, f"{organ}-E{int(e)}"), e, organ)
+            for organ in args.organ for e in (args.young or ORGANS[organ]["young"])]
     print(json.dumps(rows, indent=2))
     with open(os.path.join(args.out, "table.json"), "w") as f:
         json.dump(rows, f, indent=2)

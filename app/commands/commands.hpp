@@ -7,6 +7,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace bcid::app {
 
@@ -65,6 +66,15 @@ struct EvaluateOptions {
 int run_evaluate(const EvaluateOptions& options);
 /// The same, for the Python API: throws the error instead of printing it (the folder cleared).
 void evaluate_or_throw(const EvaluateOptions& options);
+
+/// Options of `bcid predict --identified DIR --gravity GX GY GZ --out OUT`.
+struct PredictOptions {
+    std::string identified;       ///< an output folder of bcid register with loads: absolute
+    std::vector<double> gravity;  ///< the new configuration's gravity (m/s^2)
+    std::string out;
+    bool quiet = false;
+};
+int run_predict(const PredictOptions& options);
 
 /// Options of `bcid export DIR --format F -o FILE`.
 struct ExportOptions {

@@ -71,6 +71,7 @@ std::vector<Configuration> parse_configurations(const nlohmann::json& config, co
         const JsonReader a = r.object("absolute");
         absolute.held_fraction = a.number("held_fraction", absolute.held_fraction);
         absolute.support_fraction = a.number("support_fraction", absolute.support_fraction);
+        absolute.zero_fraction = a.number("zero_fraction", absolute.zero_fraction);
         absolute.max_passes = static_cast<int>(a.integer("max_passes", absolute.max_passes));
         absolute.max_rest_iterations = static_cast<int>(a.integer("max_rest_iterations", absolute.max_rest_iterations));
         absolute.rest_tolerance = a.number("rest_tolerance", absolute.rest_tolerance);
@@ -225,6 +226,9 @@ int run_register_configurations(const RegisterOptions& options, const nlohmann::
             mesh::io::MeshArrays arrays;
             arrays.point_arrays.push_back({"source_displacement", MatX(source.rest_positions - a.rest), false});
             arrays.point_arrays.push_back({"source_absolute_force", MatX(a.source_forces), false});
+            MatX held = MatX::Zero(source.num_nodes(), 1);  // 1: the held support (bcid predict holds it)
+            for (const Index v : a.held) held(v, 0) = 1.0;
+            arrays.point_arrays.push_back({"held", held, true});
             mesh::io::write_mesh(out.path("rest.vtu"), a.rest, source.tets, arrays);
             outputs.push_back("rest.vtu");
             const Vec3 fs = a.source_forces.colwise().sum().transpose();
@@ -236,9 +240,9 @@ int run_register_configurations(const RegisterOptions& options, const nlohmann::
                                    {"passes", a.outer_iterations},
                                    {"last_pass_rest_change_m", a.rest_change},
                                    {"held_nodes", a.held.size()},
-                                   {"held_reaction_nodes", a.support_reaction.size()},
                                    {"options", {{"held_fraction", absolute.held_fraction},
                                                 {"support_fraction", absolute.support_fraction},
+                                                {"zero_fraction", absolute.zero_fraction},
                                                 {"max_passes", absolute.max_passes},
                                                 {"max_rest_iterations", absolute.max_rest_iterations},
                                                 {"rest_tolerance", absolute.rest_tolerance}}},

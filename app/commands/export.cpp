@@ -7,13 +7,12 @@
 #include "config/json_reader.hpp"
 
 #include <bcid/config.hpp>
+#include <bcid/configurations/absolute_loads.hpp>
 #include <bcid/core/atomic_file.hpp>
 #include <bcid/core/error.hpp>
 #include <bcid/mesh/io/read_arrays.hpp>
 #include <bcid/mesh/io/write_mesh.hpp>
-
-#include <Eigen/Geometry>
-#include <Eigen/SVD>
+#include <bcid/registration/rigid_transform.hpp>
 
 #include <fmt/format.h>
 
@@ -52,23 +51,6 @@ fem::Material material_of(const nlohmann::json& summary, const std::string& wher
     return out;
 }
 
-// Three nodes far apart and not on one line: the farthest from the centroid, the farthest from
-// it, and the farthest from the line through both.
-std::array<Index, 3> spread_nodes(const MatX3& x) {
-    const Vec3 c = x.colwise().mean().transpose();
-    Index a = 0, b = 0, d = 0;
-    (x.rowwise() - c.transpose()).rowwise().squaredNorm().maxCoeff(&a);
-    (x.rowwise() - x.row(a)).rowwise().squaredNorm().maxCoeff(&b);
-    const Vec3 axis = (x.row(b) - x.row(a)).transpose().normalized();
-    VecX off(x.rows());
-    for (Index i = 0; i < x.rows(); ++i) {
-        const Vec3 v = (x.row(i) - x.row(a)).transpose();
-        off[i] = (v - v.dot(axis) * axis).squaredNorm();
-    }
-    off.maxCoeff(&d);
-    return {a, b, d};
-}
-
 Identified read_identified(const fs::path& dir) {
     Identified id;
     id.dir = dir;
@@ -102,26 +84,21 @@ Identified read_identified(const fs::path& dir) {
             id.region[v] = static_cast<int>(g);
         }
     }
-    id.held = spread_nodes(id.registered);
+    id.held = configurations::far_apart_nodes(id.registered);
     return id;
 }
 
 // The rigid motion that best carries the rest nodes onto the registered ones (least squares),
 // as a prescribed motion about the rest centroid.
 nlohmann::json rigid_motion_json(const MatX3& rest, const MatX3& moved) {
-    const Vec3 c0 = rest.colwise().mean().transpose();
-    const Vec3 c1 = moved.colwise().mean().transpose();
-    const Mat3 h = (rest.rowwise() - c0.transpose()).transpose() * (moved.rowwise() - c1.transpose());
-    const Eigen::JacobiSVD<Mat3> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Mat3 d = Mat3::Identity();
-    d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
-    const Mat3 rotation = svd.matrixV() * d * svd.matrixU().transpose();
-    const Eigen::AngleAxisd aa(rotation);
-    nlohmann::json j = {{"translation", {c1.x() - c0.x(), c1.y() - c0.y(), c1.z() - c0.z()}}};
-    if (aa.angle() > 0.0)
-        j["rotation"] = {{"axis", {aa.axis().x(), aa.axis().y(), aa.axis().z()}},
-                         {"angle_deg", aa.angle() * 180.0 / 3.14159265358979323846},
-                         {"center", {c0.x(), c0.y(), c0.z()}}};
+    const registration::RigidTransform t = registration::best_fit(rest, moved);
+    const Vec3 c = rest.colwise().mean().transpose();
+    const Vec3 translation = t.apply(c) - c;  // about c: x -> c + R (x - c) + translation
+    nlohmann::json j = {{"translation", {translation.x(), translation.y(), translation.z()}}};
+    if (t.angle_deg() > 0.0)
+        j["rotation"] = {{"axis", {t.axis().x(), t.axis().y(), t.axis().z()}},
+                         {"angle_deg", t.angle_deg()},
+                         {"center", {c.x(), c.y(), c.z()}}};
     return j;
 }
 

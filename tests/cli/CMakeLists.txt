@@ -42,6 +42,13 @@ add_test(NAME cli.export
          COMMAND ${BCID_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_export.py
                  --bcid $<TARGET_FILE:bcid_cli> --source ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.export PROPERTIES TIMEOUT 300)
+# Several configurations: change of loads onto each, absolute loads and the rest shape, predict.
+foreach(suite AbsoluteLoads ConfigurationRuns)
+    add_test(NAME cli.configurations.${suite}
+             COMMAND ${BCID_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_configurations.py
+                     --bcid $<TARGET_FILE:bcid_cli> --source ${PROJECT_SOURCE_DIR} ${suite})
+    set_tests_properties(cli.configurations.${suite} PROPERTIES TIMEOUT 300)
+endforeach()
 # The README's table of bad inputs: each row run, its exit code and message checked.
 add_test(NAME cli.bad_inputs
          COMMAND ${BCID_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs.py

@@ -3,15 +3,18 @@
 
 #include <bcid/core/error.hpp>
 #include <bcid/fem/corotational_model.hpp>
+#include <bcid/geometry/pn_surface.hpp>
 #include <bcid/geometry/vertex_normals.hpp>
 #include <bcid/mesh/extract_boundary.hpp>
 #include <bcid/simulation/direct_simulation.hpp>
 
+#include <bcid/registration/rigid_transform.hpp>
+
 #include <Eigen/Dense>
-#include <Eigen/SVD>
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 
 namespace bcid::configurations {
@@ -26,8 +29,9 @@ Mat3 cross_matrix(const Vec3& v) {
     return m;
 }
 
-// Three nodes far apart and not on one line (they hold the rigid modes of a forward solve).
-std::array<Index, 3> spread_nodes(const MatX3& x) {
+}  // namespace
+
+std::array<Index, 3> far_apart_nodes(const MatX3& x) {
     const Vec3 c = x.colwise().mean().transpose();
     Index a = 0, b = 0, d = 0;
     (x.rowwise() - c.transpose()).rowwise().squaredNorm().maxCoeff(&a);
@@ -41,28 +45,6 @@ std::array<Index, 3> spread_nodes(const MatX3& x) {
     off.maxCoeff(&d);
     return {a, b, d};
 }
-
-// `moving` rigidly moved so that its rows `nodes` come nearest (least squares) to those of `fixed`.
-MatX3 place_rigidly(const MatX3& moving, const MatX3& fixed, const std::vector<Index>& nodes) {
-    Vec3 c0 = Vec3::Zero(), c1 = Vec3::Zero();
-    for (const Index v : nodes) {
-        c0 += moving.row(v).transpose();
-        c1 += fixed.row(v).transpose();
-    }
-    c0 /= static_cast<double>(nodes.size());
-    c1 /= static_cast<double>(nodes.size());
-    Mat3 h = Mat3::Zero();
-    for (const Index v : nodes) h += (moving.row(v).transpose() - c0) * (fixed.row(v).transpose() - c1).transpose();
-    const Eigen::JacobiSVD<Mat3> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Mat3 d = Mat3::Identity();
-    d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
-    const Mat3 rotation = svd.matrixV() * d * svd.matrixU().transpose();
-    MatX3 out(moving.rows(), 3);
-    for (Index i = 0; i < moving.rows(); ++i) out.row(i) = (rotation * (moving.row(i).transpose() - c0) + c1).transpose();
-    return out;
-}
-
-}  // namespace
 
 MatX3 sparsest_absolute_forces(const std::vector<MatX3>& changes, const std::vector<Index>& nodes, const MatX3& x,
                                const VecX& masses, const Vec3& gravity, int iterations, int* passes) {
@@ -135,28 +117,43 @@ MatX3 sparsest_absolute_forces(const std::vector<MatX3>& changes, const std::vec
 }
 
 MatX3 smallest_compressive_forces(const std::vector<MatX3>& changes, const std::vector<Index>& nodes,
-                                  const MatX3& normals) {
+                                  const MatX3& normals, double zero_fraction) {
     MatX3 out = MatX3::Zero(normals.rows(), 3);
     for (const Index v : nodes) {
         const Vec3 n = normals.row(v).transpose();
+        double largest = 0.0;
+        for (const MatX3& d : changes) largest = std::max(largest, d.row(v).norm());
+        if (!(largest > 0.0)) continue;
         // Candidates: no force in the source configuration, or the force that leaves configuration
-        // i without one (-dF_i). Each is scored by the total force over all configurations; one
-        // that leaves a configuration pulling on the surface (F_i . n > 0) is not a contact.
-        double best = std::numeric_limits<double>::infinity();
-        bool best_pushes = false;
+        // i without one (-dF_i). The best leaves the most configurations without a force (within
+        // zero_fraction of the largest change), then every configuration pushing on the surface
+        // (F_i . n <= 0: contacts do not pull), then is none, then has the least total force.
+        struct Score {
+            int zeros = 0;
+            bool pushes = true, none = false;
+            double total = 0.0;
+        };
+        const auto better = [](const Score& a, const Score& b) {
+            if (a.zeros != b.zeros) return a.zeros > b.zeros;
+            if (a.pushes != b.pushes) return a.pushes;
+            if (a.none != b.none) return a.none;
+            return a.total < b.total;
+        };
+        Score best;
+        best.zeros = -1;
         Vec3 chosen = Vec3::Zero();
         for (size_t c = 0; c <= changes.size(); ++c) {
             const Vec3 candidate = c == 0 ? Vec3::Zero() : Vec3(-changes[c - 1].row(v).transpose());
-            double total = 0.0;
-            bool pushes = true;
+            Score score;
+            score.none = c == 0;
             for (const MatX3& d : changes) {
                 const Vec3 f = candidate + d.row(v).transpose();
-                total += f.norm();
-                if (f.dot(n) > 1e-3 * f.norm()) pushes = false;
+                score.total += f.norm();
+                if (f.norm() <= zero_fraction * largest) ++score.zeros;
+                if (f.dot(n) > 1e-3 * f.norm()) score.pushes = false;
             }
-            if ((pushes && !best_pushes) || (pushes == best_pushes && total < best)) {
-                best = total;
-                best_pushes = pushes;
+            if (better(score, best)) {
+                best = score;
                 chosen = candidate;
             }
         }
@@ -173,7 +170,7 @@ MatX3 forward_from_rest(const mesh::TetMesh& mesh, const MatX3& rest, const fem:
     scene.mesh_source = "the rest shape's forward solve";
     scene.material = material;
     scene.gravity = gravity;
-    const std::array<Index, 3> spread = spread_nodes(deformed);
+    const std::array<Index, 3> spread = far_apart_nodes(deformed);
     const std::vector<Index> held = held_nodes.empty() ? std::vector<Index>(spread.begin(), spread.end()) : held_nodes;
     scene.fixed.push_back(simulation::NodeIdSelector{held});
     MatX3 to(static_cast<Index>(held.size()), 3);
@@ -228,68 +225,38 @@ AbsoluteResult estimate_absolute_loads(std::vector<registration::RegistrationPro
         move = move.cwiseMax(r.displacement.rowwise().norm());
         largest_move = std::max(largest_move, r.displacement.rowwise().norm().maxCoeff());
     }
-    for (const Index v : surface)
-        if (move[v] <= absolute.held_fraction * largest_move) out.held.push_back(v);
-    if (out.held.size() < 3) out.held.clear();
-    // Where the changes are significant, in connected surface regions: those that touch the held
-    // nodes are the held support's reactions (held with it), the others contacts.
-    std::vector<Index> contact_nodes;
-    if (!out.held.empty()) {
-        std::vector<char> significant(static_cast<size_t>(xs.rows()), 0), held(static_cast<size_t>(xs.rows()), 0);
-        for (const Index v : out.held) held[static_cast<size_t>(v)] = 1;
-        for (const auto& r : out.changes) {
-            const VecX f = r.solve.constraint_forces.rowwise().norm();
-            double top = 0.0;  // the largest off the held nodes (theirs are the support's couples)
-            for (const Index v : surface)
-                if (!held[static_cast<size_t>(v)]) top = std::max(top, f[v]);
-            for (const Index v : surface)
-                if (top > 0.0 && f[v] >= absolute.support_fraction * top) significant[static_cast<size_t>(v)] = 1;
+    // Off a surface target, how far each node is from it (a node of a held patch lies on every
+    // target); a point cloud target tells only by the registration's displacement.
+    VecX off = VecX::Zero(xs.rows());
+    for (size_t i = 0; i < problems.size(); ++i) {
+        const auto& target = problems[i].target;
+        if (target.faces.rows() == 0) {
+            off = off.cwiseMax(out.changes[i].displacement.rowwise().norm());
+            continue;
         }
-        std::vector<std::vector<Index>> next(static_cast<size_t>(xs.rows()));
-        for (Index f = 0; f < boundary.faces.rows(); ++f)
-            for (int a = 0; a < 3; ++a)
-                for (int b = 0; b < 3; ++b)
-                    if (a != b) next[static_cast<size_t>(boundary.faces(f, a))].push_back(boundary.faces(f, b));
-        std::vector<int> component(static_cast<size_t>(xs.rows()), -1);
-        int count = 0;
-        for (const Index seed : surface) {
-            if (!significant[static_cast<size_t>(seed)] || held[static_cast<size_t>(seed)] ||
-                component[static_cast<size_t>(seed)] >= 0)
-                continue;
-            std::vector<Index> members{seed}, stack{seed};
-            component[static_cast<size_t>(seed)] = count;
-            bool touches_held = false;
-            while (!stack.empty()) {
-                const Index v = stack.back();
-                stack.pop_back();
-                for (const Index w : next[static_cast<size_t>(v)]) {
-                    if (held[static_cast<size_t>(w)]) touches_held = true;
-                    if (!significant[static_cast<size_t>(w)] || held[static_cast<size_t>(w)] ||
-                        component[static_cast<size_t>(w)] >= 0)
-                        continue;
-                    component[static_cast<size_t>(w)] = count;
-                    members.push_back(w);
-                    stack.push_back(w);
-                }
-            }
-            ++count;
-            auto& into = touches_held ? out.support_reaction : contact_nodes;
-            into.insert(into.end(), members.begin(), members.end());
-        }
-        std::sort(out.support_reaction.begin(), out.support_reaction.end());
-        std::sort(contact_nodes.begin(), contact_nodes.end());
+        geometry::PnSurfaceOptions flat;
+        flat.kind = geometry::SurfaceKind::Flat;
+        const geometry::PnSurface surface_i(target.positions, target.faces, flat);
+        MatX3 queries(static_cast<Index>(surface.size()), 3);
+        for (size_t k = 0; k < surface.size(); ++k) queries.row(static_cast<Index>(k)) = xs.row(surface[k]);
+        const std::vector<geometry::ClosestPoint> closest = surface_i.closest_points(queries);
+        for (size_t k = 0; k < surface.size(); ++k)
+            off[surface[k]] = std::max(off[surface[k]], std::abs(closest[k].signed_distance));
     }
-    // The forward model holds the held nodes only: the registration spreads their reactions onto
-    // the nodes around them (sliding rows cannot carry shear across a flat face), which carry no
-    // force of their own.
+    (void)move;
+    for (const Index v : surface)
+        if (off[v] <= absolute.held_fraction * largest_move) out.held.push_back(v);
+    if (out.held.size() < 3) out.held.clear();
+    // The forward model holds the held nodes; the others are free, with a contact force where
+    // the changes show one (smallest_compressive_forces).
+    std::vector<Index> free_surface;
+    std::set_difference(surface.begin(), surface.end(), out.held.begin(), out.held.end(), std::back_inserter(free_surface));
     const std::vector<Index>& forward_held = out.held;
-    const std::vector<Index>& free_surface = contact_nodes;
     const MatX3 normals = geometry::vertex_normals(xs, boundary.faces);
     logger.info("{} of {} surface nodes stay within {:.1e} m in every configuration{}", out.held.size(), surface.size(),
                 absolute.held_fraction * largest_move,
                 out.held.empty() ? ": no held support, the forces are the sparsest balanced ones"
-                                 : fmt::format(": held, with {} nodes of their reactions; {} nodes of contact regions",
-                                               out.support_reaction.size(), contact_nodes.size()));
+                                 : ": held, the others free but for contact forces");
     MatX3 rest = xs;
     for (out.outer_iterations = 1;; ++out.outer_iterations) {
         // 2. The source configuration's absolute forces off the held support: each node's smallest
@@ -298,7 +265,7 @@ AbsoluteResult estimate_absolute_loads(std::vector<registration::RegistrationPro
         out.source_forces = out.held.empty()
                                 ? sparsest_absolute_forces(changes, surface, xs, model.lumped_masses(), g_s,
                                                            absolute.irls_iterations, &out.irls_passes)
-                                : smallest_compressive_forces(changes, free_surface, normals);
+                                : smallest_compressive_forces(changes, free_surface, normals, absolute.zero_fraction);
         // 3. The rest shape: R <- R + (x_s - y(R)), y(R) the forward solve from R under g_s and F_s,
         // the held support where it is in the source.
         // A step that takes the forward solve farther from the source (or fails) is halved.
@@ -348,7 +315,7 @@ AbsoluteResult estimate_absolute_loads(std::vector<registration::RegistrationPro
             const double largest = out.source_forces.rowwise().norm().maxCoeff();
             for (Index v = 0; v < xs.rows(); ++v)
                 if (out.source_forces.row(v).norm() >= absolute.support_fraction * largest) supports.push_back(v);
-            if (supports.size() >= 3) rest = place_rigidly(rest, xs, supports);
+            if (supports.size() >= 3) rest = registration::best_fit(rest, xs, supports).apply(rest);
         }
         const double moved = out.rest.rows() == rest.rows() ? (rest - out.rest).rowwise().norm().maxCoeff()
                                                              : (rest - xs).rowwise().norm().maxCoeff();

@@ -6,6 +6,7 @@
 #include <bcid/core/log.hpp>
 #include <bcid/registration/registration.hpp>
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -24,7 +25,10 @@ struct AbsoluteOptions {
     double support_fraction = 0.05;
     /// A surface node is held (a support fixed in the body, as a ligament) when it moves by at
     /// most this fraction of the largest displacement between the configurations, in all of them.
-    double held_fraction = 0.01;
+    double held_fraction = 1e-3;
+    /// A configuration's force counts as none below this fraction of the node's largest change
+    /// (see smallest_compressive_forces).
+    double zero_fraction = 0.2;
     /// Passes of steps 2 to 4 (each pass measures the changes between the configurations from
     /// the last rest shape) at most, ...
     int max_passes = 8;
@@ -37,9 +41,9 @@ struct AbsoluteResult {
     /// 1. The change of loads: the source registered onto each configuration with gravity_source
     /// its own configuration's gravity (one per configuration, the source's own included).
     std::vector<registration::RegistrationResult> changes;
-    /// The held support (sorted surface nodes; empty: none found): nodes that stay put in every
-    /// configuration, and the significant force regions that touch them (their reactions).
-    std::vector<Index> held, support_reaction;
+    /// The held support (sorted surface nodes; empty: none found): nodes that lie on every
+    /// configuration's surface.
+    std::vector<Index> held;
     /// 2. The source configuration's absolute nodal forces (N, #V x 3): the sparsest over all
     /// configurations, F_s = argmin sum_i sum_v |F_v + dF_i,v| subject to force and moment balance.
     MatX3 source_forces;
@@ -68,22 +72,28 @@ AbsoluteResult estimate_absolute_loads(std::vector<registration::RegistrationPro
 
 /// The forward solve of step 3: `rest` (#V x 3) under `gravity` and dead nodal `forces`, the
 /// `held_nodes` (or, if none, three far-apart nodes) held where `deformed` has them, Newton
-/// started at `deformed`. Returns the
-/// equilibrium positions; throws bcid::Error if it does not converge.
+/// started at `deformed`. Returns the equilibrium positions; throws bcid::Error if it does not
+/// converge.
 MatX3 forward_from_rest(const mesh::TetMesh& mesh, const MatX3& rest, const fem::Material& material, const Vec3& gravity,
                         const MatX3& forces, const MatX3& deformed, const std::vector<Index>& held_nodes = {});
 
-/// Per node of `nodes`: the source configuration's force F (changes[i] = F_i - F, one per
-/// configuration, the source's own zero) chosen among 0 and each -changes[i] (the sparsest: some
-/// configuration then carries no force there), the one that leaves every configuration pushing on
-/// the surface (F_i . n <= 0, n the outward normal of `normals`: contacts do not pull) with the
-/// least total sum_i |F_i|. Zero elsewhere.
-MatX3 smallest_compressive_forces(const std::vector<MatX3>& changes, const std::vector<Index>& nodes,
-                                  const MatX3& normals);
+/// Three nodes of `x` (#V x 3) far apart and not on one line: the farthest from the centroid, the
+/// farthest from it, and the farthest from the line through both (they hold a body's rigid modes).
+std::array<Index, 3> far_apart_nodes(const MatX3& x);
 
-/// F minimising sum_i sum_v |F_v + changes[i]_v| (a node's force, Euclidean norm) over the nodes
-/// of `nodes`, subject to sum_v F_v = -sum_v m_v g and sum_v (x_v - c) x F_v = -sum_v m_v (x_v - c) x g
-/// at positions x (c their centroid), by IRLS; zero off `nodes`.
+/// Per node of `nodes`: the source configuration's force F (changes[i] = F_i - F, one per
+/// configuration, the source's own zero) chosen among 0 and each -changes[i] (the sparsest
+/// choices: some configuration then carries no force there). The choice leaves the most
+/// configurations without a force (|F_i| <= zero_fraction max_i |changes[i]|), then every
+/// configuration pushing on the surface (F_i . n <= 0, n the outward normal of `normals`:
+/// contacts do not pull), then is no force, then has the least sum_i |F_i|. Zero elsewhere.
+MatX3 smallest_compressive_forces(const std::vector<MatX3>& changes, const std::vector<Index>& nodes,
+                                  const MatX3& normals, double zero_fraction = 0.2);
+
+/// Without a held support: F minimising sum_i sum_v |F_v + changes[i]_v| (Euclidean norm per node)
+/// over the nodes of `nodes`, subject to sum_v F_v = -sum_v m_v g and
+/// sum_v (x_v - c) x F_v = -sum_v m_v (x_v - c) x g at positions x (c their centroid), by
+/// iteratively reweighted least squares; zero off `nodes`.
 MatX3 sparsest_absolute_forces(const std::vector<MatX3>& changes, const std::vector<Index>& nodes, const MatX3& x,
                                const VecX& masses, const Vec3& gravity, int iterations, int* passes = nullptr);
 

@@ -3,6 +3,7 @@
 #include <bcid/registration/rigid_transform.hpp>
 
 #include <Eigen/Geometry>
+#include <Eigen/LU>
 
 #include <numbers>
 
@@ -16,6 +17,18 @@ MatX3 RigidTransform::apply(const MatX3& points) const {
 
 RigidTransform RigidTransform::after(const RigidTransform& first) const {
     return {rotation * first.rotation, rotation * first.translation + translation};
+}
+
+RigidTransform best_fit(const MatX3& from, const MatX3& to, const std::vector<Index>& rows) {
+    const Index n = rows.empty() ? from.rows() : static_cast<Index>(rows.size());
+    Eigen::Matrix3Xd a(3, n), b(3, n);
+    for (Index k = 0; k < n; ++k) {
+        const Index r = rows.empty() ? k : rows[static_cast<size_t>(k)];
+        a.col(k) = from.row(r).transpose();
+        b.col(k) = to.row(r).transpose();
+    }
+    const Eigen::Matrix4d t = Eigen::umeyama(a, b, false);
+    return {t.topLeftCorner<3, 3>(), t.topRightCorner<3, 1>()};
 }
 
 RigidTransform RigidTransform::inverse() const {

@@ -3,6 +3,8 @@
 
 #include <bcid/core/types.hpp>
 
+#include <vector>
+
 namespace bcid::registration {
 
 /// A rigid motion x' = rotation x + translation (m); rotation is proper (det +1).
@@ -23,6 +25,10 @@ struct RigidTransform {
     /// Angle of the rotation about axis() (degrees, in [0, 180]).
     [[nodiscard]] double angle_deg() const;
 };
+
+/// The rigid motion that best carries the rows `rows` of `from` onto those of `to` (#P x 3, m; all
+/// rows if empty) in least squares (Eigen's Umeyama, no scaling): a proper rotation.
+RigidTransform best_fit(const MatX3& from, const MatX3& to, const std::vector<Index>& rows = {});
 
 /// Angle (degrees, in [0, 180]) of the rotation a^T b taking rotation a to rotation b.
 double rotation_distance_deg(const Mat3& a, const Mat3& b);

@@ -62,5 +62,21 @@ TEST(RigidTransform, RotationDistance) {
     EXPECT_NEAR(rotation_distance_deg(a, a), 0.0, 1e-6);
 }
 
+// The best fit recovers a rigid motion exactly, from all rows or from a subset, and tolerates
+// a deformation of the other rows.
+TEST(RigidTransform, BestFitRecoversTheMotion) {
+    MatX3 x(6, 3);
+    x << 0, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0, 3, 1, 1, 1, 0.5, -1, 2;
+    const RigidTransform t{Eigen::AngleAxisd(1.1, Vec3(1, -2, 0.5).normalized()).toRotationMatrix(), Vec3(0.3, -4, 2)};
+    MatX3 y = t.apply(x);
+    const RigidTransform all = best_fit(x, y);
+    EXPECT_LT(rotation_distance_deg(all.rotation, t.rotation), 1e-9);
+    EXPECT_LT((all.translation - t.translation).norm(), 1e-12);
+    y.row(5) += Vec3(5, 5, 5).transpose();  // off the subset
+    const RigidTransform some = best_fit(x, y, {0, 1, 2, 3});
+    EXPECT_LT(rotation_distance_deg(some.rotation, t.rotation), 1e-9);
+    EXPECT_NEAR(some.rotation.determinant(), 1.0, 1e-12);
+}
+
 }  // namespace
 }  // namespace bcid::registration
