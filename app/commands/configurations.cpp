@@ -6,6 +6,7 @@
 #include "commands/common.hpp"
 #include "commands/output_folder.hpp"
 #include "commands/outputs.hpp"
+#include "commands/report.hpp"
 #include "config/json_reader.hpp"
 
 #include <bcid/configurations/absolute_loads.hpp>
@@ -176,10 +177,10 @@ int run_register_configurations(const RegisterOptions& options, const nlohmann::
             out.protect(c.parsed.target_path);
         }
         out.begin();
+        std::vector<std::string> each{"registered.vtu", "control_points.vtu", "boundary_conditions.json", "summary.json"};
+        if (options.report) each.insert(each.end() - 1, "report.html");
         for (const auto& c : configurations) {
-            folders.emplace_back(out.dir() / c.name,
-                                 std::vector<std::string>{"registered.vtu", "control_points.vtu", "boundary_conditions.json",
-                                                          "summary.json"});
+            folders.emplace_back(out.dir() / c.name, each);
             folders.back().protect(c.parsed.source_path);
             folders.back().protect(c.parsed.target_path);
             folders.back().begin();
@@ -193,9 +194,11 @@ int run_register_configurations(const RegisterOptions& options, const nlohmann::
         bool converged = true;
         std::vector<std::string> outputs;
         if (loads == "change") {
-            if (configurations.size() == 1)
+            if (configurations.size() == 1) {
                 summary["note"] = "one configuration: absolute loads cannot be separated from it; the forces are the "
                                   "change of loads from the source's configuration";
+                logger.warn("{}", summary["note"].get<std::string>());
+            }
             for (size_t i = 0; i < configurations.size(); ++i) {
                 const auto& c = configurations[i];
                 logger.info("configuration '{}' ({} of {}): change of loads from '{}'", c.name, i + 1,
@@ -203,6 +206,7 @@ int run_register_configurations(const RegisterOptions& options, const nlohmann::
                 const auto t0 = Clock::now();
                 const registration::RegistrationResult r = registration::register_mesh(c.parsed.problem, c.parsed.options, logger);
                 write_registration_outputs(folders[i], c.parsed, r, seconds_since(t0));
+                if (r.solve.converged && options.report) write_report(folders[i].dir(), folders[i].path("report.html"));
                 list.push_back(configuration_json(c, r));
                 converged = converged && r.solve.converged;
             }
@@ -257,6 +261,7 @@ int run_register_configurations(const RegisterOptions& options, const nlohmann::
                 c.parsed.source_length_unit = std::string(1, 'm');  // rest.vtu is in metres (not "m": GCC 12 -Wrestrict false positive)
                 const registration::RegistrationResult& r = a.absolute[i];
                 write_registration_outputs(folders[i], c.parsed, r, seconds_since(start));
+                if (r.solve.converged && options.report) write_report(folders[i].dir(), folders[i].path("report.html"));
                 nlohmann::json j = configuration_json(c, r);
                 const auto& ch = a.changes[i];
                 j["change_of_loads"] = {{"converged", ch.solve.converged},

@@ -95,7 +95,7 @@ class ConfigurationRuns(unittest.TestCase):
     def test_the_change_of_loads_onto_each_configuration(self):
         path, _ = self.config(["0deg", "90deg"])
         out = os.path.join(self.dir, "change")
-        r = run("register", path, "--out", out, "-q")
+        r = run("register", path, "--out", out, "-q", "--report")
         self.assertEqual(r.returncode, 0, r.stderr)
         with open(os.path.join(out, "summary.json")) as f:
             s = json.load(f)
@@ -104,7 +104,7 @@ class ConfigurationRuns(unittest.TestCase):
         self.assertEqual(s["outputs"], ["0deg/", "90deg/"])
         mass = 1000.0 * 6e-6  # of the rest shape; the loaded source's volume differs by < 1e-5
         for c in s["configurations"]:
-            for name in ("registered.vtu", "control_points.vtu", "boundary_conditions.json", "summary.json"):
+            for name in ("registered.vtu", "control_points.vtu", "boundary_conditions.json", "report.html", "summary.json"):
                 self.assertTrue(os.path.exists(os.path.join(out, c["folder"], name)), name)
             with open(os.path.join(out, c["folder"], "summary.json")) as f:
                 own = json.load(f)
