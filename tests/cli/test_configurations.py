@@ -61,6 +61,8 @@ class AbsoluteLoads(unittest.TestCase):
     def test_a_sofa_liver_gives_its_rest_shape_and_third_configuration(self):
         if not os.path.exists(os.path.join(ARGS.source, "..", "shared", "data", "sofa", "liver.msh")):
             self.skipTest("shared SOFA data not found")
+        if "Gmsh SDK" not in run("--version").stdout:
+            self.skipTest("built without Gmsh: liver.msh cannot be read")
         with tempfile.TemporaryDirectory() as d:
             row = bench().case(ARGS.bcid, ARGS.source, d, 20000.0, "liver")
         # Recall is not asserted here: 0.79 to 0.87 (README, Several configurations), as a
