@@ -40,7 +40,7 @@ done
 ((failed == 0)) || exit 1
 
 # Each fuzz target from its seed corpus for a fixed number of executions with a fixed seed
-# (fuzz/ci-runs.txt, about 30 s each), two at once: the same mutations on every run, so a
+# (fuzz/ci-runs.txt, about 20 s each, slowest first), two at once: the same mutations on every run, so a
 # finding is the change's, never the clock's.
 mkdir -p "$build/fuzz/artifacts"
 fuzz_one() {
@@ -59,9 +59,14 @@ fuzz_one() {
   fi
   rm -rf "$corpus"
 }
+# In the order of fuzz/ci-runs.txt (slowest first); a built target without a line there fails.
+while read -r target; do
+  grep -q "^$target " "$root/fuzz/ci-runs.txt" || { echo "fuzz_$target: no entry in fuzz/ci-runs.txt"; exit 1; }
+done <"$build/fuzz/targets.txt"
 pids=()
 status=0
 while read -r target; do
+  grep -qx "$target" "$build/fuzz/targets.txt" || continue
   if grep -q "^$target " "$root/fuzz/open-findings.txt"; then
     echo "fuzz_$target: skipped (fuzz/open-findings.txt)"
     continue
@@ -75,6 +80,6 @@ while read -r target; do
     wait "${pids[0]}" || status=1
     pids=("${pids[1]}")
   fi
-done <"$build/fuzz/targets.txt"
+done < <(awk '!/^#/ && NF { print $1 }' "$root/fuzz/ci-runs.txt")
 for pid in "${pids[@]}"; do wait "$pid" || status=1; done
 exit $status

@@ -187,6 +187,9 @@ MatX3 forward_from_rest(const mesh::TetMesh& mesh, const MatX3& rest, const fem:
 AbsoluteResult estimate_absolute_loads(std::vector<registration::RegistrationProblem> problems, size_t source_index,
                                        const registration::RegistrationOptions& options,
                                        const AbsoluteOptions& absolute, const Logger& logger) {
+    if (options.align)
+        fail("absolute loads: the targets must be in the source's frame (the held support does not move between "
+             "them): align the scans first and register without align");
     if (problems.size() < 2)
         fail("absolute loads need at least two configurations (got {}): one configuration gives only the change of "
              "loads",
@@ -220,11 +223,7 @@ AbsoluteResult estimate_absolute_loads(std::vector<registration::RegistrationPro
     const double size = diagonal_of(xs);
     // The held support: surface nodes that stay where they are in every configuration.
     double largest_move = 0.0;
-    VecX move = VecX::Zero(xs.rows());
-    for (const auto& r : out.changes) {
-        move = move.cwiseMax(r.displacement.rowwise().norm());
-        largest_move = std::max(largest_move, r.displacement.rowwise().norm().maxCoeff());
-    }
+    for (const auto& r : out.changes) largest_move = std::max(largest_move, r.displacement.rowwise().norm().maxCoeff());
     // Off a surface target, how far each node is from it (a node of a held patch lies on every
     // target); a point cloud target tells only by the registration's displacement.
     VecX off = VecX::Zero(xs.rows());
@@ -243,7 +242,6 @@ AbsoluteResult estimate_absolute_loads(std::vector<registration::RegistrationPro
         for (size_t k = 0; k < surface.size(); ++k)
             off[surface[k]] = std::max(off[surface[k]], std::abs(closest[k].signed_distance));
     }
-    (void)move;
     for (const Index v : surface)
         if (off[v] <= absolute.held_fraction * largest_move) out.held.push_back(v);
     if (out.held.size() < 3) out.held.clear();

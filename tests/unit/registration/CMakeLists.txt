@@ -6,8 +6,13 @@ target_sources(bcid_tests PRIVATE
     test_rigid_alignment.cpp
     test_registration.cpp
     test_registration_scenarios.cpp
-    test_registration_targets.cpp
-    test_registration_laws.cpp
     test_registration_regularised.cpp
     test_ideal_binding.cpp
     test_registration_organs.cpp)
+# Every test of these two is in scripts/sanitizer-skip.txt (over 1 s): the sanitizer build
+# (BCID_SANITIZE) does not compile them.
+if(NOT BCID_SANITIZE)
+    target_sources(bcid_tests PRIVATE
+        test_registration_targets.cpp
+        test_registration_laws.cpp)
+endif()
