@@ -23,17 +23,18 @@ cmake --build "$build" -j"$(nproc)"
 
 source "$root/scripts/sanitizer-env.sh"
 
-# bcid_tests in eight shards, two at a time (two shards of about 250 tests took 156 and 225 s:
-# smaller shards even the load), without the tests of sanitizer-skip.txt (the CLI tests run in
-# the normal step). One process per shard: leaks are checked at its exit.
+# bcid_tests in two shards at once, without the tests of sanitizer-skip.txt (the CLI tests run
+# in the normal step). One process per shard: leaks are checked at its exit.
 filter="-$(grep -v '^#' "$root/scripts/sanitizer-skip.txt" | paste -sd:)"
-shards=8
-export build filter shards
+pids=()
+for shard in 0 1; do
+  GTEST_TOTAL_SHARDS=2 GTEST_SHARD_INDEX=$shard "$build/tests/bcid_tests" --gtest_filter="$filter" \
+    --gtest_brief=1 >"$build/sanitizer-tests-$shard.log" 2>&1 &
+  pids+=($!)
+done
 failed=0
-seq 0 $((shards - 1)) | xargs -P "$(nproc)" -I{} bash -c \
-  'GTEST_TOTAL_SHARDS=$shards GTEST_SHARD_INDEX={} "$build/tests/bcid_tests" --gtest_filter="$filter" \
-     --gtest_brief=1 >"$build/sanitizer-tests-{}.log" 2>&1' || failed=1
-for shard in $(seq 0 $((shards - 1))); do
+for pid in "${pids[@]}"; do wait "$pid" || failed=1; done
+for shard in 0 1; do
   if ((failed)); then tail -80 "$build/sanitizer-tests-$shard.log"; else tail -1 "$build/sanitizer-tests-$shard.log"; fi
 done
 ((failed == 0)) || exit 1
