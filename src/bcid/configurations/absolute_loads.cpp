@@ -4,8 +4,10 @@
 #include <bcid/core/error.hpp>
 #include <bcid/fem/corotational_model.hpp>
 #include <bcid/geometry/pn_surface.hpp>
+#include <bcid/linalg/polar_decomposition.hpp>
 #include <bcid/geometry/vertex_normals.hpp>
 #include <bcid/mesh/extract_boundary.hpp>
+#include <bcid/metrics/force_recovery.hpp>
 #include <bcid/simulation/direct_simulation.hpp>
 
 #include <bcid/registration/rigid_transform.hpp>
@@ -18,18 +20,6 @@
 #include <limits>
 
 namespace bcid::configurations {
-
-namespace {
-
-double diagonal_of(const MatX3& x) { return (x.colwise().maxCoeff() - x.colwise().minCoeff()).norm(); }
-
-Mat3 cross_matrix(const Vec3& v) {
-    Mat3 m;
-    m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
-    return m;
-}
-
-}  // namespace
 
 std::array<Index, 3> far_apart_nodes(const MatX3& x) {
     const Vec3 c = x.colwise().mean().transpose();
@@ -63,7 +53,7 @@ MatX3 sparsest_absolute_forces(const std::vector<MatX3>& changes, const std::vec
     std::vector<Eigen::Matrix<double, 6, 3>> a(static_cast<size_t>(k));
     for (Index j = 0; j < k; ++j) {
         a[static_cast<size_t>(j)].topRows<3>() = Mat3::Identity();
-        a[static_cast<size_t>(j)].bottomRows<3>() = cross_matrix(x.row(nodes[static_cast<size_t>(j)]).transpose() - c);
+        a[static_cast<size_t>(j)].bottomRows<3>() = linalg::cross_matrix(x.row(nodes[static_cast<size_t>(j)]).transpose() - c);
     }
     double scale = 0.0;
     for (const MatX3& d : changes)
@@ -220,7 +210,7 @@ AbsoluteResult estimate_absolute_loads(std::vector<registration::RegistrationPro
     const mesh::BoundarySurface boundary = mesh::extract_boundary(source.tets, source.num_nodes());
     const std::vector<Index> surface(boundary.nodes.data(), boundary.nodes.data() + boundary.nodes.size());
     const MatX3& xs = source.rest_positions;
-    const double size = diagonal_of(xs);
+    const double size = metrics::bounding_box_diagonal(xs);
     // The held support: surface nodes that stay where they are in every configuration.
     double largest_move = 0.0;
     for (const auto& r : out.changes) largest_move = std::max(largest_move, r.displacement.rowwise().norm().maxCoeff());
