@@ -25,23 +25,29 @@ CorotatedStress corotated_stress_from_gradient(const Mat3& H, const Lame& lame) 
     return s;
 }
 
+std::optional<Mat3> rotation_variation_inverse(const CorotatedStress& s) {
+    // G's eigenvalues are the sums of pairs of signed singular values of F; it is (nearly)
+    // singular only for badly inverted elements.
+    const Mat3 S = s.strain + Mat3::Identity();
+    const Mat3 G = S.trace() * Mat3::Identity() - S;
+    const double det = G.determinant();
+    const double scale = G.norm() / std::sqrt(3.0);
+    if (!(std::abs(det) > 1e-9 * scale * scale * scale)) return std::nullopt;
+    return G.inverse();
+}
+
 Mat9 corotated_tangent(const CorotatedStress& s, const Lame& lame, Tangent tangent,
                        bool* fell_back) {
     const Mat3& R = s.polar.rotation;
     const Mat3 S = s.strain + Mat3::Identity();
-    const Mat3 G = S.trace() * Mat3::Identity() - S;
     Mat3 G_inv;
     bool use_consistent = tangent != Tangent::RotatedLinear;
     if (use_consistent) {
-        // G's eigenvalues are the sums of pairs of signed singular values of F; it is (nearly)
-        // singular only for badly inverted elements.
-        const double det = G.determinant();
-        const double scale = G.norm() / std::sqrt(3.0);
-        if (!(std::abs(det) > 1e-9 * scale * scale * scale)) {
+        if (const std::optional<Mat3> inverse = rotation_variation_inverse(s)) {
+            G_inv = *inverse;
+        } else {
             use_consistent = false;
             if (fell_back) *fell_back = true;
-        } else {
-            G_inv = G.inverse();
         }
     }
     Mat9 H;

@@ -6,6 +6,8 @@
 #include <bcid/fem/material.hpp>
 #include <bcid/linalg/polar_decomposition.hpp>
 
+#include <optional>
+
 namespace bcid::fem {
 
 /// Tangent of the co-rotational force. Consistent: exact derivative, including the variation of
@@ -31,6 +33,11 @@ CorotatedStress corotated_stress_from_gradient(const Mat3& H, const Lame& lame);
 
 /// Co-rotated strain, stress and energy density at F (corotated_stress_from_gradient(F - I)).
 CorotatedStress corotated_stress(const Mat3& F, const Lame& lame);
+
+/// G^-1 for G = tr(S) I - S at the state `s`, the operator of the rotation's variation in the
+/// consistent tangent (R^T dR = [w]x with w = G^-1 2 axial(R^T dF)), or nothing where G is
+/// (nearly) singular: an element inverted so that two signed singular values of F cancel.
+std::optional<Mat3> rotation_variation_inverse(const CorotatedStress& s);
 
 /// Tangent dP/dF (9x9, vec column-major) at the state `s`. For Tangent::Consistent it is the
 /// exact Hessian of psi (Projected: its projection onto the positive semi-definite matrices);

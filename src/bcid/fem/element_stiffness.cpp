@@ -1,6 +1,8 @@
 // Element force and stiffness of the constant-strain tet from the material kernel.
 #include <bcid/fem/element_stiffness.hpp>
 
+#include <optional>
+
 namespace bcid::fem {
 
 Vec12 element_force(const TetShape& shape, const Mat3& first_piola) {
@@ -25,6 +27,43 @@ Mat12 element_stiffness(const TetShape& shape, const Mat9& dP_dF) {
         K.middleRows<3>(3 * a) = V * (shape.grad(a, 0) * HG.middleRows<3>(0) +
                                       shape.grad(a, 1) * HG.middleRows<3>(3) +
                                       shape.grad(a, 2) * HG.middleRows<3>(6));
+    return K;
+}
+
+Mat12 corotated_element_stiffness(const TetShape& shape, const CorotatedStress& s, const Lame& lame,
+                                  Tangent tangent, bool* fell_back) {
+    if (tangent == Tangent::Projected) return element_stiffness(shape, corotated_tangent(s, lame, tangent, fell_back));
+    // dP = R [2 mu A + lambda tr(A) I + Omega (sigma - 2 mu S)] with A = R^T dF, Omega = [w]x,
+    // w = G^-1 2 axial(A), and sigma - 2 mu S = (lambda tr(S - I) - 2 mu) I = c I.
+    const Mat3& R = s.polar.rotation;
+    Mat3 G_inv = 0.5 * Mat3::Identity();
+    double c = -2.0 * lame.mu;
+    if (tangent == Tangent::Consistent) {
+        if (const std::optional<Mat3> inverse = rotation_variation_inverse(s)) {
+            G_inv = *inverse;
+            c = lame.lambda * s.strain.trace() - 2.0 * lame.mu;
+        } else if (fell_back) {
+            *fell_back = true;
+        }
+    }
+    const double V = shape.rest_volume;
+    const Mat3 N = -c * V * (R * G_inv * R.transpose());
+    Eigen::Matrix<double, 3, 4> h;
+    for (int a = 0; a < 4; ++a) h.col(a) = R * shape.grad.row(a).transpose();
+    // N [h_b]x for each b, then [h_a]x N [h_b]x for a <= b.
+    Mat3 NX[4];
+    for (int b = 0; b < 4; ++b) NX[b] = N * linalg::cross_matrix(h.col(b));
+    Mat12 K;
+    const double two_mu_V = 2.0 * lame.mu * V, lambda_V = lame.lambda * V;
+    for (int a = 0; a < 4; ++a) {
+        const Mat3 Xa = linalg::cross_matrix(h.col(a));
+        for (int b = a; b < 4; ++b) {
+            Mat3 block = Xa * NX[b] + lambda_V * h.col(a) * h.col(b).transpose();
+            block.diagonal().array() += two_mu_V * h.col(a).dot(h.col(b));
+            K.block<3, 3>(3 * a, 3 * b) = block;
+            if (b != a) K.block<3, 3>(3 * b, 3 * a) = block.transpose();
+        }
+    }
     return K;
 }
 

@@ -13,6 +13,16 @@ Vec12 element_force(const TetShape& shape, const Mat3& first_piola);
 /// Element stiffness K_e = V G^T (dP/dF) G (N/m), G the 9x12 deformation-gradient map.
 Mat12 element_stiffness(const TetShape& shape, const Mat9& dP_dF);
 
+/// The co-rotational element stiffness in closed form (N/m): with h_a = R grad N_a,
+/// G = tr(S) I - S and c = lambda tr(S - I) - 2 mu,
+///   K_ab = V [2 mu (h_a . h_b) I + lambda h_a h_b^T - c [h_a]x R G^-1 R^T [h_b]x],
+/// equal to element_stiffness(shape, corotated_tangent(s, lame, tangent)) for the Consistent and
+/// RotatedLinear tangents (for RotatedLinear, G^-1 = I / 2 and c = -2 mu: R K_lin R^T) at about a
+/// third of the flops; Projected goes through the 9x9 tangent. Falls back to RotatedLinear, and
+/// sets *fell_back, where corotated_tangent does.
+Mat12 corotated_element_stiffness(const TetShape& shape, const CorotatedStress& s, const Lame& lame,
+                                  Tangent tangent, bool* fell_back = nullptr);
+
 /// Linear (small-strain) 12x12 stiffness of the rest tet: the tangent at F = I (N/m).
 Mat12 linear_element_stiffness(const TetShape& shape, const Lame& lame);
 

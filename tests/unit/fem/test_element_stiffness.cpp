@@ -75,5 +75,67 @@ TEST(ElementStiffness, ElementForcesBalance) {
     EXPECT_LT(sum.norm(), 1e-14 * f.norm() + 1e-18);
 }
 
+
+// Positions of the tet's nodes under a random rotation, a stretch of up to `stretch` and a
+// translation.
+VecX deformed(const Tet& t, std::mt19937& rng, double stretch) {
+    std::uniform_real_distribution<double> u(-stretch, stretch);
+    const Mat3 R = test::random_rotation(rng);
+    Mat3 S;
+    S << 1 + u(rng), u(rng), u(rng), 0, 1 + u(rng), u(rng), 0, 0, 1 + u(rng);
+    S = 0.5 * (S + S.transpose()).eval();
+    VecX x(12);
+    for (int a = 0; a < 4; ++a) x.segment<3>(3 * a) = R * S * t.rest.segment<3>(3 * a) + Vec3(0.1, -0.2, 0.3);
+    return x;
+}
+
+Mat3 gradient_of(const Tet& t, const VecX& x) {
+    return deformation_gradient(t.shape, x.segment<3>(0), x.segment<3>(3), x.segment<3>(6), x.segment<3>(9));
+}
+
+TEST(ElementStiffness, ClosedFormEqualsTheNineByNineTangent) {
+    const Tet t = make_tet();
+    std::mt19937 rng{7};
+    for (int trial = 0; trial < 200; ++trial) {
+        const VecX x = deformed(t, rng, trial < 100 ? 0.05 : 0.4);
+        const CorotatedStress s = corotated_stress(gradient_of(t, x), kLame);
+        for (const Tangent tangent : {Tangent::Consistent, Tangent::RotatedLinear, Tangent::Projected}) {
+            bool fb_old = false, fb_new = false;
+            const Mat12 reference = element_stiffness(t.shape, corotated_tangent(s, kLame, tangent, &fb_old));
+            const Mat12 closed = corotated_element_stiffness(t.shape, s, kLame, tangent, &fb_new);
+            EXPECT_LT((closed - reference).norm(), 1e-13 * reference.norm()) << "trial " << trial;
+            EXPECT_EQ(fb_old, fb_new);
+        }
+    }
+}
+
+TEST(ElementStiffness, ClosedFormIsMinusTheForceDerivative) {
+    const Tet t = make_tet();
+    std::mt19937 rng{3};
+    for (int trial = 0; trial < 5; ++trial) {
+        const VecX x = deformed(t, rng, 0.2);
+        const Mat12 K = corotated_element_stiffness(t.shape, corotated_stress(gradient_of(t, x), kLame), kLame,
+                                                    Tangent::Consistent);
+        const MatX fd = test::central_difference_jacobian([&](const VecX& y) { return VecX(force_at(t, y)); }, x, 1e-8);
+        EXPECT_LT(test::relative_difference(MatX(-K), fd), kFdTol);
+        EXPECT_LT((K - K.transpose()).norm(), 1e-12 * K.norm());
+    }
+}
+
+TEST(ElementStiffness, ClosedFormFallsBackWhereTheTangentDoes) {
+    // Flattened onto a plane and folded: two signed singular values cancel (tr(S) I - S singular).
+    const Tet t = make_tet();
+    const Mat3 F = Vec3(1.0, 0.5, -0.5).asDiagonal();  // signed singular values 1, 0.5, -0.5
+    VecX x(12);
+    for (int a = 0; a < 4; ++a) x.segment<3>(3 * a) = F * t.rest.segment<3>(3 * a);
+    const CorotatedStress s = corotated_stress(gradient_of(t, x), kLame);
+    bool fb_old = false, fb_new = false;
+    const Mat12 reference = element_stiffness(t.shape, corotated_tangent(s, kLame, Tangent::Consistent, &fb_old));
+    const Mat12 closed = corotated_element_stiffness(t.shape, s, kLame, Tangent::Consistent, &fb_new);
+    EXPECT_TRUE(fb_new);
+    EXPECT_EQ(fb_old, fb_new);
+    EXPECT_LT((closed - reference).norm(), 1e-13 * reference.norm());
+}
+
 }  // namespace
 }  // namespace bcid::fem
