@@ -5,12 +5,51 @@
 #include <bcid/fem/element_stiffness.hpp>
 #include <bcid/fem/hyperelastic.hpp>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
+#include <atomic>
+#include <cstdint>
 
 namespace bcid::fem {
 
 namespace {
 Vec3 node(const MatX3& positions, int i) { return positions.row(i).transpose(); }
+
+// Blocks of consecutive tets (a mesh's tet order keeps some locality), coloured greedily in
+// order: each block takes the first colour that none of its nodes has yet.
+constexpr Index kBlock = 128;
+
+std::vector<std::vector<Index>> colour_blocks(const MatX4i& tets, Index num_nodes) {
+    std::vector<std::vector<Index>> colours;
+    std::vector<std::vector<std::uint64_t>> used(static_cast<size_t>(num_nodes));  // colour bit sets
+    const Index blocks = (tets.rows() + kBlock - 1) / kBlock;
+    for (Index b = 0; b < blocks; ++b) {
+        const Index first = b * kBlock, last = std::min(tets.rows(), first + kBlock);
+        size_t c = 0;
+        for (;; ++c) {
+            const size_t word = c / 64;
+            const std::uint64_t bit = std::uint64_t{1} << (c % 64);
+            bool free = true;
+            for (Index t = first; t < last && free; ++t)
+                for (int a = 0; a < 4 && free; ++a) {
+                    const auto& u = used[static_cast<size_t>(tets(t, a))];
+                    free = !(word < u.size() && (u[word] & bit));
+                }
+            if (free) break;
+        }
+        for (Index t = first; t < last; ++t)
+            for (int a = 0; a < 4; ++a) {
+                auto& u = used[static_cast<size_t>(tets(t, a))];
+                if (u.size() <= c / 64) u.resize(c / 64 + 1, 0);
+                u[c / 64] |= std::uint64_t{1} << (c % 64);
+            }
+        if (colours.size() <= c) colours.resize(c + 1);
+        colours[c].push_back(b);
+    }
+    return colours;
+}
 }  // namespace
 
 CorotationalModel::CorotationalModel(const mesh::TetMesh& mesh, const Material& material,
@@ -31,6 +70,7 @@ CorotationalModel::CorotationalModel(const mesh::TetMesh& mesh, const Material& 
                                      node(m_rest_positions, m_tets(t, 3))));
         m_rest_volumes[t] = m_shapes.back().rest_volume;
     }
+    m_colours = colour_blocks(m_tets, num_nodes());
 }
 
 VecX CorotationalModel::lumped_masses() const {
@@ -75,29 +115,43 @@ void CorotationalModel::evaluate_into(const MatX3& displacements, Tangent tangen
             out.stiffness = m_pattern.zero_matrix();
     }
     const MaterialLaw law = m_material.law;
-    for (Index t = 0; t < m_tets.rows(); ++t) {
+    out.element_energy.resize(m_tets.rows());
+    std::atomic<Index> fallbacks{0}, inverted{0};
+    // One tet: its energy, its nodal forces and stiffness added in place (no other tet of its
+    // colour touches its nodes).
+    const auto element = [&](Index t) {
         const TetShape& shape = m_shapes[static_cast<size_t>(t)];
         const Mat3 H = displacement_gradient(displacements, t);
+        Vec12 fe;
         if (law == MaterialLaw::Corotational) {
             const CorotatedStress s = corotated_stress_from_gradient(H, m_lame);
-            out.strain_energy += shape.rest_volume * s.energy_density;
-            const Vec12 fe = element_force(shape, s.first_piola);
-            for (int a = 0; a < 4; ++a) out.internal_forces.segment<3>(3 * m_tets(t, a)) += fe.segment<3>(3 * a);
+            out.element_energy[t] = shape.rest_volume * s.energy_density;
+            fe = element_force(shape, s.first_piola);
             if (with_stiffness) {
                 bool fell_back = false;
-                const Mat9 T = corotated_tangent(s, m_lame, tangent, &fell_back);
-                out.tangent_fallbacks += fell_back ? 1 : 0;
-                m_pattern.scatter_add(t, element_stiffness(shape, T), out.stiffness);
+                const Mat12 Ke = corotated_element_stiffness(shape, s, m_lame, tangent, &fell_back);
+                if (fell_back) fallbacks.fetch_add(1, std::memory_order_relaxed);
+                m_pattern.scatter_add(t, Ke, out.stiffness);
             }
-            continue;
+        } else {
+            const HyperelasticStress s = hyperelastic_stress(law, H, m_lame);
+            if (!(s.J > 0.0)) inverted.fetch_add(1, std::memory_order_relaxed);
+            out.element_energy[t] = shape.rest_volume * s.energy_density;
+            fe = element_force(shape, s.first_piola);
+            if (with_stiffness)
+                m_pattern.scatter_add(t, element_stiffness(shape, hyperelastic_tangent(law, s, m_lame, tangent)),
+                                      out.stiffness);
         }
-        const HyperelasticStress s = hyperelastic_stress(law, H, m_lame);
-        out.inverted_elements += s.J > 0.0 ? 0 : 1;
-        out.strain_energy += shape.rest_volume * s.energy_density;
-        const Vec12 fe = element_force(shape, s.first_piola);
         for (int a = 0; a < 4; ++a) out.internal_forces.segment<3>(3 * m_tets(t, a)) += fe.segment<3>(3 * a);
-        if (with_stiffness) m_pattern.scatter_add(t, element_stiffness(shape, hyperelastic_tangent(law, s, m_lame, tangent)), out.stiffness);
-    }
+    };
+    for (const std::vector<Index>& colour : m_colours)
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, colour.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+            for (size_t k = r.begin(); k != r.end(); ++k)
+                for (Index t = colour[k] * kBlock, last = std::min(m_tets.rows(), t + kBlock); t < last; ++t) element(t);
+        });
+    for (Index t = 0; t < m_tets.rows(); ++t) out.strain_energy += out.element_energy[t];
+    out.tangent_fallbacks = fallbacks.load();
+    out.inverted_elements = inverted.load();
 }
 
 VecX CorotationalModel::internal_forces(const MatX3& displacements) const {

@@ -22,9 +22,13 @@ struct ModelEvaluation {
     double strain_energy = 0.0;  ///< J
     Index tangent_fallbacks = 0;  ///< elements where the consistent tangent fell back to R K R^T
     Index inverted_elements = 0;  ///< elements with det F <= 0 (a neo-Hookean one has no energy there)
+    VecX element_energy;       ///< (#T) strain energy of each tet (J), summed in tet order
 };
 
 /// Owns the rest-state data of a mesh (shapes, volumes, sparsity pattern); evaluations are pure.
+/// The element loop runs in parallel (TBB) over blocks of 128 consecutive tets, coloured so that
+/// blocks of one colour share no node, one colour after the other: every nodal sum is taken in
+/// the same order whatever the thread count, so the results are bit-identical for 1 and N threads.
 class CorotationalModel {
 public:
     /// Precomputes the rest state; throws bcid::Error (naming `source`) for an invalid mesh or
@@ -69,6 +73,7 @@ private:
     std::vector<TetShape> m_shapes;
     VecX m_rest_volumes;
     linalg::AssemblyPattern m_pattern;
+    std::vector<std::vector<Index>> m_colours;  ///< blocks by colour (no two of a colour share a node)
 };
 
 }  // namespace bcid::fem

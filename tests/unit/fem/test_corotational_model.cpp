@@ -1,9 +1,12 @@
 #include <bcid/fem/corotational_model.hpp>
 
 #include <bcid/core/error.hpp>
+#include <bcid/fem/element_stiffness.hpp>
 #include <bcid/mesh/beam_mesh.hpp>
 
 #include <gtest/gtest.h>
+
+#include <tbb/global_control.h>
 
 #include <numbers>
 #include <random>
@@ -85,6 +88,47 @@ TEST(CorotationalModel, RejectsInvertedTetAndBadMaterial) {
     EXPECT_THROW(CorotationalModel(ok, Material{5000.0, 0.5, 1000.0}), Error);
     EXPECT_THROW(CorotationalModel(ok, Material{0.0, 0.3, 1000.0}), Error);
     EXPECT_NO_THROW(CorotationalModel(ok, kMaterial));
+}
+
+
+// The paper beam (4350 tets, 34 blocks of 128 in several colours) deformed by a random field:
+// the parallel element loop gives the same bits on one and on two threads, and the same values
+// as a plain sum over the tets in order (to rounding).
+TEST(CorotationalModel, ParallelAssemblyIsBitIdenticalForOneAndTwoThreads) {
+    const mesh::TetMesh m = mesh::make_paper_beam();
+    const CorotationalModel model(m, kMaterial);
+    std::mt19937 rng{5};
+    std::uniform_real_distribution<double> u(-1e-3, 1e-3);
+    MatX3 d(m.num_nodes(), 3);
+    for (Index i = 0; i < d.size(); ++i) d.data()[i] = u(rng);
+    const auto run = [&](size_t threads) {
+        const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+        return model.evaluate(d, Tangent::Consistent, true);
+    };
+    const ModelEvaluation one = run(1), two = run(2);
+    EXPECT_TRUE(one.internal_forces == two.internal_forces);
+    ASSERT_EQ(one.stiffness.nonZeros(), two.stiffness.nonZeros());
+    EXPECT_TRUE(std::equal(one.stiffness.valuePtr(), one.stiffness.valuePtr() + one.stiffness.nonZeros(),
+                           two.stiffness.valuePtr()));
+    EXPECT_EQ(one.strain_energy, two.strain_energy);
+
+    // Reference: the tets one by one in order.
+    VecX f = VecX::Zero(model.num_dofs());
+    double energy = 0.0;
+    const Lame lame = lame_parameters(kMaterial);
+    for (Index t = 0; t < m.num_tets(); ++t) {
+        const CorotatedStress s = corotated_stress_from_gradient(model.displacement_gradient(d, t), lame);
+        const TetShape shape = tet_shape(m.rest_positions.row(m.tets(t, 0)).transpose(),
+                                         m.rest_positions.row(m.tets(t, 1)).transpose(),
+                                         m.rest_positions.row(m.tets(t, 2)).transpose(),
+                                         m.rest_positions.row(m.tets(t, 3)).transpose());
+        energy += shape.rest_volume * s.energy_density;
+        const Vec12 fe = element_force(shape, s.first_piola);
+        for (int a = 0; a < 4; ++a) f.segment<3>(3 * m.tets(t, a)) += fe.segment<3>(3 * a);
+    }
+    EXPECT_LT((one.internal_forces - f).norm(), 1e-12 * f.norm());
+    EXPECT_NEAR(one.strain_energy, energy, 1e-12 * energy);
+    EXPECT_EQ(one.element_energy.size(), m.num_tets());
 }
 
 }  // namespace
