@@ -49,17 +49,25 @@ struct SparseSolver::Impl {
         cholmod_common& c = cholmod->cholmod();
         c.nrelax[0] = 4; c.nrelax[1] = 16; c.nrelax[2] = 48;  // CHOLMOD's defaults
         c.zrelax[0] = 0.8; c.zrelax[1] = 0.1; c.zrelax[2] = 0.05;
+        c.nmethods = 0;  // CHOLMOD's default search: AMD, and METIS too when AMD's fill is large
         cholmod->setMode(Eigen::CholmodSupernodalLLt);
         cholmod->analyzePattern(A);
         const double flops = c.fl;
+        if (flops >= kRelaxedFlops) return;
+        // Analysed again for the strategy chosen: with the ordering the search picked only (the
+        // search costs half of an analysis, and it would pick the same ordering again).
+        const int ordering = c.method[c.selected].ordering;
+        const int first = c.method[0].ordering;
+        c.nmethods = 1;
+        c.method[0].ordering = ordering;
         if (flops < kSimplicialFlops) {
             cholmod->setMode(Eigen::CholmodSimplicialLLt);
-            cholmod->analyzePattern(A);
-        } else if (flops < kRelaxedFlops) {
+        } else {
             c.nrelax[0] = 8; c.nrelax[1] = 32; c.nrelax[2] = 128;
             c.zrelax[0] = 0.95; c.zrelax[1] = 0.5; c.zrelax[2] = 0.2;
-            cholmod->analyzePattern(A);
         }
+        cholmod->analyzePattern(A);
+        c.method[0].ordering = first;
     }
 #endif
     bool analyzed = false;
