@@ -5,6 +5,13 @@
 // steps on two cores, bench/RESULTS.md). Only OMP_THREAD_LIMIT caps it, and libgomp reads it
 // when it is loaded, before main(). This launcher has no dependencies, so it starts in a
 // millisecond, sets the limit (unless the user chose one) and executes the real tool.
+//
+// It also sets glibc's malloc tunables (unless GLIBC_TUNABLES is set): page faults cost about
+// 5 us each on the VMs measured, and a Newton loop that allocates and frees a factorisation's
+// worth of memory per iteration pays them again each time glibc returns the memory to the
+// system. Transparent huge pages for the heap (where the kernel offers them by madvise), no
+// trimming of the heap and mmap only above 32 MiB: scenario 1 from 0.18 to 0.14 s end to end
+// (bench/RESULTS.md, Performance).
 #include <cerrno>
 #include <climits>
 #include <cstdio>
@@ -15,6 +22,10 @@
 
 int main(int, char** argv) {
     if (!std::getenv("OMP_THREAD_LIMIT")) setenv("OMP_THREAD_LIMIT", "1", 1);
+    if (!std::getenv("GLIBC_TUNABLES"))
+        setenv("GLIBC_TUNABLES",
+               "glibc.malloc.hugetlb=1:glibc.malloc.trim_threshold=1073741824:glibc.malloc.mmap_threshold=33554432",
+               1);
     char self[PATH_MAX];
     const ssize_t n = readlink("/proc/self/exe", self, sizeof(self) - 1);
     if (n <= 0) {
