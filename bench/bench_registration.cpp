@@ -1,9 +1,11 @@
-// Registration benchmarks: the paper's scenarios 1 and 2 (target = the direct run's surface)
-// and scenario 1 on the ~100k-tet beam; the rigid alignment of a target rotated by 120 degrees.
+// Registration benchmarks: the paper's scenarios 1 and 2 (target = the direct run's surface),
+// scenario 1 on the 35k- and ~100k-tet beams, the organ table's liver2; the rigid alignment of
+// a target rotated by 120 degrees.
 #include "bench_support.hpp"
 
 #include <bcid/source_tree.hpp>
 #include <bcid/mesh/extract_boundary.hpp>
+#include <bcid/mesh/io/read_mesh.hpp>
 #include <bcid/mesh/io/read_surface.hpp>
 #include <bcid/registration/registration.hpp>
 
@@ -40,7 +42,24 @@ void run_registration(benchmark::State& state, const registration::RegistrationP
 
 void BM_RegistrationScenarioOne(benchmark::State& state) { run_registration(state, problem_for(scenario_one())); }
 void BM_RegistrationScenarioTwo(benchmark::State& state) { run_registration(state, problem_for(scenario_two())); }
+void BM_RegistrationBeam35k(benchmark::State& state) { run_registration(state, problem_for(scenario_one(kBeam35k))); }
 void BM_RegistrationBeam100k(benchmark::State& state) { run_registration(state, problem_for(scenario_one(kBeam100k))); }
+
+// The organ table's liver2 case (bench/organ_table.py): SOFA's liver2.msh (507 nodes, 1493 tets,
+// cm), E 1 kPa, nu 0.45, held above z = 0.3 cm, gravity along -z.
+void BM_RegistrationLiver2(benchmark::State& state) {
+    const std::filesystem::path path = std::filesystem::path(config::kSharedDataDir) / "sofa" / "liver2.msh";
+    if (!std::filesystem::exists(path)) {
+        state.SkipWithError("shared SOFA data not found");
+        return;
+    }
+    simulation::SimulationScene scene;
+    scene.mesh = mesh::io::read_mesh(path, LengthUnit::Centimetre);
+    scene.material = fem::Material{1000.0, 0.45, 1000.0};
+    scene.gravity = Vec3(0.0, 0.0, -9.81);
+    scene.fixed.push_back(simulation::HalfSpaceSelector{Vec3(0.0, 0.0, 0.003), Vec3(0.0, 0.0, -1.0)});
+    run_registration(state, problem_for(scene));
+}
 
 // align_rigidly of `target`'s vertices, rotated by 120 degrees about (1, -2, 0.5) and shifted,
 // onto `source`; counters: points, triangles, ICP passes of the final refinement.
@@ -77,6 +96,8 @@ BENCHMARK(BM_RigidAlignmentLiver)->Unit(benchmark::kMillisecond)->Iterations(10)
 BENCHMARK(BM_RigidAlignmentBeam)->Unit(benchmark::kMillisecond)->Iterations(10);
 BENCHMARK(BM_RegistrationScenarioOne)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_RegistrationScenarioTwo)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_RegistrationLiver2)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_RegistrationBeam35k)->Unit(benchmark::kSecond)->Iterations(1);
 BENCHMARK(BM_RegistrationBeam100k)->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace

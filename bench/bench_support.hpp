@@ -41,4 +41,7 @@ inline void time_simulation(benchmark::State& state, const simulation::Simulatio
 /// The refined beam of about 100k tets: 16 x 16 x 76 nodes (101250 tets), same size as the paper's.
 inline constexpr std::array<int, 3> kBeam100k{16, 16, 76};
 
+/// The paper's beam refined to 11 x 11 x 60 nodes (35400 tets), the issue-15 mid-size case.
+inline constexpr std::array<int, 3> kBeam35k{11, 11, 60};
+
 }  // namespace bcid::bench
