@@ -55,11 +55,10 @@ void check_same_organ(const Configuration& c) {
              100.0 * (target / source - 1.0), 100.0 * kMaxVolumeChange);
 }
 
-std::vector<Configuration> parse_configurations(const nlohmann::json& config, const RegisterOptions& options,
+std::vector<Configuration> parse_configurations(const nlohmann::json& config, const std::string& name,
+                                                const fs::path& base, const RegisterOptions& options,
                                                 std::string& loads, size_t& source_index,
                                                 configurations::AbsoluteOptions& absolute) {
-    const std::string name = options.flags.config;
-    const fs::path base = fs::path(name).parent_path();
     const JsonReader r(config, name);
     for (const char* key : {"target", "gravity", "gravity_source", "target_length_unit"})
         if (r.has(key))
@@ -160,16 +159,34 @@ bool has_configurations(const RegisterOptions& options, nlohmann::json& config) 
 }
 
 int run_register_configurations(const RegisterOptions& options, const nlohmann::json& config) {
+    try {
+        const nlohmann::json summary = register_configurations(options, config, options.flags.config,
+                                                               fs::path(options.flags.config).parent_path());
+        if (!summary.value("converged", false)) {
+            print_error(summary.contains("message")
+                            ? fmt::format("absolute loads: {}", summary["message"].get<std::string>())
+                            : std::string("a configuration did not converge (summary.json says which)"));
+            return kExitNotConverged;
+        }
+        return kExitOk;
+    } catch (const std::exception& e) {
+        return exit_after_error(e);
+    }
+}
+
+nlohmann::json register_configurations(const RegisterOptions& options, const nlohmann::json& config,
+                                       const std::string& name, const fs::path& base) {
     const auto start = Clock::now();
     std::vector<std::string> files{"rest.vtu", "summary.json"};
     OutputFolder out(options.out, files);
-    out.protect(options.flags.config);
+    if (!options.flags.config.empty()) out.protect(options.flags.config);
     std::vector<OutputFolder> folders;
     try {
         std::string loads;
         size_t source_index = 0;
         configurations::AbsoluteOptions absolute;
-        std::vector<Configuration> configurations = parse_configurations(config, options, loads, source_index, absolute);
+        std::vector<Configuration> configurations =
+            parse_configurations(config, name, base, options, loads, source_index, absolute);
         const Logger logger = make_stderr_logger(options.quiet);
         for (const auto& c : configurations) {
             for (const auto& note : c.parsed.notes) logger.warn("{}: {}", c.name, note);
@@ -223,8 +240,7 @@ int run_register_configurations(const RegisterOptions& options, const nlohmann::
                                        {"held_nodes", a.held.size()}};
                 summary["outputs"] = nlohmann::json::array();
                 finish_summary(summary, out.path("summary.json").string(), start);
-                print_error(fmt::format("absolute loads: {}", a.message));
-                return kExitNotConverged;
+                return summary;
             }
             const mesh::TetMesh& source = configurations[source_index].parsed.problem.source;
             mesh::io::MeshArrays arrays;
@@ -276,17 +292,14 @@ int run_register_configurations(const RegisterOptions& options, const nlohmann::
         for (const auto& c : configurations) outputs.push_back(fmt::format("{}/", c.name));
         summary["outputs"] = outputs;
         finish_summary(summary, out.path("summary.json").string(), start);
-        if (!converged) {
-            print_error("a configuration did not converge (summary.json says which)");
-            return kExitNotConverged;
-        }
-        logger.info("wrote {}/summary.json and a folder per configuration ({:.3f} s)", out.dir().string(),
-                    seconds_since(start));
-        return kExitOk;
-    } catch (const std::exception& e) {
+        if (converged)
+            logger.info("wrote {}/summary.json and a folder per configuration ({:.3f} s)", out.dir().string(),
+                        seconds_since(start));
+        return summary;
+    } catch (...) {
         for (auto& f : folders) f.clear_after_failure();
         out.clear_after_failure();
-        return exit_after_error(e);
+        throw;
     }
 }
 

@@ -15,4 +15,11 @@ bool has_configurations(const RegisterOptions& options, nlohmann::json& config);
 /// one joint summary.json; returns the exit code.
 int run_register_configurations(const RegisterOptions& options, const nlohmann::json& config);
 
+/// The same run as a library call (the Python API's): `config` named `name` (for messages),
+/// its relative paths from `base`; options.flags.config is not read. Returns the joint summary
+/// (its "converged" false, and "message" where one applies, when a configuration did not
+/// converge); throws bcid::Error for bad input, leaving no output behind.
+nlohmann::json register_configurations(const RegisterOptions& options, const nlohmann::json& config,
+                                       const std::string& name, const std::filesystem::path& base);
+
 }  // namespace bcid::app

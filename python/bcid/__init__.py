@@ -26,7 +26,8 @@ from ._bcid import Error, TetMesh, Target, build_info
 __version__ = _bcid.__version__
 licence = _bcid.licence
 __all__ = ["Error", "TetMesh", "Target", "read_mesh", "read_target", "simulate", "register",
-           "evaluate", "Simulation", "Registration", "build_info", "licence", "batch"]
+           "register_configurations", "evaluate", "Simulation", "Registration", "Configurations",
+           "build_info", "licence", "batch"]
 
 _bcid.set_command_line([_sys.executable, *_sys.argv])
 
@@ -204,13 +205,67 @@ def register(config, source=None, target=None, out=None, quiet=True):
     a dict with the registration config's keys (material, gravity, method, ...), or its path;
     `source` and `target` replace its "source" and "target" files (TetMesh / meshio.Mesh /
     (points, tets) / path; Target / meshio.Mesh / points (n, 3) / (points, faces) / path).
-    Returns a Registration; raises bcid.Error for bad input or a solve that does not converge."""
+    Returns a Registration; raises bcid.Error for bad input or a solve that does not converge.
+    A config with "configurations" runs register_configurations (it needs `out`, and its
+    targets are given per configuration) and returns a Configurations."""
     text, name, base = _config(config, "config")
+    if _bcid.lists_configurations(text, name):
+        if source is not None or target is not None:
+            raise Error(f"{name}: with 'configurations' the targets are given per configuration; "
+                        "source= and target= are not taken")
+        return register_configurations(config, out, quiet)
     src = None if source is None else _as_mesh(source, "source")
     tgt = None if target is None else _as_target(target, "target")
     run = _bcid.register(text, name, base, src, tgt, None if out is None else _os.fspath(out), quiet)
     result = Registration(run)
     result._check()
+    return result
+
+
+class Configurations:
+    """A run over several configurations (README, Several configurations): summary (the joint
+    summary.json), converged, out (its folder), rest (the rest.vtu path with absolute loads, else
+    None), and per configuration, by name: folders, summaries (each one's summary.json) and
+    boundary_conditions (each one's boundary_conditions.json)."""
+
+    def __init__(self, summary, out):
+        self.summary = summary
+        self.converged = bool(summary.get("converged"))
+        self.message = summary.get("message", "" if self.converged else
+                                   "a configuration did not converge (summary says which)")
+        self.out = out
+        rest = _os.path.join(out, "rest.vtu")
+        self.rest = rest if "rest.vtu" in summary.get("outputs", []) else None
+        self.folders, self.summaries, self.boundary_conditions = {}, {}, {}
+        for c in summary.get("configurations", []):
+            name = c["name"]
+            folder = _os.path.join(out, name)
+            self.folders[name] = folder
+            for attr, file in (("summaries", "summary.json"), ("boundary_conditions", "boundary_conditions.json")):
+                path = _os.path.join(folder, file)
+                if _os.path.exists(path):
+                    with open(path) as f:
+                        getattr(self, attr)[name] = _json.load(f)
+
+    def __repr__(self):
+        return (f"<bcid.Configurations: {len(self.folders)} configurations, loads "
+                f"{self.summary.get('loads')}, converged {self.converged}>")
+
+
+def register_configurations(config, out, quiet=True, report=False):
+    """bcid register with a config that lists "configurations" (each a target and its gravity;
+    "loads": "change" or "absolute"): writes a folder per configuration and the joint
+    summary.json (and rest.vtu with absolute loads) into `out`, as the CLI does. Returns a
+    Configurations; raises bcid.Error for bad input or when a configuration does not converge
+    (the summary on disk says which)."""
+    text, name, base = _config(config, "config")
+    if out is None:
+        raise Error("several configurations need an output folder (out=...): each writes its own")
+    out = _os.fspath(out)
+    summary = _json.loads(_bcid.register_configurations(text, name, base, out, quiet, report))
+    result = Configurations(summary, out)
+    if not result.converged:
+        raise Error(result.message)
     return result
 
 

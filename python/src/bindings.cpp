@@ -3,6 +3,7 @@
 // solves without the GIL, bcid::Error as bcid.Error with the same messages.
 #include "commands/commands.hpp"
 #include "commands/common.hpp"
+#include "commands/configurations.hpp"
 #include "commands/output_folder.hpp"
 #include "commands/outputs.hpp"
 #include "config/parse_registration.hpp"
@@ -228,6 +229,27 @@ PYBIND11_MODULE(_bcid, m) {
           py::arg("mesh"), py::arg("out"), py::arg("quiet"));
     m.def("register", &register_, py::arg("config_json"), py::arg("name"), py::arg("base_dir"),
           py::arg("source"), py::arg("target"), py::arg("out"), py::arg("quiet"));
+    m.def(
+        "lists_configurations",
+        [](const std::string& config_json, const std::string& name) {
+            const nlohmann::json config = parse_config(config_json, name);
+            return config.is_object() && config.contains("configurations");
+        },
+        py::arg("config_json"), py::arg("name"), "True for a config with \"configurations\"");
+    m.def(
+        "register_configurations",
+        [](const std::string& config_json, const std::string& name, const std::filesystem::path& base_dir,
+           const std::string& out, bool quiet, bool report) {
+            const nlohmann::json config = parse_config(config_json, name);
+            app::RegisterOptions o;
+            o.out = out;
+            o.quiet = quiet;
+            o.report = report;
+            py::gil_scoped_release release;
+            return dump(app::register_configurations(o, config, name, base_dir));
+        },
+        py::arg("config_json"), py::arg("name"), py::arg("base_dir"), py::arg("out"), py::arg("quiet"),
+        py::arg("report"), "bcid register with \"configurations\": the joint summary.json's text");
     m.def(
         "evaluate",
         [](const std::string& truth, const std::string& registered, const std::string& out,
