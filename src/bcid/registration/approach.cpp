@@ -7,6 +7,14 @@
 
 namespace bcid::registration {
 
+namespace {
+// The direct approach (the body as it is) that uses its whole budget has settled when all its
+// nodes but a few cycle: on a fine mesh a few corner nodes' bindings alternate between the faces
+// that meet there without a period, which the exact rows' frozen bindings absorb (the 100k beam:
+// at most 37 of 19456 nodes after its 38th iteration).
+constexpr double kWanderingShare = 0.005;
+}  // namespace
+
 ApproachResult run_approach(const fem::CorotationalModel& model, const VecX& gravity, RowBuilder& rows,
                             const MatX3& start, const ApproachOptions& options, const Logger& logger) {
     ApproachResult out;
@@ -19,16 +27,20 @@ ApproachResult run_approach(const fem::CorotationalModel& model, const VecX& gra
         const double c = s * options.compliance;
         StateHistory history;
         bool cycles = false;
+        Index wandering = 0;
         solver::StaticOptions o = options.solver;
         o.stop = [&]() { return cycles; };
         if (options.line_search) o.constraint_merit = [&](const MatX3& x) { return rows.approach_merit(x, c); };
+        const bool direct = first;
         if (!first || t < 1.0)
             logger.info("approach with the body {:.3g} times stiffer (rows of compliance {:.3e} m/N)", s, c);
         first = false;
         solver::StaticResult r = solver::solve_static(
             model, gravity / s,
             [&](const MatX3& x, const VecX&) {
-                cycles = cycles || history.add(x).cycles;
+                const StateHistory::Visit visit = history.add(x);
+                cycles = cycles || visit.cycles;
+                wandering = visit.wandering;
                 return rows.mesh_to_target(x, c);
             },
             o, logger, from);
@@ -37,6 +49,12 @@ ApproachResult run_approach(const fem::CorotationalModel& model, const VecX& gra
         if (cycles) {
             logger.info("approach: re-binding cycles; ended after {} iterations", r.iterations);
             r.converged = true;
+        }
+        if (!r.converged && direct && options.accept_wandering && r.iterations == o.max_iterations &&
+            static_cast<double>(wandering) <= kWanderingShare * static_cast<double>(start.rows())) {
+            logger.info("approach: all nodes but {} cycle after {} iterations: settled", wandering, r.iterations);
+            r.converged = true;
+            out.wandering = true;
         }
         if (!r.converged && r.message.empty()) r.message = "the approach did not settle";
         return r;

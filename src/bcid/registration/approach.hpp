@@ -21,6 +21,9 @@ struct ApproachOptions {
     double max_stiffness_decades = 4.0;
     Index max_halvings = 3;     ///< how far the continuation backs off (see solve_continuation)
     bool line_search = false;   ///< backtracking on the energy plus the rows' spring energy
+    /// The direct approach that spends its budget has settled when all its nodes but
+    /// kWanderingShare of them cycle (approach.cpp); off: only when the whole state cycles.
+    bool accept_wandering = true;
     solver::StaticOptions solver;  ///< Newton options of each stage
 };
 
@@ -31,6 +34,7 @@ struct ApproachResult {
     Index stages = 0;                ///< accepted stages (1: the direct approach settled)
     bool settled = false;            ///< the last stage settled (converged or cycling)
     double stiffness_factor = 1.0;   ///< how much stiffer the body was at its first accepted stage
+    bool wandering = false;          ///< settled with a few nodes wandering (accept_wandering)
 };
 
 /// Runs the approach from `start` (#V x 3, m) under external forces `gravity` (3#V, N).

@@ -1,6 +1,8 @@
 // Cycle detection and frozen bindings.
 #include <bcid/registration/rebinding.hpp>
 
+#include <limits>
+
 namespace bcid::registration {
 
 StateHistory::Visit StateHistory::add(const MatX3& x) {
@@ -9,6 +11,12 @@ StateHistory::Visit StateHistory::add(const MatX3& x) {
         v.step = (x - m_states.back()).cwiseAbs().maxCoeff();
         for (size_t j = 2; j <= m_states.size(); ++j)
             v.cycles = v.cycles || (x - m_states[m_states.size() - j]).cwiseAbs().maxCoeff() < 0.1 * *v.step;
+        VecX nearest = VecX::Constant(x.rows(), std::numeric_limits<double>::infinity());
+        for (size_t j = 2; j <= m_states.size(); ++j)
+            nearest = nearest.cwiseMin((x - m_states[m_states.size() - j]).cwiseAbs().rowwise().maxCoeff());
+        v.wandering = (nearest.array() >= 0.1 * *v.step).count();
+    } else {
+        v.wandering = x.rows();
     }
     m_states.push_back(x);
     if (m_states.size() > 4) m_states.erase(m_states.begin());

@@ -20,6 +20,9 @@ public:
     struct Visit {
         std::optional<double> step;  ///< |x - previous|_inf (m), none for the first state
         bool cycles = false;
+        /// Nodes not back within a tenth of the step of one of their positions two to four
+        /// states before (each node with its own period); all of them before the third state.
+        Index wandering = 0;
     };
     /// Records positions x (#V x 3, m) and says how it relates to the states before.
     Visit add(const MatX3& x);

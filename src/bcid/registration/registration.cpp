@@ -196,34 +196,41 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
         if (attempt > 0)
             logger.info("registration did not converge ({}); again from {}", out.solve.message,
                         starts[attempt].second ? "the rigid start" : "rest");
-        rows = std::make_unique<RowBuilder>(X, boundary.faces, boundary.nodes, target, points, row_options, logger);
-        out.rigid_start = starts[attempt].second;
-        out.attempts = static_cast<Index>(attempt) + 1;
+        for (const bool accept_wandering : {true, false}) {
+            if (!accept_wandering)
+                logger.info("registration did not converge ({}) from an approach with wandering nodes; again from "
+                            "the same start, the approach settled only by a cycle of every node", out.solve.message);
+            approach.accept_wandering = accept_wandering;
+            rows = std::make_unique<RowBuilder>(X, boundary.faces, boundary.nodes, target, points, row_options, logger);
+            out.rigid_start = starts[attempt].second;
+            out.attempts = static_cast<Index>(attempt) + 1;
 
-        // 4. The approach: every FE surface node slides onto the target on soft rows (springs of
-        // 100 mean diag K), which always have a solution; far from the target, closest-point
-        // bindings can contradict each other, which exact rows cannot absorb.
-        logger.info("approach: the FE surface nodes slide onto the target (soft rows, compliance "
-                    "{:.3e} m/N, at most {:.3e} m per row and step)",
-                    approach.compliance, row_options.max_correction);
-        const ApproachResult approached = run_approach(model, gravity, *rows, starts[attempt].first, approach, logger);
-        out.approach_iterations = approached.iterations;
-        out.approach_stages = approached.stages;
-        out.approach_settled = approached.settled;
-        out.approach_stiffness_factor = approached.stiffness_factor;
+            // 4. The approach: every FE surface node slides onto the target on soft rows (springs of
+            // 100 mean diag K), which always have a solution; far from the target, closest-point
+            // bindings can contradict each other, which exact rows cannot absorb.
+            logger.info("approach: the FE surface nodes slide onto the target (soft rows, compliance "
+                        "{:.3e} m/N, at most {:.3e} m per row and step)",
+                        approach.compliance, row_options.max_correction);
+            const ApproachResult approached = run_approach(model, gravity, *rows, starts[attempt].first, approach, logger);
+            out.approach_iterations = approached.iterations;
+            out.approach_stages = approached.stages;
+            out.approach_settled = approached.settled;
+            out.approach_stiffness_factor = approached.stiffness_factor;
 
-        // 5. The method's rows from the approach's state, to full convergence: exact (or of the
-        // compliance asked for), or the penalty springs; re-bound until the bindings come to rest.
-        logger.info("{} rows{} from the approach ({} iterations)", penalty ? "penalty" : "exact",
-                    c > 0.0 ? fmt::format(" (compliance {:.3e} m/N)", c) : "", out.approach_iterations);
-        RowBuilder& r = *rows;
-        FreezingRows exact_rows(
-            [&](const MatX3& x, const VecX&) { return reverse ? r.mesh_to_target(x, c) : r.covered(x, c); },
-            1e-9 * diagonal_of(X), 1e-3 * row_options.max_correction,
-            std::max<Index>(1, options.solver.max_iterations / 2), "exact", logger);
-        out.solve = solver::solve_static(
-            model, gravity, [&](const MatX3& x, const VecX& e) { return exact_rows(x, e); }, options.solver, logger,
-            approached.solve.positions);
+            // 5. The method's rows from the approach's state, to full convergence: exact (or of the
+            // compliance asked for), or the penalty springs; re-bound until the bindings come to rest.
+            logger.info("{} rows{} from the approach ({} iterations)", penalty ? "penalty" : "exact",
+                        c > 0.0 ? fmt::format(" (compliance {:.3e} m/N)", c) : "", out.approach_iterations);
+            RowBuilder& r = *rows;
+            FreezingRows exact_rows(
+                [&](const MatX3& x, const VecX&) { return reverse ? r.mesh_to_target(x, c) : r.covered(x, c); },
+                1e-9 * diagonal_of(X), 1e-3 * row_options.max_correction,
+                std::max<Index>(1, options.solver.max_iterations / 2), "exact", logger);
+            out.solve = solver::solve_static(
+                model, gravity, [&](const MatX3& x, const VecX& e) { return exact_rows(x, e); }, options.solver, logger,
+                approached.solve.positions);
+            if (out.solve.converged || !approached.wandering) break;
+        }
         if (out.solve.converged) break;
     }
 
