@@ -18,11 +18,16 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
+#include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <mutex>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -71,6 +76,128 @@ std::string itk_message(const itk::ExceptionObject& e) {
     return m;
 }
 
+std::string trimmed(const std::string& value) {
+    const auto first = value.find_first_not_of(" \t");
+    if (first == std::string::npos) return "";
+    return value.substr(first, value.find_last_not_of(" \t") - first + 1);
+}
+
+// ITK 5.2's MetaIO copies each header key into a 255-byte buffer with strcpy and each value
+// into 4096 slots, reading a key up to the next '=' across lines: a longer key or value
+// overflows it (the image_mha fuzz target found one). The header is checked here first: lines
+// of "key = value" up to ElementDataFile, keys of printable characters shorter than 255 and
+// given once, values of at most 4000 characters, NDims 2 or 3. Returns the fields and where the
+// data of a LOCAL ElementDataFile starts.
+struct MetaImageHeader {
+    std::map<std::string, std::string> fields;  ///< key -> value, trimmed
+    std::streamoff local_data = -1;             ///< offset of LOCAL data, -1 for a data file
+};
+
+// MetaImage's geometric fields: 1 for NDims numbers, 2 for NDims x NDims.
+const std::map<std::string, int> kMetaArrayFields{
+    {"DimSize", 1},         {"ElementSpacing", 1}, {"ElementSize", 1}, {"Offset", 1},
+    {"Position", 1},        {"Origin", 1},         {"CenterOfRotation", 1},
+    {"TransformMatrix", 2}, {"Rotation", 2},       {"Orientation", 2}};
+
+MetaImageHeader check_metaimage_header(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::string line;
+    int number = 0;
+    MetaImageHeader header;
+    std::size_t ndims = 0;
+    while (std::getline(in, line)) {
+        ++number;
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        if (line.find_first_not_of(" \t") == std::string::npos) continue;
+        const auto equals = line.find('=');
+        if (equals == std::string::npos)
+            fail("{}: header line {} is not 'key = value'", path.string(), number);
+        std::string key = line.substr(0, equals);
+        key.erase(key.find_last_not_of(" \t") + 1);
+        key.erase(0, key.find_first_not_of(" \t"));
+        if (key.empty() || key.size() >= 255)
+            fail("{}: header line {} has a key of {} characters (1 to 254)", path.string(), number, key.size());
+        for (const char c : key)
+            if (c < 0x21 || c > 0x7e)
+                fail("{}: header line {} has a key with a control or non-ASCII character", path.string(), number);
+        // MetaIO parses values with C string functions: a NUL or another control byte in one
+        // (the fuzz target's ClearFields heap corruption came with them) is refused.
+        if (std::any_of(line.begin() + static_cast<std::ptrdiff_t>(equals) + 1, line.end(),
+                        [](char c) { return (c >= 0 && c < 0x20 && c != '\t') || c == 0x7f; }))
+            fail("{}: header line {} has a value with a control character", path.string(), number);
+        if (line.find('=', equals + 1) != std::string::npos)
+            fail("{}: header line {} has a second '=' (one 'key = value' a line)", path.string(), number);
+        if (!header.fields.emplace(key, trimmed(line.substr(equals + 1))).second)
+            fail("{}: header line {} gives {} a second time", path.string(), number, key);
+        if (line.size() - equals - 1 > 4000)
+            fail("{}: header line {} has a value of {} characters (at most 4000)", path.string(), number,
+                 line.size() - equals - 1);
+        // MetaIO reads NDims values for every array field: a huge NDims hangs it.
+        if (key == "NDims") {
+            const std::string digits = trimmed(line.substr(equals + 1));
+            if (digits != "2" && digits != "3")
+                fail("{}: NDims = {}; bcid reads 3D images (2D as one slice)", path.string(),
+                     digits.substr(0, 40));
+            ndims = digits == "2" ? 2 : 3;
+        }
+        // MetaIO allocates CompressedDataSize bytes before it reads them: a size beyond the
+        // file (for LOCAL data, the only one MetaIO reads whole from here) asks for terabytes.
+        if (key == "CompressedDataSize") {
+            const std::string value = trimmed(line.substr(equals + 1));
+            std::uintmax_t size = 0;
+            const auto [end, error] = std::from_chars(value.data(), value.data() + value.size(), size);
+            if (value.empty() || error != std::errc() || end != value.data() + value.size() ||
+                size > fs::file_size(path))
+                fail("{}: CompressedDataSize = {} is not a byte count within the file ({} bytes)", path.string(),
+                     value.substr(0, 40), fs::file_size(path));
+        }
+        // MetaIO reads NDims numbers for each geometric field (NDims squared for a matrix) and
+        // fills what is missing from memory; ITK then throws on a zero spacing, which has left
+        // MetaIO's fields corrupt (the fuzz target's heap corruption): each is checked in full.
+        if (const auto counts = kMetaArrayFields.find(key); counts != kMetaArrayFields.end()) {
+            if (ndims == 0) fail("{}: header line {}: {} before NDims", path.string(), number, key);
+            const std::size_t expected = counts->second == 2 ? ndims * ndims : ndims;
+            std::istringstream values(line.substr(equals + 1));
+            std::vector<double> numbers;
+            std::string word;
+            while (values >> word) {
+                char* end = nullptr;
+                const double v = std::strtod(word.c_str(), &end);
+                if (end != word.c_str() + word.size() || !std::isfinite(v))
+                    fail("{}: header line {}: {} has '{}', not a finite number", path.string(), number, key,
+                         word.substr(0, 40));
+                numbers.push_back(v);
+            }
+            if (numbers.size() != expected)
+                fail("{}: header line {}: {} has {} numbers, NDims = {} needs {}", path.string(), number, key,
+                     numbers.size(), ndims, expected);
+            const bool positive = key == "ElementSpacing" || key == "ElementSize" || key == "DimSize";
+            for (const double v : numbers)
+                if (positive && !(v > 0.0))
+                    fail("{}: header line {}: {} must be positive, got {}", path.string(), number, key, v);
+        }
+        if (key == "ElementDataFile") {
+            // LOCAL or a file name: MetaIO copies it without a bound (the image_mha fuzz
+            // target's heap overflows and corruptions came from names of control or non-ASCII bytes).
+            const std::string value = trimmed(line.substr(equals + 1));
+            if (value.empty() || std::any_of(value.begin(), value.end(), [](char c) { return c < 0x20 || c > 0x7e; }))
+                fail("{}: header line {}: ElementDataFile is empty or has a control or non-ASCII character "
+                     "(LOCAL or a file name of printable ASCII)",
+                     path.string(), number);
+            // A name with '%' is a printf pattern to MetaIO, which formats it with the header's
+            // numbers (a crash on a '%s'); LIST reads file names from the lines after it.
+            if (value.find('%') != std::string::npos || lower(value) == "list" || value.find(' ') != std::string::npos)
+                fail("{}: header line {}: ElementDataFile '{}' is a file list or pattern; bcid reads LOCAL data or "
+                     "one data file",
+                     path.string(), number, value.substr(0, 80));
+            if (lower(value) == "local") header.local_data = static_cast<std::streamoff>(in.tellg());
+            return header;
+        }
+        if (number > 1000) break;
+    }
+    fail("{}: no ElementDataFile line ends the MetaImage header", path.string());
+}
+
 // How an attached-header file stores its voxels, from the extension and the header's own keys
 // (read once): whether they may take fewer bytes than they declare (compressed or text), and
 // where a zlib or gzip stream of them starts (the whole file for .nii.gz, after the blank line
@@ -79,11 +206,18 @@ std::string itk_message(const itk::ExceptionObject& e) {
 struct VoxelStorage {
     bool may_be_smaller = false;
     std::streamoff compressed_offset = -1;
+    /// Raw voxels: where they start (the NIfTI header's size, a LOCAL MetaImage's header), -1
+    /// when they are in another file.
+    std::streamoff raw_offset = 0;
+    /// The bytes the compressed stream must take exactly (a MetaImage's CompressedDataSize:
+    /// MetaIO inflates that much and leaves the voxels uninitialised, reporting nothing, when the
+    /// stream ends before or goes on after it); -1: not checked.
+    Index compressed_size = -1;
 };
 
 VoxelStorage voxel_storage(const fs::path& path, const std::string& name) {
-    if (ends_with(name, ".nii.gz")) return {true, 0};
-    if (ends_with(name, ".nii")) return {false, -1};
+    if (ends_with(name, ".nii.gz")) return {true, 0, -1};
+    if (ends_with(name, ".nii")) return {false, -1, kNiftiMinimumOffset};
     std::ifstream in(path, std::ios::binary);
     std::string head(64 * 1024, '\0');
     in.read(head.data(), static_cast<std::streamsize>(head.size()));
@@ -99,20 +233,34 @@ VoxelStorage voxel_storage(const fs::path& path, const std::string& name) {
                           ? static_cast<std::streamoff>(end + 2)
                           : -1};
     }
-    const auto compressed = low.find("compresseddata");
-    if (compressed == std::string::npos ||
-        low.substr(compressed, low.find('\n', compressed) - compressed).find("true") == std::string::npos)
-        return {false, -1};
-    const auto local = head.find("ElementDataFile = LOCAL");
-    const auto line_end = local == std::string::npos ? local : head.find('\n', local);
-    return {true, line_end == std::string::npos ? -1 : static_cast<std::streamoff>(line_end + 1)};
+    // MetaImage: MetaIO takes a boolean as true when its value starts with T, t or 1 (and
+    // BinaryData as false when it is missing: text voxels, which ITK parses itself).
+    const MetaImageHeader meta = check_metaimage_header(path);
+    const auto is_true = [&](const char* key) {
+        const auto f = meta.fields.find(key);
+        return f != meta.fields.end() && !f->second.empty() && std::string("Tt1").find(f->second.front()) != std::string::npos;
+    };
+    if (is_true("CompressedData")) {
+        VoxelStorage storage{true, meta.local_data, -1};
+        if (meta.local_data >= 0) {
+            // Without a CompressedDataSize MetaIO reads the stream into uninitialised voxels
+            // when it does not inflate whole, reporting nothing: ITK always writes the size.
+            const auto size = meta.fields.find("CompressedDataSize");  // a byte count (checked)
+            if (size == meta.fields.end())
+                fail("{}: compressed LOCAL data without a CompressedDataSize", path.string());
+            storage.compressed_size = static_cast<Index>(std::stoull(size->second));
+        }
+        return storage;
+    }
+    if (!is_true("BinaryData")) return {true, -1, -1};
+    return {false, -1, meta.local_data};
 }
 
 // The bytes the zlib or gzip stream from `offset` of `path` inflates to; throws bcid::Error
 // naming the file if the stream is corrupt or ends early. ITK 5.2's NrrdIO leaks its state on
 // a gzip stream that ends early, and its NIfTI and MetaImage readers read short data silently:
 // the stream is checked here before ITK reads it.
-Index inflated_bytes(const fs::path& path, std::streamoff offset) {
+Index inflated_bytes(const fs::path& path, std::streamoff offset, Index* consumed = nullptr) {
     std::ifstream in(path, std::ios::binary);
     in.seekg(offset);
     z_stream z{};
@@ -137,6 +285,7 @@ Index inflated_bytes(const fs::path& path, std::streamoff offset) {
     inflateEnd(&z);
     if (status != Z_STREAM_END)
         fail("{}: the compressed voxels are corrupt or end early (after {} bytes)", path.string(), total);
+    if (consumed) *consumed = static_cast<Index>(z.total_in);
     return total;
 }
 
@@ -151,15 +300,19 @@ void check_declared_size(const fs::path& path, const std::string& name, Index de
                  declared_bytes, kMaxCompressionRatio, bytes);
         if (storage.compressed_offset >= 0) {
             const Index header = ends_with(name, ".nii.gz") ? kNiftiMinimumOffset : 0;
-            if (const Index inflated = inflated_bytes(path, storage.compressed_offset);
-                inflated < declared_bytes + header)
+            Index consumed = 0;
+            const Index inflated = inflated_bytes(path, storage.compressed_offset, &consumed);
+            if (storage.compressed_size >= 0 && consumed != storage.compressed_size)
+                fail("{}: the compressed voxels take {} bytes, the header's CompressedDataSize says {}",
+                     path.string(), consumed, storage.compressed_size);
+            if (inflated < declared_bytes + header)
                 fail("{}: declares {} bytes of voxels, its compressed data holds {} (truncated?)",
                      path.string(), declared_bytes, inflated - header);
         }
-    } else if (const Index header = ends_with(name, ".nii") ? kNiftiMinimumOffset : 0;
-               declared_bytes + header > bytes) {
-        fail("{}: declares {} bytes of voxels, the file holds {} (truncated?)", path.string(),
-             declared_bytes, bytes);
+    } else if (storage.raw_offset >= 0 && declared_bytes + static_cast<Index>(storage.raw_offset) > bytes) {
+        fail("{}: declares {} bytes of voxels, the file holds {} after its {}-byte header (truncated?)",
+             path.string(), declared_bytes, std::max<Index>(0, bytes - static_cast<Index>(storage.raw_offset)),
+             static_cast<Index>(storage.raw_offset));
     }
 }
 
@@ -238,49 +391,6 @@ void check_nifti_geometry(const fs::path& path, const std::string& name) {
                  kMaxNiftiLength);
 }
 
-// ITK 5.2's MetaIO copies each header key into a 255-byte buffer with strcpy and each value
-// into 4096 slots, reading a key up to the next '=' across lines: a longer key or value
-// overflows it (the image_mha fuzz target found one). The header is checked here first: lines
-// of "key = value" up to ElementDataFile, keys of printable characters shorter than 255, values
-// of at most 4000 characters, NDims 2 or 3.
-void check_metaimage_header(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::string line;
-    int number = 0;
-    while (std::getline(in, line)) {
-        ++number;
-        if (!line.empty() && line.back() == '\r') line.pop_back();
-        if (line.find_first_not_of(" \t") == std::string::npos) continue;
-        const auto equals = line.find('=');
-        if (equals == std::string::npos)
-            fail("{}: header line {} is not 'key = value'", path.string(), number);
-        std::string key = line.substr(0, equals);
-        key.erase(key.find_last_not_of(" \t") + 1);
-        key.erase(0, key.find_first_not_of(" \t"));
-        if (key.empty() || key.size() >= 255)
-            fail("{}: header line {} has a key of {} characters (1 to 254)", path.string(), number, key.size());
-        for (const char c : key)
-            if (c < 0x21 || c > 0x7e)
-                fail("{}: header line {} has a key with a control or non-ASCII character", path.string(), number);
-        if (line.size() - equals - 1 > 4000)
-            fail("{}: header line {} has a value of {} characters (at most 4000)", path.string(), number,
-                 line.size() - equals - 1);
-        // MetaIO reads NDims values for every array field: a huge NDims hangs it.
-        if (key == "NDims") {
-            const std::string value = line.substr(equals + 1);
-            const auto first = value.find_first_not_of(" \t");
-            const auto last = value.find_last_not_of(" \t");
-            const std::string digits = first == std::string::npos ? "" : value.substr(first, last - first + 1);
-            if (digits != "2" && digits != "3")
-                fail("{}: NDims = {}; bcid reads 3D images (2D as one slice)", path.string(),
-                     digits.substr(0, 40));
-        }
-        if (key == "ElementDataFile") return;
-        if (number > 1000) break;
-    }
-    fail("{}: no ElementDataFile line ends the MetaImage header", path.string());
-}
-
 template <typename ItkImage>
 void copy_geometry(const Image3& image, ItkImage* out) {
     typename ItkImage::SizeType size;
@@ -334,7 +444,7 @@ Image3 read_image(const fs::path& path) {
     if (!fs::is_regular_file(path, ec)) fail("{}: not a regular file", source);
     const std::string name = lower(path.filename().string());
     if (ends_with(name, ".nii") || ends_with(name, ".nii.gz")) check_nifti_geometry(path, name);
-    if (ends_with(name, ".mha") || ends_with(name, ".mhd")) check_metaimage_header(path);
+    if (ends_with(name, ".mha") || ends_with(name, ".mhd")) (void)check_metaimage_header(path);
     register_formats();
     itk::ImageIOBase::Pointer io =
         itk::ImageIOFactory::CreateImageIO(source.c_str(), itk::ImageIOFactory::IOFileModeEnum::ReadMode);

@@ -105,7 +105,8 @@ TEST(ImageIo, BadFilesAreNamedErrors) {
                                               "ElementType = MET_FLOAT\nElementDataFile = LOCAL\n";
     }
     expect(dir / "garbage.nii", "garbage.nii: ");
-    expect(dir / "garbage.mha", "declares 4000000000 bytes of voxels, the file holds 102");
+    // No BinaryData key: text voxels for MetaIO, which may take fewer bytes than the binary.
+    expect(dir / "garbage.mha", "declares 4000000000 bytes of voxels, more than 8192 times the file's 102 bytes");
     const Image3 image = oblique_image();
     write_image(dir / "cut.nrrd", image, PixelKind::Intensity);
     fs::resize_file(dir / "cut.nrrd", fs::file_size(dir / "cut.nrrd") / 2);
@@ -116,6 +117,21 @@ TEST(ImageIo, BadFilesAreNamedErrors) {
     write_image(dir / "cut.mha", image, PixelKind::Intensity);
     fs::resize_file(dir / "cut.mha", fs::file_size(dir / "cut.mha") - 30);
     expect(dir / "cut.mha", "cut.mha: ");
+    // Bytes after the stream, the header's CompressedDataSize grown to take them: MetaIO would
+    // inflate into uninitialised voxels.
+    write_image(dir / "long.mha", image, PixelKind::Intensity);
+    {
+        std::ifstream in(dir / "long.mha", std::ios::binary);
+        std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        const auto key = text.find("CompressedDataSize = ");
+        ASSERT_NE(key, std::string::npos);
+        const auto end = text.find('\n', key);
+        const long size = std::stol(text.substr(key + 21, end - key - 21));
+        text = text.substr(0, key + 21) + std::to_string(size + 5) + text.substr(end) + "12345";
+        std::ofstream(dir / "long.mha", std::ios::binary) << text;
+        expect(dir / "long.mha", fmt::format("the compressed voxels take {} bytes, the header's CompressedDataSize says {}",
+                                             size, size + 5));
+    }
     write_image(dir / "cut.nii", image, PixelKind::Intensity);
     fs::resize_file(dir / "cut.nii", fs::file_size(dir / "cut.nii") - 40);
     expect(dir / "cut.nii", "truncated");
@@ -128,7 +144,13 @@ TEST(ImageIo, BadFilesAreNamedErrors) {
 // Inputs the fuzz targets found (tests/data/fuzz_findings): a NIfTI whose geometry is not finite
 // (ITK's SVD aborted the process on it), malformed NRRD and MetaImage headers (ITK leaks on them,
 // scripts/lsan.supp), a MetaImage header key longer than MetaIO's buffer (it overflowed it) and
-// one with NDims in the billions (MetaIO hung reading as many values): each a clear error.
+// one with NDims in the billions (MetaIO hung reading as many values), and MetaImage headers
+// that MetaIO reads differently from how they look: a CompressedDataSize of terabytes (MetaIO
+// allocated it), a data file name of non-ASCII bytes and values with NUL bytes (MetaIO corrupted
+// its heap), CompressedData "Tru" (true for MetaIO, which read a corrupt stream into
+// uninitialised voxels; likewise without a CompressedDataSize), raw data shorter than declared
+// after the header, a key given twice, a data file name with '%' (MetaIO formats it as a printf
+// pattern: a crash): each a clear error.
 TEST(ImageIo, FuzzFindingsAreErrors) {
     const fs::path dir = fs::path(config::kTestDataDir) / "fuzz_findings";
     for (const auto& finding : {std::pair<const char*, const char*>{"image_nii-nonfinite-geometry.nii", "not finite"},
@@ -136,7 +158,15 @@ TEST(ImageIo, FuzzFindingsAreErrors) {
                                 {"image_mha-malformed-header.mha", "image_mha-malformed-header.mha: "},
                                 {"image_mha-long-header-key.mha", "not 'key = value'"},
                                 {"image_mha-huge-ndims.mha", "NDims = 77057591664"},
-                                {"image_nii-bad-header-size.nii", "header size field is 131420"}}) {
+                                {"image_nii-bad-header-size.nii", "header size field is 131420"},
+                                {"image_mha-compressed-size-beyond-file.mha", "CompressedDataSize = 794877057591664 is not"},
+                                {"image_mha-data-file-non-ascii.mha", "ElementDataFile is empty or has a control"},
+                                {"image_mha-clearfields-heap.mha", "header line 8 has a value with a control character"},
+                                {"image_mha-compressed-true-by-first-letter.mha", "compressed voxels are corrupt or end early"},
+                                {"image_mha-raw-data-short.mha", "declares 240 bytes of voxels, the file holds 40 after its 111-byte header"},
+                                {"image_mha-duplicate-key.mha", "gives NDims a second time"},
+                                {"image_mha-compressed-without-size.mha", "compressed LOCAL data without a CompressedDataSize"},
+                                {"image_mha-data-file-pattern.mha", "ElementDataFile 'Compr%sLOCAL' is a file list or pattern"}}) {
         const fs::path file = dir / finding.first;  // clang 14 captures no structured binding
         const std::string m = error_of([&] { (void)read_image(file); });
         EXPECT_NE(m.find(finding.second), std::string::npos) << file << ": " << m;
