@@ -93,6 +93,28 @@ struct MetaImageHeader {
     std::streamoff local_data = -1;             ///< offset of LOCAL data, -1 for a data file
 };
 
+// NrrdIO formats a field it cannot parse into an error message of about 1 KiB with sprintf, the
+// field's value included: a longer value overflows its stack buffer (the image_nrrd fuzz target:
+// a 1040-character "space:" line). Field lines (not comments) up to the blank line that ends the
+// header are held to kMaxNrrdFieldLine characters, far above any field's real length (the
+// space directions of an oblique 3D image at full precision take about 200).
+constexpr std::size_t kMaxNrrdFieldLine = 600;
+
+void check_nrrd_header(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::string line;
+    int number = 0;
+    while (std::getline(in, line) && number < 10000) {
+        ++number;
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        if (line.empty()) return;  // the end of an attached header
+        if (line.front() == '#') continue;
+        if (line.size() > kMaxNrrdFieldLine)
+            fail("{}: header line {} has {} characters; bcid reads NRRD fields of at most {}", path.string(), number,
+                 line.size(), kMaxNrrdFieldLine);
+    }
+}
+
 // MetaImage's geometric fields: 1 for NDims numbers, 2 for NDims x NDims.
 const std::map<std::string, int> kMetaArrayFields{
     {"DimSize", 1},         {"ElementSpacing", 1}, {"ElementSize", 1}, {"Offset", 1},
@@ -445,6 +467,7 @@ Image3 read_image(const fs::path& path) {
     const std::string name = lower(path.filename().string());
     if (ends_with(name, ".nii") || ends_with(name, ".nii.gz")) check_nifti_geometry(path, name);
     if (ends_with(name, ".mha") || ends_with(name, ".mhd")) (void)check_metaimage_header(path);
+    if (ends_with(name, ".nrrd") || ends_with(name, ".nhdr")) check_nrrd_header(path);
     register_formats();
     itk::ImageIOBase::Pointer io =
         itk::ImageIOFactory::CreateImageIO(source.c_str(), itk::ImageIOFactory::IOFileModeEnum::ReadMode);

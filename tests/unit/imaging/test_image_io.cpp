@@ -150,7 +150,8 @@ TEST(ImageIo, BadFilesAreNamedErrors) {
 // its heap), CompressedData "Tru" (true for MetaIO, which read a corrupt stream into
 // uninitialised voxels; likewise without a CompressedDataSize), raw data shorter than declared
 // after the header, a key given twice, a data file name with '%' (MetaIO formats it as a printf
-// pattern: a crash): each a clear error.
+// pattern: a crash), and a NRRD field of 1083 characters (NrrdIO's error message overflowed
+// its stack buffer): each a clear error.
 TEST(ImageIo, FuzzFindingsAreErrors) {
     const fs::path dir = fs::path(config::kTestDataDir) / "fuzz_findings";
     for (const auto& finding : {std::pair<const char*, const char*>{"image_nii-nonfinite-geometry.nii", "not finite"},
@@ -166,7 +167,8 @@ TEST(ImageIo, FuzzFindingsAreErrors) {
                                 {"image_mha-raw-data-short.mha", "declares 240 bytes of voxels, the file holds 40 after its 111-byte header"},
                                 {"image_mha-duplicate-key.mha", "gives NDims a second time"},
                                 {"image_mha-compressed-without-size.mha", "compressed LOCAL data without a CompressedDataSize"},
-                                {"image_mha-data-file-pattern.mha", "ElementDataFile 'Compr%sLOCAL' is a file list or pattern"}}) {
+                                {"image_mha-data-file-pattern.mha", "ElementDataFile 'Compr%sLOCAL' is a file list or pattern"},
+                                {"image_nrrd-long-field-overflow.nrrd", "header line 3 has 1083 characters"}}) {
         const fs::path file = dir / finding.first;  // clang 14 captures no structured binding
         const std::string m = error_of([&] { (void)read_image(file); });
         EXPECT_NE(m.find(finding.second), std::string::npos) << file << ": " << m;
