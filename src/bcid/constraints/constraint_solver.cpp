@@ -111,6 +111,28 @@ ConstrainedStep constrained_step(SparseMatrix& K, const VecX& r, const Constrain
     const double scale = K.diagonal().mean();
     VecX rho = VecX::Zero(m);
     VecX compliance = VecX::Zero(m);
+    if (options.strategy == ConstraintStrategy::Folded) {
+        // rho = 1 / c: the augmented multipliers lambda_true + rho w vanish (w = -c lambda_true),
+        // so the free motion is the step and lambda_true = -rho w.
+        for (Index i = 0; i < m; ++i) {
+            const double c = set.compliance_of(i);
+            if (set.kinds[static_cast<size_t>(i)] != ConstraintKind::Bilateral || !(c > 0.0) || !std::isfinite(c))
+                fail("the folded constraint solver takes only bilateral rows with a positive compliance (row {} "
+                     "is not)", i);
+            rho[i] = 1.0 / c;
+        }
+        VecX r_fold = r;
+        if (m > 0) {
+            add_in_place(K, augmentation_term(set, rho));
+            r_fold -= set.jacobian.transpose() * VecX(rho.cwiseProduct(set.violation));
+        }
+        step.factor = solver.factorize(K);
+        if (!step.factor.success) return step;
+        step.dx = solver.solve(r_fold);
+        step.lambda = -rho.cwiseProduct(VecX(set.violation + set.jacobian * step.dx));
+        step.report.converged = true;
+        return step;
+    }
     for (Index i = 0; i < m; ++i) {
         const double c = set.compliance_of(i);
         if (set.kinds[static_cast<size_t>(i)] == ConstraintKind::Bilateral) {

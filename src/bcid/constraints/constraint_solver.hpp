@@ -13,9 +13,13 @@ namespace bcid::constraints {
 
 /// How the multipliers are found. Assembled: W built densely (delassus_operator) and solved by
 /// projected Gauss-Seidel (any rows). MatrixFree: conjugate gradients on (W + C) lambda = -g
-/// with one K^-1 solve per product (bilateral rows only, any number of them). Auto picks
-/// MatrixFree when every row is bilateral, else Assembled.
-enum class ConstraintStrategy { Auto, Assembled, MatrixFree };
+/// with one K^-1 solve per product (bilateral rows only, any number of them). Folded: every
+/// row bilateral with a compliance c > 0 (a penalty): the rows enter the stiffness as
+/// J^T C^-1 J and the right-hand side as -J^T C^-1 g, and lambda = -(g + J dx) / c, which solves
+/// the same equations exactly with one factorisation and no W (for rows whose compliances spread
+/// over orders of magnitude, where conjugate gradients on W + C converge badly and an assembled
+/// W costs rows^2 memory). Auto picks MatrixFree when every row is bilateral, else Assembled.
+enum class ConstraintStrategy { Auto, Assembled, MatrixFree, Folded };
 
 /// Options of constrained_step.
 struct ConstraintSolverOptions {

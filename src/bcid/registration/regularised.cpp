@@ -56,10 +56,11 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
     double alpha = sigma * 1.0;  // m: c_i = alpha / (|f_i| + eps), so g_i = c_i |f_i| ~ alpha
     solver::StaticResult r = exact;
     const Logger quiet;  // FreezingRows keeps a reference
-    // Compliances spread over orders of magnitude leave conjugate gradients on W + C badly
-    // conditioned: the multipliers by the assembled W.
+    // Every row is compliant: folded into the stiffness (J^T C^-1 J), one factorisation per
+    // Newton step and no W (compliances spread over orders of magnitude leave conjugate
+    // gradients on W + C badly conditioned, and an assembled W grows as the rows squared).
     solver::StaticOptions o = solver_options;
-    o.constraints.strategy = constraints::ConstraintStrategy::Assembled;
+    o.constraints.strategy = constraints::ConstraintStrategy::Folded;
     for (report.passes = 1; report.passes <= options.passes; ++report.passes) {
         VecX compliance(np);
         for (Index i = 0; i < np; ++i) compliance[i] = alpha / (force[i] + options.epsilon * mean_force);

@@ -64,6 +64,64 @@ TEST(ConstraintSolver, BothStrategiesMatchTheSaddlePointSolution) {
     }
 }
 
+// Compliant rows (g + J dx + c lambda = 0) with compliances over four orders of magnitude and
+// non-zero violations: the folded step (rows in the stiffness) against the saddle-point system
+// [K -J^T; J C] solved densely, and against the assembled W.
+TEST(ConstraintSolver, FoldedCompliantRowsMatchTheSaddlePointSolution) {
+    const Problem p;
+    ConstraintSetBuilder b(p.model.num_dofs());
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    Index row = 0;
+    for (Index i = 0; i < p.model.num_nodes(); ++i) {
+        if (p.mesh.rest_positions(i, 2) > 1e-12 && p.mesh.rest_positions(i, 2) < 0.039) continue;
+        const Vec3 d = Vec3(unit(rng), unit(rng), unit(rng)).normalized();
+        const double c = 1e-6 * std::pow(10.0, static_cast<double>(row++ % 5));  // 1e-6 .. 1e-2 m/N
+        b.add_node_row(i, d, 1e-4 * unit(rng), ConstraintKind::Bilateral, c);
+    }
+    const ConstraintSet c = b.build();
+    const Index n = p.K.rows(), m = c.size();
+    MatX A = MatX::Zero(n + m, n + m);
+    A.topLeftCorner(n, n) = MatX(p.K);
+    A.topRightCorner(n, m) = -MatX(c.jacobian.transpose());
+    A.bottomLeftCorner(m, n) = MatX(c.jacobian);
+    A.bottomRightCorner(m, m) = MatX(c.compliance.asDiagonal());
+    VecX rhs(n + m);
+    rhs << p.f, -c.violation;
+    const VecX ref = A.fullPivLu().solve(rhs);
+    for (const auto strategy : {ConstraintStrategy::Folded, ConstraintStrategy::Assembled}) {
+        ConstraintSolverOptions opt;
+        opt.strategy = strategy;
+        opt.gauss_seidel.violation_tolerance = 1e-15;
+        opt.gauss_seidel.relative_tolerance = 0.0;
+        linalg::SparseSolver solver;
+        SparseMatrix K = p.K;
+        const ConstrainedStep s = constrained_step(K, p.f, c, solver, opt);
+        ASSERT_TRUE(s.factor.success);
+        EXPECT_TRUE(s.report.converged);
+        EXPECT_LT((s.dx - ref.head(n)).cwiseAbs().maxCoeff(), 1e-9 * ref.head(n).cwiseAbs().maxCoeff());
+        EXPECT_LT((s.lambda - ref.tail(m)).cwiseAbs().maxCoeff(), 1e-9 * ref.tail(m).cwiseAbs().maxCoeff());
+        // Each row's equation holds: g + J dx + c lambda = 0.
+        const VecX w = c.violation + c.jacobian * s.dx + c.compliance.cwiseProduct(s.lambda);
+        EXPECT_LT(w.cwiseAbs().maxCoeff(), 1e-12 * c.violation.cwiseAbs().maxCoeff());
+    }
+}
+
+TEST(ConstraintSolver, FoldedRefusesRowsWithoutCompliance) {
+    const Problem p;
+    ConstraintSetBuilder rigid(p.model.num_dofs());
+    rigid.add_node_row(0, Vec3::UnitX(), 0.0, ConstraintKind::Bilateral);
+    ConstraintSetBuilder contact(p.model.num_dofs());
+    contact.add_node_row(0, Vec3::UnitX(), 0.0, ConstraintKind::Unilateral, 1e-3);
+    for (const ConstraintSet& c : {rigid.build(), contact.build()}) {
+        ConstraintSolverOptions opt;
+        opt.strategy = ConstraintStrategy::Folded;
+        linalg::SparseSolver solver;
+        SparseMatrix K = p.K;
+        EXPECT_THROW(constrained_step(K, p.f, c, solver, opt), Error);
+    }
+}
+
 TEST(ConstraintSolver, DelassusOperatorIsSymmetricPositiveDefinite) {
     const Problem p;
     ConstraintSetBuilder b(p.model.num_dofs());
