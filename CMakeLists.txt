@@ -160,3 +160,38 @@ Libs.private:${_bcid_pc_private} -lpthread
 Cflags: -I\${includedir}
 ")
 install(FILES ${PROJECT_BINARY_DIR}/bcid.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+# The image path as a component: find_package(bcid COMPONENTS imaging) gives bcid::imaging
+# (bcidImagingTargets.cmake, with ITK, VTK's filters and CGAL found for it), pkg-config
+# bcid-imaging. Static as well: ITK's libraries (no .pc files in Debian) by path.
+if(BCID_WITH_IMAGING)
+    install(TARGETS bcid_imaging EXPORT bcidImagingTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+    install(EXPORT bcidImagingTargets NAMESPACE bcid:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/bcid)
+    set(_bcid_imaging_pc_private "")
+    foreach(_lib ${BCID_ITK_LIBRARIES})
+        if(TARGET ${_lib})
+            get_target_property(_type ${_lib} TYPE)
+            if(_type MATCHES "^(SHARED|STATIC|UNKNOWN)_LIBRARY$")  # not ITK's header-only targets
+                string(APPEND _bcid_imaging_pc_private " $<TARGET_LINKER_FILE:${_lib}>")
+            endif()
+        endif()
+    endforeach()
+    foreach(_c FiltersCore FiltersGeneral CommonExecutionModel CommonMisc)
+        string(APPEND _bcid_imaging_pc_private " $<TARGET_LINKER_FILE:VTK::${_c}>")
+    endforeach()
+    if(BCID_WITH_CGAL)
+        string(APPEND _bcid_imaging_pc_private " -lmpfr -lgmp")
+    endif()
+    file(GENERATE OUTPUT ${PROJECT_BINARY_DIR}/bcid-imaging.pc CONTENT "prefix=\${pcfiledir}/${_bcid_pc_to_prefix}
+libdir=\${prefix}/${CMAKE_INSTALL_LIBDIR}
+includedir=\${prefix}/${CMAKE_INSTALL_INCLUDEDIR}
+
+Name: bcid-imaging
+Description: bcid's image path: NIfTI, NRRD and MetaImage through ITK, label surfaces, voxelizing, warping, Dice${BCID_IMAGING_CGAL_NOTE} (licence of this build: ${BCID_LICENCE})
+Version: ${PROJECT_VERSION}
+Requires: bcid
+Libs: -L\${libdir} -lbcid_imaging
+Libs.private:${_bcid_imaging_pc_private}
+Cflags: -I\${includedir}
+")
+    install(FILES ${PROJECT_BINARY_DIR}/bcid-imaging.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+endif()

@@ -5,7 +5,8 @@
 #  - the installed bcid runs, says its licence, and reads and writes .msh through the Gmsh module
 #    found relative to itself (when built with Gmsh; else .msh is refused with a message);
 #  - a project outside the tree builds against it with find_package(bcid) and with pkg-config,
-#    and its program (the paper's scenario 1, simulated and registered) succeeds.
+#    and its program (the paper's scenario 1, simulated and registered) succeeds; with the image
+#    path, so does one with find_package(bcid COMPONENTS imaging) and pkg-config bcid-imaging.
 # Usage: scripts/check-package.sh BUILD_DIR
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -35,10 +36,18 @@ else
   grep -q "without Gmsh" "$tmp/err" || fail "unclear .msh refusal: $(cat "$tmp/err")"
 fi
 
+# The image path (component imaging, bcid-imaging.pc) when the build has it.
+imaging=OFF
+grep -q "^  image I/O" "$tmp/version" && imaging=ON
 cmake -S "$root/tests/package/consumer" -B "$tmp/consumer" -G Ninja -DCMAKE_BUILD_TYPE=Release \
-  -DCMAKE_PREFIX_PATH="$prefix" >"$tmp/consumer.log" 2>&1 || { cat "$tmp/consumer.log"; fail "find_package(bcid) failed"; }
+  -DCMAKE_PREFIX_PATH="$prefix" -DIMAGING=$imaging >"$tmp/consumer.log" 2>&1 ||
+  { cat "$tmp/consumer.log"; fail "find_package(bcid) failed"; }
 cmake --build "$tmp/consumer" >>"$tmp/consumer.log" 2>&1 || { cat "$tmp/consumer.log"; fail "the consumer did not build"; }
 "$tmp/consumer/consumer" || fail "the consumer (find_package) failed"
+if [[ $imaging == ON ]]; then
+  mkdir -p "$tmp/images"
+  "$tmp/consumer/consumer_imaging" "$tmp/images" || fail "the imaging consumer (find_package COMPONENTS imaging) failed"
+fi
 
 pcdir=$(dirname "$(find "$prefix" -name bcid.pc | head -1)")
 [[ -f $pcdir/bcid.pc ]] || fail "no bcid.pc installed"
@@ -47,6 +56,14 @@ flags=$(PKG_CONFIG_PATH="$pcdir" pkg-config --cflags --libs --static bcid) || fa
 g++ -std=c++20 -O1 "$root/tests/package/consumer/main.cpp" -o "$tmp/consumer-pc" $flags ||
   fail "the consumer did not build with pkg-config's flags"
 "$tmp/consumer-pc" >/dev/null || fail "the consumer (pkg-config) failed"
+if [[ $imaging == ON ]]; then
+  [[ -f $pcdir/bcid-imaging.pc ]] || fail "no bcid-imaging.pc installed"
+  flags=$(PKG_CONFIG_PATH="$pcdir" pkg-config --cflags --libs --static bcid-imaging) || fail "pkg-config bcid-imaging failed"
+  # shellcheck disable=SC2086
+  g++ -std=c++20 -O1 "$root/tests/package/consumer/imaging.cpp" -o "$tmp/consumer-imaging-pc" $flags ||
+    fail "the imaging consumer did not build with pkg-config's flags"
+  "$tmp/consumer-imaging-pc" "$tmp/images" >/dev/null || fail "the imaging consumer (pkg-config) failed"
+fi
 # The installed Python package, where the prefix put it (when the build has one).
 pydir=$(find "$prefix" -type d -name bcid -path "*dist-packages*" | head -1)
 if [[ -n $pydir ]]; then
