@@ -17,6 +17,7 @@ the gravity load m (g_flank - g_supine), the share of the identified force withi
 true contact regions (spine, ribs, held patch), and forces.png.
 
     /usr/bin/python3 examples/liver-supine-to-flank/run.py [--bcid build/bcid] [--out out/liver]
+        [--identification exact|regularised] [--noise-level SIGMA]
 """
 import argparse
 import json
@@ -156,10 +157,14 @@ def main():
          "--summary", path("flank_surface.json"))
     bcid("mesh", "image", path("supine_labels.nrrd"), "--label", 1, "-o", path("supine.vtu"),
          "--target-elements", 6500, "--summary", path("supine_mesh.json"))
+    t_register = time.time()
     bcid("register", "--source", path("supine.vtu"), "--target", path("flank.stl"),
          "--young-modulus", MATERIAL["young_modulus"], "--poisson-ratio", MATERIAL["poisson_ratio"],
          "--density", MATERIAL["density"], "--gravity", *G_FLANK, "--gravity-source", *G_SUPINE,
+         "--identification", ARGS.identification,
+         *(["--noise-level", ARGS.noise_level] if ARGS.noise_level is not None else []),
          "--out", path("registered"))
+    t_registered = time.time()
     for image, extra in (("supine_ct.nrrd", []), ("supine_labels.nrrd", ["--labels"])):
         bcid("warp", "--source-mesh", path("supine.vtu"), "--registered", path("registered/registered.vtu"),
              "--image", path(image), "--reference", path("flank_ct.nrrd"), "-o", path("warped_" + image), *extra)
@@ -194,6 +199,9 @@ def main():
         "force_within_1cm_of_true_contacts": near,
         "source_tetrahedra": int(len(meshio.read(path("supine.vtu")).cells_dict["tetra"])),
         "registration_converged": summary["converged"],
+        "identification": ARGS.identification,
+        "noise_level_m": (summary.get("regularised") or {}).get("noise_level_m"),
+        "time_registration_s": t_registered - t_register,
         "time_total_s": time.time() - start, "time_part2_s": time.time() - t2,
     }
     with open(path("result.json"), "w") as f:
@@ -237,5 +245,8 @@ if __name__ == "__main__":
     parser.add_argument("--bcid", default=os.path.join(ROOT, "build", "bcid"))
     parser.add_argument("--data", default=os.path.join(ROOT, "..", "shared", "data", "sofa"))
     parser.add_argument("--out", default=os.path.join(ROOT, "out", "liver-supine-to-flank"))
+    parser.add_argument("--identification", choices=("exact", "regularised"), default="exact",
+                        help="bcid register's identification (default exact)")
+    parser.add_argument("--noise-level", type=float, help="the regularised mode's noise level (m); default: estimated")
     ARGS = parser.parse_args()
     main()
