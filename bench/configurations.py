@@ -10,6 +10,7 @@ surfaces. bcid register with loads: absolute estimates the rest shape and the fo
 configuration is then compared with its truth (bcid evaluate).
 
     /usr/bin/python3 bench/configurations.py --bcid build/bcid [--out out/configurations] [--young 500000]
+        [--identification regularised]
 """
 import argparse
 import json
@@ -107,7 +108,7 @@ def boundary_nodes(mesh):
     return np.unique(unique[count == 1])
 
 
-def prediction(bcid, out, folders, young, organ):
+def prediction(bcid, out, folders, young, organ, identification=None):
     """Identified from the first two configurations, the third predicted, against its truth."""
     import meshio
     GRAVITY = ORGANS[organ]["gravity"]
@@ -116,6 +117,7 @@ def prediction(bcid, out, folders, young, organ):
         "source": "source.vtu",
         "material": {"young_modulus": young, "poisson_ratio": 0.45, "density": 1000.0},
         "loads": "absolute",
+        **({"identification": identification} if identification else {}),
         "configurations": [{"name": n, "target": os.path.join(folders[n], "surface.vtu"), "gravity": GRAVITY[n]}
                            for n in names[:2]],
     }
@@ -151,7 +153,7 @@ def prediction(bcid, out, folders, young, organ):
             "baseline_fraction": surface_distance(baseline, truth3) / reference}
 
 
-def case(bcid, source_dir, out, young, organ="beam"):
+def case(bcid, source_dir, out, young, organ="beam", identification=None):
     import meshio
     os.makedirs(out, exist_ok=True)
     GRAVITY = ORGANS[organ]["gravity"]
@@ -160,6 +162,7 @@ def case(bcid, source_dir, out, young, organ="beam"):
         "source": "source.vtu",
         "material": {"young_modulus": young, "poisson_ratio": 0.45, "density": 1000.0},
         "loads": "absolute",
+        **({"identification": identification} if identification else {}),
         "configurations": [{"name": n, "target": os.path.join(folders[n], "surface.vtu"), "gravity": g}
                            for n, g in GRAVITY.items()],
     }
@@ -193,7 +196,7 @@ def case(bcid, source_dir, out, young, organ="beam"):
             "force_on_fixed_patch": float(force[fixed_true].sum() / force.sum()),
             "fixed_patch_found": bool((force[fixed_true] >= 0.05 * force.max()).mean() > 0.5),
         }
-    row["prediction"] = prediction(bcid, out, folders, young, organ)
+    row["prediction"] = prediction(bcid, out, folders, young, organ, identification)
     return row
 
 
@@ -204,8 +207,10 @@ def main():
     parser.add_argument("--out", default="out/configurations")
     parser.add_argument("--organ", choices=sorted(ORGANS), nargs="*", default=sorted(ORGANS))
     parser.add_argument("--young", type=float, nargs="*", help="Young's moduli (Pa; default: each organ's)")
+    parser.add_argument("--identification", choices=("exact", "regularised"),
+                        help="the registrations' identification (default: bcid's, exact)")
     args = parser.parse_args()
-    rows = [case(args.bcid, args.source, os.path.join(args.out, f"{organ}-E{int(e)}"), e, organ)
+    rows = [case(args.bcid, args.source, os.path.join(args.out, f"{organ}-E{int(e)}"), e, organ, args.identification)
             for organ in args.organ for e in (args.young or ORGANS[organ]["young"])]
     print(json.dumps(rows, indent=2))
     with open(os.path.join(args.out, "table.json"), "w") as f:
