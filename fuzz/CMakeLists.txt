@@ -16,7 +16,13 @@ endif()
 
 add_library(bcid_fuzz_input OBJECT fuzz_input.cpp)
 target_compile_definitions(bcid_fuzz_input PRIVATE
-    BCID_FUZZ_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+    BCID_FUZZ_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples"
+    BCID_FUZZ_MSH_WARM_UP="${PROJECT_SOURCE_DIR}/fuzz/corpus/mesh_msh/cube41.msh")
+if(BCID_WITH_GMSH)
+    # mesh_msh's fork server uses the library's private Gmsh reader (src/bcid/mesh/io/).
+    target_sources(bcid_fuzz_input PRIVATE gmsh_fork_server.cpp)
+    target_include_directories(bcid_fuzz_input PRIVATE ${PROJECT_SOURCE_DIR}/src/bcid)
+endif()
 target_link_libraries(bcid_fuzz_input PUBLIC bcid_app_lib bcid::warnings)
 foreach(name IN LISTS BCID_FUZZ_NAMES)
     add_executable(fuzz_${name} $<TARGET_OBJECTS:bcid_fuzz_input>)

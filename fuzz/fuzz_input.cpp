@@ -16,6 +16,9 @@
 #if BCID_WITH_IMAGING
 #include <bcid/imaging/image_io.hpp>
 #endif
+#if BCID_WITH_GMSH
+#include "gmsh_fork_server.hpp"
+#endif
 
 #include <cstddef>
 #include <cstdint>
@@ -83,6 +86,11 @@ extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** argv) {
     }
     fs::create_directories(work_dir());
     std::atexit(remove_work_dir);
+#if BCID_WITH_GMSH
+    // Before libFuzzer's and the sanitizers' memory grows: the readers fork from a small process.
+    if (g_input->name == "mesh_msh" && std::getenv("BCID_FUZZ_NO_FORK_SERVER") == nullptr)
+        bcid::fuzz::start_gmsh_fork_server(BCID_FUZZ_MSH_WARM_UP);
+#endif
     if (g_input->kind == Kind::Scene || g_input->kind == Kind::Registration) {
         // The seeds name "beam.vtu" and "target.stl" next to the config: the beam and its surface.
         const fs::path beam = fs::path(BCID_FUZZ_EXAMPLES_DIR) / "beam.vtu";

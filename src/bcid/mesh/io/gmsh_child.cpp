@@ -141,10 +141,26 @@ void send(const GmshModule& gmsh, const std::string& source, std::size_t file_si
     }
 }
 
+std::string read_to_end(int fd) {
+    std::string bytes;
+    char buffer[1 << 16];
+    for (;;) {
+        const ssize_t n = ::read(fd, buffer, sizeof buffer);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) break;
+        bytes.append(buffer, static_cast<std::size_t>(n));
+    }
+    return bytes;
+}
+
+ReaderRunner g_runner = nullptr;
+
+}  // namespace
+
 // No exception may unwind out of the child into the parent's stack (it would go on running the
 // parent's code in the child).
-[[noreturn]] void child(const GmshModule& gmsh, const std::string& source, std::size_t file_size,
-                        int fd) noexcept {
+[[noreturn]] void reader_process_main(const GmshModule& gmsh, const std::string& source, std::size_t file_size,
+                                      int fd) noexcept {
     // The child dies of its own faults: no handler inherited from the parent (a fuzzer's, a
     // sanitizer's) may report them as the parent's or write files for them.
     if (&__sanitizer_set_death_callback != nullptr) __sanitizer_set_death_callback(nullptr);
@@ -159,22 +175,9 @@ void send(const GmshModule& gmsh, const std::string& source, std::size_t file_si
     ::_exit(0);
 }
 
-std::string read_to_end(int fd) {
-    std::string bytes;
-    char buffer[1 << 16];
-    for (;;) {
-        const ssize_t n = ::read(fd, buffer, sizeof buffer);
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) break;
-        bytes.append(buffer, static_cast<std::size_t>(n));
-    }
-    return bytes;
-}
+void set_reader_runner(ReaderRunner runner) { g_runner = runner; }
 
-}  // namespace
-
-GmshFile read_msh_in_child(const GmshModule& gmsh, const std::string& source,
-                           std::size_t file_size) {
+ReaderOutcome run_reader_process(const GmshModule& gmsh, const std::string& source, std::size_t file_size) {
     int fds[2];
     if (::pipe(fds) != 0)
         fail("{}: cannot read the Gmsh file: no pipe to a reading process ({})", source,
@@ -188,14 +191,22 @@ GmshFile read_msh_in_child(const GmshModule& gmsh, const std::string& source,
     }
     if (pid == 0) {
         ::close(fds[0]);
-        child(gmsh, source, file_size, fds[1]);
+        reader_process_main(gmsh, source, file_size, fds[1]);
     }
     ::close(fds[1]);
-    const std::string bytes = read_to_end(fds[0]);
+    ReaderOutcome outcome;
+    outcome.bytes = read_to_end(fds[0]);
     ::close(fds[0]);
-    int status = 0;
-    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    while (::waitpid(pid, &outcome.status, 0) < 0 && errno == EINTR) {
     }
+    return outcome;
+}
+
+GmshFile read_msh_in_child(const GmshModule& gmsh, const std::string& source,
+                           std::size_t file_size) {
+    const ReaderOutcome outcome = (g_runner != nullptr ? g_runner : run_reader_process)(gmsh, source, file_size);
+    const int status = outcome.status;
+    const std::string& bytes = outcome.bytes;
     if (WIFSIGNALED(status))
         fail("{}: cannot read the Gmsh file: Gmsh's reader died of signal {} ({}) on it", source,
              WTERMSIG(status), strsignal(WTERMSIG(status)));

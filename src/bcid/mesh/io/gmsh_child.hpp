@@ -25,6 +25,26 @@ struct GmshFile {
     std::vector<Elements> elements;
 };
 
+/// What a reading process left: its wait status (waitpid's) and the bytes it sent.
+struct ReaderOutcome {
+    int status = 0;
+    std::string bytes;
+};
+
+/// The reading process's side: reads `source` with `gmsh`, writes the result to `fd` and leaves
+/// with _exit; never returns, and no exception leaves it. For a process forked to read one file.
+[[noreturn]] void reader_process_main(const GmshModule& gmsh, const std::string& source, std::size_t file_size,
+                                      int fd) noexcept;
+
+/// Forks a process that runs reader_process_main for `source` and collects what it left.
+ReaderOutcome run_reader_process(const GmshModule& gmsh, const std::string& source, std::size_t file_size);
+
+/// How read_msh_in_child gets its reader's outcome: run_reader_process unless a harness set
+/// another (the mesh_msh fuzz target's fork server, which starts readers from a small process
+/// with Gmsh already loaded). nullptr restores the default.
+using ReaderRunner = ReaderOutcome (*)(const GmshModule& gmsh, const std::string& source, std::size_t file_size);
+void set_reader_runner(ReaderRunner runner);
+
 /// Reads `path` with `gmsh` in a forked child, under an address-space limit of 1 GiB plus 64
 /// times the file's size (not under AddressSanitizer, whose shadow memory the limit would count),
 /// and copies the result back through a pipe. Throws bcid::Error naming `source` with Gmsh's
