@@ -113,6 +113,20 @@ def main():
     target2 = os.path.join(truth2, "surface.stl")
     row("scenario 2, clean", "exact", truth2, target2, s2, [], "s2_exact")
     row("scenario 2, clean", "regularised", truth2, target2, s2, ["--identification", "regularised"], "s2_estimated")
+    # hold_unmoved: the nodes the target shows unmoved held (1 um: the float32 STL's rounding is
+    # 4 nm); on a noisy target a tolerance above the noise also takes the nodes next to the fixed
+    # faces, which move by less than it.
+    hold = ["--hold-unmoved", "1e-6"]
+    target1 = os.path.join(args.out, "target_0.stl")
+    row("scenario 1, clean", "exact, hold_unmoved 1 um", truth1, target1, s1, hold, "s1_0_exact_hold")
+    row("scenario 1, clean", "regularised, hold_unmoved 1 um", truth1, target1, s1,
+        ["--identification", "regularised", *hold], "s1_0_estimated_hold")
+    row("scenario 1, 10 um", "regularised, sigma given, hold_unmoved 20 um", truth1,
+        os.path.join(args.out, "target_1e-05.stl"), s1,
+        ["--identification", "regularised", "--noise-level", "1e-05", "--hold-unmoved", "2e-05"], "s1_1e-05_given_hold")
+    row("scenario 2, clean", "exact, hold_unmoved 1 um", truth2, target2, s2, hold, "s2_exact_hold")
+    row("scenario 2, clean", "regularised, hold_unmoved 1 um", truth2, target2, s2,
+        ["--identification", "regularised", *hold], "s2_estimated_hold")
     noise_table = "\n".join(lines)
 
     # Model error: scenario 1 at 20 kPa made by one law, registered with the other.

@@ -75,6 +75,7 @@ nlohmann::json options_json(const registration::RegistrationOptions& o) {
     return {{"method", o.method == registration::RegistrationMethod::Penalty ? "penalty" : "constraint"},
             {"identification", o.identification == registration::Identification::Regularised ? "regularised" : "exact"},
             {"noise_level_m", o.noise_level >= 0.0 ? nlohmann::json(o.noise_level) : nlohmann::json("estimated")},
+            {"hold_unmoved_m", o.hold_unmoved},
             {"penalty_stiffness_N_per_m", o.penalty_stiffness},
             {"constraint", o.constraint == registration::ConstraintMode::Bilateral ? "bilateral" : "unilateral"},
             {"surface", o.surface == geometry::SurfaceKind::Pn ? "pn" : "flat"},
@@ -130,7 +131,9 @@ nlohmann::json summary_json(const ParsedRegistration& p, const registration::Reg
     j["elements"] = p.problem.source.num_tets();
     j["control_points"] = r.control_points.positions.rows();
     j["sharp_control_points"] = r.sharp_points;
-    j["constraint_rows"] = r.binding.rows.size() + r.uncovered_node_rows;
+    j["constraint_rows"] = r.binding.rows.size() + 3 * static_cast<Index>(r.held_nodes.size()) + r.uncovered_node_rows;
+    j["held_unmoved_nodes"] = r.held_nodes.size();
+    j["held_dropped_control_points"] = r.held_dropped_points;
     j["uncovered_fe_nodes"] = r.uncovered_nodes;
     j["uncovered_node_rows"] = r.uncovered_node_rows;
     j["converged"] = s.converged;

@@ -22,6 +22,12 @@ registration::Identification parse_identification(const std::string& name, const
     fail("{}: identification must be 'exact' or 'regularised', got '{}'", where, name);
 }
 
+double checked_hold_unmoved(double tolerance, const std::string& where) {
+    if (!(tolerance >= 0.0) || !std::isfinite(tolerance))
+        fail("{}: hold_unmoved must be a distance >= 0 (m), got {}", where, tolerance);
+    return tolerance;
+}
+
 double checked_noise_level(double sigma, const std::string& where) {
     if (!(sigma >= 0.0) || !std::isfinite(sigma)) fail("{}: noise_level must be non-negative (m), got {}", where, sigma);
     return sigma;
@@ -90,6 +96,7 @@ ParsedRegistration parse_registration_json(const nlohmann::json* config, const s
         o.method = parse_method(r.string("method", "constraint"));
         o.identification = parse_identification(r.string("identification", "exact"), path.string());
         if (r.has("noise_level")) o.noise_level = checked_noise_level(r.number("noise_level"), path.string());
+        if (r.has("hold_unmoved")) o.hold_unmoved = checked_hold_unmoved(r.number("hold_unmoved"), path.string());
         o.penalty_stiffness = r.number("penalty_stiffness", o.penalty_stiffness);
         o.constraint = parse_mode(r.string("constraint", "bilateral"));
         o.surface = parse_surface(r.string("surface", "pn"));
@@ -149,6 +156,7 @@ ParsedRegistration parse_registration_json(const nlohmann::json* config, const s
     if (flags.law) problem.material.law = fem::parse_material_law(*flags.law, "--law");
     if (flags.identification) o.identification = parse_identification(*flags.identification, "--identification");
     if (flags.noise_level) o.noise_level = checked_noise_level(*flags.noise_level, "--noise-level");
+    if (flags.hold_unmoved) o.hold_unmoved = checked_hold_unmoved(*flags.hold_unmoved, "--hold-unmoved");
     have_material = have_material || (flags.young_modulus && flags.poisson_ratio && flags.density);
     if (flags.gravity) {
         if (flags.gravity->size() != 3) fail("--gravity takes three numbers");

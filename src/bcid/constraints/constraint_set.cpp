@@ -85,6 +85,39 @@ ConstraintSet ConstraintSetBuilder::build() const {
     return set;
 }
 
+ConstraintSet select_rows(const ConstraintSet& set, const std::vector<char>& keep) {
+    BCID_ASSERT(static_cast<Index>(keep.size()) == set.size(), "one keep flag per row");
+    BCID_ASSERT(!set.has_friction(), "select_rows takes no friction rows");
+    std::vector<Index> new_index(keep.size(), -1);
+    Index m = 0;
+    for (size_t i = 0; i < keep.size(); ++i)
+        if (keep[i]) new_index[i] = m++;
+    ConstraintSet out;
+    out.jacobian.resize(m, set.jacobian.cols());
+    std::vector<Triplet> triplets;
+    for (int r = 0; r < set.jacobian.outerSize(); ++r)
+        if (keep[static_cast<size_t>(r)])
+            for (SparseRowMatrix::InnerIterator it(set.jacobian, r); it; ++it)
+                triplets.emplace_back(static_cast<int>(new_index[static_cast<size_t>(r)]), static_cast<int>(it.col()),
+                                      it.value());
+    out.jacobian.setFromTriplets(triplets.begin(), triplets.end());
+    out.violation.resize(m);
+    out.compliance = VecX::Zero(m);
+    for (size_t i = 0; i < keep.size(); ++i) {
+        if (!keep[i]) continue;
+        const Index k = new_index[i];
+        out.violation[k] = set.violation[static_cast<Index>(i)];
+        out.compliance[k] = set.compliance_of(static_cast<Index>(i));
+        out.kinds.push_back(set.kinds[i]);
+    }
+    for (RowCurvature c : set.curvature)
+        if (keep[static_cast<size_t>(c.row)]) {
+            c.row = new_index[static_cast<size_t>(c.row)];
+            out.curvature.push_back(c);
+        }
+    return out;
+}
+
 ConstraintSet concatenate(const ConstraintSet& a, const ConstraintSet& b) {
     if (a.size() == 0) return b;
     if (b.size() == 0) return a;

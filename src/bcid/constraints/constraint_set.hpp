@@ -99,6 +99,10 @@ private:
 /// Concatenates the rows of a and b (same dof count).
 ConstraintSet concatenate(const ConstraintSet& a, const ConstraintSet& b);
 
+/// The rows of `set` with keep[i] != 0 (#rows), in order, with their kinds, compliances and
+/// curvatures; a set without friction rows.
+ConstraintSet select_rows(const ConstraintSet& set, const std::vector<char>& keep);
+
 /// The Coulomb residual of one friction group (m): with lambda_t its tangential multipliers (N),
 /// bound = mu lambda_n (N) and w its row residuals (m): inside the disk (sticking) the largest
 /// |w_k|; on the rim (slipping) the part of w not opposite to lambda_t; 0 for an unloaded

@@ -64,6 +64,40 @@ ControlPoints control_points(const PreparedTarget& target, Index stride, Index& 
     return points;
 }
 
+// hold_unmoved: the FE surface nodes whose rest positions lie within `tolerance` of the target
+// surface and that have at least two such neighbours over the surface's edges (a patch that did
+// not move, not a curve where the deformed surface crosses its old place).
+std::vector<Index> unmoved_nodes(const MatX3& X, const mesh::BoundarySurface& boundary, const PreparedTarget& target,
+                                 double tolerance) {
+    geometry::PnSurfaceOptions flat;
+    flat.kind = geometry::SurfaceKind::Flat;
+    const geometry::PnSurface surface(target.positions, target.faces, flat);
+    std::vector<char> near(static_cast<size_t>(X.rows()), 0);
+    for (Index k = 0; k < boundary.nodes.size(); ++k) {
+        const Index v = boundary.nodes[k];
+        const geometry::ClosestPoint cp = surface.closest_point(Vec3(X.row(v)));
+        near[static_cast<size_t>(v)] = cp.face >= 0 && (cp.point - Vec3(X.row(v))).norm() <= tolerance;
+    }
+    std::vector<std::vector<Index>> neighbours(static_cast<size_t>(X.rows()));
+    for (Index f = 0; f < boundary.faces.rows(); ++f)
+        for (int a = 0; a < 3; ++a) {
+            const Index u = boundary.faces(f, a), w = boundary.faces(f, (a + 1) % 3);
+            neighbours[static_cast<size_t>(u)].push_back(w);
+            neighbours[static_cast<size_t>(w)].push_back(u);
+        }
+    std::vector<Index> held;
+    for (Index k = 0; k < boundary.nodes.size(); ++k) {
+        const Index v = boundary.nodes[k];
+        if (!near[static_cast<size_t>(v)]) continue;
+        std::vector<Index> n = neighbours[static_cast<size_t>(v)];
+        std::sort(n.begin(), n.end());
+        n.erase(std::unique(n.begin(), n.end()), n.end());
+        if (std::count_if(n.begin(), n.end(), [&](Index w) { return near[static_cast<size_t>(w)] != 0; }) >= 2)
+            held.push_back(v);
+    }
+    return held;
+}
+
 // The source moved rigidly onto the target: the inverse of the local ICP (from where they are)
 // that takes the target's points onto the source surface, with the RMS distances before and
 // after.
@@ -91,7 +125,9 @@ void read_forces(const fem::CorotationalModel& model, const VecX& gravity, const
     out.point_distance.resize(nc);
     // The solve's multipliers are the binding's rows first (then the uncovered nodes' rows).
     const bool same_rows = rows_are_the_binding &&
-                           out.solve.lambda.size() == static_cast<Index>(out.binding.row_info.size()) + out.uncovered_node_rows;
+                           out.solve.lambda.size() == static_cast<Index>(out.binding.row_info.size()) +
+                                                          3 * static_cast<Index>(out.held_nodes.size()) +
+                                                          out.uncovered_node_rows;
     for (size_t r = 0; same_rows && r < out.binding.row_info.size(); ++r) {
         const BindingRow& row = out.binding.row_info[r];
         const double lambda = out.solve.lambda[static_cast<Index>(r)];
@@ -127,8 +163,18 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
     out.target_points = target.num_points();
     out.rim_points = std::count(target.rim.begin(), target.rim.end(), 1);
 
-    // 2. Control points and the rows' settings.
+    // 2. Control points and the rows' settings; with hold_unmoved, the nodes that did not move
+    // held and the control points on their faces dropped.
     out.control_points = control_points(target, std::max<Index>(1, options.control_stride), out.sharp_points);
+    if (options.hold_unmoved > 0.0) {
+        out.held_nodes = unmoved_nodes(X, boundary, target, options.hold_unmoved);
+        logger.info("hold_unmoved: {} FE surface nodes lie within {:.3e} m of the target at rest: held there in all "
+                    "directions{}",
+                    out.held_nodes.size(), options.hold_unmoved,
+                    options.identification == Identification::Regularised
+                        ? " in the regularised passes (the exact rows before them slide them as usual)"
+                        : "");
+    }
     const ControlPoints& points = out.control_points;
     const double k_rest = model.linear_stiffness().diagonal().mean();
     const bool penalty = options.method == RegistrationMethod::Penalty;
@@ -144,6 +190,10 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
     row_options.sharp = options.sharp;
     row_options.use_fe_features = options.sharp.rule != SharpRule::VertexNormal;
     row_options.fill_uncovered_nodes = options.fill_uncovered_nodes;
+    row_options.held_nodes = out.held_nodes;
+    // Exact rows fit the target's noise, which holds next to them would contradict: with the
+    // regularised identification, the holds join its compliant passes.
+    row_options.hold_from_start = options.identification != Identification::Regularised;
     row_options.min_normal_cosine = options.normal_compatibility_deg >= 180.0
                                         ? -2.0
                                         : std::cos(options.normal_compatibility_deg * std::numbers::pi / 180.0);
@@ -171,7 +221,7 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
     // the first does not converge (the rigid part of a large motion costs no strain, but a small
     // one only shifts where the sliding rows start).
     std::vector<std::pair<MatX3, std::optional<RigidTransform>>> starts{{X, std::nullopt}};
-    if (options.rigid_start) {
+    if (options.rigid_start && out.held_nodes.empty()) {
         const RigidStart fit = rigid_first_guess(target, source_surface);
         const bool first = fit.rms_after <= kRigidStartGain * fit.rms_before;
         logger.info("rigid start: the source moved by {:.3e} m and turned by {:.3g} degrees fits the target "
@@ -264,6 +314,8 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
     out.sharp_points += rows->cloud_sharp_points();
     out.uncovered_nodes = rows->uncovered_nodes();
     out.uncovered_node_rows = reverse ? 0 : rows->fill_rows();
+    out.held_dropped_points = rows->held_dropped_points();
+    if (!rows->holding()) out.held_nodes.clear();  // the holds did not take part
     read_forces(model, gravity, problem, options, !reverse, out);
     return out;
 }
@@ -286,6 +338,13 @@ AlignmentResult with_pose(const AlignmentResult& a, Index k, double warn_rms_fra
 RegistrationResult register_mesh(const RegistrationProblem& problem, const RegistrationOptions& options,
                                  const Logger& logger) {
     const auto start = std::chrono::steady_clock::now();
+    if (options.hold_unmoved < 0.0 || !std::isfinite(options.hold_unmoved))
+        fail("hold_unmoved must be a distance >= 0 (m), not {}", options.hold_unmoved);
+    if (options.hold_unmoved > 0.0 && options.align)
+        fail("hold_unmoved holds the source where the target shows it unmoved, in one frame: it cannot be combined "
+             "with align");
+    if (options.hold_unmoved > 0.0 && problem.target.faces.rows() == 0)
+        fail("hold_unmoved needs a target surface: {} is a point cloud", problem.target_name);
     const fem::CorotationalModel model(problem.source, problem.material, problem.source_name);
     const MatX3& X = model.rest_positions();
     const mesh::BoundarySurface boundary = mesh::extract_closed_boundary(X, problem.source.tets, problem.source_name);

@@ -110,6 +110,13 @@ struct RegistrationOptions {
     double stiffness_decades = 4.0;
     /// A backtracking line search in the approach (on the energy plus the rows' spring energy).
     bool line_search = false;
+    /// Where the organ did not move, it is held: FE surface nodes whose source positions lie
+    /// within this distance (m) of the target surface, with at least two such neighbours on the
+    /// surface (patches, not the curves where a deformed surface crosses its old place), are held
+    /// where they are in all three directions, and the control points on their faces are
+    /// dropped (the holds stand for them). The source and the target must share a frame (no
+    /// align, no rigid start); a surface target only. 0: off (the paper's sliding rows only).
+    double hold_unmoved = 0.0;
     /// k of the normal estimation of a point cloud without normals: 8 stays on one face of a
     /// narrow part (the paper's beam has 6 points across a face; 12 mixes in the faces beside and
     /// tilts the normals by 12 degrees in the median, 8 by 0.6).
@@ -175,6 +182,9 @@ struct RegistrationResult {
     /// that held them on the target (fill_uncovered_nodes)
     Index uncovered_nodes = 0;
     Index uncovered_node_rows = 0;
+    /// hold_unmoved: the held nodes (volume indices) and the control points dropped on their faces
+    std::vector<Index> held_nodes;
+    Index held_dropped_points = 0;
     double compliance = 0.0;            ///< the rows' compliance used (m/N)
     /// The regularised identification's report, when it ran.
     std::optional<RegularisedReport> regularised;

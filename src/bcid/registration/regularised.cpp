@@ -52,6 +52,14 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
     rows.covered(exact.positions, 0.0);
     VecX force = point_forces(rows.binding(), exact.lambda, np);
     const double mean_force = std::max(force.mean(), 1e-300);
+    // Nodes that did not move (hold_unmoved) are held from here (the exact rows' solution slid
+    // them), reweighted as the points are: a held node's rows (3, after the binding's) of
+    // compliance alpha / (|f_v| + eps), f_v its force (at first the exact rows' force there).
+    rows.set_holding(true);
+    const std::vector<Index>& held = rows.holding() ? rows.held_nodes() : std::vector<Index>{};
+    VecX held_force(static_cast<Index>(held.size()));
+    for (size_t k = 0; k < held.size(); ++k)
+        held_force[static_cast<Index>(k)] = exact.constraint_forces.row(held[k]).norm();
     // A first alpha: every point held by the mean force moves by about sigma.
     double alpha = sigma * 1.0;  // m: c_i = alpha / (|f_i| + eps), so g_i = c_i |f_i| ~ alpha
     solver::StaticResult r = exact;
@@ -70,6 +78,10 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
                 const Binding& b = rows.binding();
                 for (size_t k = 0; k < b.row_info.size(); ++k)
                     set.compliance[static_cast<Index>(k)] = compliance[b.row_info[k].control_point];
+                const Index offset = static_cast<Index>(b.row_info.size());
+                for (Index k = 0; k < held_force.size(); ++k)
+                    set.compliance.segment<3>(offset + 3 * k).setConstant(
+                        alpha / (held_force[k] + options.epsilon * mean_force));
                 return set;
             },
             1e-9, 1e-3 * sigma, std::max<Index>(1, o.max_iterations / 2), "regularised", quiet);
@@ -81,6 +93,10 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
             break;
         }
         r = std::move(next);
+        // The held nodes' forces, from the rows of the solve's last binding (before re-binding).
+        const Index offset = static_cast<Index>(rows.binding().row_info.size());
+        for (Index k = 0; k < held_force.size() && offset + 3 * k + 2 < r.lambda.size(); ++k)
+            held_force[k] = r.lambda.segment<3>(offset + 3 * k).norm();
         rows.covered(r.positions, alpha / mean_force);
         force = point_forces(rows.binding(), r.lambda, np);
         report.rms_distance = rms_distance(rows.binding(), rows.control_points().positions);

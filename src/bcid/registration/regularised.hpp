@@ -36,7 +36,8 @@ struct RegularisedReport {
 };
 
 /// Runs the reweighted, compliant rows from the exact registration `exact` (converged), the
-/// rows' control points bound by `rows` (covered rows, target to mesh). Returns the last solve
+/// rows' control points bound by `rows` (covered rows, target to mesh), holding its held nodes
+/// (RowBuilder::set_holding) from the first pass. Returns the last solve
 /// (its lambda in the rows' order); `report` says what was found.
 solver::StaticResult identify_regularised(const fem::CorotationalModel& model, const VecX& gravity, RowBuilder& rows,
                                           const solver::StaticResult& exact, const RegularisedOptions& options,

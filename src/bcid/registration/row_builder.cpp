@@ -54,7 +54,7 @@ RowBuilder::RowBuilder(const MatX3& rest_positions, const MatX3i& boundary_faces
                        const PreparedTarget& target, const ControlPoints& points, const RowOptions& options,
                        const Logger& logger)
     : m_target(target), m_points(points), m_options(options), m_logger(logger), m_boundary_faces(boundary_faces),
-      m_surface_nodes(boundary_nodes.data(), boundary_nodes.data() + boundary_nodes.size()),
+      m_rest(rest_positions), m_surface_nodes(boundary_nodes.data(), boundary_nodes.data() + boundary_nodes.size()),
       m_num_dofs(3 * rest_positions.rows()),
       m_fe(rest_positions, boundary_faces, surface_of_kind(options.fe_surface)),
       m_features(mesh_features(rest_positions, boundary_faces, kFeatureHysteresis * options.sharp.angle_deg)),
@@ -63,6 +63,57 @@ RowBuilder::RowBuilder(const MatX3& rest_positions, const MatX3i& boundary_faces
     // stay sharp; a cloud is searched by a k-d tree.
     if (target.point_cloud) m_cloud = std::make_unique<geometry::PointTree>(target.positions);
     else m_target_flat.emplace(target.positions, target.faces, surface_of_kind(geometry::SurfaceKind::Flat));
+    // Held nodes are held, not slid: no approach row, never an uncovered node.
+    if (!m_options.held_nodes.empty()) {
+        m_held.assign(static_cast<size_t>(rest_positions.rows()), 0);
+        for (const Index v : m_options.held_nodes) m_held[static_cast<size_t>(v)] = 1;
+        m_free_surface_nodes = m_surface_nodes;
+        std::erase_if(m_free_surface_nodes, [&](Index v) { return m_held[static_cast<size_t>(v)] != 0; });
+        m_holding = m_options.hold_from_start;
+    }
+}
+
+void RowBuilder::drop_rows_on_held(Binding& b) const {
+    // A row on held nodes (a point bound where its weights lie on held nodes: on a held face,
+    // edge or node, or on a feature between held nodes) would repeat the holds, or contradict
+    // them by the target's noise; one whose free nodes carry under 1 % of its weight would
+    // move them by a hundred times its gap. Both are dropped at this binding.
+    std::vector<char> keep(static_cast<size_t>(b.rows.size()), 1);
+    bool any = false;
+    constexpr double kLeastFreeWeight = 0.01;
+    for (size_t r = 0; r < b.row_info.size(); ++r) {
+        double total = 0.0, free = 0.0;
+        for (SparseRowMatrix::InnerIterator it(b.rows.jacobian, static_cast<Index>(r)); it; ++it) {
+            total += std::abs(it.value());
+            if (!m_held[static_cast<size_t>(it.col() / 3)]) free += std::abs(it.value());
+        }
+        if (free < kLeastFreeWeight * total) {
+            keep[r] = 0;
+            any = true;
+        }
+    }
+    if (!any) return;
+    const std::vector<char> had = b.active;
+    std::vector<BindingRow> info;
+    std::fill(b.active.begin(), b.active.end(), 0);
+    for (size_t r = 0; r < b.row_info.size(); ++r)
+        if (keep[r]) {
+            info.push_back(b.row_info[r]);
+            b.active[static_cast<size_t>(b.row_info[r].control_point)] = 1;
+        }
+    b.row_info = std::move(info);
+    b.rows = constraints::select_rows(b.rows, keep);
+    for (size_t i = 0; i < had.size(); ++i) m_held_dropped += had[i] && !b.active[i];
+}
+
+constraints::ConstraintSet RowBuilder::with_held(constraints::ConstraintSet set, const MatX3& x,
+                                                 double compliance) const {
+    if (!m_holding) return set;
+    constraints::ConstraintSetBuilder b(m_num_dofs);
+    for (const Index v : m_options.held_nodes)
+        for (int a = 0; a < 3; ++a)
+            b.add_node_row(v, Vec3::Unit(a), x(v, a) - m_rest(v, a), constraints::ConstraintKind::Bilateral, compliance);
+    return constraints::concatenate(set, b.build());
 }
 
 RowBuilder::~RowBuilder() = default;
@@ -98,7 +149,9 @@ constraints::ConstraintSet RowBuilder::target_to_mesh(const MatX3& x, double com
     m_binding = bind_control_points(m_fe, m_points, m_num_dofs, m_options.mode, compliance,
                                     m_options.min_normal_cosine, m_options.max_correction,
                                     m_options.use_fe_features ? &m_features : nullptr);
-    return limited(m_binding, "exact", false, nullptr);
+    m_held_dropped = 0;
+    if (m_holding) drop_rows_on_held(m_binding);
+    return with_held(limited(m_binding, "exact", false, nullptr), x, compliance);
 }
 
 Binding RowBuilder::bind_nodes(const MatX3& x, double compliance, const std::vector<Index>& nodes, bool curved) const {
@@ -122,11 +175,12 @@ Binding RowBuilder::bind_nodes(const MatX3& x, double compliance, const std::vec
 }
 
 constraints::ConstraintSet RowBuilder::mesh_to_target(const MatX3& x, double compliance) {
-    return limited(bind_nodes(x, compliance, m_surface_nodes, false), "approach", true, &m_surface_nodes);
+    const std::vector<Index>& nodes = m_holding ? m_free_surface_nodes : m_surface_nodes;
+    return with_held(limited(bind_nodes(x, compliance, nodes, false), "approach", true, &nodes), x, compliance);
 }
 
 double RowBuilder::approach_merit(const MatX3& x, double compliance) const {
-    const Binding b = bind_nodes(x, compliance, m_surface_nodes, false);
+    const Binding b = bind_nodes(x, compliance, m_holding ? m_free_surface_nodes : m_surface_nodes, false);
     return 0.5 * b.rows.violation.squaredNorm() / compliance;
 }
 
@@ -196,14 +250,17 @@ constraints::ConstraintSet RowBuilder::covered(const MatX3& x, double compliance
                     covered[static_cast<size_t>(m_boundary_faces(m_binding.closest[i].face, a))] = 1;
         m_uncovered.emplace();
         for (const Index v : m_surface_nodes)
-            if (!covered[static_cast<size_t>(v)]) m_uncovered->push_back(v);
+            if (!covered[static_cast<size_t>(v)] && !(m_holding && m_held[static_cast<size_t>(v)]))
+                m_uncovered->push_back(v);
         if (!m_uncovered->empty())
             m_logger.info("{} FE surface nodes with no control point near them slide onto the target too",
                           m_uncovered->size());
     }
-    if (m_uncovered->empty()) return set;
+    std::vector<Index> fill_nodes = *m_uncovered;
+    if (m_holding) std::erase_if(fill_nodes, [&](Index v) { return m_held[static_cast<size_t>(v)] != 0; });
+    if (fill_nodes.empty()) return set;
     const constraints::ConstraintSet fill =
-        limited(bind_nodes(x, compliance, *m_uncovered, true), "uncovered nodes", true, &*m_uncovered);
+        limited(bind_nodes(x, compliance, fill_nodes, true), "uncovered nodes", true, &fill_nodes);
     m_fill_rows = fill.size();
     return constraints::concatenate(set, fill);
 }

@@ -26,6 +26,11 @@ struct RowOptions {
     double max_correction = 0.0;          ///< largest gap one row corrects per step (m)
     bool use_fe_features = true;          ///< bind sharp target points feature to feature
     bool fill_uncovered_nodes = true;     ///< FE nodes that no control point covers slide onto the target
+    /// Nodes held at their rest positions in all three directions (hold_unmoved) while holding
+    /// (set_holding; from the start if hold_from_start); then they take no approach or fill row,
+    /// and points bound where every weighted node is held take none either.
+    std::vector<Index> held_nodes;
+    bool hold_from_start = true;
 };
 
 /// Builds the rows of a registration over the FE boundary (faces #F x 3, volume node indices,
@@ -65,9 +70,23 @@ public:
     [[nodiscard]] const ControlPoints& control_points() const { return m_points; }
     /// Points of a cloud given sharp-feature directions from the FE surface.
     [[nodiscard]] Index cloud_sharp_points() const { return m_cloud_sharp; }
+    /// The nodes held while holding (RowOptions::held_nodes), in the order of their rows.
+    [[nodiscard]] const std::vector<Index>& held_nodes() const { return m_options.held_nodes; }
+    /// Holds the held nodes (or lets them slide again) in the sets built from now on.
+    void set_holding(bool on) { m_holding = on && !m_options.held_nodes.empty(); }
+    [[nodiscard]] bool holding() const { return m_holding; }
+    /// The rows of the held nodes in each set (3 per node, after the binding's rows; 0 when not
+    /// holding).
+    [[nodiscard]] Index held_rows() const { return m_holding ? 3 * static_cast<Index>(m_options.held_nodes.size()) : 0; }
+    /// Control points that had rows at the last binding but for the holds.
+    [[nodiscard]] Index held_dropped_points() const { return m_held_dropped; }
 
 private:
     Binding bind_nodes(const MatX3& x, double compliance, const std::vector<Index>& nodes, bool curved) const;
+    /// Drops the rows of points bound where every weighted node is held.
+    void drop_rows_on_held(Binding& b) const;
+    /// `set` followed by the held nodes' rows at x, of compliance c.
+    constraints::ConstraintSet with_held(constraints::ConstraintSet set, const MatX3& x, double compliance) const;
     void cloud_directions_from_fe(const MatX3& x);
     constraints::ConstraintSet limited(const Binding& b, const char* phase, bool nodes_bound,
                                        const std::vector<Index>* nodes) const;
@@ -77,6 +96,11 @@ private:
     RowOptions m_options;
     const Logger& m_logger;
     MatX3i m_boundary_faces;
+    MatX3 m_rest;
+    std::vector<char> m_held;  ///< per volume node: held (hold_unmoved); empty when none
+    std::vector<Index> m_free_surface_nodes;  ///< the surface nodes not held
+    bool m_holding = false;
+    mutable Index m_held_dropped = 0;
     std::vector<Index> m_surface_nodes;
     Index m_num_dofs = 0;
     geometry::PnSurface m_fe;

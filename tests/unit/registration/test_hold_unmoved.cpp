@@ -1,0 +1,125 @@
+// hold_unmoved: FE surface nodes that the target shows where they were at rest are held in all
+// three directions. On the paper's scenario 1 the fixed end faces are found exactly, and their
+// shear, which sliding rows along face normals cannot carry, comes back face by face.
+#include <bcid/registration/registration.hpp>
+
+#include <bcid/core/error.hpp>
+#include <bcid/mesh/extract_boundary.hpp>
+#include <bcid/simulation/direct_simulation.hpp>
+#include <bcid/simulation/paper_scenarios.hpp>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+namespace bcid::registration {
+namespace {
+
+const simulation::SimulationScene& scene() {
+    static const simulation::SimulationScene s = simulation::paper_scenario_one();
+    return s;
+}
+
+const simulation::SimulationResult& truth() {
+    static const simulation::SimulationResult t = simulation::run_simulation(scene());
+    return t;
+}
+
+RegistrationProblem problem() {
+    RegistrationProblem p;
+    p.source = scene().mesh;
+    p.target = mesh::extract_boundary(scene().mesh.tets, scene().mesh.num_nodes()).compact(truth().solve.positions);
+    p.target_name = "truth";
+    p.material = scene().material;
+    p.gravity = scene().gravity;
+    return p;
+}
+
+struct Scores {
+    double mean = 0.0, max = 0.0;        // nodal von Mises relative errors
+    double shear_error[2] = {0.0, 0.0};  // |F_y(face) - F_y,true(face)| / |F_y,true(face)|, z = 0 and z = L
+};
+
+Scores score(const RegistrationResult& r) {
+    const VecX& st = truth().von_mises.nodal;
+    const VecX e = (r.von_mises.nodal - st).cwiseAbs().array() / st.array();
+    Scores s{e.mean(), e.maxCoeff()};
+    const MatX3& X = scene().mesh.rest_positions;
+    const double length = X.col(2).maxCoeff();
+    for (int k = 0; k < 2; ++k) {
+        double identified = 0.0, true_force = 0.0;
+        for (Index i = 0; i < X.rows(); ++i)
+            if (std::abs(X(i, 2) - k * length) < 1e-9) {
+                identified += r.solve.constraint_forces(i, 1);
+                true_force += truth().constraint_force(i, 1);
+            }
+        s.shear_error[k] = std::abs(identified - true_force) / std::abs(true_force);
+    }
+    return s;
+}
+
+std::vector<Index> truth_fixed_nodes() {
+    std::vector<Index> fixed;
+    for (Index i = 0; i < truth().constraint_kind.size(); ++i)
+        if (truth().constraint_kind[i] == static_cast<int>(simulation::NodeConstraintKind::Fixed)) fixed.push_back(i);
+    return fixed;
+}
+
+TEST(HoldUnmoved, FindsTheFixedFacesAndRecoversTheirShear) {
+    RegistrationOptions options;
+    options.hold_unmoved = 1e-6;
+    const RegistrationResult r = register_mesh(problem(), options);
+    ASSERT_TRUE(r.solve.converged) << r.solve.message;
+    std::vector<Index> held = r.held_nodes;
+    std::sort(held.begin(), held.end());
+    EXPECT_EQ(held, truth_fixed_nodes());
+    EXPECT_GT(r.held_dropped_points, 0);
+    const Scores s = score(r);
+    // The holds are the truth's boundary conditions: the rest of the surface carries nothing.
+    EXPECT_LT(s.mean, 1e-4);
+    EXPECT_LT(s.max, 1e-3);
+    EXPECT_LT(s.shear_error[0], 1e-4);
+    EXPECT_LT(s.shear_error[1], 1e-4);
+    EXPECT_LT((r.resultant - Vec3(0, truth().total_weight, 0)).norm(), 1e-9 * truth().total_weight);
+
+    // Without it, the sliding rows' limit (15 % max error, the shear carried elsewhere).
+    const RegistrationResult plain = register_mesh(problem(), {});
+    ASSERT_TRUE(plain.solve.converged);
+    EXPECT_TRUE(plain.held_nodes.empty());
+    EXPECT_GT(score(plain).max, 0.1);
+}
+
+// Issue 14's floor for the regularised mode on clean scenario 1: mean <= 0.5 %, max <= 10 %, each
+// fixed face's shear reaction within 10 % of the truth's.
+TEST(HoldUnmoved, RegularisedMeetsTheCleanScenarioFloor) {
+    RegistrationOptions options;
+    options.hold_unmoved = 1e-6;
+    options.identification = Identification::Regularised;
+    const RegistrationResult r = register_mesh(problem(), options);
+    ASSERT_TRUE(r.solve.converged) << r.solve.message;
+    ASSERT_TRUE(r.regularised.has_value());
+    EXPECT_EQ(r.held_nodes.size(), truth_fixed_nodes().size());
+    const Scores s = score(r);
+    EXPECT_LE(s.mean, 0.005);
+    EXPECT_LE(s.max, 0.10);
+    EXPECT_LE(s.shear_error[0], 0.10);
+    EXPECT_LE(s.shear_error[1], 0.10);
+}
+
+TEST(HoldUnmoved, BadUseIsRefused) {
+    RegistrationOptions negative;
+    negative.hold_unmoved = -1e-6;
+    EXPECT_THROW(register_mesh(problem(), negative), Error);
+    RegistrationOptions aligned;
+    aligned.hold_unmoved = 1e-6;
+    aligned.align = true;
+    EXPECT_THROW(register_mesh(problem(), aligned), Error);
+    RegistrationProblem cloud = problem();
+    cloud.target.faces.resize(0, 3);
+    RegistrationOptions on_cloud;
+    on_cloud.hold_unmoved = 1e-6;
+    EXPECT_THROW(register_mesh(cloud, on_cloud), Error);
+}
+
+}  // namespace
+}  // namespace bcid::registration
