@@ -255,6 +255,42 @@ class Simulate(unittest.TestCase):
 
 
 class Register(unittest.TestCase):
+    def test_hold_unmoved(self):
+        # The fixed end faces are where they were: held, they carry the weight by shear as the
+        # truth's do, face by face; the flag is recorded; bad uses are refused with exit 1.
+        with tempfile.TemporaryDirectory() as d:
+            truth = os.path.join(d, "truth")
+            self.assertEqual(run("simulate", os.path.join(ARGS.source, "examples", "beam-fixed-both-ends.json"),
+                                 "--out", truth, "-q").returncode, 0)
+            common = ["--source", os.path.join(ARGS.source, "examples", "beam.vtu"), "--young-modulus", 5000,
+                      "--poisson-ratio", 0.45, "--density", 1000, "--gravity", 0, -9.81, 0]
+            out = os.path.join(d, "reg")
+            r = run("register", *common, "--target", os.path.join(truth, "surface.stl"), "--hold-unmoved", 1e-6,
+                    "--out", out, "-q")
+            self.assertEqual(r.returncode, 0, r.stderr)
+            s = json.load(open(os.path.join(out, "summary.json")))
+            self.assertEqual(s["held_unmoved_nodes"], 72)
+            self.assertGreater(s["held_dropped_control_points"], 0)
+            self.assertEqual(s["options"]["hold_unmoved_m"], 1e-6)
+            import meshio
+            t, m = meshio.read(os.path.join(truth, "deformed.vtu")), meshio.read(os.path.join(out, "registered.vtu"))
+            z = meshio.read(os.path.join(ARGS.source, "examples", "beam.vtu")).points[:, 2]
+            for face in (np.abs(z) < 1e-9, np.abs(z - 0.06) < 1e-9):
+                true_y = t.point_data["constraint_force"][face, 1].sum()
+                self.assertLess(abs(m.point_data["constraint_force"][face, 1].sum() - true_y), 1e-4 * abs(true_y))
+            for bad, message in ((["--hold-unmoved", -1e-6], "hold_unmoved must be a distance"),
+                                 (["--hold-unmoved", 1e-6, "--align"], "cannot be combined with align")):
+                r = run("register", *common, "--target", os.path.join(truth, "surface.stl"), *bad,
+                        "--out", os.path.join(d, "bad"), "-q")
+                self.assertEqual(r.returncode, 1, r.stderr)
+                self.assertIn(message, r.stderr)
+                self.assertFalse(os.path.exists(os.path.join(d, "bad", "registered.vtu")))
+            cloud = os.path.join(d, "cloud.xyz")
+            np.savetxt(cloud, meshio.read(os.path.join(truth, "surface.stl")).points)
+            r = run("register", *common, "--target", cloud, "--hold-unmoved", 1e-6, "--out", os.path.join(d, "bad"), "-q")
+            self.assertEqual(r.returncode, 1, r.stderr)
+            self.assertIn("point cloud", r.stderr)
+
     def test_scenario_one_outputs(self):
         with tempfile.TemporaryDirectory() as d:
             truth = os.path.join(d, "truth")
