@@ -10,7 +10,7 @@ surfaces. bcid register with loads: absolute estimates the rest shape and the fo
 configuration is then compared with its truth (bcid evaluate).
 
     /usr/bin/python3 bench/configurations.py --bcid build/bcid [--out out/configurations] [--young 500000]
-        [--identification regularised]
+        [--identification regularised] [--hold-unmoved TOL]
 """
 import argparse
 import json
@@ -39,6 +39,7 @@ ORGANS = {
     },
 }
 GRAVITY = ORGANS["beam"]["gravity"]
+HOLD_UNMOVED = 0.0  # --hold-unmoved: the registrations' hold_unmoved (m)
 
 
 def run(bcid, *args, check=True):
@@ -118,6 +119,7 @@ def prediction(bcid, out, folders, young, organ, identification=None):
         "material": {"young_modulus": young, "poisson_ratio": 0.45, "density": 1000.0},
         "loads": "absolute",
         **({"identification": identification} if identification else {}),
+        **({"hold_unmoved": HOLD_UNMOVED} if HOLD_UNMOVED else {}),
         "configurations": [{"name": n, "target": os.path.join(folders[n], "surface.vtu"), "gravity": GRAVITY[n]}
                            for n in names[:2]],
     }
@@ -163,6 +165,7 @@ def case(bcid, source_dir, out, young, organ="beam", identification=None):
         "material": {"young_modulus": young, "poisson_ratio": 0.45, "density": 1000.0},
         "loads": "absolute",
         **({"identification": identification} if identification else {}),
+        **({"hold_unmoved": HOLD_UNMOVED} if HOLD_UNMOVED else {}),
         "configurations": [{"name": n, "target": os.path.join(folders[n], "surface.vtu"), "gravity": g}
                            for n, g in GRAVITY.items()],
     }
@@ -209,7 +212,10 @@ def main():
     parser.add_argument("--young", type=float, nargs="*", help="Young's moduli (Pa; default: each organ's)")
     parser.add_argument("--identification", choices=("exact", "regularised"),
                         help="the registrations' identification (default: bcid's, exact)")
+    parser.add_argument("--hold-unmoved", type=float, default=0.0, help="the registrations' hold_unmoved (m)")
     args = parser.parse_args()
+    global HOLD_UNMOVED
+    HOLD_UNMOVED = args.hold_unmoved
     rows = [case(args.bcid, args.source, os.path.join(args.out, f"{organ}-E{int(e)}"), e, organ, args.identification)
             for organ in args.organ for e in (args.young or ORGANS[organ]["young"])]
     print(json.dumps(rows, indent=2))

@@ -151,6 +151,9 @@ def main():
     parser.add_argument("--data", default=os.environ.get("BCID_DATA_DIR", os.path.join(ROOT, "..", "shared", "data")))
     parser.add_argument("--out", default=os.path.join(ROOT, "out", "robustness"))
     parser.add_argument("--only", default="", help="run the cases whose name contains this")
+    parser.add_argument("--hold-unmoved", type=float, default=0.0,
+                        help="bcid register --hold-unmoved TOL (m) on every case it applies to (not the "
+                             "aligned or point-cloud targets, which it refuses); its table goes to its own block")
     args = parser.parse_args()
     sofa = os.path.join(args.data, "sofa")
     if not os.path.isdir(sofa):
@@ -234,6 +237,10 @@ def main():
         work = os.path.join(base, "".join(ch if ch.isalnum() else "_" for ch in kind))
         os.makedirs(work, exist_ok=True)
         target, extra, data = degrade(kind, os.path.join(truth, "surface.stl"), work, view)
+        if args.hold_unmoved > 0.0:
+            if "--align" in extra or "cloud" in kind:
+                continue  # refused with hold_unmoved: one frame and a surface are its premises
+            extra = [*extra, "--hold-unmoved", str(args.hold_unmoved)]
         reg = os.path.join(work, "registered")
         rc, t_reg, err = run([bcid, "register", "--source", source, "--source-length-unit", unit,
                               "--target", target, "--target-length-unit", "m",
@@ -274,7 +281,10 @@ def main():
     table = "\n".join(lines)
     with open(os.path.join(args.out, "results.json"), "w") as f:
         json.dump(results, f, indent=1)
-    if not args.only:
+    if not args.only and args.hold_unmoved > 0.0:
+        write_block("robustness table, hold_unmoved", "Robustness with hold_unmoved "
+                    "(bench/robustness_table.py --hold-unmoved)", table)
+    elif not args.only:
         write_block("robustness table", "Robustness: organs, large deformations, targets as they come "
                     "(bench/robustness_table.py)", table)
     print(table)
