@@ -291,6 +291,33 @@ class Register(unittest.TestCase):
             self.assertEqual(r.returncode, 1, r.stderr)
             self.assertIn("point cloud", r.stderr)
 
+    def test_far_points_are_reported(self):
+        # The coarse SOFA liver held on its lower part and indented by 30 % of its thickness turns
+        # about the held patch; with hold_unmoved (no rigid start) it converges folded, two points
+        # about 2 mm off: a warning says so (and none without the holds, where it fits).
+        mesh = os.path.abspath(os.path.join(ARGS.source, "..", "shared", "data", "sofa", "liver.msh"))
+        if not os.path.exists(mesh):
+            self.skipTest(f"{mesh}: not found")
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "indent.json")
+            with open(path, "w") as f:
+                json.dump({"mesh": mesh, "length_unit": "cm",
+                           "material": {"young_modulus": 3000, "poisson_ratio": 0.45, "density": 1000},
+                           "gravity": [0, 0, 0], "fixed": [{"half_space": {"point": [0, 0.95878, 0], "normal": [0, 1, 0]}}],
+                           "obstacles": [{"sphere": {"center": [-4.1433, 4.31846, 1.18107], "radius": 0.64826},
+                                          "motion": {"translation": [0, -0.90481, 0]}}]}, f)
+            self.assertEqual(run("simulate", path, "--out", os.path.join(d, "truth"), "-q").returncode, 0)
+            common = ["--source", mesh, "--source-length-unit", "cm", "--target", os.path.join(d, "truth", "surface.stl"),
+                      "--young-modulus", 3000, "--poisson-ratio", 0.45, "--density", 1000, "--gravity", 0, 0, 0]
+            for extra, folded in (([], False), (["--hold-unmoved", 1e-6], True)):
+                out = os.path.join(d, "reg" + str(folded))
+                r = run("register", *common, *extra, "--out", out, "-q")
+                self.assertEqual(r.returncode, 0, r.stderr)
+                s = json.load(open(os.path.join(out, "summary.json")))
+                warned = any("may have folded" in w for w in s["warnings"])
+                self.assertEqual(warned, folded, s["warnings"])
+                self.assertEqual(s["max_control_point_distance_m"] > 9e-4, folded)
+
     def test_scenario_one_outputs(self):
         with tempfile.TemporaryDirectory() as d:
             truth = os.path.join(d, "truth")

@@ -28,6 +28,9 @@ constexpr double kApproachStiffness = 100.0;
 // The rigid start is the first one when it brings the RMS distance to the target to at most
 // this fraction of what it was.
 constexpr double kRigidStartGain = 0.2;
+// A converged registration warns when a control point lies further than this fraction of the
+// source's size from the registered surface.
+constexpr double kFarPointFraction = 0.01;
 // A dense target's rows are met in the least-squares sense with springs this much stiffer.
 constexpr double kDenseStiffness = 1000.0;
 
@@ -317,6 +320,19 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
     out.held_dropped_points = rows->held_dropped_points();
     if (!rows->holding()) out.held_nodes.clear();  // the holds did not take part
     read_forces(model, gravity, problem, options, !reverse, out);
+    // Rows met do not mean every point is: a point that took no row (normal-incompatible at the
+    // end, or on held nodes) may lie far from a surface that folded away from it.
+    const double size = diagonal_of(X);
+    if (out.solve.converged && out.max_distance > kFarPointFraction * size) {
+        Index far = 0;
+        for (Index i = 0; i < out.point_distance.size(); ++i) far += out.point_distance[i] > kFarPointFraction * size;
+        const std::string message = fmt::format(
+            "converged, but {} control points lie more than {:.3g} m ({:.0f} % of the size) from the registered "
+            "surface, at most {:.3e} m: they took no row there; the surface may have folded away from the target",
+            far, kFarPointFraction * size, 100.0 * kFarPointFraction, out.max_distance);
+        logger.warn("{}: {}", problem.target_name, message);
+        out.warnings.push_back(message);
+    }
     return out;
 }
 
