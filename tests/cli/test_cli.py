@@ -294,7 +294,8 @@ class Register(unittest.TestCase):
     def test_far_points_are_reported(self):
         # The coarse SOFA liver held on its lower part and indented by 30 % of its thickness turns
         # about the held patch; with hold_unmoved (no rigid start) it converges folded, two points
-        # about 2 mm off: a warning says so (and none without the holds, where it fits).
+        # about 2 mm off: a warning says so, and the registration runs again without the holds
+        # (which fits, as the run without the option does), and says that too.
         mesh = os.path.abspath(os.path.join(ARGS.source, "..", "shared", "data", "sofa", "liver.msh"))
         if not os.path.exists(mesh):
             self.skipTest(f"{mesh}: not found")
@@ -309,14 +310,16 @@ class Register(unittest.TestCase):
             self.assertEqual(run("simulate", path, "--out", os.path.join(d, "truth"), "-q").returncode, 0)
             common = ["--source", mesh, "--source-length-unit", "cm", "--target", os.path.join(d, "truth", "surface.stl"),
                       "--young-modulus", 3000, "--poisson-ratio", 0.45, "--density", 1000, "--gravity", 0, 0, 0]
-            for extra, folded in (([], False), (["--hold-unmoved", 1e-6], True)):
-                out = os.path.join(d, "reg" + str(folded))
-                r = run("register", *common, *extra, "--out", out, "-q")
+            for extra, held in (([], False), (["--hold-unmoved", 1e-6], True)):
+                out = os.path.join(d, "reg" + str(held))
+                r = run("register", *common, *extra, "--out", out)
                 self.assertEqual(r.returncode, 0, r.stderr)
                 s = json.load(open(os.path.join(out, "summary.json")))
-                warned = any("may have folded" in w for w in s["warnings"])
-                self.assertEqual(warned, folded, s["warnings"])
-                self.assertEqual(s["max_control_point_distance_m"] > 9e-4, folded)
+                self.assertEqual("may have folded" in r.stderr, held)
+                self.assertEqual(any("this result is without the holds" in w for w in s["warnings"]), held, s["warnings"])
+                self.assertFalse(any("may have folded" in w for w in s["warnings"]), s["warnings"])
+                self.assertEqual(s["held_unmoved_nodes"], 0)
+                self.assertLess(s["max_control_point_distance_m"], 9e-4)
 
     def test_scenario_one_outputs(self):
         with tempfile.TemporaryDirectory() as d:

@@ -378,6 +378,27 @@ RegistrationResult register_mesh(const RegistrationProblem& problem, const Regis
     const Index tied = target.alignment ? std::min(target.alignment->tied_poses, kMostTiedPoses) : 1;
     if (tied <= 1 || !options.tied_poses_by_energy) {
         RegistrationResult out = register_onto(model, boundary, source_surface, target, problem, options, logger);
+        // The holds exclude the rigid start and can leave a body that turns about its held part
+        // unconverged or folded: then the registration without them, said in a warning.
+        const bool folded = out.max_distance > kFarPointFraction * diagonal_of(X);
+        if (!out.held_nodes.empty() && (!out.solve.converged || folded)) {
+            const std::string why = out.solve.converged ? fmt::format("converged folded, a control point {:.3e} m off "
+                                                                      "the surface", out.max_distance)
+                                                        : out.solve.message;
+            logger.info("hold_unmoved: the registration with {} nodes held {}; again without the holds",
+                        out.held_nodes.size(), why);
+            RegistrationOptions free = options;
+            free.hold_unmoved = 0.0;
+            RegistrationResult again = register_onto(model, boundary, source_surface, target, problem, free, logger);
+            if (again.solve.converged) {
+                const std::string message = fmt::format(
+                    "hold_unmoved: the registration with {} nodes held {}; this result is without the holds",
+                    out.held_nodes.size(), why);
+                logger.warn("{}: {}", problem.target_name, message);
+                again.warnings.push_back(message);
+                out = std::move(again);
+            }
+        }
         out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         return out;
     }
