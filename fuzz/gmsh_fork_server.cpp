@@ -5,7 +5,6 @@
 #include "mesh/io/gmsh_child.hpp"
 #include "mesh/io/gmsh_loader.hpp"
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -49,18 +48,6 @@ bool read_all(int fd, void* data, std::size_t size) {
     return true;
 }
 
-std::string read_to_end(int fd) {
-    std::string bytes;
-    char buffer[1 << 16];
-    for (;;) {
-        const ssize_t n = ::read(fd, buffer, sizeof buffer);
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) break;
-        bytes.append(buffer, static_cast<std::size_t>(n));
-    }
-    return bytes;
-}
-
 // The server: one reader per request, until the fuzzing process closes its end.
 [[noreturn]] void serve(const detail::GmshModule& gmsh, int requests, int responses) {
     for (;;) {
@@ -69,26 +56,18 @@ std::string read_to_end(int fd) {
         std::string source(length, '\0');
         if (!read_all(requests, source.data(), length) || !read_all(requests, &file_size, sizeof file_size))
             ::_exit(0);
-        int fds[2];
-        if (::pipe(fds) != 0) ::_exit(3);
-        const pid_t pid = ::fork();
-        if (pid < 0) ::_exit(3);
-        if (pid == 0) {
-            ::close(fds[0]);
-            ::close(requests);
-            ::close(responses);
-            detail::reader_process_main(gmsh, source, static_cast<std::size_t>(file_size), fds[1]);
+        // The product's reader process, forked from here (it inherits this server's two pipe
+        // ends, which it never uses and closes by exiting).
+        detail::ReaderOutcome outcome;
+        try {
+            outcome = detail::run_reader_process(gmsh, source, static_cast<std::size_t>(file_size));
+        } catch (...) {
+            ::_exit(3);  // no pipe or no process: the fuzzing process sees the server gone
         }
-        ::close(fds[1]);
-        const std::string bytes = read_to_end(fds[0]);
-        ::close(fds[0]);
-        int status = 0;
-        while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-        }
-        const std::int32_t st = status;
-        const std::uint64_t n = bytes.size();
+        const std::int32_t st = outcome.status;
+        const std::uint64_t n = outcome.bytes.size();
         if (!write_all(responses, &st, sizeof st) || !write_all(responses, &n, sizeof n) ||
-            !write_all(responses, bytes.data(), bytes.size()))
+            !write_all(responses, outcome.bytes.data(), outcome.bytes.size()))
             ::_exit(0);
     }
 }

@@ -155,10 +155,8 @@ std::string read_to_end(int fd) {
 
 ReaderRunner g_runner = nullptr;
 
-}  // namespace
-
-// No exception may unwind out of the child into the parent's stack (it would go on running the
-// parent's code in the child).
+// The reading process's side: read, send, leave with _exit. No exception may unwind out of the
+// child into the parent's stack (it would go on running the parent's code in the child).
 [[noreturn]] void reader_process_main(const GmshModule& gmsh, const std::string& source, std::size_t file_size,
                                       int fd) noexcept {
     // The child dies of its own faults: no handler inherited from the parent (a fuzzer's, a
@@ -174,6 +172,8 @@ ReaderRunner g_runner = nullptr;
     ::close(fd);
     ::_exit(0);
 }
+
+}  // namespace
 
 void set_reader_runner(ReaderRunner runner) { g_runner = runner; }
 

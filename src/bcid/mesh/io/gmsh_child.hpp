@@ -31,12 +31,9 @@ struct ReaderOutcome {
     std::string bytes;
 };
 
-/// The reading process's side: reads `source` with `gmsh`, writes the result to `fd` and leaves
-/// with _exit; never returns, and no exception leaves it. For a process forked to read one file.
-[[noreturn]] void reader_process_main(const GmshModule& gmsh, const std::string& source, std::size_t file_size,
-                                      int fd) noexcept;
-
-/// Forks a process that runs reader_process_main for `source` and collects what it left.
+/// Forks a process that reads `source` with `gmsh` (under the address-space limit below) and sends
+/// the result through a pipe, and collects what it left. Throws bcid::Error naming `source` when
+/// no pipe or process can be made.
 ReaderOutcome run_reader_process(const GmshModule& gmsh, const std::string& source, std::size_t file_size);
 
 /// How read_msh_in_child gets its reader's outcome: run_reader_process unless a harness set
