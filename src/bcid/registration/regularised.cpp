@@ -56,10 +56,9 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
     // them), reweighted as the points are: a held node's rows (3, after the binding's) of
     // compliance alpha / (|f_v| + eps), f_v its force (at first the exact rows' force there).
     rows.set_holding(true);
-    const std::vector<Index>& held = rows.holding() ? rows.held_nodes() : std::vector<Index>{};
-    VecX held_force(static_cast<Index>(held.size()));
-    for (size_t k = 0; k < held.size(); ++k)
-        held_force[static_cast<Index>(k)] = exact.constraint_forces.row(held[k]).norm();
+    VecX held_force(rows.holding() ? static_cast<Index>(rows.held_nodes().size()) : 0);
+    for (Index k = 0; k < held_force.size(); ++k)
+        held_force[k] = exact.constraint_forces.row(rows.held_nodes()[static_cast<size_t>(k)]).norm();
     // A first alpha: every point held by the mean force moves by about sigma.
     double alpha = sigma * 1.0;  // m: c_i = alpha / (|f_i| + eps), so g_i = c_i |f_i| ~ alpha
     solver::StaticResult r = exact;

@@ -4,6 +4,7 @@
 #include <bcid/geometry/vertex_normals.hpp>
 
 #include <algorithm>
+#include <iterator>
 #include <cmath>
 #include <numbers>
 
@@ -256,8 +257,12 @@ constraints::ConstraintSet RowBuilder::covered(const MatX3& x, double compliance
             m_logger.info("{} FE surface nodes with no control point near them slide onto the target too",
                           m_uncovered->size());
     }
-    std::vector<Index> fill_nodes = *m_uncovered;
-    if (m_holding) std::erase_if(fill_nodes, [&](Index v) { return m_held[static_cast<size_t>(v)] != 0; });
+    // Held nodes chosen as uncovered before the holds began (the regularised passes) are held.
+    std::vector<Index> unheld;
+    if (m_holding)
+        std::copy_if(m_uncovered->begin(), m_uncovered->end(), std::back_inserter(unheld),
+                     [&](Index v) { return m_held[static_cast<size_t>(v)] == 0; });
+    const std::vector<Index>& fill_nodes = m_holding ? unheld : *m_uncovered;
     if (fill_nodes.empty()) return set;
     const constraints::ConstraintSet fill =
         limited(bind_nodes(x, compliance, fill_nodes, true), "uncovered nodes", true, &fill_nodes);

@@ -42,18 +42,23 @@ VecX kkt_solution(const SparseMatrix& K, const VecX& r, const ConstraintSet& c) 
     return A.fullPivLu().solve(rhs);
 }
 
+// Options of a step solved to rounding by the given strategy.
+ConstraintSolverOptions exact_options(ConstraintStrategy strategy) {
+    ConstraintSolverOptions opt;
+    opt.strategy = strategy;
+    opt.gauss_seidel.violation_tolerance = 1e-15;
+    opt.gauss_seidel.relative_tolerance = 0.0;
+    return opt;
+}
+
 TEST(ConstraintSolver, BothStrategiesMatchTheSaddlePointSolution) {
     const Problem p;
     const ConstraintSet c = p.fixed();
     const VecX ref = kkt_solution(p.K, p.f, c);
     for (const auto strategy : {ConstraintStrategy::MatrixFree, ConstraintStrategy::Assembled}) {
-        ConstraintSolverOptions opt;
-        opt.strategy = strategy;
-        opt.gauss_seidel.violation_tolerance = 1e-15;
-        opt.gauss_seidel.relative_tolerance = 0.0;
         linalg::SparseSolver solver;
         SparseMatrix K = p.K;
-        const ConstrainedStep s = constrained_step(K, p.f, c, solver, opt);
+        const ConstrainedStep s = constrained_step(K, p.f, c, solver, exact_options(strategy));
         ASSERT_TRUE(s.factor.success);
         EXPECT_TRUE(s.report.converged);
         const double scale = ref.head(p.K.rows()).cwiseAbs().maxCoeff();
@@ -90,13 +95,9 @@ TEST(ConstraintSolver, FoldedCompliantRowsMatchTheSaddlePointSolution) {
     rhs << p.f, -c.violation;
     const VecX ref = A.fullPivLu().solve(rhs);
     for (const auto strategy : {ConstraintStrategy::Folded, ConstraintStrategy::Assembled}) {
-        ConstraintSolverOptions opt;
-        opt.strategy = strategy;
-        opt.gauss_seidel.violation_tolerance = 1e-15;
-        opt.gauss_seidel.relative_tolerance = 0.0;
         linalg::SparseSolver solver;
         SparseMatrix K = p.K;
-        const ConstrainedStep s = constrained_step(K, p.f, c, solver, opt);
+        const ConstrainedStep s = constrained_step(K, p.f, c, solver, exact_options(strategy));
         ASSERT_TRUE(s.factor.success);
         EXPECT_TRUE(s.report.converged);
         EXPECT_LT((s.dx - ref.head(n)).cwiseAbs().maxCoeff(), 1e-9 * ref.head(n).cwiseAbs().maxCoeff());
