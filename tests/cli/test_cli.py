@@ -321,6 +321,36 @@ class Register(unittest.TestCase):
                 self.assertEqual(s["held_unmoved_nodes"], 0)
                 self.assertLess(s["max_control_point_distance_m"], 9e-4)
 
+    def test_regularised_fit_is_not_a_fold(self):
+        # The regularised mode matches the coarse liver's target only within the noise level it
+        # estimates (its facets, about 0.6 mm): points lie up to about 1.3 mm off, over 1 % of the
+        # size, by design, and no fold is reported.
+        mesh = os.path.abspath(os.path.join(ARGS.source, "..", "shared", "data", "sofa", "liver.msh"))
+        if not os.path.exists(mesh):
+            self.skipTest(f"{mesh}: not found")
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "held.json")
+            with open(path, "w") as f:
+                json.dump({"mesh": mesh, "length_unit": "cm",
+                           "material": {"young_modulus": 3000, "poisson_ratio": 0.45, "density": 1000},
+                           "gravity": [0, -9.81, 0],
+                           "fixed": [{"half_space": {"point": [0, 4.6, 0], "normal": [0, -1, 0]}}]}, f)
+            self.assertEqual(run("simulate", path, "--out", os.path.join(d, "truth"), "-q").returncode, 0)
+            out = os.path.join(d, "reg")
+            r = run("register", "--source", mesh, "--source-length-unit", "cm", "--target",
+                    os.path.join(d, "truth", "surface.stl"), "--young-modulus", 3000, "--poisson-ratio", 0.45,
+                    "--density", 1000, "--gravity", 0, -9.81, 0, "--identification", "regularised", "--out", out)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            with open(os.path.join(out, "summary.json")) as f:
+                s = json.load(f)
+            import meshio
+            truth = meshio.read(os.path.join(d, "truth", "deformed.vtu"))
+            x = truth.points - truth.point_data["displacement"]  # the source at rest (m)
+            size = float(np.linalg.norm(x.max(axis=0) - x.min(axis=0)))
+            self.assertGreater(s["max_control_point_distance_m"], 0.01 * size)
+            self.assertNotIn("may have folded", r.stderr)
+            self.assertFalse(any("may have folded" in w for w in s["warnings"]), s["warnings"])
+
     def test_scenario_one_outputs(self):
         with tempfile.TemporaryDirectory() as d:
             truth = os.path.join(d, "truth")

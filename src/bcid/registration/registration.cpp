@@ -31,6 +31,7 @@ constexpr double kRigidStartGain = 0.2;
 // A converged registration warns when a control point lies further than this fraction of the
 // source's size from the registered surface.
 constexpr double kFarPointFraction = 0.01;
+constexpr double kFarPointSigmas = 5.0;
 // A dense target's rows are met in the least-squares sense with springs this much stiffer.
 constexpr double kDenseStiffness = 1000.0;
 
@@ -43,6 +44,19 @@ double mean_edge_length(const MatX3& x, const MatX3i& faces) {
 
 double diagonal_of(const MatX3& points) {
     return (points.colwise().maxCoeff() - points.colwise().minCoeff()).norm();
+}
+
+// How far a control point of a converged registration may lie from its surface: kFarPointFraction
+// of the source's size, plus, when the regularised identification matched the target only within
+// its noise level sigma, the few sigma its residuals reach by design.
+double far_point_distance(const RegistrationResult& r, double size) {
+    return kFarPointFraction * size + (r.regularised ? kFarPointSigmas * r.regularised->noise_level : 0.0);
+}
+
+// Converged with a control point further than that: it took no row there, and the surface may
+// have folded away from it.
+bool has_far_points(const RegistrationResult& r, double size) {
+    return r.solve.converged && r.max_distance > far_point_distance(r, size);
 }
 
 // The control points: every stride-th target point off the rim of the data, with its normal,
@@ -323,13 +337,15 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
     // Rows met do not mean every point is: a point that took no row (normal-incompatible at the
     // end, or on held nodes) may lie far from a surface that folded away from it.
     const double size = diagonal_of(X);
-    if (out.solve.converged && out.max_distance > kFarPointFraction * size) {
+    if (has_far_points(out, size)) {
+        const double limit = far_point_distance(out, size);
         Index far = 0;
-        for (Index i = 0; i < out.point_distance.size(); ++i) far += out.point_distance[i] > kFarPointFraction * size;
+        for (Index i = 0; i < out.point_distance.size(); ++i) far += out.point_distance[i] > limit;
         const std::string message = fmt::format(
-            "converged, but {} control points lie more than {:.3g} m ({:.0f} % of the size) from the registered "
+            "converged, but {} control points lie more than {:.3g} m ({:.0f} % of the size{}) from the registered "
             "surface, at most {:.3e} m: they took no row there; the surface may have folded away from the target",
-            far, kFarPointFraction * size, 100.0 * kFarPointFraction, out.max_distance);
+            far, limit, 100.0 * kFarPointFraction,
+            out.regularised ? fmt::format(" plus {:.0f} times the noise level", kFarPointSigmas) : "", out.max_distance);
         logger.warn("{}: {}", problem.target_name, message);
         out.warnings.push_back(message);
     }
@@ -380,8 +396,7 @@ RegistrationResult register_mesh(const RegistrationProblem& problem, const Regis
         RegistrationResult out = register_onto(model, boundary, source_surface, target, problem, options, logger);
         // The holds exclude the rigid start and can leave a body that turns about its held part
         // unconverged or folded: then the registration without them, said in a warning.
-        const bool folded = out.max_distance > kFarPointFraction * diagonal_of(X);
-        if (!out.held_nodes.empty() && (!out.solve.converged || folded)) {
+        if (!out.held_nodes.empty() && (!out.solve.converged || has_far_points(out, diagonal_of(X)))) {
             const std::string why = out.solve.converged ? fmt::format("converged folded, a control point {:.3e} m off "
                                                                       "the surface", out.max_distance)
                                                         : out.solve.message;
