@@ -32,6 +32,33 @@ def write_vtk(path, points, tets, cell_type=10):
         f.write(f"CELL_TYPES {len(tets)}\n" + f"{cell_type}\n" * len(tets))
 
 
+def sofa_liver(test, directory):
+    """The coarse SOFA liver (shared/data, in cm) as a .vtu in directory, so that a build without
+    Gmsh (the permissive one) runs the test too; skips the test if the data is absent. The file is
+    Gmsh's version-1 format ($NOD, $ELM: number, type, two tags, node count, nodes; type 4 is a
+    tetrahedron), which meshio does not read."""
+    msh = os.path.abspath(os.path.join(ARGS.source, "..", "shared", "data", "sofa", "liver.msh"))
+    if not os.path.exists(msh):
+        test.skipTest(f"{msh}: not found")
+    with open(msh) as f:
+        lines = f.read().split("\n")
+    start = lines.index("$NOD")
+    count = int(lines[start + 1])
+    ids, points = [], []
+    for line in lines[start + 2:start + 2 + count]:
+        fields = line.split()
+        ids.append(int(fields[0]))
+        points.append([float(v) for v in fields[1:4]])
+    index = {n: i for i, n in enumerate(ids)}
+    start = lines.index("$ELM")
+    tets = [[index[int(v)] for v in line.split()[5:9]]
+            for line in lines[start + 2:start + 2 + int(lines[start + 1])] if line.split()[1] == "4"]
+    import meshio
+    path = os.path.join(directory, "liver.vtu")
+    meshio.write(path, meshio.Mesh(np.array(points), [("tetra", np.array(tets))]))
+    return path
+
+
 def scene(mesh, **overrides):
     s = {
         "mesh": mesh,
@@ -296,10 +323,8 @@ class Register(unittest.TestCase):
         # about the held patch; with hold_unmoved (no rigid start) it converges folded, two points
         # about 2 mm off: a warning says so, and the registration runs again without the holds
         # (which fits, as the run without the option does), and says that too.
-        mesh = os.path.abspath(os.path.join(ARGS.source, "..", "shared", "data", "sofa", "liver.msh"))
-        if not os.path.exists(mesh):
-            self.skipTest(f"{mesh}: not found")
         with tempfile.TemporaryDirectory() as d:
+            mesh = sofa_liver(self, d)
             path = os.path.join(d, "indent.json")
             with open(path, "w") as f:
                 json.dump({"mesh": mesh, "length_unit": "cm",
@@ -325,10 +350,8 @@ class Register(unittest.TestCase):
         # The regularised mode matches the coarse liver's target only within the noise level it
         # estimates (its facets, about 0.6 mm): points lie up to about 1.3 mm off, over 1 % of the
         # size, by design, and no fold is reported.
-        mesh = os.path.abspath(os.path.join(ARGS.source, "..", "shared", "data", "sofa", "liver.msh"))
-        if not os.path.exists(mesh):
-            self.skipTest(f"{mesh}: not found")
         with tempfile.TemporaryDirectory() as d:
+            mesh = sofa_liver(self, d)
             path = os.path.join(d, "held.json")
             with open(path, "w") as f:
                 json.dump({"mesh": mesh, "length_unit": "cm",
