@@ -131,7 +131,7 @@ def main():
 
     # Model error: scenario 1 at 20 kPa made by one law, registered with the other.
     lines2 = ["| target law -> model law | exact | regularised, sigma estimated | regularised, sigma 2 um given | "
-              "time (exact / estimated / given) |", "|---|---|---|---|---|"]
+              "exact, hold_unmoved 1 um | time (exact / estimated / given / held) |", "|---|---|---|---|---|---|"]
     for made, model in (("stvk", "corotational"), ("corotational", "stvk")):
         scene = json.loads(json.dumps(s1))
         scene["material"]["young_modulus"] = 20000.0
@@ -142,7 +142,8 @@ def main():
         reg_scene["material"]["law"] = model
         cells, times = [], []
         for label, extra in (("exact", []), ("estimated", ["--identification", "regularised"]),
-                             ("given", ["--identification", "regularised", "--noise-level", "2e-6"])):
+                             ("given", ["--identification", "regularised", "--noise-level", "2e-6"]),
+                             ("held", hold)):
             reg = os.path.join(args.out, f"law_{made}_{model}_{label}")
             s = register(args.bcid, os.path.join(truth, "surface.stl"), reg_scene, reg, extra)
             m = evaluate(args.bcid, truth, reg, NEAR_2MM)

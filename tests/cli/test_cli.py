@@ -347,9 +347,9 @@ class Register(unittest.TestCase):
                 self.assertLess(s["max_control_point_distance_m"], 9e-4)
 
     def test_regularised_fit_is_not_a_fold(self):
-        # The regularised mode matches the coarse liver's target only within the noise level it
-        # estimates (its facets, about 0.6 mm): points lie up to about 1.3 mm off, over 1 % of the
-        # size, by design, and no fold is reported.
+        # The regularised mode matches the target only within the noise level: given as 0.5 mm on
+        # the coarse liver (6.5 cm), points lie over 1 % of the size off, by design, and no fold
+        # is reported.
         with tempfile.TemporaryDirectory() as d:
             mesh = sofa_liver(self, d)
             path = os.path.join(d, "held.json")
@@ -362,7 +362,8 @@ class Register(unittest.TestCase):
             out = os.path.join(d, "reg")
             r = run("register", "--source", mesh, "--source-length-unit", "cm", "--target",
                     os.path.join(d, "truth", "surface.stl"), "--young-modulus", 3000, "--poisson-ratio", 0.45,
-                    "--density", 1000, "--gravity", 0, -9.81, 0, "--identification", "regularised", "--out", out)
+                    "--density", 1000, "--gravity", 0, -9.81, 0, "--identification", "regularised",
+                    "--noise-level", 5e-4, "--out", out)
             self.assertEqual(r.returncode, 0, r.stderr)
             with open(os.path.join(out, "summary.json")) as f:
                 s = json.load(f)

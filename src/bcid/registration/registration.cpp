@@ -4,6 +4,7 @@
 #include <bcid/registration/registration.hpp>
 
 #include <bcid/core/error.hpp>
+#include <bcid/geometry/vertex_normals.hpp>
 #include <bcid/mesh/extract_boundary.hpp>
 #include <bcid/registration/approach.hpp>
 #include <bcid/registration/rebinding.hpp>
@@ -14,6 +15,7 @@
 #include <chrono>
 #include <memory>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <string>
@@ -57,6 +59,29 @@ double far_point_distance(const RegistrationResult& r, double size) {
 // have folded away from it.
 bool has_far_points(const RegistrationResult& r, double size) {
     return r.solve.converged && r.max_distance > far_point_distance(r, size);
+}
+
+// The target's noise level estimated at its control points, less what the FE surface's own shape
+// leaves at the same sampling: each point's binding (face, barycentric weights) carried to the
+// FE surface at rest X, a noise-free surface with the target's sampling and, the deformation
+// being smooth, its facets and curvature (estimate_noise_level with a reference).
+double referenced_noise_level(const MatX3& X, const MatX3i& faces, const RowBuilder& rows) {
+    const ControlPoints& points = rows.control_points();
+    const Binding& binding = rows.binding();
+    const Index n = points.positions.rows();
+    if (points.normals.rows() != n || static_cast<Index>(binding.closest.size()) != n) return 0.0;
+    const std::vector<Vec3> rest_normals = geometry::face_normals(X, faces);
+    MatX3 reference = MatX3::Constant(n, 3, std::numeric_limits<double>::quiet_NaN());
+    MatX3 reference_normals = reference;
+    for (Index i = 0; i < n; ++i) {
+        const geometry::ClosestPoint& c = binding.closest[static_cast<size_t>(i)];
+        if (c.face < 0) continue;
+        Vec3 q = Vec3::Zero();
+        for (int a = 0; a < 3; ++a) q += c.barycentric[a] * X.row(faces(c.face, a)).transpose();
+        reference.row(i) = q.transpose();
+        reference_normals.row(i) = rest_normals[static_cast<size_t>(c.face)].transpose();
+    }
+    return estimate_noise_level(points.positions, points.normals, reference, reference_normals);
 }
 
 // The control points: every stride-th target point off the rim of the data, with its normal,
@@ -308,7 +333,8 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
         RegularisedOptions regularised;
         if (options.noise_level > diagonal_of(X))
             fail("the noise level {:.3e} m is larger than the organ ({:.3e} m across)", options.noise_level, diagonal_of(X));
-        regularised.noise_level = options.noise_level >= 0.0 ? options.noise_level : estimate_noise_level(target.positions, target.normals);
+        regularised.noise_level =
+            options.noise_level >= 0.0 ? options.noise_level : referenced_noise_level(X, boundary.faces, *rows);
         if (!(regularised.noise_level > 1e-9 * diagonal_of(X))) {
             logger.info("regularised identification: noise level {:.3e} m, nothing to regularise: the exact rows' "
                         "forces stand", regularised.noise_level);

@@ -124,44 +124,102 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
     return r;
 }
 
+namespace {
+
+// The plane fitted through the points `near` (indices into points): centroid, normal (the
+// direction of least spread) and two tangents.
+struct TangentFrame {
+    Vec3 centre, normal, t1, t2;
+};
+
+TangentFrame tangent_frame(const MatX3& points, const std::vector<Index>& near) {
+    TangentFrame f;
+    f.centre = Vec3::Zero();
+    for (const Index j : near) f.centre += points.row(j).transpose();
+    f.centre /= static_cast<double>(near.size());
+    Mat3 cov = Mat3::Zero();
+    for (const Index j : near) {
+        const Vec3 d = points.row(j).transpose() - f.centre;
+        cov += d * d.transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Mat3> eig(cov);
+    f.normal = eig.eigenvectors().col(0);
+    f.t1 = eig.eigenvectors().col(2);
+    f.t2 = eig.eigenvectors().col(1);
+    return f;
+}
+
+// Each column of `values` (one row per point of `near`) fitted by a quadratic in the points'
+// coordinates (u, v) over the frame's tangent plane (6 coefficients); the residuals at the
+// `self`-th point, scaled for the fit's six degrees of freedom.
+VecX quadratic_residual(const MatX3& points, const std::vector<Index>& near, Index self, const TangentFrame& f,
+                        const MatX& values) {
+    const Index k = static_cast<Index>(near.size());
+    MatX A(k, 6);
+    for (Index a = 0; a < k; ++a) {
+        const Vec3 d = points.row(near[static_cast<size_t>(a)]).transpose() - f.centre;
+        const double u = f.t1.dot(d), v = f.t2.dot(d);
+        A.row(a) << 1.0, u, v, u * u, u * v, v * v;
+    }
+    const MatX coefficients = A.colPivHouseholderQr().solve(values);
+    const double kk = static_cast<double>(k);
+    return (values.row(self) - A.row(self) * coefficients).transpose() * std::sqrt(kk / (kk - 6.0));
+}
+
+// The signed height of point `self` over the quadric (a height over the neighbourhood's tangent
+// plane, so that the surface's own curvature is not taken for noise), along the plane's normal
+// turned to `outward`.
+double quadric_residual(const MatX3& points, const std::vector<Index>& near, Index self, const Vec3& outward) {
+    TangentFrame f = tangent_frame(points, near);
+    if (f.normal.dot(outward) < 0.0) f.normal = -f.normal;
+    MatX h(static_cast<Index>(near.size()), 1);
+    for (size_t a = 0; a < near.size(); ++a) h(static_cast<Index>(a), 0) = f.normal.dot(points.row(near[a]).transpose() - f.centre);
+    return quadratic_residual(points, near, self, f, h)[0];
+}
+
+// With a noise-free reference (each point's counterpart): the displacement from the reference
+// to the points, each component fitted by a quadratic over the reference's tangent plane (the
+// deformation is smooth where the shape need not be: a coarse surface's facets and curvature
+// are in the reference and cancel), and the residual of point `self` along its normal.
+double displacement_residual(const MatX3& points, const MatX3& reference, const std::vector<Index>& near, Index self,
+                             const Vec3& normal) {
+    MatX D(static_cast<Index>(near.size()), 3);
+    for (size_t a = 0; a < near.size(); ++a) D.row(static_cast<Index>(a)) = points.row(near[a]) - reference.row(near[a]);
+    const VecX e = quadratic_residual(reference, near, self, tangent_frame(reference, near), D);
+    return Vec3(e).dot(normal);
+}
+
+}  // namespace
+
 double estimate_noise_level(const MatX3& points, const MatX3& normals, Index neighbours) {
+    return estimate_noise_level(points, normals, MatX3(), MatX3(), neighbours);
+}
+
+double estimate_noise_level(const MatX3& points, const MatX3& normals, const MatX3& reference,
+                            const MatX3& reference_normals, Index neighbours) {
+    const bool referenced = reference.rows() > 0;
+    if (referenced && (reference.rows() != points.rows() || reference_normals.rows() != points.rows()))
+        fail("estimate_noise_level: {} reference points for {} points", reference.rows(), points.rows());
     if (points.rows() <= neighbours) return 0.0;
     const geometry::PointTree tree(points);
     std::vector<double> residuals;
     residuals.reserve(static_cast<size_t>(points.rows()));
     for (Index i = 0; i < points.rows(); ++i) {
-        // The neighbours on the same side of any crease: normals within 30 degrees of the point's.
+        // The neighbours on the same side of any crease: normals within 30 degrees of the point's,
+        // in the target and, with a reference, there too.
         std::vector<Index> near;
-        for (const Index j : tree.nearest(Vec3(points.row(i)), neighbours))
-            if (normals.row(j).dot(normals.row(i)) > kSameSideCosine) near.push_back(j);
-        if (near.size() < 10) continue;
-        Vec3 c = Vec3::Zero();
-        for (const Index j : near) c += points.row(j).transpose();
-        c /= static_cast<double>(near.size());
-        Mat3 cov = Mat3::Zero();
-        for (const Index j : near) {
-            const Vec3 d = points.row(j).transpose() - c;
-            cov += d * d.transpose();
-        }
-        const Eigen::SelfAdjointEigenSolver<Mat3> eig(cov);
-        const Vec3 n = eig.eigenvectors().col(0), t1 = eig.eigenvectors().col(2), t2 = eig.eigenvectors().col(1);
-        // The height over the tangent plane fitted by a quadric (6 coefficients), so that the
-        // surface's own curvature is not taken for noise.
-        const Index k = static_cast<Index>(near.size());
-        MatX A(k, 6);
-        VecX h(k);
         Index self = -1;
-        for (Index a = 0; a < k; ++a) {
-            const Vec3 d = points.row(near[static_cast<size_t>(a)]).transpose() - c;
-            const double u = t1.dot(d), v = t2.dot(d);
-            A.row(a) << 1.0, u, v, u * u, u * v, v * v;
-            h[a] = n.dot(d);
-            if (near[static_cast<size_t>(a)] == i) self = a;
+        for (const Index j : tree.nearest(Vec3(points.row(i)), neighbours)) {
+            if (!(normals.row(j).dot(normals.row(i)) > kSameSideCosine)) continue;
+            // (a point without a counterpart, NaN, takes part nowhere)
+            if (referenced && !(reference_normals.row(j).dot(reference_normals.row(i)) > kSameSideCosine)) continue;
+            if (j == i) self = static_cast<Index>(near.size());
+            near.push_back(j);
         }
-        if (self < 0) continue;
-        const VecX coefficients = A.colPivHouseholderQr().solve(h);
-        const double kk = static_cast<double>(k);
-        residuals.push_back(std::abs(h[self] - A.row(self).dot(coefficients)) * std::sqrt(kk / (kk - 6.0)));
+        if (near.size() < 10 || self < 0) continue;
+        const Vec3 n = normals.row(i).transpose();
+        residuals.push_back(std::abs(referenced ? displacement_residual(points, reference, near, self, n)
+                                                : quadric_residual(points, near, self, n)));
     }
     if (residuals.empty()) return 0.0;
     // The median absolute residual of a Gaussian is 0.6745 sigma; the median ignores the few

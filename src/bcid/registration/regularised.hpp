@@ -51,4 +51,14 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
 /// median absolute value).
 double estimate_noise_level(const MatX3& points, const MatX3& normals, Index neighbours = 20);
 
+/// The same against a noise-free surface of the same sampling: `reference` (#P x 3, m) and its
+/// unit normals, each point's counterpart on it (the registration's: each control point's
+/// binding carried to the FE surface at rest). What is fitted is then the displacement from the
+/// reference to the points, a quadratic over the reference's tangent plane per component: the
+/// deformation is smooth where a coarse surface is not, and its facets and curvature, which the
+/// reference shares, cancel; each point's residual is taken along its normal. A point whose
+/// reference is NaN takes no part; empty reference: the plain estimate.
+double estimate_noise_level(const MatX3& points, const MatX3& normals, const MatX3& reference,
+                            const MatX3& reference_normals, Index neighbours = 20);
+
 }  // namespace bcid::registration

@@ -10,7 +10,8 @@ target_sources(bcid_tests PRIVATE
     test_ideal_binding.cpp
     test_registration_organs.cpp
     test_rebinding.cpp
-    test_hold_unmoved.cpp)
+    test_hold_unmoved.cpp
+    test_noise_level.cpp)
 # Every test of these two is in scripts/sanitizer-skip.txt (over 1 s): the sanitizer build
 # (BCID_SANITIZE) does not compile them.
 if(NOT BCID_SANITIZE)
