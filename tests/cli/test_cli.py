@@ -14,6 +14,11 @@ import numpy as np
 ARGS = None
 
 
+def read_json(path):
+    with open(path) as f:
+        return json.load(f)
+
+
 def run(*args, cwd=None):
     return subprocess.run([ARGS.bcid, *map(str, args)], capture_output=True, text=True, cwd=cwd)
 
@@ -127,7 +132,7 @@ class Simulate(unittest.TestCase):
             r = run("simulate", os.path.join(ARGS.source, "examples", "beam-fixed-both-ends.json"), "--out", d)
             self.assertEqual(r.returncode, 0, r.stderr)
             self.assertIn("newton", r.stderr)  # progress on stderr
-            s = json.load(open(os.path.join(d, "summary.json")))
+            s = read_json(os.path.join(d, "summary.json"))
             self.assertTrue(s["converged"])
             for key in ("nodes", "elements", "iterations", "final_residual_N", "total_weight_N",
                         "total_constraint_force_N", "wall_time_s"):
@@ -148,7 +153,7 @@ class Simulate(unittest.TestCase):
 
     def test_material_laws(self):
         # Each law runs the paper's scenario 1 and is recorded; they sag alike but not the same.
-        example = json.load(open(os.path.join(ARGS.source, "examples", "beam-fixed-both-ends.json")))
+        example = read_json(os.path.join(ARGS.source, "examples", "beam-fixed-both-ends.json"))
         example["mesh"] = os.path.join(ARGS.source, "examples", example["mesh"])
         sags = {}
         with tempfile.TemporaryDirectory() as d:
@@ -159,7 +164,7 @@ class Simulate(unittest.TestCase):
                 out = os.path.join(d, law)
                 r = run("simulate", path, "--out", out, "-q")
                 self.assertEqual(r.returncode, 0, r.stderr)
-                s = json.load(open(os.path.join(out, "summary.json")))
+                s = read_json(os.path.join(out, "summary.json"))
                 self.assertEqual(s["material"]["law"], law)
                 self.assertEqual(s["material"]["young_modulus_Pa"], example["material"]["young_modulus"])
                 import meshio
@@ -172,7 +177,7 @@ class Simulate(unittest.TestCase):
         with tempfile.TemporaryDirectory() as d:
             r = run("simulate", os.path.join(ARGS.source, "examples", "beam-on-plane-with-cube.json"), "--out", d)
             self.assertEqual(r.returncode, 0, r.stderr)
-            s = json.load(open(os.path.join(d, "summary.json")))
+            s = read_json(os.path.join(d, "summary.json"))
             self.assertTrue(s["converged"])
             self.assertGreater(s["contacts"], 20)
             self.assertLess(s["max_penetration_m"], 1e-9)
@@ -200,7 +205,7 @@ class Simulate(unittest.TestCase):
         with tempfile.TemporaryDirectory() as d:
             r = run("simulate", os.path.join(ARGS.source, "examples", "beam-on-plane-with-cube-friction.json"), "--out", d)
             self.assertEqual(r.returncode, 0, r.stderr)
-            s = json.load(open(os.path.join(d, "summary.json")))
+            s = read_json(os.path.join(d, "summary.json"))
             self.assertTrue(s["converged"])
             self.assertGreater(s["sticking_contacts"], 0)
             self.assertEqual(s["sticking_contacts"] + s["slipping_contacts"] <= s["contacts"], True)
@@ -232,7 +237,7 @@ class Simulate(unittest.TestCase):
             r = run("simulate", path, "--out", os.path.join(d, "indent"))
             self.assertEqual(r.returncode, 0, r.stderr)
             self.assertIn("load step", r.stderr)
-            summary = json.load(open(os.path.join(d, "indent", "summary.json")))
+            summary = read_json(os.path.join(d, "indent", "summary.json"))
             self.assertGreater(len(summary["load_steps"]), 1)
             self.assertEqual(summary["load_factor"], 1.0)
             push = np.array(summary["obstacles"][0]["contact_force_N"])
@@ -250,7 +255,7 @@ class Simulate(unittest.TestCase):
                 json.dump(s, f)
             r = run("simulate", path, "--out", os.path.join(d, "turn"), "-q")
             self.assertEqual(r.returncode, 0, r.stderr)
-            summary = json.load(open(os.path.join(d, "turn", "summary.json")))
+            summary = read_json(os.path.join(d, "turn", "summary.json"))
             self.assertGreater(summary["max_displacement_m"], 0.5 * r36)
             bad = dict(s, load_steps=-1)
             with open(path, "w") as f:
@@ -267,7 +272,7 @@ class Simulate(unittest.TestCase):
 
     def test_non_convergence_is_an_error_without_results(self):
         with tempfile.TemporaryDirectory() as d:
-            s = json.load(open(os.path.join(ARGS.source, "examples", "beam-fixed-both-ends.json")))
+            s = read_json(os.path.join(ARGS.source, "examples", "beam-fixed-both-ends.json"))
             s["mesh"] = os.path.join(ARGS.source, "examples", "beam.vtu")
             s["solver"] = {"max_iterations": 2}
             path = os.path.join(d, "scene.json")
@@ -278,7 +283,7 @@ class Simulate(unittest.TestCase):
             self.assertEqual(r.returncode, 2)
             self.assertIn("did not converge", r.stderr)
             self.assertFalse(os.path.exists(os.path.join(out, "deformed.vtu")))
-            self.assertFalse(json.load(open(os.path.join(out, "summary.json")))["converged"])
+            self.assertFalse(read_json(os.path.join(out, "summary.json"))["converged"])
 
 
 class Register(unittest.TestCase):
@@ -295,7 +300,7 @@ class Register(unittest.TestCase):
             r = run("register", *common, "--target", os.path.join(truth, "surface.stl"), "--hold-unmoved", 1e-6,
                     "--out", out, "-q")
             self.assertEqual(r.returncode, 0, r.stderr)
-            s = json.load(open(os.path.join(out, "summary.json")))
+            s = read_json(os.path.join(out, "summary.json"))
             self.assertEqual(s["held_unmoved_nodes"], 72)
             self.assertGreater(s["held_dropped_control_points"], 0)
             self.assertEqual(s["options"]["hold_unmoved_m"], 1e-6)
@@ -339,7 +344,7 @@ class Register(unittest.TestCase):
                 out = os.path.join(d, "reg" + str(held))
                 r = run("register", *common, *extra, "--out", out)
                 self.assertEqual(r.returncode, 0, r.stderr)
-                s = json.load(open(os.path.join(out, "summary.json")))
+                s = read_json(os.path.join(out, "summary.json"))
                 self.assertEqual("may have folded" in r.stderr, held)
                 self.assertEqual(any("this result is without the holds" in w for w in s["warnings"]), held, s["warnings"])
                 self.assertFalse(any("may have folded" in w for w in s["warnings"]), s["warnings"])
@@ -386,7 +391,7 @@ class Register(unittest.TestCase):
                     "--poisson-ratio", 0.45, "--density", 1000, "--gravity", 0, -9.81, 0, "--out", out)
             self.assertEqual(r.returncode, 0, r.stderr)
             self.assertIn("newton", r.stderr)
-            s = json.load(open(os.path.join(out, "summary.json")))
+            s = read_json(os.path.join(out, "summary.json"))
             self.assertTrue(s["converged"])
             self.assertLess(s["mean_control_point_distance_m"], 1e-6)
             self.assertLess(abs(s["identified_resultant_N"][1] - s["total_weight_N"]) / s["total_weight_N"], 0.01)
@@ -408,7 +413,7 @@ class Register(unittest.TestCase):
             f, lam, n = cp.point_data["force"][one], cp.point_data["lambda"].ravel()[one], cp.point_data["normal"][one]
             np.testing.assert_allclose(np.linalg.norm(f, axis=1), np.abs(lam), rtol=1e-9, atol=1e-12)
             np.testing.assert_allclose(np.abs(np.sum(f * n, axis=1)), np.abs(lam), rtol=1e-9, atol=1e-12)
-            bc = json.load(open(os.path.join(out, "boundary_conditions.json")))
+            bc = read_json(os.path.join(out, "boundary_conditions.json"))
             self.assertGreaterEqual(len(bc["regions"]), 2)
             for region in bc["regions"]:
                 self.assertIn(region["kind"], ("push", "pull", "mixed"))
@@ -451,7 +456,7 @@ class Register(unittest.TestCase):
                                "gravity": [0, -9.81, 0], "fill_uncovered_nodes": fill}, f)
                 r = run("register", config, "--out", os.path.join(d, f"out_{fill}"), "-q")
                 self.assertEqual(r.returncode, 0, r.stderr)
-                summaries[fill] = json.load(open(os.path.join(d, f"out_{fill}", "summary.json")))
+                summaries[fill] = read_json(os.path.join(d, f"out_{fill}", "summary.json"))
             self.assertLess(summaries[True]["control_points"], 632)
             self.assertGreater(summaries[True]["uncovered_fe_nodes"], 0)
             self.assertGreaterEqual(summaries[True]["uncovered_node_rows"], summaries[True]["uncovered_fe_nodes"])
@@ -485,7 +490,7 @@ class Register(unittest.TestCase):
             self.assertEqual(r.returncode, 0, r.stderr)
             self.assertIn("rigid alignment: RMS distance", r.stderr)
             self.assertIn("8 poses fit as well", r.stderr)
-            s = json.load(open(os.path.join(out, "summary.json")))
+            s = read_json(os.path.join(out, "summary.json"))
             self.assertTrue(s["converged"])
             al = s["alignment"]
             rot = np.array(al["rotation"])
@@ -516,7 +521,7 @@ class Register(unittest.TestCase):
             r = run("register", config, "--out", os.path.join(d, "capped"))
             self.assertIn("rigid alignment at its cap", r.stderr)
             self.assertIn("(warning above 3.00 %)", r.stderr)
-            s = json.load(open(os.path.join(d, "capped", "summary.json")))
+            s = read_json(os.path.join(d, "capped", "summary.json"))
             self.assertFalse(s["alignment"]["converged"])
             self.assertTrue(s["alignment"]["warning"])
             with open(config, "w") as f:
@@ -584,7 +589,7 @@ class Register(unittest.TestCase):
                 out = os.path.join(d, os.path.basename(target) + ".reg")
                 r = run("register", "--source", beam, "--target", target, *common, "--out", out)
                 self.assertEqual(r.returncode, 0, r.stderr)
-                s = json.load(open(os.path.join(out, "summary.json")))
+                s = read_json(os.path.join(out, "summary.json"))
                 self.assertTrue(s["converged"])
                 self.assertEqual(s["target_point_cloud"], cloud)
                 self.assertEqual(s["target_points"], len(points))
@@ -711,7 +716,7 @@ class BadInput(unittest.TestCase):
         self.expect_failure(s, "rigid_bodies[0]", "friction")
 
     def test_body_that_never_rests(self):
-        s = json.load(open(os.path.join(ARGS.source, "examples", "beam-on-plane-with-cube.json")))
+        s = read_json(os.path.join(ARGS.source, "examples", "beam-on-plane-with-cube.json"))
         s["mesh"] = os.path.join(ARGS.source, "examples", "beam.vtu")
         s["rigid_bodies"][0]["box"]["center"] = [0.05, 0.015, 0.045]
         s["solver"] = {"max_iterations": 6}

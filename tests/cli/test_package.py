@@ -15,13 +15,19 @@ import unittest
 ARGS = None
 
 
+def read_json(path):
+    with open(path) as f:
+        return json.load(f)
+
+
 def run(*args, cwd=None):
     return subprocess.run([ARGS.bcid, *map(str, args)], capture_output=True, text=True, cwd=cwd)
 
 
 def readme_blocks():
     """The README's indented JSON blocks (four spaces, from '{' to '}')."""
-    lines = open(os.path.join(ARGS.source, "README.md")).read().splitlines()
+    with open(os.path.join(ARGS.source, "README.md")) as f:
+        lines = f.read().splitlines()
     blocks, current = [], None
     for line in lines:
         if current is None and line == "    {":
@@ -129,7 +135,7 @@ class ReadmeConfigs(unittest.TestCase):
             r = run("simulate", "scene.json", "--out", "out", "-q", cwd=d)
             # Parsed and solved: 0, or 2 if this busy scene's solve stopped at its cap; never 1.
             self.assertIn(r.returncode, (0, 2), r.stderr)
-            s = json.load(open(os.path.join(d, "out", "summary.json")))
+            s = read_json(os.path.join(d, "out", "summary.json"))
             self.assertEqual(s["run"]["command_line"][1:], ["simulate", "scene.json", "--out", "out", "-q"])
 
     def test_the_annotated_registration_config_runs(self):
@@ -144,7 +150,7 @@ class ReadmeConfigs(unittest.TestCase):
                 f.write(config)
             r = run("register", "config.json", "--out", "reg", "-q", cwd=d)
             self.assertEqual(r.returncode, 0, r.stderr)
-            s = json.load(open(os.path.join(d, "reg", "summary.json")))
+            s = read_json(os.path.join(d, "reg", "summary.json"))
             self.assertTrue(s["converged"])
             self.assertEqual(s["options"]["control_stride"], 1)
             self.assertEqual(s["options"]["sharp_features"], {"rule": "face_normals", "angle_deg": 45})
@@ -164,7 +170,7 @@ class Summary(unittest.TestCase):
                     "--control-stride", "2", "--out", os.path.join(d, "reg"), "-q", "--threads", "1"]
             r = run(*args)
             self.assertEqual(r.returncode, 0, r.stderr)
-            s = json.load(open(os.path.join(d, "reg", "summary.json")))
+            s = read_json(os.path.join(d, "reg", "summary.json"))
             self.assertEqual(s["run"]["command_line"][1:], args)
             self.assertEqual(s["run"]["threads"], 1)
             self.assertEqual(s["run"]["working_directory"], os.getcwd())
