@@ -63,7 +63,7 @@ bool has_far_points(const RegistrationResult& r, double size) {
 
 // The target's noise level estimated at its control points, less what the FE surface's own shape
 // leaves at the same sampling: each point's binding (face, barycentric weights) carried to the
-// FE surface at rest X, a noise-free surface with the target's sampling and, the deformation
+// FE surface at rest X (the same patches, PN or flat), a noise-free surface with the target's sampling and, the deformation
 // being smooth, its facets and curvature (estimate_noise_level with a reference).
 double referenced_noise_level(const MatX3& X, const MatX3i& faces, const RowBuilder& rows) {
     const ControlPoints& points = rows.control_points();
@@ -71,14 +71,16 @@ double referenced_noise_level(const MatX3& X, const MatX3i& faces, const RowBuil
     const Index n = points.positions.rows();
     if (points.normals.rows() != n || static_cast<Index>(binding.closest.size()) != n) return 0.0;
     const std::vector<Vec3> rest_normals = geometry::face_normals(X, faces);
+    // The FE surface at rest as the rows bind to it (PN patches by default, flat or not).
+    geometry::PnSurfaceOptions kind;
+    kind.kind = rows.fe_surface();
+    const geometry::PnSurface rest(X, faces, kind);
     MatX3 reference = MatX3::Constant(n, 3, std::numeric_limits<double>::quiet_NaN());
     MatX3 reference_normals = reference;
     for (Index i = 0; i < n; ++i) {
         const geometry::ClosestPoint& c = binding.closest[static_cast<size_t>(i)];
         if (c.face < 0) continue;
-        Vec3 q = Vec3::Zero();
-        for (int a = 0; a < 3; ++a) q += c.barycentric[a] * X.row(faces(c.face, a)).transpose();
-        reference.row(i) = q.transpose();
+        reference.row(i) = rest.position(c.face, c.barycentric).transpose();
         reference_normals.row(i) = rest_normals[static_cast<size_t>(c.face)].transpose();
     }
     return estimate_noise_level(points.positions, points.normals, reference, reference_normals);
