@@ -71,6 +71,8 @@ int main(int argc, char** argv) {
     reg_cmd->add_option("--identification", rf.identification, "exact (default) or regularised")
         ->check(CLI::IsMember({"exact", "regularised"}));
     reg_cmd->add_option("--noise-level", rf.noise_level, "Target noise (m) for regularised; default: estimated");
+    reg_cmd->add_option("--prior-exponent", rf.prior_exponent,
+                        "p of regularised's force prior sum |f|^p, in (0, 1]; default 1 (group L1)");
     reg_cmd->add_option("--hold-unmoved", rf.hold_unmoved,
                         "Hold the source's surface nodes that lie within this distance (m) of the target (did not move)");
     reg_cmd->add_option("--poisson-ratio", rf.poisson_ratio, "nu");

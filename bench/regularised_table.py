@@ -20,6 +20,8 @@ EXAMPLES = os.path.join(ROOT, "examples")
 MESH = os.path.join(EXAMPLES, "beam.vtu")
 # 2 mm of the beam's diagonal (62 mm): the model-error table's share of force near the ends.
 NEAR_2MM = "0.0323"
+# --prior-exponent: the regularised runs' p (default: bcid's, 1)
+PRIOR_EXPONENT = None
 
 
 def material_flags(scene):
@@ -44,6 +46,8 @@ def register(bcid, target, scene, out, extra, near_fraction=None):
     """Registers the beam onto `target` with `scene`'s material and the flags `extra`; returns
     (the registration's summary, the evaluation's metrics) against the truth beside `target`'s
     scene, or None if it did not converge."""
+    if PRIOR_EXPONENT is not None and "regularised" in extra:
+        extra = [*extra, "--prior-exponent", str(PRIOR_EXPONENT)]
     wall = run([bcid, "register", "--source", MESH, "--target", target, *material_flags(scene), *extra,
                 "--out", out, "-q"])
     with open(os.path.join(out, "summary.json")) as f:
@@ -69,10 +73,14 @@ def noise_of(summary):
 
 
 def main():
+    global PRIOR_EXPONENT
     parser = argparse.ArgumentParser()
     parser.add_argument("--bcid", default=os.path.join(ROOT, "build", "bcid"))
     parser.add_argument("--out", default=os.path.join(ROOT, "out", "regularised_table"))
+    parser.add_argument("--prior-exponent", type=float, help="p of the regularised runs' force prior (blocks of "
+                        "their own in bench/RESULTS.md)")
     args = parser.parse_args()
+    PRIOR_EXPONENT = args.prior_exponent
     with open(os.path.join(EXAMPLES, "beam-fixed-both-ends.json")) as f:
         s1 = json.load(f)
     with open(os.path.join(EXAMPLES, "beam-on-plane-with-cube.json")) as f:
@@ -160,8 +168,12 @@ def main():
     print(noise_table)
     print()
     print(law_table)
-    write_block("regularised, noise", "The regularised identification (bench/regularised_table.py)", noise_table)
-    write_block("regularised, model error", "The regularised identification under model error (bench/regularised_table.py)", law_table)
+    suffix = f", p {PRIOR_EXPONENT:g}" if PRIOR_EXPONENT is not None else ""
+    title = f" with p = {PRIOR_EXPONENT:g}" if PRIOR_EXPONENT is not None else ""
+    write_block("regularised, noise" + suffix, f"The regularised identification{title} (bench/regularised_table.py)",
+                noise_table)
+    write_block("regularised, model error" + suffix,
+                f"The regularised identification under model error{title} (bench/regularised_table.py)", law_table)
 
 
 if __name__ == "__main__":

@@ -76,6 +76,7 @@ nlohmann::json options_json(const registration::RegistrationOptions& o) {
             {"identification", o.identification == registration::Identification::Regularised ? "regularised" : "exact"},
             {"noise_level_m", o.noise_level >= 0.0 ? nlohmann::json(o.noise_level) : nlohmann::json("estimated")},
             {"hold_unmoved_m", o.hold_unmoved},
+            {"prior_exponent", o.prior_exponent},
             {"penalty_stiffness_N_per_m", o.penalty_stiffness},
             {"constraint", o.constraint == registration::ConstraintMode::Bilateral ? "bilateral" : "unilateral"},
             {"surface", o.surface == geometry::SurfaceKind::Pn ? "pn" : "flat"},

@@ -28,6 +28,11 @@ double checked_hold_unmoved(double tolerance, const std::string& where) {
     return tolerance;
 }
 
+double checked_prior_exponent(double p, const std::string& where) {
+    if (!(p > 0.0 && p <= 1.0)) fail("{}: prior_exponent must be in (0, 1], got {}", where, p);
+    return p;
+}
+
 double checked_noise_level(double sigma, const std::string& where) {
     if (!(sigma >= 0.0) || !std::isfinite(sigma)) fail("{}: noise_level must be non-negative (m), got {}", where, sigma);
     return sigma;
@@ -97,6 +102,8 @@ ParsedRegistration parse_registration_json(const nlohmann::json* config, const s
         o.identification = parse_identification(r.string("identification", "exact"), path.string());
         if (r.has("noise_level")) o.noise_level = checked_noise_level(r.number("noise_level"), path.string());
         if (r.has("hold_unmoved")) o.hold_unmoved = checked_hold_unmoved(r.number("hold_unmoved"), path.string());
+        if (r.has("prior_exponent"))
+            o.prior_exponent = checked_prior_exponent(r.number("prior_exponent"), path.string());
         o.penalty_stiffness = r.number("penalty_stiffness", o.penalty_stiffness);
         o.constraint = parse_mode(r.string("constraint", "bilateral"));
         o.surface = parse_surface(r.string("surface", "pn"));
@@ -157,6 +164,7 @@ ParsedRegistration parse_registration_json(const nlohmann::json* config, const s
     if (flags.identification) o.identification = parse_identification(*flags.identification, "--identification");
     if (flags.noise_level) o.noise_level = checked_noise_level(*flags.noise_level, "--noise-level");
     if (flags.hold_unmoved) o.hold_unmoved = checked_hold_unmoved(*flags.hold_unmoved, "--hold-unmoved");
+    if (flags.prior_exponent) o.prior_exponent = checked_prior_exponent(*flags.prior_exponent, "--prior-exponent");
     have_material = have_material || (flags.young_modulus && flags.poisson_ratio && flags.density);
     if (flags.gravity) {
         if (flags.gravity->size() != 3) fail("--gravity takes three numbers");

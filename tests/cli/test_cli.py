@@ -323,6 +323,42 @@ class Register(unittest.TestCase):
             self.assertEqual(r.returncode, 1, r.stderr)
             self.assertIn("point cloud", r.stderr)
 
+    def test_prior_exponent(self):
+        # The regularised mode's force prior sum |f|^p: below 1 it is sparser. On scenario 1's
+        # target with 50 um of noise, p = 0.5 leaves fewer nodes carrying force (5 % of the
+        # largest) away from the fixed ends than p = 1; the value is recorded, bad ones refused.
+        with tempfile.TemporaryDirectory() as d:
+            truth = os.path.join(d, "truth")
+            self.assertEqual(run("simulate", os.path.join(ARGS.source, "examples", "beam-fixed-both-ends.json"),
+                                 "--out", truth, "-q").returncode, 0)
+            import meshio
+            surface = meshio.read(os.path.join(truth, "surface.stl"))
+            surface.points = surface.points + np.random.default_rng(0).normal(0.0, 5e-5, surface.points.shape)
+            target = os.path.join(d, "noisy.stl")
+            meshio.write(target, surface)
+            common = ["--source", os.path.join(ARGS.source, "examples", "beam.vtu"), "--target", target,
+                      "--young-modulus", 5000, "--poisson-ratio", 0.45, "--density", 1000, "--gravity", 0, -9.81, 0,
+                      "--identification", "regularised"]
+            z = meshio.read(os.path.join(ARGS.source, "examples", "beam.vtu")).points[:, 2]
+            away = np.minimum(z, 0.06 - z) > 0.002
+            spurious = {}
+            for p in (1.0, 0.5):
+                out = os.path.join(d, f"reg{p}")
+                r = run("register", *common, "--prior-exponent", p, "--out", out, "-q")
+                self.assertEqual(r.returncode, 0, r.stderr)
+                self.assertEqual(read_json(os.path.join(out, "summary.json"))["options"]["prior_exponent"], p)
+                f = np.linalg.norm(meshio.read(os.path.join(out, "registered.vtu")).point_data["constraint_force"], axis=1)
+                spurious[p] = int(np.count_nonzero((f >= 0.05 * f.max()) & away))
+            self.assertLess(spurious[0.5], spurious[1.0], spurious)
+            config = os.path.join(d, "bad.json")
+            with open(config, "w") as f:
+                json.dump({"prior_exponent": 1.5}, f)
+            for before, after in (([], ["--prior-exponent", 0]), ([], ["--prior-exponent", 1.5]), ([config], [])):
+                r = run("register", *before, *common, *after, "--out", os.path.join(d, "bad"), "-q")
+                self.assertEqual(r.returncode, 1, r.stderr)
+                self.assertIn("prior_exponent must be in (0, 1]", r.stderr)
+                self.assertFalse(os.path.exists(os.path.join(d, "bad", "registered.vtu")))
+
     def test_far_points_are_reported(self):
         # The coarse SOFA liver held on its lower part and indented by 30 % of its thickness turns
         # about the held patch; with hold_unmoved (no rigid start) it converges folded, two points

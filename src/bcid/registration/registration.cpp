@@ -333,6 +333,7 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
     if (out.solve.converged && options.identification == Identification::Regularised) {
         if (penalty || reverse) fail("the regularised identification takes the constraint method, target to mesh");
         RegularisedOptions regularised;
+        regularised.prior_exponent = options.prior_exponent;
         if (options.noise_level > diagonal_of(X))
             fail("the noise level {:.3e} m is larger than the organ ({:.3e} m across)", options.noise_level, diagonal_of(X));
         regularised.noise_level =

@@ -66,6 +66,9 @@ struct RegistrationOptions {
     /// The target's noise level sigma (m) for the regularised identification; < 0: estimated
     /// from the target (estimate_noise_level).
     double noise_level = -1.0;
+    /// p of the regularised identification's force prior sum_i |f_i|^p, in (0, 1]: 1 the convex
+    /// group L1 (default), below 1 sparser (RegularisedOptions::prior_exponent).
+    double prior_exponent = 1.0;
     /// Penalty stiffness per row (N/m); <= 0: 10 times the mean diagonal of the rest stiffness.
     double penalty_stiffness = 0.0;
     ConstraintMode constraint = ConstraintMode::Bilateral;

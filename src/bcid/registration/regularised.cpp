@@ -45,6 +45,8 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
                                           const solver::StaticOptions& solver_options, const Logger& logger,
                                           RegularisedReport& report) {
     if (!(options.noise_level > 0.0)) fail("regularised identification: the noise level must be positive");
+    if (!(options.prior_exponent > 0.0 && options.prior_exponent <= 1.0))
+        fail("regularised identification: the prior's exponent p must be in (0, 1], not {}", options.prior_exponent);
     const double sigma = options.noise_level;
     report = {};
     report.noise_level = sigma;
@@ -70,7 +72,13 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
     o.constraints.strategy = constraints::ConstraintStrategy::Folded;
     for (report.passes = 1; report.passes <= options.passes; ++report.passes) {
         VecX compliance(np);
-        for (Index i = 0; i < np; ++i) compliance[i] = alpha / (force[i] + options.epsilon * mean_force);
+        // The IRLS weight of the group-lp prior sum |f_i|^p: |f_i|^(p - 2), scaled by the mean force
+        // so that alpha keeps its units (m).
+        const auto weight = [&](double f) {
+            const double e = f + options.epsilon * mean_force;
+            return alpha / e * std::pow(mean_force / e, 1.0 - options.prior_exponent);
+        };
+        for (Index i = 0; i < np; ++i) compliance[i] = weight(force[i]);
         FreezingRows frozen(
             [&](const MatX3& x, const VecX&) {
                 constraints::ConstraintSet set = rows.covered(x, alpha / mean_force);
@@ -79,8 +87,7 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
                     set.compliance[static_cast<Index>(k)] = compliance[b.row_info[k].control_point];
                 const Index offset = static_cast<Index>(b.row_info.size());
                 for (Index k = 0; k < held_force.size(); ++k)
-                    set.compliance.segment<3>(offset + 3 * k).setConstant(
-                        alpha / (held_force[k] + options.epsilon * mean_force));
+                    set.compliance.segment<3>(offset + 3 * k).setConstant(weight(held_force[k]));
                 return set;
             },
             1e-9, 1e-3 * sigma, std::max<Index>(1, o.max_iterations / 2), "regularised", quiet);

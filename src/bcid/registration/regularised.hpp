@@ -3,9 +3,10 @@
 // surface. With rows of compliance c_i the registration solves
 //   min_x  Pi(x) + sum_i g_i(x)^2 / (2 c_i),
 // whose row forces are lambda_i = g_i / c_i and whose dual is the force prior
-// sum_i c_i lambda_i^2 / 2. Iteratively reweighted, c_i = alpha / (|f_i| + eps), that prior
-// becomes the group-L1 norm alpha sum_i |f_i| of the control points' force vectors f_i
-// (sparse: few points carry force); alpha is set by the discrepancy principle, so that the RMS
+// sum_i c_i lambda_i^2 / 2. Iteratively reweighted, c_i = alpha m^(1-p) / (|f_i| + eps)^(2-p)
+// (m the mean |f_i|), that prior becomes the group-lp penalty sum_i |f_i|^p of the control
+// points' force vectors f_i (p = 1 the group L1; sparse: few points carry force); alpha is set
+// by the discrepancy principle, so that the RMS
 // distance of the control points to the registered surface equals the noise level sigma.
 #pragma once
 
@@ -20,6 +21,11 @@ namespace bcid::registration {
 struct RegularisedOptions {
     double noise_level = 0.0;  ///< sigma (m): the data's noise, given or estimated (> 0)
     Index passes = 12;         ///< reweighting passes at most
+    /// p of the force prior sum_i |f_i|^p (group lp): 1 is the convex group L1; below 1 sparser
+    /// and not convex (IRLS for lp, e.g. Chartrand and Yin 2008; Daubechies et al. 2010): 0.5
+    /// takes scenario 1 at 50 um of noise from precision 0.77 to 0.85 but a coarse liver's recall
+    /// from 0.90 to 0.85 (bench/RESULTS.md).
+    double prior_exponent = 1.0;
     /// eps of the weights, as a fraction of the mean force magnitude of a control point.
     double epsilon = 0.01;
     /// The discrepancy is met when the RMS distance is within this fraction of sigma.
