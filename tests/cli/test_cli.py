@@ -64,6 +64,20 @@ def sofa_liver(test, directory):
     return path
 
 
+def simulated_sofa_liver(test, directory, **scene):
+    """The SOFA liver (sofa_liver) simulated by `bcid simulate` into directory/truth with the
+    scene's other keys (gravity, fixed, obstacles), E 3 kPa, nu 0.45, 1000 kg/m^3, in cm; returns
+    the mesh's path."""
+    mesh = sofa_liver(test, directory)
+    path = os.path.join(directory, "liver.json")
+    with open(path, "w") as f:
+        json.dump({"mesh": mesh, "length_unit": "cm",
+                   "material": {"young_modulus": 3000, "poisson_ratio": 0.45, "density": 1000}, **scene}, f)
+    r = run("simulate", path, "--out", os.path.join(directory, "truth"), "-q")
+    test.assertEqual(r.returncode, 0, r.stderr)
+    return mesh
+
+
 def scene(mesh, **overrides):
     s = {
         "mesh": mesh,
@@ -365,15 +379,10 @@ class Register(unittest.TestCase):
         # about 2 mm off: a warning says so, and the registration runs again without the holds
         # (which fits, as the run without the option does), and says that too.
         with tempfile.TemporaryDirectory() as d:
-            mesh = sofa_liver(self, d)
-            path = os.path.join(d, "indent.json")
-            with open(path, "w") as f:
-                json.dump({"mesh": mesh, "length_unit": "cm",
-                           "material": {"young_modulus": 3000, "poisson_ratio": 0.45, "density": 1000},
-                           "gravity": [0, 0, 0], "fixed": [{"half_space": {"point": [0, 0.95878, 0], "normal": [0, 1, 0]}}],
-                           "obstacles": [{"sphere": {"center": [-4.1433, 4.31846, 1.18107], "radius": 0.64826},
-                                          "motion": {"translation": [0, -0.90481, 0]}}]}, f)
-            self.assertEqual(run("simulate", path, "--out", os.path.join(d, "truth"), "-q").returncode, 0)
+            mesh = simulated_sofa_liver(self, d, gravity=[0, 0, 0],
+                                        fixed=[{"half_space": {"point": [0, 0.95878, 0], "normal": [0, 1, 0]}}],
+                                        obstacles=[{"sphere": {"center": [-4.1433, 4.31846, 1.18107], "radius": 0.64826},
+                                                    "motion": {"translation": [0, -0.90481, 0]}}])
             common = ["--source", mesh, "--source-length-unit", "cm", "--target", os.path.join(d, "truth", "surface.stl"),
                       "--young-modulus", 3000, "--poisson-ratio", 0.45, "--density", 1000, "--gravity", 0, 0, 0]
             for extra, held in (([], False), (["--hold-unmoved", 1e-6], True)):
@@ -392,14 +401,8 @@ class Register(unittest.TestCase):
         # the coarse liver (6.5 cm), points lie over 1 % of the size off, by design, and no fold
         # is reported.
         with tempfile.TemporaryDirectory() as d:
-            mesh = sofa_liver(self, d)
-            path = os.path.join(d, "held.json")
-            with open(path, "w") as f:
-                json.dump({"mesh": mesh, "length_unit": "cm",
-                           "material": {"young_modulus": 3000, "poisson_ratio": 0.45, "density": 1000},
-                           "gravity": [0, -9.81, 0],
-                           "fixed": [{"half_space": {"point": [0, 4.6, 0], "normal": [0, -1, 0]}}]}, f)
-            self.assertEqual(run("simulate", path, "--out", os.path.join(d, "truth"), "-q").returncode, 0)
+            mesh = simulated_sofa_liver(self, d, gravity=[0, -9.81, 0],
+                                        fixed=[{"half_space": {"point": [0, 4.6, 0], "normal": [0, -1, 0]}}])
             out = os.path.join(d, "reg")
             r = run("register", "--source", mesh, "--source-length-unit", "cm", "--target",
                     os.path.join(d, "truth", "surface.stl"), "--young-modulus", 3000, "--poisson-ratio", 0.45,

@@ -55,14 +55,14 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
     VecX force = point_forces(rows.binding(), exact.lambda, np);
     const double mean_force = std::max(force.mean(), 1e-300);
     // Nodes that did not move (hold_unmoved) are held from here (the exact rows' solution slid
-    // them), reweighted as the points are: a held node's rows (3, after the binding's) of
-    // compliance alpha / (|f_v| + eps), f_v its force (at first the exact rows' force there).
+    // them), reweighted as the points are: a held node's rows (3, after the binding's) take the
+    // points' weight of its force f_v (at first the exact rows' force there).
     rows.set_holding(true);
     VecX held_force(rows.holding() ? static_cast<Index>(rows.held_nodes().size()) : 0);
     for (Index k = 0; k < held_force.size(); ++k)
         held_force[k] = exact.constraint_forces.row(rows.held_nodes()[static_cast<size_t>(k)]).norm();
     // A first alpha: every point held by the mean force moves by about sigma.
-    double alpha = sigma * 1.0;  // m: c_i = alpha / (|f_i| + eps), so g_i = c_i |f_i| ~ alpha
+    double alpha = sigma * 1.0;  // m: with p = 1, c_i = alpha / (|f_i| + eps), so g_i = c_i |f_i| ~ alpha
     solver::StaticResult r = exact;
     const Logger quiet;  // FreezingRows keeps a reference
     // Every row is compliant: folded into the stiffness (J^T C^-1 J), one factorisation per
