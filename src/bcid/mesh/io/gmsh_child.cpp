@@ -11,7 +11,9 @@
 #include <cerrno>
 #include <csignal>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 #include <span>
 #include <type_traits>
@@ -35,9 +37,6 @@ namespace {
 constexpr std::uint8_t kMesh = 1;
 constexpr std::uint8_t kGmshError = 2;
 
-// Exit codes of the child besides 0.
-constexpr int kWriteFailed = 3;
-constexpr int kException = 4;  // an exception left the module (std::bad_alloc, ...)
 
 class PipeWriter {
 public:
@@ -48,7 +47,7 @@ public:
         while (size > 0) {
             const ssize_t n = ::write(m_fd, at, size);
             if (n < 0 && errno == EINTR) continue;
-            if (n <= 0) ::_exit(kWriteFailed);
+            if (n <= 0) ::_exit(kReaderWriteFailed);
             at += n;
             size -= static_cast<std::size_t>(n);
         }
@@ -109,8 +108,11 @@ private:
     std::size_t m_at = 0;
 };
 
-// The child's side: read, send, leave without running the parent's exit handlers.
-void send(const GmshModule& gmsh, const std::string& source, std::size_t file_size, int fd) {
+}  // namespace
+
+// The child's side: read and send; the caller leaves with _exit.
+void write_reader_result(const GmshModule& gmsh, const std::string& source, std::size_t file_size, int fd,
+                         bool release) {
 #ifndef BCID_GMSH_CHILD_ASAN
     const rlim_t limit = (rlim_t{1} << 30) + 64 * static_cast<rlim_t>(file_size);
     rlimit current{};
@@ -139,7 +141,18 @@ void send(const GmshModule& gmsh, const std::string& source, std::size_t file_si
             out.array(block.node_tags, block.num_node_tags);
         }
     }
+    if (release) gmsh.free_mesh(mesh);
 }
+
+void prepare_reader_process() noexcept {
+    // The child dies of its own faults: no handler inherited from the parent (a fuzzer's, a
+    // sanitizer's) may report them as the parent's or write files for them.
+    if (&__sanitizer_set_death_callback != nullptr) __sanitizer_set_death_callback(nullptr);
+    for (const int signal : {SIGSEGV, SIGBUS, SIGABRT, SIGFPE, SIGILL})
+        (void)std::signal(signal, SIG_DFL);
+}
+
+namespace {
 
 std::string read_to_end(int fd) {
     std::string bytes;
@@ -155,19 +168,59 @@ std::string read_to_end(int fd) {
 
 ReaderRunner g_runner = nullptr;
 
+// Every occurrence of `from` in `text` replaced by `to`.
+std::string replace_all(std::string text, const std::string& from, const std::string& to) {
+    if (from.empty()) return text;
+    for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
+        text.replace(at, from.size(), to);
+    return text;
+}
+
+// The name under which Gmsh reads a file: a link "mesh.msh" to it in a folder of its own, made
+// for this read and removed after. Gmsh merges "NAME.opt" after any file NAME it reads, as a .geo
+// script (shell commands included): a stray or planted liver.msh.opt beside the mesh must not
+// run, nor change the options of the read (Mesh.ScalingFactor, ...).
+class PrivateName {
+public:
+    explicit PrivateName(const std::string& source) {
+        std::error_code ec;
+        const std::filesystem::path target = std::filesystem::absolute(source, ec);
+        const char* tmp = std::getenv("TMPDIR");
+        std::string pattern = fmt::format("{}/bcid-msh-XXXXXX", tmp != nullptr && *tmp != '\0' ? tmp : "/tmp");
+        if (ec || ::mkdtemp(pattern.data()) == nullptr)
+            fail("{}: cannot read the Gmsh file: cannot make a private folder for its reader in {} ({})", source,
+                 pattern.substr(0, pattern.rfind('/')), std::strerror(errno));
+        m_folder = pattern;
+        m_path = m_folder + "/mesh.msh";
+        if (::symlink(target.c_str(), m_path.c_str()) != 0) {
+            const int error = errno;
+            (void)::rmdir(m_folder.c_str());
+            fail("{}: cannot read the Gmsh file: cannot link it into {} ({})", source, m_folder, std::strerror(error));
+        }
+    }
+    ~PrivateName() {
+        (void)::unlink(m_path.c_str());
+        (void)::rmdir(m_folder.c_str());
+    }
+    PrivateName(const PrivateName&) = delete;
+    PrivateName& operator=(const PrivateName&) = delete;
+
+    const std::string& path() const { return m_path; }
+
+private:
+    std::string m_folder;
+    std::string m_path;
+};
+
 // The reading process's side: read, send, leave with _exit. No exception may unwind out of the
 // child into the parent's stack (it would go on running the parent's code in the child).
 [[noreturn]] void reader_process_main(const GmshModule& gmsh, const std::string& source, std::size_t file_size,
                                       int fd) noexcept {
-    // The child dies of its own faults: no handler inherited from the parent (a fuzzer's, a
-    // sanitizer's) may report them as the parent's or write files for them.
-    if (&__sanitizer_set_death_callback != nullptr) __sanitizer_set_death_callback(nullptr);
-    for (const int signal : {SIGSEGV, SIGBUS, SIGABRT, SIGFPE, SIGILL})
-        (void)std::signal(signal, SIG_DFL);
+    prepare_reader_process();
     try {
-        send(gmsh, source, file_size, fd);
+        write_reader_result(gmsh, source, file_size, fd, false);
     } catch (...) {
-        ::_exit(kException);
+        ::_exit(kReaderException);
     }
     ::close(fd);
     ::_exit(0);
@@ -204,7 +257,13 @@ ReaderOutcome run_reader_process(const GmshModule& gmsh, const std::string& sour
 
 GmshFile read_msh_in_child(const GmshModule& gmsh, const std::string& source,
                            std::size_t file_size) {
-    const ReaderOutcome outcome = (g_runner != nullptr ? g_runner : run_reader_process)(gmsh, source, file_size);
+    const PrivateName private_name(source);
+    ReaderOutcome outcome;
+    try {
+        outcome = (g_runner != nullptr ? g_runner : run_reader_process)(gmsh, private_name.path(), file_size);
+    } catch (const Error& e) {
+        throw Error(replace_all(e.what(), private_name.path(), source));
+    }
     const int status = outcome.status;
     const std::string& bytes = outcome.bytes;
     if (WIFSIGNALED(status))
@@ -212,7 +271,7 @@ GmshFile read_msh_in_child(const GmshModule& gmsh, const std::string& source,
              WTERMSIG(status), strsignal(WTERMSIG(status)));
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
         fail("{}: cannot read the Gmsh file: Gmsh's reader failed on it ({})", source,
-             WIFEXITED(status) && WEXITSTATUS(status) == kException
+             WIFEXITED(status) && WEXITSTATUS(status) == kReaderException
                  ? "an exception, out of memory most likely"
                  : fmt::format("exit code {}", WIFEXITED(status) ? WEXITSTATUS(status) : -1));
 
@@ -220,7 +279,8 @@ GmshFile read_msh_in_child(const GmshModule& gmsh, const std::string& source,
     const auto kind = in.value<std::uint8_t>();
     if (kind == kGmshError) {
         const std::vector<char> message = in.array<char>();
-        fail("{}: cannot read the Gmsh file: {}", source, std::string(message.begin(), message.end()));
+        fail("{}: cannot read the Gmsh file: {}", source,
+             replace_all(std::string(message.begin(), message.end()), private_name.path(), source));
     }
     if (kind != kMesh) in.malformed();
     GmshFile file;

@@ -42,7 +42,7 @@ constexpr int kGmshTet4 = 4;  // MSH element type of the 4-node tetrahedron
 
 TetMesh read_msh(const fs::path& path, double scale) {
     const std::string source = path.string();
-    check_msh_counts(path);
+    check_msh_input(path);
     const GmshModule& gmsh = module_for(source, "read");
     std::error_code ec;
     const auto file_size = static_cast<std::size_t>(fs::file_size(path, ec));

@@ -416,9 +416,17 @@ std::int64_t msh_count(const std::string& bytes, const std::string& name, bool m
 
 }  // namespace
 
-void check_msh_counts(const fs::path& path) {
+void check_msh_input(const fs::path& path) {
     const std::string source = path.string();
     const std::string bytes = read_input_bytes(path);
+    // Gmsh's MergeFile: a file whose first line starts otherwise goes to its .geo parser (or to
+    // its post-processing reader for $PostFormat and $View).
+    constexpr std::array<std::string_view, 6> kMshStarts{"$MeshFormat", "$Comments", "$NO", "$ELM", "$PTS", "$PARA"};
+    const std::string_view start(bytes);
+    if (std::none_of(kMshStarts.begin(), kMshStarts.end(), [&](std::string_view s) { return start.starts_with(s); }))
+        fail("{}: cannot read the Gmsh file: it does not start with $MeshFormat (MSH 2 and 4) or $NOD (MSH 1), "
+             "and Gmsh would run it as a .geo script",
+             source);
     double version = 1.0;
     int file_type = 0;
     if (const size_t at = bytes.find("$MeshFormat\n"); at != std::string::npos) {

@@ -28,10 +28,13 @@ std::string read_input_bytes(const std::filesystem::path& path);
 /// the file can hold, or has no end_header line.
 void check_ply_header(const std::filesystem::path& path);
 
-/// Throws bcid::Error naming the Gmsh file at `path` if its $Nodes or $Elements (MSH 2, 4;
+/// Throws bcid::Error naming the Gmsh file at `path` unless it starts as Gmsh's own test takes
+/// a mesh file (its first bytes "$MeshFormat", "$Comments", "$NO" as in MSH 1's $NOD, "$ELM",
+/// "$PTS" or "$PARA"): Gmsh reads any other file with a .msh name as a .geo script, whose
+/// commands include System (a shell command). Throws too if its $Nodes or $Elements (MSH 2, 4;
 /// $NOD, $ELM in MSH 1) declare more nodes or elements than the limits of
 /// bcid/core/input_limits.hpp or than the file can hold (at least 4 bytes each).
-void check_msh_counts(const std::filesystem::path& path);
+void check_msh_input(const std::filesystem::path& path);
 
 /// Throws bcid::Error naming `source` unless `cells` (VTK's offsets and connectivity lists) is
 /// consistent: offsets from 0, non-decreasing, ending at the connectivity's length, every node

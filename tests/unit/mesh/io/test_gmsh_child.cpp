@@ -9,7 +9,9 @@
 
 #include <csignal>
 #include <cstdlib>
+#include <iterator>
 #include <new>
+#include <string>
 #include <vector>
 
 namespace bcid::mesh::io::test {
@@ -52,6 +54,15 @@ const BcidGmshMesh* exhaust(const char* /*path*/) {
     return block.empty() ? nullptr : one_tet(nullptr);
 }
 
+// Gmsh's "Error loading" message with the path the reader was given.
+const BcidGmshMesh* names_its_path(const char* path) {
+    static std::string message;
+    message = std::string("Error loading '") + path + "'";
+    static BcidGmshMesh mesh{nullptr, 0, nullptr, nullptr, 0, nullptr, nullptr};
+    mesh.error = message.c_str();
+    return &mesh;
+}
+
 void free_nothing(const BcidGmshMesh* /*mesh*/) {}
 
 GmshModule stand_in(decltype(&bcid_gmsh_read) read) {
@@ -81,6 +92,24 @@ TEST(GmshChild, ResultComesBackWhole) {
 TEST(GmshChild, GmshsMessageNamesTheFile) {
     BCID_EXPECT_IO_ERROR(read_msh_in_child(stand_in(gmsh_error), "bad.msh", 100), "bad.msh",
                          "cannot read the Gmsh file: Unknown section $Bad");
+}
+
+// The reader opens the file through a link in a private folder of TMPDIR (so that Gmsh's merge
+// of NAME.opt finds nothing); messages name the user's file, and the folder is gone after.
+TEST(GmshChild, ReadsThroughAPrivateNameAndRemovesIt) {
+    TempDir tmp;
+    const char* before = std::getenv("TMPDIR");
+    const std::string saved = before != nullptr ? before : "";
+    ::setenv("TMPDIR", tmp.path().c_str(), 1);
+    const std::string message =
+        error_message([&] { (void)read_msh_in_child(stand_in(names_its_path), "user.msh", 100); });
+    const std::size_t left = static_cast<std::size_t>(std::distance(fs::directory_iterator(tmp.path()), {}));
+    if (before != nullptr) ::setenv("TMPDIR", saved.c_str(), 1);
+    else ::unsetenv("TMPDIR");
+    EXPECT_NE(message.find("user.msh: cannot read the Gmsh file: Error loading 'user.msh'"), std::string::npos)
+        << message;
+    EXPECT_EQ(message.find("bcid-msh-"), std::string::npos) << message;
+    EXPECT_EQ(left, 0U);
 }
 
 TEST(GmshChild, ACrashIsAnErrorAndTheParentGoesOn) {

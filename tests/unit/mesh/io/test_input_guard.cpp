@@ -62,14 +62,42 @@ TEST(InputGuard, MshCountsMustFitTheLimitsAndTheFile) {
     TempDir dir;
     write_text(dir / "nodes.msh", "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n100000000\n"
                                   "1 0 0 0\n$EndNodes\n");
-    BCID_EXPECT_IO_ERROR(read_mesh(dir / "nodes.msh"), dir / "nodes.msh", "100000000 nodes");
+    BCID_EXPECT_IO_ERROR(detail::check_msh_input(dir / "nodes.msh"), dir / "nodes.msh", "100000000 nodes");
     write_text(dir / "elements.msh", "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Elements\n"
                                      "1 90000 1 90000\n$EndElements\n");
-    BCID_EXPECT_IO_ERROR(read_mesh(dir / "elements.msh"), dir / "elements.msh", "90000 elements");
+    BCID_EXPECT_IO_ERROR(detail::check_msh_input(dir / "elements.msh"), dir / "elements.msh", "90000 elements");
     write_text(dir / "entities.msh", "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Entities\n"
                                      "99999 0 0 0\n$EndEntities\n");
-    BCID_EXPECT_IO_ERROR(read_mesh(dir / "entities.msh"), dir / "entities.msh",
+    BCID_EXPECT_IO_ERROR(detail::check_msh_input(dir / "entities.msh"), dir / "entities.msh",
                          "$Entities declares 99999 entities");
+}
+
+// Gmsh reads a file named .msh that does not start as a mesh file as a .geo script, and System
+// in a script runs a shell command: bcid refuses such a file before Gmsh sees it (with or
+// without Gmsh in the build).
+TEST(InputGuard, AScriptNamedMshIsRefusedAndNotRun) {
+    TempDir dir;
+    const fs::path marker = dir / "ran";
+    const std::string script = "System \"touch " + marker.string() + "\";\n";
+    for (const std::string& text : {script, "\n$MeshFormat\n" + script, " $MeshFormat\n" + script,
+                                    std::string("$PostFormat\n1.4 0 8\n$EndPostFormat\n"), "$MESHFORMAT\n" + script}) {
+        write_text(dir / "script.msh", text);
+        BCID_EXPECT_IO_ERROR(detail::check_msh_input(dir / "script.msh"), dir / "script.msh",
+                             "cannot read the Gmsh file: it does not start with $MeshFormat");
+        if (BCID_WITH_GMSH)
+            BCID_EXPECT_IO_ERROR(read_mesh(dir / "script.msh"), dir / "script.msh",
+                                 "cannot read the Gmsh file: it does not start with $MeshFormat");
+        EXPECT_FALSE(fs::exists(marker)) << text;
+    }
+    // What Gmsh takes as a mesh file gets past the check (the SOFA meshes start with $NOD).
+    for (const char* start : {"$MeshFormat\n2.2 0 8\n$EndMeshFormat\n", "$NOD\n0\n$ENDNOD\n", "$Comments\n"}) {
+        write_text(dir / "start.msh", start);
+        try {
+            detail::check_msh_input(dir / "start.msh");
+        } catch (const Error& e) {
+            EXPECT_EQ(std::string(e.what()).find("does not start with"), std::string::npos) << start;
+        }
+    }
 }
 
 // The fuzzer's finding inside Gmsh: an entity record of a binary MSH 4.1 file makes Gmsh

@@ -107,6 +107,19 @@ TEST(ReadMesh, MapsGappedTagsAndIgnoresLowerDimensionalCells) {
     EXPECT_NEAR(mesh.rest_positions(4, 1), 0.001, kExactTolerance);
 }
 
+// Gmsh merges NAME.opt after every file NAME it opens, as a .geo script (System runs a shell
+// command): bcid's reader opens the mesh through a name of its own, so that a .opt beside the
+// mesh neither runs nor changes the read (here it would scale the mesh by 1000).
+TEST(ReadMesh, AnOptFileBesideAMshIsNotRun) {
+    TempDir dir;
+    write_text(dir / "gapped.msh", gapped_msh());
+    const fs::path marker = dir / "ran";
+    write_text(dir / "gapped.msh.opt", "System \"touch " + marker.string() + "\";\nMesh.ScalingFactor = 1000;\n");
+    const TetMesh mesh = read_mesh(dir / "gapped.msh", LengthUnit::Millimetre);
+    EXPECT_FALSE(fs::exists(marker));
+    EXPECT_NEAR(mesh.rest_positions(4, 1), 0.001, kExactTolerance);
+}
+
 TEST(ReadMesh, RejectsOtherThreeDimensionalCellsInMsh) {
     TempDir dir;
     // Own elementary entity 7: Gmsh drops a quadratic tet that shares an entity with linear ones.
