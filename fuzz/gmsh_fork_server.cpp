@@ -1,10 +1,14 @@
 // A fork server for the mesh_msh fuzz target: requests (a path and a size) go down one pipe, the
-// server forks the product's reader for each and sends back its wait status and bytes.
+// server has them read by a reader process it keeps for several inputs and sends back the
+// reader's wait status (0 while it lives) and bytes.
 #include "gmsh_fork_server.hpp"
 
 #include "mesh/io/gmsh_child.hpp"
 #include "mesh/io/gmsh_loader.hpp"
 
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -48,26 +52,126 @@ bool read_all(int fd, void* data, std::size_t size) {
     return true;
 }
 
-// The server: one reader per request, until the fuzzing process closes its end.
-[[noreturn]] void serve(const detail::GmshModule& gmsh, int requests, int responses) {
+// How many inputs one reader takes before the server starts a fresh one (it starts one at once
+// after a reader dies): a reader's Gmsh is initialised and finalised around each input by the
+// product's own session, so what one input leaves behind is what the product's finalize leaves.
+// BCID_FUZZ_READS_PER_READER=1 forks one reader per input, as the product does.
+int reads_per_reader() {
+    const char* value = std::getenv("BCID_FUZZ_READS_PER_READER");
+    const int n = value != nullptr ? std::atoi(value) : 0;
+    return n > 0 ? n : 500;
+}
+
+// A reader that the server keeps for several inputs: requests down `requests`, the result of
+// each into `result` (a memory file: the reader never blocks on a full pipe), its size back up
+// `acks`. It dies of its faults as a product reader does, and the server reports its wait status.
+struct Reader {
+    pid_t pid = -1;
+    int requests = -1;
+    int acks = -1;
+    int reads = 0;
+};
+
+[[noreturn]] void reader_main(const detail::GmshModule& gmsh, int requests, int result, int acks) noexcept {
+    detail::prepare_reader_process();
     for (;;) {
         std::uint64_t length = 0, file_size = 0;
         if (!read_all(requests, &length, sizeof length)) ::_exit(0);
         std::string source(length, '\0');
         if (!read_all(requests, source.data(), length) || !read_all(requests, &file_size, sizeof file_size))
             ::_exit(0);
-        // The product's reader process, forked from here (it inherits this server's two pipe
-        // ends, which it never uses and closes by exiting).
-        detail::ReaderOutcome outcome;
+        if (::ftruncate(result, 0) != 0 || ::lseek(result, 0, SEEK_SET) != 0) ::_exit(detail::kReaderWriteFailed);
         try {
-            outcome = detail::run_reader_process(gmsh, source, static_cast<std::size_t>(file_size));
+            detail::write_reader_result(gmsh, source, static_cast<std::size_t>(file_size), result, true);
         } catch (...) {
-            ::_exit(3);  // no pipe or no process: the fuzzing process sees the server gone
+            ::_exit(detail::kReaderException);
         }
-        const std::int32_t st = outcome.status;
-        const std::uint64_t n = outcome.bytes.size();
-        if (!write_all(responses, &st, sizeof st) || !write_all(responses, &n, sizeof n) ||
-            !write_all(responses, outcome.bytes.data(), outcome.bytes.size()))
+        const std::uint64_t size = static_cast<std::uint64_t>(::lseek(result, 0, SEEK_CUR));
+        if (!write_all(acks, &size, sizeof size)) ::_exit(0);
+    }
+}
+
+void stop(Reader& reader) {
+    if (reader.pid < 0) return;
+    ::close(reader.requests);
+    ::close(reader.acks);
+    int status = 0;
+    while (::waitpid(reader.pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    reader = Reader{};
+}
+
+void start(const detail::GmshModule& gmsh, Reader& reader, int result, int server_requests, int server_responses) {
+    int requests[2], acks[2];
+    if (::pipe(requests) != 0 || ::pipe(acks) != 0) ::_exit(3);
+    const pid_t pid = ::fork();
+    if (pid < 0) ::_exit(3);
+    if (pid == 0) {
+        ::close(requests[1]);
+        ::close(acks[0]);
+        ::close(server_requests);
+        ::close(server_responses);
+        reader_main(gmsh, requests[0], result, acks[1]);
+    }
+    ::close(requests[0]);
+    ::close(acks[1]);
+    reader = Reader{pid, requests[1], acks[0], 0};
+}
+
+// The bytes a reader left in the memory file (all of them after an ack, what it wrote before it
+// died otherwise: the product's parent reads its pipe to the end too).
+std::string result_bytes(int result) {
+    struct stat st {};
+    if (::fstat(result, &st) != 0) ::_exit(3);
+    std::string bytes(static_cast<std::size_t>(st.st_size), '\0');
+    std::size_t at = 0;
+    while (at < bytes.size()) {
+        const ssize_t n = ::pread(result, bytes.data() + at, bytes.size() - at, static_cast<off_t>(at));
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) ::_exit(3);
+        at += static_cast<std::size_t>(n);
+    }
+    return bytes;
+}
+
+// The server: requests from the fuzzing process, each read by the current reader (a fresh one
+// after reads_per_reader() inputs or a death), until the fuzzing process closes its end.
+[[noreturn]] void serve(const detail::GmshModule& gmsh, int requests, int responses) {
+    const int result = ::memfd_create("bcid-fuzz-msh-result", 0);
+    if (result < 0) ::_exit(3);
+    const int per_reader = reads_per_reader();
+    Reader reader;
+    for (;;) {
+        std::uint64_t length = 0, file_size = 0;
+        if (!read_all(requests, &length, sizeof length)) ::_exit(0);
+        std::string source(length, '\0');
+        if (!read_all(requests, source.data(), length) || !read_all(requests, &file_size, sizeof file_size))
+            ::_exit(0);
+        if (reader.pid >= 0 && reader.reads >= per_reader) stop(reader);
+        if (reader.pid < 0) start(gmsh, reader, result, requests, responses);
+        ++reader.reads;
+        std::int32_t status = 0;
+        std::uint64_t size = 0;
+        const bool sent = write_all(reader.requests, &length, sizeof length) &&
+                          write_all(reader.requests, source.data(), source.size()) &&
+                          write_all(reader.requests, &file_size, sizeof file_size);
+        std::string bytes;
+        if (sent && read_all(reader.acks, &size, sizeof size)) {
+            bytes = result_bytes(result);
+            if (bytes.size() != size) ::_exit(3);
+        } else {  // the reader died on this input: its wait status is the answer
+            bytes = result_bytes(result);
+            ::close(reader.requests);
+            ::close(reader.acks);
+            int wait_status = 0;
+            while (::waitpid(reader.pid, &wait_status, 0) < 0 && errno == EINTR) {
+            }
+            status = wait_status;
+            reader = Reader{};
+        }
+        const std::uint64_t n = bytes.size();
+        if (!write_all(responses, &status, sizeof status) || !write_all(responses, &n, sizeof n) ||
+            !write_all(responses, bytes.data(), bytes.size()))
             ::_exit(0);
     }
 }
@@ -116,6 +220,7 @@ void start_gmsh_fork_server(const std::filesystem::path& warm_up) {
         ::close(responses[0]);
         for (const int signal : {SIGINT, SIGTERM, SIGSEGV, SIGBUS, SIGABRT, SIGFPE, SIGILL})
             (void)std::signal(signal, SIG_DFL);
+        (void)std::signal(SIGPIPE, SIG_IGN);  // a reader gone is seen at its pipe's end, not a signal
         serve(gmsh, requests[0], responses[1]);
     }
     ::close(requests[0]);

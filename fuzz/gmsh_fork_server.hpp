@@ -6,12 +6,14 @@
 namespace bcid::fuzz {
 
 /// Loads the Gmsh module, reads `warm_up` (a valid .msh) once in this process, then forks a small
-/// server process from which every .msh read of this process starts its reader
-/// (mesh::io::detail::set_reader_runner). A reader forked from the fuzzing process copies its
-/// address space, AddressSanitizer's shadow and allocator included, at about 15 ms an input on
-/// this VM; forked from the server, which holds little, it costs a fraction of that. The server
-/// starts them with the product's own run_reader_process, and what they send is decoded by the
-/// product's read_msh_in_child: only the process they are forked from differs.
+/// server process that serves every .msh read of this process (mesh::io::detail::set_reader_runner).
+/// A reader forked from the fuzzing process copies its address space, AddressSanitizer's shadow and
+/// allocator included, at about 15 ms an input on this VM. The server forks a reader from itself
+/// and keeps it for up to 500 inputs (a fresh one after a death): the reader runs the product's
+/// prepare_reader_process and write_reader_result, and what it sends is decoded by the product's
+/// read_msh_in_child. What differs from the product, which forks one reader per file: the process
+/// a reader starts from, and that one reader reads several files (Gmsh initialised and finalised
+/// around each by the product's session).
 void start_gmsh_fork_server(const std::filesystem::path& warm_up);
 
 }  // namespace bcid::fuzz
