@@ -12,6 +12,8 @@ import tempfile
 import time
 import unittest
 
+from sofa_data import sofa_liver_vtu
+
 ARGS = None
 MANIFEST = ".bcid-outputs.json"
 SIMULATE_FILES = {"deformed.vtu", "surface.stl", "surface.vtu", "summary.json"}
@@ -291,13 +293,8 @@ class Determinism(unittest.TestCase):
         self.check([["simulate", example("beam-on-plane-with-cube-friction.json"), "--out", "truth", "-q"]])
 
     def test_liver_with_rigid_alignment(self):
-        liver = os.path.join(ARGS.source, "..", "shared", "data", "sofa", "liver.msh")
-        if not os.path.exists(liver):
-            self.skipTest(f"{liver} not found")
-        if "Gmsh SDK" not in run("--version").stdout:
-            self.skipTest("built without Gmsh: .msh cannot be read")
-        liver = os.path.abspath(liver)
         with tempfile.TemporaryDirectory() as s:
+            liver = sofa_liver_vtu(self, ARGS.source, s)  # a .vtu: the build without Gmsh runs it too
             scene = os.path.join(s, "liver.json")
             with open(scene, "w") as f:
                 json.dump({"mesh": liver, "length_unit": "cm",
