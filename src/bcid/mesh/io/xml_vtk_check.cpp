@@ -47,33 +47,86 @@ int base64_value(char c) {
     return -1;
 }
 
-// The first `count` bytes that the base64 text at `text` encodes (fewer if it ends).
-std::string base64_prefix(std::string_view text, size_t count) {
-    std::string out;
-    std::uint32_t bits = 0;
-    int held = 0;
-    for (const char c : text) {
-        if (out.size() >= count) break;
-        if (c == ' ' || c == '\n' || c == '\r' || c == '\t') continue;
-        const int v = base64_value(c);
-        if (v < 0) break;
-        bits = (bits << 6) | static_cast<std::uint32_t>(v);
-        held += 6;
-        if (held >= 8) {
-            held -= 8;
-            out.push_back(static_cast<char>((bits >> held) & 0xff));
-        }
-    }
-    return out;
-}
+// VTK's base64 input stream (vtkBase64InputStream and vtkBase64Utilities::DecodeTriplet), so that
+// the words checked here are the words VTK reads: four characters at a time from where the
+// stream starts, '=' decoding as 0; a group yields 3 bytes, 1 if its third character is '=', 2
+// if its fourth is, none if any character is outside the alphabet (white space included); a read
+// that comes up short ends the stream, and a seek starts it again (a fuzz finding: "x=eJ" is
+// three bytes for VTK, 0xC4 among them, and a compressed size of 3.3 GB came out of a header
+// this check had decoded as truncated).
+class Base64Stream {
+public:
+    explicit Base64Stream(std::string_view text) : m_text(text) {}
 
-// `count` bytes that the base64 text encodes after its first `skip` characters (white space
-// not counted): VTK encodes a compressed array's header and its blocks separately.
-std::string base64_after(std::string_view text, size_t skip, size_t count) {
-    size_t at = 0;
-    for (size_t seen = 0; at < text.size() && seen < skip; ++at)
-        if (text[at] != ' ' && text[at] != '\n' && text[at] != '\r' && text[at] != '\t') ++seen;
-    return base64_prefix(text.substr(at), count);
+    // VTK's Seek: to the group holding byte `offset`, its first bytes decoded and dropped.
+    void seek(size_t offset) {
+        m_at = 4 * (offset / 3);
+        const int skip = static_cast<int>(offset % 3);
+        m_buffered = 0;
+        if (skip == 0) return;
+        unsigned char out[3];
+        const int n = group(out);
+        m_buffered = n - skip;
+        for (int k = 0; k < m_buffered; ++k) m_buffer[k] = out[skip + k];
+    }
+
+    // VTK's Read of `length` bytes.
+    std::string read(size_t length) {
+        std::string out;
+        if (m_buffered < 0) return out;
+        while (out.size() < length && m_buffered > 0) {
+            out.push_back(static_cast<char>(m_buffer[0]));
+            m_buffer[0] = m_buffer[1];
+            --m_buffered;
+        }
+        while (length - out.size() >= 3) {
+            unsigned char g[3];
+            const int n = group(g);
+            out.append(reinterpret_cast<const char*>(g), static_cast<size_t>(n));
+            if (n < 3) {
+                m_buffered = n - 3;
+                return out;
+            }
+        }
+        const size_t rest = length - out.size();
+        if (rest > 0) {
+            unsigned char g[3];
+            const int n = group(g);
+            const int kept = std::min(n, static_cast<int>(rest));
+            out.append(reinterpret_cast<const char*>(g), static_cast<size_t>(kept));
+            m_buffered = n - static_cast<int>(rest);
+            for (int k = 0; k < m_buffered; ++k) m_buffer[k] = g[static_cast<int>(rest) + k];
+        }
+        return out;
+    }
+
+private:
+    int group(unsigned char out[3]) {
+        if (m_at + 4 > m_text.size()) return 0;
+        int d[4];
+        for (int k = 0; k < 4; ++k) {
+            const char c = m_text[m_at + static_cast<size_t>(k)];
+            d[k] = c == '=' ? 0 : base64_value(c);
+            if (d[k] < 0) return 0;
+        }
+        const char third = m_text[m_at + 2], fourth = m_text[m_at + 3];
+        m_at += 4;
+        out[0] = static_cast<unsigned char>((d[0] << 2) | (d[1] >> 4));
+        out[1] = static_cast<unsigned char>(((d[1] & 0xf) << 4) | (d[2] >> 2));
+        out[2] = static_cast<unsigned char>(((d[2] & 0x3) << 6) | d[3]);
+        return third == '=' ? 1 : fourth == '=' ? 2 : 3;
+    }
+
+    std::string_view m_text;
+    size_t m_at = 0;
+    int m_buffered = 0;  ///< bytes of the last group not yet read; < 0: the stream ended
+    unsigned char m_buffer[2] = {0, 0};
+};
+
+// Where VTK's stream of inline data starts: after the white space that follows the tag.
+std::string_view skip_leading_space(std::string_view text) {
+    const size_t first = text.find_first_not_of(" \t\r\n\f\v");
+    return first == std::string_view::npos ? std::string_view() : text.substr(first);
 }
 
 class XmlCheck {
@@ -203,14 +256,20 @@ private:
             const std::int64_t offset = count(*offset_text, "offset");
             if (offset > static_cast<std::int64_t>(m_bytes.size() - m_appended)) return;
             data = std::string_view(m_bytes).substr(m_appended + static_cast<size_t>(offset));
-            header = m_appended_base64 ? base64_prefix(data, words)
-                                       : std::string(data.substr(0, words));
+            if (m_appended_base64) {
+                Base64Stream stream(data);
+                header = stream.read(words);
+            } else {
+                header = std::string(data.substr(0, words));
+            }
         } else if (format == "binary") {
             const size_t open = at + tag.size() + 1;
             if (open >= m_xml.size()) return;
             data = m_xml.substr(open);
             check_base64(data.substr(0, data.find('<')), "a binary DataArray");
-            header = base64_prefix(data, words);
+            data = skip_leading_space(data);
+            Base64Stream stream(data);
+            header = stream.read(words);
         } else {
             return;
         }
@@ -248,9 +307,17 @@ private:
         if (blocks > size / m_word)
             fail("{}: a compressed data array declares {} blocks, more than its {} bytes hold",
                  m_source, blocks, m_bytes.size());
+        const size_t first_words = words;
         words = static_cast<size_t>(3 + blocks) * static_cast<size_t>(m_word);
         const bool base64 = format == "binary" || m_appended_base64;
-        header = base64 ? base64_prefix(data, words) : std::string(data.substr(0, words));
+        if (base64) {
+            // As VTK reads them: the three words, then the block sizes, in two reads of one stream.
+            Base64Stream stream(data);
+            header = stream.read(first_words);
+            header += stream.read(words - first_words);
+        } else {
+            header = std::string(data.substr(0, words));
+        }
         if (header.size() < words) return;  // VTK reports the truncation itself
         std::vector<std::int64_t> compressed(static_cast<size_t>(blocks));
         std::int64_t stored = 0;
@@ -263,9 +330,23 @@ private:
         }
         if (m_compressor != "vtkZLibDataCompressor" || stored > size) return;
         // VTK dereferences null when a block does not inflate: each must, to its declared size.
-        const std::string blob =
-            base64 ? base64_after(data, 4 * ((words + 2) / 3), static_cast<size_t>(stored))
-                   : std::string(data.substr(std::min(words, data.size()), static_cast<size_t>(stored)));
+        // The blocks, each read as VTK reads it: base64 blocks by a seek to their offset in the
+        // stream that starts after the header's own encoding.
+        std::string blob;
+        if (base64) {
+            const size_t skip = std::min(data.size(), 4 * ((words + 2) / 3));
+            Base64Stream stream(data.substr(skip));
+            std::int64_t block_start = 0;
+            for (std::int64_t b = 0; b < blocks; ++b) {
+                stream.seek(static_cast<size_t>(block_start));
+                const std::string block = stream.read(static_cast<size_t>(compressed[static_cast<size_t>(b)]));
+                if (static_cast<std::int64_t>(block.size()) < compressed[static_cast<size_t>(b)]) return;  // VTK reports it
+                blob += block;
+                block_start += compressed[static_cast<size_t>(b)];
+            }
+        } else {
+            blob = std::string(data.substr(std::min(words, data.size()), static_cast<size_t>(stored)));
+        }
         if (static_cast<std::int64_t>(blob.size()) < stored) return;  // VTK reports the truncation
         std::vector<unsigned char> out(static_cast<size_t>(std::max(block_size, last_size)) + 1);
         std::int64_t offset = 0;

@@ -130,6 +130,17 @@ TEST(XmlVtkCheck, Base64DataHoldsBase64Only) {
     BCID_EXPECT_IO_ERROR(read_mesh(dir / "stray.vtu"), dir / "stray.vtu", "a binary DataArray holds a byte that is not base64 (0x21");
 }
 
+// The surface_vtu fuzz finding of 2026-12-23: a '=' second in a base64 group ("x=eJ") decodes as
+// 0 for VTK and the group still yields three bytes, the last of a block's compressed size: 3.3 GB,
+// which VTK allocated; the check had stopped decoding at the '=' and taken the header as short.
+TEST(XmlVtkCheck, Base64IsDecodedAsVtkDecodesIt) {
+    const fs::path finding =
+        fs::path(config::kTestDataDir) / "fuzz_findings" / "surface_vtu-equals-inside-base64-group.vtu";
+    BCID_EXPECT_IO_ERROR(read_surface(finding), finding,
+                         "compressed block 0 of a data array declares 3288334366 bytes");
+    BCID_EXPECT_IO_ERROR(read_mesh(finding), finding, "compressed block 0 of a data array declares 3288334366 bytes");
+}
+
 // A compressed array must hold the bytes of the values its piece declares (VTK reads the blocks
 // that hold them, past its block table when there are too few).
 TEST(XmlVtkCheck, CompressedArraysHoldTheirDeclaredValues) {
