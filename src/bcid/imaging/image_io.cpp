@@ -393,6 +393,30 @@ void check_nifti_geometry(const fs::path& path, const std::string& name) {
         fail("{}: not a NIfTI file (its header size field is {}, not 348 or 540)", path.string(),
              int32(0, false));
     }
+    // The byte order as the NIfTI library decides it (need_nhdr_swap): from dim[0] when it is not
+    // 0 (1..7 as read, or 1..7 swapped), from the header size otherwise. Deciding it from the
+    // header size alone read a swapped file's geometry in the wrong order (a fuzz finding of
+    // image_nii: the true values overflowed vnl's float matrix, which aborted the process).
+    const auto int16 = [&](std::size_t at, bool byte_swap) {
+        std::int16_t v;
+        const auto b = read(at, 2, byte_swap);
+        std::memcpy(&v, b.data(), 2);
+        return static_cast<std::int64_t>(v);
+    };
+    const auto int64 = [&](std::size_t at, bool byte_swap) {
+        std::int64_t v;
+        const auto b = read(at, 8, byte_swap);
+        std::memcpy(&v, b.data(), 8);
+        return v;
+    };
+    const auto dim0 = [&](bool byte_swap) { return wide ? int64(16, byte_swap) : int16(40, byte_swap); };
+    if (dim0(false) != 0) {
+        if (dim0(false) >= 1 && dim0(false) <= 7) swap = false;
+        else if (dim0(true) >= 1 && dim0(true) <= 7) swap = true;
+        else
+            fail("{}: the NIfTI header's dim[0] is {} in either byte order, not 1 to 7", path.string(),
+                 dim0(false));
+    }
     // Offsets of pixdim[8], quatern_b..qoffset_z (6) and srow_x..srow_z (12) in each version.
     const std::size_t pixdim = wide ? 104 : 76, quatern = wide ? 352 : 256, srow = wide ? 400 : 280;
     const std::size_t step = wide ? 8 : 4;

@@ -168,7 +168,10 @@ TEST(ImageIo, FuzzFindingsAreErrors) {
                                 {"image_mha-duplicate-key.mha", "gives NDims a second time"},
                                 {"image_mha-compressed-without-size.mha", "compressed LOCAL data without a CompressedDataSize"},
                                 {"image_mha-data-file-pattern.mha", "ElementDataFile 'Compr%sLOCAL' is a file list or pattern"},
-                                {"image_nrrd-long-field-overflow.nrrd", "header line 3 has 1083 characters"}}) {
+                                {"image_nrrd-long-field-overflow.nrrd", "header line 3 has 1083 characters"},
+                                // Little-endian header size, big-endian dim[0]: the NIfTI library swaps by dim[0]
+                                // (the check read the geometry unswapped; vnl aborted on the true values).
+                                {"image_nii-swapped-by-dim0.nii", "the NIfTI header's sform is not finite or beyond"}}) {
         const fs::path file = dir / finding.first;  // clang 14 captures no structured binding
         const std::string m = error_of([&] { (void)read_image(file); });
         EXPECT_NE(m.find(finding.second), std::string::npos) << file << ": " << m;
