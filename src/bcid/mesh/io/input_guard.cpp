@@ -330,6 +330,10 @@ void check_ply_header(const fs::path& path) {
         }
     }
     close_element();
+    // Without a format line vtkPLY reads the body as binary whatever it holds, where this check
+    // would take it as ASCII (a fuzz finding of surface_ply: face indices read from text, a
+    // segfault in vtkPLYReader).
+    if (!seen_format) fail("{}: the PLY header has no format line", source);
     if (!lists.empty() && lists.back().empty())
         fail("{}: PLY element '{}' has no properties", source, element_name);
     if (!has_vertex) fail("{}: the PLY file has no vertex element", source);

@@ -98,10 +98,28 @@ TEST(SurfaceFileCheck, FuzzFindingsAreErrors) {
           "surface_ply-last-line-unended.ply", "surface_ply-other-element.ply",
           "surface_vtp-last-block-longer.vtp", "surface_ply-form-feed-in-header.ply",
           "surface_vtp-nul-in-base64.vtp", "surface_ply-vertical-tab-in-data.ply",
-          "surface_vtp-points-without-blocks.vtp"}) {
+          "surface_vtp-points-without-blocks.vtp", "surface_ply-no-format-line.ply"}) {
         BCID_EXPECT_IO_ERROR(read_surface(finding(name)), finding(name), "");
         BCID_EXPECT_IO_ERROR(read_target(finding(name)), finding(name), "");
     }
+}
+
+// A PLY header without a format line: vtkPLY reads the body as binary whatever it is (the
+// surface_ply finding of 2026-12-23, after 110,771 executions: face indices read from ASCII
+// text, a segfault), so it is refused; the same file with its format line reads.
+TEST(SurfaceFileCheck, PlyHeaderNeedsAFormatLine) {
+    BCID_EXPECT_IO_ERROR(read_surface(finding("surface_ply-no-format-line.ply")),
+                         finding("surface_ply-no-format-line.ply"), "the PLY header has no format line");
+    const fs::path dir = fs::temp_directory_path() / "bcid_ply_format_line";
+    fs::create_directories(dir);
+    const std::string body = "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                             "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                             "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    std::ofstream(dir / "with.ply") << "ply\nformat ascii 1.0\n" << body;
+    std::ofstream(dir / "without.ply") << "ply\n" << body;
+    EXPECT_EQ(read_surface(dir / "with.ply").num_faces(), 1);
+    BCID_EXPECT_IO_ERROR(read_surface(dir / "without.ply"), dir / "without.ply", "the PLY header has no format line");
+    fs::remove_all(dir);
 }
 
 // Control bytes in a PLY header are refused by name, but CRLF line ends (which VTK reads) pass.
