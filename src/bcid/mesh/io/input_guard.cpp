@@ -227,9 +227,13 @@ void check_ply_header(const fs::path& path) {
         std::istringstream words(line);
         std::string keyword;
         words >> keyword;
+        // vtkPLY takes a line without words for the end of its header's records and later frees
+        // what it never allocated (a fuzz finding of surface_ply: an empty line after an element
+        // line, a bad free in ply_close).
+        if (keyword.empty()) fail("{}: the PLY header has an empty line", source);
         // vtkPLY skips lines it does not know and then looks up elements that are not there.
         if (keyword != "format" && keyword != "element" && keyword != "property" &&
-            keyword != "comment" && keyword != "obj_info" && !keyword.empty())
+            keyword != "comment" && keyword != "obj_info")
             fail("{}: unknown PLY header line '{}'", source, line.substr(0, 40));
         // Header lines hold exactly their words (vtkPLY reads them by position and rewrites
         // words that contain "vertex_index" in place).

@@ -98,7 +98,8 @@ TEST(SurfaceFileCheck, FuzzFindingsAreErrors) {
           "surface_ply-last-line-unended.ply", "surface_ply-other-element.ply",
           "surface_vtp-last-block-longer.vtp", "surface_ply-form-feed-in-header.ply",
           "surface_vtp-nul-in-base64.vtp", "surface_ply-vertical-tab-in-data.ply",
-          "surface_vtp-points-without-blocks.vtp", "surface_ply-no-format-line.ply"}) {
+          "surface_vtp-points-without-blocks.vtp", "surface_ply-no-format-line.ply",
+          "surface_ply-empty-header-line.ply"}) {
         BCID_EXPECT_IO_ERROR(read_surface(finding(name)), finding(name), "");
         BCID_EXPECT_IO_ERROR(read_target(finding(name)), finding(name), "");
     }
@@ -115,6 +116,9 @@ TEST(SurfaceFileCheck, PlyHeaderNeedsAFormatLine) {
     const std::string body = "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
                              "element face 1\nproperty list uchar int vertex_indices\nend_header\n"
                              "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    // And an empty header line (the finding after 569,098 executions: a bad free in ply_close).
+    BCID_EXPECT_IO_ERROR(read_surface(finding("surface_ply-empty-header-line.ply")),
+                         finding("surface_ply-empty-header-line.ply"), "the PLY header has an empty line");
     std::ofstream(dir / "with.ply") << "ply\nformat ascii 1.0\n" << body;
     std::ofstream(dir / "without.ply") << "ply\n" << body;
     EXPECT_EQ(read_surface(dir / "with.ply").num_faces(), 1);
