@@ -52,6 +52,20 @@ bool read_all(int fd, void* data, std::size_t size) {
     return true;
 }
 
+// One request: the path's length, the path, the file's size (the same framing on every pipe).
+bool read_request(int fd, std::string& source, std::uint64_t& file_size) {
+    std::uint64_t length = 0;
+    if (!read_all(fd, &length, sizeof length)) return false;
+    source.assign(length, '\0');
+    return read_all(fd, source.data(), length) && read_all(fd, &file_size, sizeof file_size);
+}
+
+bool write_request(int fd, const std::string& source, std::uint64_t file_size) {
+    const std::uint64_t length = source.size();
+    return write_all(fd, &length, sizeof length) && write_all(fd, source.data(), source.size()) &&
+           write_all(fd, &file_size, sizeof file_size);
+}
+
 // How many inputs one reader takes before the server starts a fresh one (it starts one at once
 // after a reader dies): a reader's Gmsh is initialised and finalised around each input by the
 // product's own session, so what one input leaves behind is what the product's finalize leaves.
@@ -75,11 +89,9 @@ struct Reader {
 [[noreturn]] void reader_main(const detail::GmshModule& gmsh, int requests, int result, int acks) noexcept {
     detail::prepare_reader_process();
     for (;;) {
-        std::uint64_t length = 0, file_size = 0;
-        if (!read_all(requests, &length, sizeof length)) ::_exit(0);
-        std::string source(length, '\0');
-        if (!read_all(requests, source.data(), length) || !read_all(requests, &file_size, sizeof file_size))
-            ::_exit(0);
+        std::string source;
+        std::uint64_t file_size = 0;
+        if (!read_request(requests, source, file_size)) ::_exit(0);
         if (::ftruncate(result, 0) != 0 || ::lseek(result, 0, SEEK_SET) != 0) ::_exit(detail::kReaderWriteFailed);
         try {
             detail::write_reader_result(gmsh, source, static_cast<std::size_t>(file_size), result, true);
@@ -142,19 +154,15 @@ std::string result_bytes(int result) {
     const int per_reader = reads_per_reader();
     Reader reader;
     for (;;) {
-        std::uint64_t length = 0, file_size = 0;
-        if (!read_all(requests, &length, sizeof length)) ::_exit(0);
-        std::string source(length, '\0');
-        if (!read_all(requests, source.data(), length) || !read_all(requests, &file_size, sizeof file_size))
-            ::_exit(0);
+        std::string source;
+        std::uint64_t file_size = 0;
+        if (!read_request(requests, source, file_size)) ::_exit(0);
         if (reader.pid >= 0 && reader.reads >= per_reader) stop(reader);
         if (reader.pid < 0) start(gmsh, reader, result, requests, responses);
         ++reader.reads;
         std::int32_t status = 0;
         std::uint64_t size = 0;
-        const bool sent = write_all(reader.requests, &length, sizeof length) &&
-                          write_all(reader.requests, source.data(), source.size()) &&
-                          write_all(reader.requests, &file_size, sizeof file_size);
+        const bool sent = write_request(reader.requests, source, file_size);
         std::string bytes;
         if (sent && read_all(reader.acks, &size, sizeof size)) {
             bytes = result_bytes(result);
@@ -179,12 +187,10 @@ std::string result_bytes(int result) {
 // The runner read_msh_in_child calls in the fuzzing process. The server gone is a harness
 // failure, not an answer to the input: abort (libFuzzer reports it).
 detail::ReaderOutcome run_through_server(const detail::GmshModule&, const std::string& source, std::size_t file_size) {
-    const std::uint64_t length = source.size(), size = file_size;
     detail::ReaderOutcome out;
     std::int32_t status = 0;
     std::uint64_t n = 0;
-    if (!write_all(g_requests, &length, sizeof length) || !write_all(g_requests, source.data(), source.size()) ||
-        !write_all(g_requests, &size, sizeof size) || !read_all(g_responses, &status, sizeof status) ||
+    if (!write_request(g_requests, source, file_size) || !read_all(g_responses, &status, sizeof status) ||
         !read_all(g_responses, &n, sizeof n)) {
         std::fprintf(stderr, "fuzz: the Gmsh fork server is gone\n");
         std::abort();
