@@ -1,5 +1,5 @@
-// Closed triangle surfaces built in code for the geometry tests: icosphere, torus and capped
-// cylinder.
+// Closed triangle surfaces built in code for the geometry tests: icosphere, ellipsoid, torus and
+// capped cylinder.
 #pragma once
 
 #include <bcid/core/types.hpp>
@@ -55,6 +55,18 @@ inline mesh::SurfaceMesh icosphere(int levels, double radius = 1.0) {
         for (int a = 0; a < 3; ++a)
             s.faces(static_cast<Index>(i), a) = f[i][static_cast<size_t>(a)];
     return s;
+}
+
+/// The icosphere of `levels` scaled to the ellipsoid of semi-axes `semi` (m) about the origin
+/// (a flat one stands for a thin organ), and its exact outward unit normals at the vertices.
+inline std::pair<mesh::SurfaceMesh, MatX3> ellipsoid(int levels, const Vec3& semi) {
+    mesh::SurfaceMesh e = icosphere(levels, 1.0);
+    MatX3 normals(e.positions.rows(), 3);
+    for (Index i = 0; i < e.positions.rows(); ++i) {
+        e.positions.row(i) = e.positions.row(i).cwiseProduct(semi.transpose());
+        normals.row(i) = e.positions.row(i).cwiseQuotient(semi.cwiseProduct(semi).transpose()).normalized();
+    }
+    return {e, normals};
 }
 
 /// Torus about the z axis, tube centre radius `major` and tube radius `minor` (m), n_major x

@@ -183,6 +183,40 @@ PointNormals estimate_normals(const MatX3& points, const MatX3& reference_points
     PointNormals result = consistent_normals(points, options);
     apply_signs(result, reference_signs(points, result.normals, result.component, result.components,
                                         reference_points, reference_normals));
+    // Where the propagation crossed a part thinner than the spacing, a whole region of the
+    // component faces inwards: more than kCrossedShare of the points whose reference is clear
+    // (|n . r| > kClearCosine) disagree with it. Such a component is signed point by point
+    // instead: by the reference where it is clear, by the majority of the k neighbours elsewhere.
+    constexpr double kClearCosine = 0.5;
+    constexpr double kCrossedShare = 0.05;
+    constexpr int kNeighbourSweeps = 3;
+    const PointTree tree(reference_points);
+    const Index n = points.rows();
+    VecX dots(n);
+    for (Index i = 0; i < n; ++i)
+        dots[i] = result.normals.row(i).dot(reference_normals.row(tree.nearest(points.row(i).transpose())));
+    std::vector<Index> clear(static_cast<size_t>(result.components), 0), against(clear);
+    for (Index i = 0; i < n; ++i)
+        if (std::abs(dots[i]) > kClearCosine) {
+            ++clear[static_cast<size_t>(result.component[i])];
+            against[static_cast<size_t>(result.component[i])] += dots[i] < 0.0;
+        }
+    std::vector<char> crossed(clear.size(), 0);
+    for (size_t c = 0; c < clear.size(); ++c)
+        crossed[c] = static_cast<double>(against[c]) > kCrossedShare * static_cast<double>(clear[c]);
+    if (std::none_of(crossed.begin(), crossed.end(), [](char c) { return c != 0; })) return result;
+    const Index k = std::clamp<Index>(options.neighbours, 2, n - 1);
+    const std::vector<std::vector<Index>> lists = neighbour_lists(points, k);
+    for (Index i = 0; i < n; ++i)
+        if (crossed[static_cast<size_t>(result.component[i])] && dots[i] < 0.0) result.normals.row(i) *= -1.0;
+    for (int sweep = 0; sweep < kNeighbourSweeps; ++sweep)
+        for (Index i = 0; i < n; ++i) {
+            if (!crossed[static_cast<size_t>(result.component[i])] || std::abs(dots[i]) > kClearCosine) continue;
+            Vec3 mean = Vec3::Zero();
+            for (const Index j : lists[static_cast<size_t>(i)]) mean += result.normals.row(j).transpose();
+            if (result.normals.row(i).dot(mean) < 0.0) result.normals.row(i) *= -1.0;
+        }
+    result.signed_per_point = static_cast<Index>(std::count(crossed.begin(), crossed.end(), 1));
     return result;
 }
 

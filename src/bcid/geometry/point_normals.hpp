@@ -24,6 +24,9 @@ struct PointNormals {
     MatX3 normals;         ///< (#P x 3) unit, consistent within each component
     VecXi component;       ///< (#P) component of the symmetric k-NN graph, numbered by first point
     Index components = 0;  ///< number of components
+    /// Components signed point by point against the reference (the reference overload: the
+    /// propagation had crossed a thin part), 0 otherwise.
+    Index signed_per_point = 0;
 };
 
 /// Unit normals of points (#P x 3, m; #P >= 3, finite), each component signed outward: at the
@@ -37,7 +40,11 @@ PointNormals estimate_normals(const MatX3& points, const PointNormalOptions& opt
 /// with the normal of their nearest reference point: reference_points (#R x 3, m) and
 /// reference_normals (#R x 3, unit, outward), e.g. the source FE surface's vertices and normals
 /// after the rigid alignment. This orients an open partial view, whose side is not determined
-/// by the points alone. Cost O((#P k + #R) log(#P + #R)).
+/// by the points alone. A component where more than 5 % of the points whose reference is clear
+/// (|n . r| > 0.5) still disagree with it after that sign has had the propagation cross a part
+/// thinner than the spacing (a coarse cloud of a thin organ): its points are signed one by one,
+/// by the reference where it is clear and by their neighbours' mean normal elsewhere (three
+/// sweeps). Cost O((#P k + #R) log(#P + #R)).
 PointNormals estimate_normals(const MatX3& points, const MatX3& reference_points,
                               const MatX3& reference_normals,
                               const PointNormalOptions& options = {});

@@ -6,6 +6,7 @@
 #include <bcid/geometry/point_normals.hpp>
 #include <bcid/geometry/point_tree.hpp>
 #include <bcid/geometry/vertex_normals.hpp>
+#include <bcid/registration/rigid_icp.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -141,9 +142,22 @@ Index drop_stray_components(mesh::SurfaceRepair& repair) {
     return dropped;
 }
 
+// The source surface's vertices and vertex normals moved rigidly onto the points (the inverse of
+// the local ICP that takes the points onto it, from where they are): the reference that orients a
+// cloud's estimated normals, nearer to each point than the source where it lies.
+std::pair<MatX3, MatX3> source_moved_onto(const MatX3& points, const mesh::SurfaceMesh& source) {
+    geometry::PnSurfaceOptions flat;
+    flat.kind = geometry::SurfaceKind::Flat;
+    const geometry::PnSurface surface(source.positions, source.faces, flat);
+    const RigidTransform onto = refine_rigidly(points, surface, RigidTransform{}, diagonal_of(source.positions))
+                                    .transform.inverse();
+    return {onto.apply(source.positions),
+            geometry::vertex_normals(source.positions, source.faces) * onto.rotation.transpose()};
+}
+
 // Propagating one orientation across a sharp crease of a cloud can leave a few normals inward.
-// A normal that points against both the mean normal of its neighbours and the source's nearest
-// vertex normal is turned; returns how many.
+// A normal that points against both the mean normal of its neighbours and the nearest reference
+// vertex normal (the source moved onto the points) is turned; returns how many.
 Index repair_normal_signs(const MatX3& points, MatX3& normals, const MatX3& reference_points,
                           const MatX3& reference_normals, Index neighbours) {
     const geometry::PointTree tree(points), reference(reference_points);
@@ -290,10 +304,15 @@ PreparedTarget prepare_target(const mesh::SurfaceMesh& target, const MatX3& targ
         } else {
             geometry::PointNormalOptions o;
             o.neighbours = options.normal_neighbours;
-            const MatX3 source_normals = geometry::vertex_normals(source.positions, source.faces);
-            out.normals = geometry::estimate_normals(out.positions, source.positions, source_normals, o).normals;
+            const auto [reference, reference_normals] = source_moved_onto(out.positions, source);
+            const geometry::PointNormals estimate = geometry::estimate_normals(out.positions, reference,
+                                                                               reference_normals, o);
+            out.normals = estimate.normals;
             out.normals_estimated = true;
-            const Index turned = repair_normal_signs(out.positions, out.normals, source.positions, source_normals,
+            if (estimate.signed_per_point > 0)
+                logger.info("{}: the orientation of its normals crossed a part thinner than its spacing; signed point "
+                            "by point against the source there", name);
+            const Index turned = repair_normal_signs(out.positions, out.normals, reference, reference_normals,
                                                      options.normal_neighbours);
             if (turned > 0)
                 logger.info("{}: {} estimated normals pointed against both their neighbours and the source: turned",

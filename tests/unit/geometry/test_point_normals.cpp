@@ -170,6 +170,27 @@ TEST(PointNormals, HemisphereFollowsTheReferenceNormals) {
     EXPECT_EQ(compare(inward.normals, truth).inward, points.rows());
 }
 
+TEST(PointNormals, AThinPartCrossedByThePropagationIsSignedPointByPoint) {
+    // A coarse cloud of a thin organ: a flat ellipsoid 80 x 40 x 4 mm sampled every 6 mm or
+    // so, thinner than its spacing. The propagation along the k-NN tree crosses from one face to
+    // the other at the rim and turns whole regions inwards, which one sign per component cannot
+    // undo; the reference (a finer sampling of the same shape, shifted by a millimetre) signs
+    // them point by point. Only a few rim points, whose PCA normals are ambiguous, stay inward.
+    const Vec3 semi(0.04, 0.02, 0.002);
+    const auto [cloud, truth] = test::ellipsoid(2, semi);
+    mesh::SurfaceMesh reference = test::ellipsoid(4, semi).first;
+    const MatX3 reference_normals = vertex_normals(reference.positions, reference.faces);
+    reference.positions.rowwise() += Vec3(0.001, -0.0005, 0.0).transpose();
+    PointNormalOptions o;
+    o.neighbours = 8;
+    const PointNormals result = estimate_normals(cloud.positions, reference.positions, reference_normals, o);
+    EXPECT_EQ(result.signed_per_point, 1);
+    EXPECT_LE(compare(result.normals, truth).inward, truth.rows() / 20);
+    // One sign per component, as before, leaves a region inwards.
+    const PointNormals propagated = estimate_normals(cloud.positions, o);
+    EXPECT_GT(compare(propagated.normals, truth).inward, truth.rows() / 10);
+}
+
 TEST(PointNormals, ReferenceSignsOrientSurfaceComponents) {
     // Two components (face centroids of two spheres), the second one inside out.
     const mesh::SurfaceMesh s = test::icosphere(2, 0.02);

@@ -1,0 +1,46 @@
+// Preparing a point-cloud target: the orientation of estimated normals on a coarse cloud of a
+// thin body that has moved (issue 11's targets as they come).
+#include <bcid/registration/prepared_target.hpp>
+
+#include <bcid/registration/rigid_transform.hpp>
+#include <support/surface_meshes.hpp>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numbers>
+
+namespace bcid::registration {
+namespace {
+
+TEST(PreparedTarget, ACoarseCloudOfAThinBodyThatMovedHasOutwardNormalsAndNoRim) {
+    // The source: a thin body 80 x 40 x 4 mm, finely triangulated. The target: its coarse
+    // vertices alone (about 6 mm apart, more than the thickness), turned by 20 degrees about an
+    // oblique axis and moved by 5 mm. Against the source where it lies, the nearest vertex of a
+    // point is often on the other face; the source moved rigidly onto the cloud is not.
+    const Vec3 semi(0.04, 0.02, 0.002);
+    const mesh::SurfaceMesh source = test::ellipsoid(4, semi).first;
+    const auto [coarse, coarse_normals] = test::ellipsoid(2, semi);
+    RigidTransform motion;
+    motion.rotation = Eigen::AngleAxisd(20.0 * std::numbers::pi / 180.0, Vec3(1.0, 2.0, 3.0).normalized()).toRotationMatrix();
+    motion.translation = Vec3(0.005, 0.0, 0.001);
+    const MatX3 truth = coarse_normals * motion.rotation.transpose();
+    const mesh::SurfaceMesh cloud{motion.apply(coarse.positions), MatX3i(0, 3)};
+    const PreparedTarget t = prepare_target(cloud, MatX3(), "cloud.xyz", source, "source", TargetOptions{}, Logger{});
+    ASSERT_TRUE(t.point_cloud);
+    ASSERT_TRUE(t.normals_estimated);
+    Index inward = 0, inward_off_rim = 0;
+    for (Index i = 0; i < truth.rows(); ++i) {
+        const bool against = t.normals.row(i).dot(truth.row(i)) < 0.0;
+        inward += against;
+        inward_off_rim += against && std::abs(coarse.positions(i, 2)) > 0.5 * semi.z();
+    }
+    EXPECT_EQ(inward_off_rim, 0);
+    EXPECT_LE(inward, truth.rows() / 20);
+    // A cloud all around the body has no rim: every point is a control point.
+    EXPECT_TRUE(t.closed);
+    EXPECT_EQ(std::count(t.rim.begin(), t.rim.end(), 1), 0);
+}
+
+}  // namespace
+}  // namespace bcid::registration
