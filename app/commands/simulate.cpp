@@ -151,6 +151,11 @@ int run_simulate(const SimulateOptions& options) {
         const ParsedScene parsed = parse_scene(options.scene, unit);
         out.protect(parsed.mesh_path);
         const Logger logger = make_stderr_logger(options.quiet);
+        // The outputs need a closed boundary: refused before the solve, not after it.
+        const std::string name = parsed.mesh_path.empty() ? parsed.scene.mesh_source : parsed.mesh_path.string();
+        const std::string pinched = mesh::describe_pinched(
+            mesh::extract_closed_boundary(parsed.scene.mesh.rest_positions, parsed.scene.mesh.tets, name));
+        if (!pinched.empty()) logger.warn("{}: {}", name, pinched);
         out.begin();
         const simulation::SimulationResult r = simulation::run_simulation(parsed.scene, logger);
         const double wall =

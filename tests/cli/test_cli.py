@@ -574,6 +574,33 @@ class Register(unittest.TestCase):
             self.assertFalse(os.path.exists(os.path.join(d, "o", "registered.vtu")))
 
 
+    def test_source_pinched_at_a_node(self):
+        """SOFA's armadillo (a .vtu written by another tool) has a boundary node where two parts
+        of its surface touch at a point: simulate and register take it, and say so."""
+        mesh = os.path.abspath(os.path.join(ARGS.source, "..", "shared", "data", "sofa", "Armadillo_Tetra_4406.vtu"))
+        if not os.path.exists(mesh):
+            self.skipTest(f"{mesh}: not found")
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "armadillo.json")
+            material = {"young_modulus": 3e6, "poisson_ratio": 0.45, "density": 1000}
+            with open(path, "w") as f:
+                json.dump({"mesh": mesh, "length_unit": "cm", "material": material, "gravity": [0, -9.81, 0],
+                           "fixed": [{"half_space": {"point": [0, -3.1, 0], "normal": [0, 1, 0]}}]}, f)
+            truth = os.path.join(d, "truth")
+            r = run("simulate", path, "--out", truth)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertIn("1 boundary node where parts of the surface touch at a point (node 636)", r.stderr)
+            out = os.path.join(d, "registered")
+            r = run("register", "--source", mesh, "--source-length-unit", "cm", "--target",
+                    os.path.join(truth, "surface.stl"), "--young-modulus", 3e6, "--poisson-ratio", 0.45,
+                    "--density", 1000, "--gravity", 0, -9.81, 0, "--out", out, "-q")
+            self.assertEqual(r.returncode, 0, r.stderr)
+            s = read_json(os.path.join(out, "summary.json"))
+            self.assertTrue(s["converged"])
+            self.assertTrue(any("node 636" in w for w in s["warnings"]), s["warnings"])
+            self.assertLess(s["mean_control_point_distance_m"], 1e-6)
+            self.assertLess(abs(s["identified_resultant_N"][1] - s["total_weight_N"]) / s["total_weight_N"], 1e-6)
+
     def test_targets_as_they_come(self):
         """A point cloud (.xyz, with and without normals, with a header and commas) and a
         target with flipped, duplicated and fin triangles register; summary.json says what was

@@ -377,7 +377,7 @@ void insert_seeds(Complex<LabelDomain>& c3t3, const LabelDomain& domain,
 
 // ---- surfaces ----------------------------------------------------------------------------
 
-void check_closed(const mesh::SurfaceMesh& surface, const std::string& what) {
+void check_meshable(const mesh::SurfaceMesh& surface, const std::string& what) {
     std::map<std::pair<int, int>, int> faces_of_edge;
     for (Index f = 0; f < surface.num_faces(); ++f)
         for (int e = 0; e < 3; ++e) {
@@ -473,7 +473,7 @@ mesh::TetMesh mesh_from_surface(const mesh::SurfaceMesh& surface, const MeshingO
                                 const std::string& what, MeshingReport* report) {
     check_options(options, what);
     mesh::check_surface(surface, what);
-    check_closed(surface, what);
+    check_meshable(surface, what);
 
     // CGAL's frame: centred on the bounding box, whose diagonal is 100 units.
     const Vec3 lo = surface.positions.colwise().minCoeff().transpose();

@@ -88,8 +88,20 @@ BoundarySurface extract_closed_boundary(const MatX3& positions, const MatX4i& te
     } catch (const Error& e) {
         fail("{}: {}", source, e.what());
     }
-    check_closed_manifold(b.compact(positions), source + " (boundary surface)");
+    check_closed(b.compact(positions), source + " (boundary surface)");
+    for (const Index k : pinched_vertices(b.compact(positions))) b.pinched.push_back(b.nodes[k]);
     return b;
+}
+
+std::string describe_pinched(const BoundarySurface& b) {
+    if (b.pinched.empty()) return "";
+    std::string nodes;
+    for (size_t i = 0; i < std::min<size_t>(b.pinched.size(), 5); ++i)
+        nodes += fmt::format("{}{}", i ? ", " : "", b.pinched[i]);
+    return fmt::format("{} boundary node{} where parts of the surface touch at a point (node{} {}{}): "
+                       "accepted; the surface normal there averages the parts",
+                       b.pinched.size(), b.pinched.size() == 1 ? "" : "s", b.pinched.size() == 1 ? "" : "s", nodes,
+                       b.pinched.size() > 5 ? ", ..." : "");
 }
 
 }  // namespace bcid::mesh

@@ -49,7 +49,7 @@ void check_surface(const SurfaceMesh& surface, const std::string& source) {
         }
 }
 
-void check_closed_manifold(const SurfaceMesh& surface, const std::string& source) {
+void check_closed(const SurfaceMesh& surface, const std::string& source) {
     check_surface(surface, source);
     // Directed half-edges: each undirected edge must appear once in each direction.
     std::map<std::pair<int, int>, int> directed;
@@ -68,12 +68,17 @@ void check_closed_manifold(const SurfaceMesh& surface, const std::string& source
             fail("{}: edge ({}, {}) has only one triangle: the surface is open", source,
                  edge.first, edge.second);
     }
-    // Vertex fans: the outgoing half-edges around each vertex must form a single cycle.
+}
+
+std::vector<Index> pinched_vertices(const SurfaceMesh& surface) {
+    // The outgoing half-edges around each vertex (wedges from -> to) form one cycle when its
+    // triangles make one fan; on a closed, consistently oriented surface each `from` is unique.
     std::vector<std::vector<std::pair<int, int>>> fan(static_cast<size_t>(surface.num_vertices()));
     for (Index f = 0; f < surface.num_faces(); ++f)
         for (int a = 0; a < 3; ++a)
             fan[static_cast<size_t>(surface.faces(f, a))].emplace_back(
                 surface.faces(f, (a + 1) % 3), surface.faces(f, (a + 2) % 3));
+    std::vector<Index> pinched;
     for (size_t v = 0; v < fan.size(); ++v) {
         const auto& wedges = fan[v];
         if (wedges.empty()) continue;
@@ -82,13 +87,21 @@ void check_closed_manifold(const SurfaceMesh& surface, const std::string& source
         int current = wedges.front().first;
         size_t steps = 0;
         do {
-            current = next.at(current);
+            const auto it = next.find(current);
+            if (it == next.end()) break;
+            current = it->second;
             ++steps;
         } while (current != wedges.front().first && steps <= wedges.size());
-        if (steps != wedges.size())
-            fail("{}: vertex {} is non-manifold (its triangles form more than one fan)", source,
-                 v);
+        if (steps != wedges.size()) pinched.push_back(static_cast<Index>(v));
     }
+    return pinched;
+}
+
+void check_closed_manifold(const SurfaceMesh& surface, const std::string& source) {
+    check_closed(surface, source);
+    const std::vector<Index> pinched = pinched_vertices(surface);
+    if (!pinched.empty())
+        fail("{}: vertex {} is non-manifold (its triangles form more than one fan)", source, pinched.front());
 }
 
 }  // namespace bcid::mesh

@@ -4,6 +4,7 @@
 #include <bcid/core/types.hpp>
 
 #include <string>
+#include <vector>
 
 namespace bcid::mesh {
 
@@ -26,8 +27,16 @@ double enclosed_volume(const SurfaceMesh& surface);
 /// index out of range or a triangle with a repeated vertex.
 void check_surface(const SurfaceMesh& surface, const std::string& source);
 
-/// Throws bcid::Error, naming `source` and the offending edge or vertex, unless every edge has
-/// exactly two incident triangles with opposite orientation and every vertex fan is one disc.
+/// Throws bcid::Error, naming `source` and the offending edge, unless every edge has exactly two
+/// incident triangles with opposite orientation (closed and consistently oriented).
+void check_closed(const SurfaceMesh& surface, const std::string& source);
+
+/// The vertices of a closed, consistently oriented surface (check_closed) whose triangles form
+/// more than one fan: where two parts of the surface touch at a point (a pinch), ascending.
+std::vector<Index> pinched_vertices(const SurfaceMesh& surface);
+
+/// check_closed, and throws bcid::Error naming `source` and the first vertex whose triangles form
+/// more than one fan (every vertex fan must be one disc).
 void check_closed_manifold(const SurfaceMesh& surface, const std::string& source);
 
 }  // namespace bcid::mesh

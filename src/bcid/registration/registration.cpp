@@ -203,6 +203,7 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
     out.boundary_faces = boundary.faces;
     out.alignment = target.alignment;
     out.warnings = target.warnings;
+    if (!boundary.pinched.empty()) out.warnings.push_back(mesh::describe_pinched(boundary));
     out.point_cloud = target.point_cloud;
     out.target_points = target.num_points();
     out.rim_points = std::count(target.rim.begin(), target.rim.end(), 1);
@@ -409,6 +410,7 @@ RegistrationResult register_mesh(const RegistrationProblem& problem, const Regis
     const fem::CorotationalModel model(problem.source, problem.material, problem.source_name);
     const MatX3& X = model.rest_positions();
     const mesh::BoundarySurface boundary = mesh::extract_closed_boundary(X, problem.source.tets, problem.source_name);
+    if (!boundary.pinched.empty()) logger.warn("{}: {}", problem.source_name, mesh::describe_pinched(boundary));
     const mesh::SurfaceMesh source_surface = boundary.compact(X);
 
     // 1. The target, prepared once.

@@ -24,6 +24,25 @@ TEST(ExtractBoundary, BeamBoundaryIsClosedOutwardAndEnclosesTheVolume) {
     EXPECT_NEAR(enclosed_volume(compact), 0.03 * 0.02 * 0.04, 1e-15);
 }
 
+TEST(ExtractBoundary, TetsTouchingAtAVertexAreAcceptedAndTheVertexListed) {
+    // Two parts of a mesh that touch at one node (SOFA's armadillo has such a node): the FE
+    // model is fine with it, and the boundary is closed and edge-manifold.
+    TetMesh m;
+    m.rest_positions.resize(7, 3);
+    m.rest_positions << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, -1, 0, 0, 0, -1, 0, 0, 0, -1;
+    m.tets.resize(2, 4);
+    m.tets << 0, 1, 2, 3, 0, 4, 5, 6;  // share only node 0
+    for (Index t = 0; t < 2; ++t)
+        if (signed_volume(m.rest_positions, m.tets, t) < 0) std::swap(m.tets(t, 2), m.tets(t, 3));
+    const BoundarySurface b = extract_closed_boundary(m.rest_positions, m.tets, "pinched.vtu");
+    EXPECT_EQ(b.faces.rows(), 8);
+    EXPECT_EQ(b.pinched, std::vector<Index>{0});
+    EXPECT_NE(describe_pinched(b).find("1 boundary node where parts of the surface touch at a point (node 0)"),
+              std::string::npos)
+        << describe_pinched(b);
+    EXPECT_TRUE(describe_pinched(extract_closed_boundary(m.rest_positions, m.tets.topRows(1), "one.vtu")).empty());
+}
+
 TEST(ExtractBoundary, TetsTouchingAtAnEdgeGiveANonManifoldError) {
     TetMesh m;
     m.rest_positions.resize(6, 3);

@@ -42,6 +42,12 @@ TEST(SurfaceMesh, OpenAndInconsistentSurfacesAreErrors) {
     } catch (const Error& e) {
         EXPECT_NE(std::string(e.what()).find("non-manifold"), std::string::npos) << e.what();
     }
+    // It is closed and consistently oriented, pinched at vertex 0 alone.
+    EXPECT_NO_THROW(check_closed(bowtie, "bowtie.stl"));
+    EXPECT_EQ(pinched_vertices(bowtie), std::vector<Index>{0});
+    EXPECT_TRUE(pinched_vertices(tetra_surface()).empty());
+    EXPECT_THROW(check_closed(open, "open.stl"), Error);
+    EXPECT_THROW(check_closed(flipped, "flipped.stl"), Error);
 }
 
 }  // namespace
