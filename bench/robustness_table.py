@@ -5,6 +5,9 @@ asks (scripts/imperfect_target.py; rotations here), registers with `bcid registe
 with `bcid evaluate`. Cases:
   a. the SOFA livers held on their lowest 15 % (of the height), no gravity, indented from above
      by a rigid sphere (radius a tenth of the organ) to 20, 30 and 40 % of the local thickness;
+     and the organ of issue 11's report, a liver 18 cm long of about 2500 nodes and 11000
+     tetrahedra in metres (SOFA's smooth liver surface scaled and meshed by `bcid mesh surface`),
+     indented the same way (4.5 to 7.2 cm under the sphere);
   b. liver2 under gravity at E = 100 Pa (held on one side, as in organ_table.py);
   c. the SOFA cylinder bent by 90 degrees (one end held, the other turned and moved);
   d. imperfect targets of the paper's scenarios, a liver indentation and the cylinder: holes,
@@ -31,6 +34,9 @@ MATERIAL = {"poisson_ratio": 0.45, "density": 1000.0}
 PATCH_SHARE = 0.15          # the held patch: the lowest share of the organ's height
 RADIUS_SHARE = 0.1          # the indenter's radius: a share of the organ's largest extent
 ROTATION_AXIS = np.array([1.0, 2.0, 3.0]) / np.sqrt(14.0)
+SOFA_LIVER_LENGTH = 6.5     # cm, liver-smooth.obj's largest extent
+FINE_LIVER_LENGTH = 18.0    # cm, the organ of issue 11's report
+FINE_LIVER_TETS = 10700     # its tetrahedra, as reported
 
 
 def run(cmd):
@@ -169,12 +175,30 @@ def main():
             return os.path.join(ROOT, "examples", example), [0, -9.81, 0], 5000.0, beam, "m", (1, 1, 1)
         return make
 
-    def indent_truth(mesh_file, up, share):
+    def indent_truth(mesh_file, up, share, unit="cm"):
         def make(base):
-            mesh = os.path.join(sofa, mesh_file)
-            scene, _ = indentation_scene(bcid, mesh, "cm", up, 3000.0, share, base)
-            return scene, [0, 0, 0], 3000.0, mesh, "cm", tuple(up)
+            mesh = mesh_file() if callable(mesh_file) else os.path.join(sofa, mesh_file)
+            scene, _ = indentation_scene(bcid, mesh, unit, up, 3000.0, share, base)
+            return scene, [0, 0, 0], 3000.0, mesh, unit, tuple(up)
         return make
+
+    fine_liver_path = []
+
+    def fine_liver():
+        """The organ of issue 11's report: a liver of about 2500 nodes and 11000 tetrahedra, 18 cm
+        long, in metres: SOFA's smooth liver surface scaled to 18 cm and meshed by `bcid mesh
+        surface` (CGAL), made once per run."""
+        if not fine_liver_path:
+            folder = os.path.join(args.out, "liver_18_cm")
+            os.makedirs(folder, exist_ok=True)
+            smooth = meshio.read(os.path.join(sofa, "liver-smooth.obj"))
+            surface = os.path.join(folder, "liver18.stl")
+            meshio.write(surface, meshio.Mesh(smooth.points * (0.01 * FINE_LIVER_LENGTH / SOFA_LIVER_LENGTH),
+                                              [("triangle", smooth.cells_dict["triangle"])]))
+            mesh = os.path.join(folder, "liver18.vtu")
+            must([bcid, "mesh", "surface", surface, "-o", mesh, "--target-elements", FINE_LIVER_TETS, "-q"])
+            fine_liver_path.append(mesh)
+        return fine_liver_path[0]
 
     def liver2_soft(base):
         mesh = os.path.join(sofa, "liver2.msh")
@@ -197,12 +221,16 @@ def main():
     for share in (0.2, 0.3, 0.4):
         cases.append((f"a. liver indented {int(100 * share)} %", indent_truth("liver.msh", (0, 1, 0), share), "clean"))
         cases.append((f"a. liver2 indented {int(100 * share)} %", indent_truth("liver2.msh", (0, 0, 1), share), "clean"))
+    for share in (0.2, 0.3, 0.4):
+        cases.append((f"a. liver 18 cm indented {int(100 * share)} %",
+                      indent_truth(fine_liver, (0, 1, 0), share, "m"), "clean"))
     cases.append(("b. liver2, E 100 Pa, gravity", liver2_soft, "clean"))
     cases.append(("c. cylinder bent 90 deg", cylinder_bent, "clean"))
     imperfect = [("scenario 1", beam_truth("beam-fixed-both-ends.json")),
                  ("scenario 2", beam_truth("beam-on-plane-with-cube.json")),
                  ("liver indented 30 %", indent_truth("liver.msh", (0, 1, 0), 0.3)),
                  ("liver2 indented 30 %", indent_truth("liver2.msh", (0, 0, 1), 0.3)),
+                 ("liver 18 cm indented 30 %", indent_truth(fine_liver, (0, 1, 0), 0.3, "m")),
                  ("cylinder bent 90 deg", cylinder_bent)]
     for name, make in imperfect:
         for kind in ("clean", "all", "partial", "cloud", "cloud-normals", "rotated 120", "rotated 180"):
