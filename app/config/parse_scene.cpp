@@ -19,6 +19,7 @@ void parse_static_options(const JsonReader& r, solver::StaticOptions& o) {
     o.relative_tolerance = r.number("relative_tolerance", o.relative_tolerance);
     if (!(o.relative_tolerance > 0.0)) fail("{}: relative_tolerance must be positive", r.where());
     o.violation_tolerance = r.number("violation_tolerance", o.violation_tolerance);
+    o.halve_reversing_steps = r.boolean("halve_reversing_steps", o.halve_reversing_steps);
     const std::string tangent = r.string("tangent", "consistent");
     if (tangent == "consistent") o.tangent = fem::Tangent::Consistent;
     else if (tangent == "rkr") o.tangent = fem::Tangent::RotatedLinear;

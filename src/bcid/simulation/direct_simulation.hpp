@@ -57,7 +57,14 @@ struct SimulationScene {
     /// mean surface edge per step.
     Index load_steps = 0;
     Index max_step_halvings = 6;  ///< see solver::ContinuationOptions
-    solver::StaticOptions solver;
+    /// Newton's options; a scene halves the steps that undo the previous one by default (contacts
+    /// that come and go with each iteration: an 11k-tet liver indented by 6 cm took 977 Newton
+    /// iterations and 177 s without, 148 and 27 s with, to the same equilibrium).
+    solver::StaticOptions solver = [] {
+        solver::StaticOptions o;
+        o.halve_reversing_steps = true;
+        return o;
+    }();
 };
 
 /// Constraint kind per node in outputs.

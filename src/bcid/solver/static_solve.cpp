@@ -47,6 +47,9 @@ std::string to_string(LoadScale scale) {
 namespace {
 
 constexpr double kDivergedStep = 10.0;
+// A step that undoes the previous one to within this fraction of its size reverses it
+// (StaticOptions::halve_reversing_steps).
+constexpr double kReversingStep = 0.1;
 // Residuals below this many E d^2 (d the bounding-box diagonal) are rounding.
 constexpr double kResidualFloor = 1e-14;  // a step beyond this many body diagonals is divergence
 
@@ -116,6 +119,7 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
     fem::ModelEvaluation eval;  // reused across iterations: no reallocation of K
     SparseMatrix K_all;
     VecX k_extra = extra.proximal_stiffness;
+    VecX previous_step;
     for (Index k = 0;; ++k) {
         const constraints::ConstraintSet set = constraint_rows(X + u, e);
         BCID_ASSERT(set.size() == 0 || set.jacobian.cols() == n + ne, "constraint dof count");
@@ -272,12 +276,24 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
             }
             if (halvings > 0) logger.debug("newton {:3d}: line search took {:.3g} of the step", k, alpha);
         }
+        if (options.halve_reversing_steps && previous_step.size() == step.dx.size() && record.step > 0.0 &&
+            (step.dx + previous_step).cwiseAbs().maxCoeff() < kReversingStep * record.step) {
+            // The step undoes the last one (an active set flipping back and forth, a contact that
+            // comes and goes): Newton alternates between two states; half a step lands between.
+            alpha = std::min(alpha, 0.5);
+            ++result.halved_reversing_steps;
+            logger.debug("newton {:3d}: the step undoes the last one: half of it taken", k);
+        }
+        previous_step = step.dx;
         result.last_step = alpha * step.dx;
         flat(u) += alpha * step.dx.head(n);
         e += alpha * step.dx.tail(ne);
         lambda = alpha * step.lambda + (1.0 - alpha) * (lambda.size() == step.lambda.size() ? lambda : VecX::Zero(step.lambda.size()));
         result.iterations = k + 1;
     }
+    if (result.halved_reversing_steps > 0)
+        logger.info("newton: {} step{} that undid the one before {} halved", result.halved_reversing_steps,
+                    result.halved_reversing_steps == 1 ? "" : "s", result.halved_reversing_steps == 1 ? "was" : "were");
     result.displacements = u;
     result.positions = X + u;
     result.extra = e;

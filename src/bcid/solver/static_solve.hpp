@@ -47,6 +47,11 @@ struct StaticOptions {
     /// sum g^2 / (2 c), with the rows re-bound at x). Without it, full Newton steps.
     std::function<double(const MatX3& positions)> constraint_merit;
     Index max_backtracks = 8;  ///< halvings of a step before the smallest is taken anyway
+    /// Half of a step that undoes the previous one (|dx_k + dx_(k-1)|_inf < 0.1 |dx_k|_inf):
+    /// Newton alternating between two states, as a contact row that comes and goes with each
+    /// iteration makes it, lands between them instead. The direct simulation sets it; off, the
+    /// iterates are those of plain Newton.
+    bool halve_reversing_steps = false;
 };
 
 /// One Newton iteration's figures.
@@ -78,6 +83,7 @@ struct StaticResult {
     VecX extra_constraint_forces; ///< J^T lambda on the extra dofs (N)
     constraints::ConstraintSolveReport constraint_report;  ///< of the last constraint solve
     std::vector<IterationRecord> history;
+    Index halved_reversing_steps = 0;  ///< steps halved by halve_reversing_steps
 };
 
 /// Constraint rows over the 3#V node dofs followed by the extra dofs, as a function of the

@@ -83,6 +83,32 @@ TEST(LoadPath, AnIndenterSmallerThanTheTrianglesPushesTheSurfaceIn) {
         }
 }
 
+TEST(LoadPath, HalvingTheStepsThatUndoTheLastOneReachesTheSameEquilibriumSooner) {
+    // A sphere of 4 mm pushed 3 mm into a block of 9 x 5 x 9 nodes: contact rows between the
+    // nodes come and go from one Newton iteration to the next, and plain Newton alternates
+    // between two states in several load steps (99 iterations measured, 49 with the halving).
+    SimulationScene s;
+    s.mesh = mesh::make_beam({9, 5, 9}, Vec3(0.02, 0.01, 0.02));
+    s.material = fem::Material{3000.0, 0.45, 1000.0};
+    s.gravity = Vec3::Zero();
+    s.fixed.push_back(BoxSelector{Vec3(-1, -1, -1), Vec3(1, 0, 1)});
+    const double radius = 0.004;
+    s.obstacles.push_back(SphereObstacle{Vec3(0.0103, 0.01 + radius + 1e-5, 0.0097), radius});
+    PrescribedMotion down;
+    down.translation = Vec3(0, -0.003 - 1e-5, 0);
+    s.obstacle_motion.push_back(down);
+    ASSERT_TRUE(s.solver.halve_reversing_steps);  // the scenes' default
+    const SimulationResult halved = run_simulation(s);
+    s.solver.halve_reversing_steps = false;
+    const SimulationResult plain = run_simulation(s);
+    ASSERT_TRUE(halved.solve.converged) << halved.solve.message;
+    ASSERT_TRUE(plain.solve.converged) << plain.solve.message;
+    EXPECT_LT(static_cast<double>(halved.total_iterations), 0.6 * static_cast<double>(plain.total_iterations))
+        << halved.total_iterations << " vs " << plain.total_iterations;
+    const double largest = plain.displacement.rowwise().norm().maxCoeff();
+    EXPECT_LT((halved.solve.positions - plain.solve.positions).cwiseAbs().maxCoeff(), kSameStateTol * largest);
+}
+
 TEST(LoadPath, ASphereThatStartsDeepInsideIsLetOut) {
     for (const double overlap : {0.3, 0.4}) {
         SimulationScene s = coarse_block();
