@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <limits>
 #include <numbers>
 
@@ -21,11 +22,11 @@ constexpr double kFollowTol = 0.2;       // of the indentation depth
 constexpr double kPrescribedTol = 1e-12; // m
 constexpr double kSameStateTol = 1e-9;   // of the largest displacement
 
-// A block 0.02 x 0.01 x 0.02 m on 4 x 3 x 4 nodes (triangles with 6.7 mm legs), held on its
-// bottom face, no gravity.
-SimulationScene coarse_block() {
+// A block 0.02 x 0.01 x 0.02 m on 4 x 3 x 4 nodes (triangles with 6.7 mm legs) or as many as
+// given, held on its bottom face, no gravity.
+SimulationScene coarse_block(const std::array<int, 3>& nodes = {4, 3, 4}) {
     SimulationScene s;
-    s.mesh = mesh::make_beam({4, 3, 4}, Vec3(0.02, 0.01, 0.02));
+    s.mesh = mesh::make_beam(nodes, Vec3(0.02, 0.01, 0.02));
     s.material = fem::Material{3000.0, 0.45, 1000.0};
     s.gravity = Vec3::Zero();
     s.fixed.push_back(BoxSelector{Vec3(-1, -1, -1), Vec3(1, 0, 1)});
@@ -86,12 +87,8 @@ TEST(LoadPath, AnIndenterSmallerThanTheTrianglesPushesTheSurfaceIn) {
 TEST(LoadPath, HalvingTheStepsThatUndoTheLastOneReachesTheSameEquilibriumSooner) {
     // A sphere of 4 mm pushed 3 mm into a block of 9 x 5 x 9 nodes: contact rows between the
     // nodes come and go from one Newton iteration to the next, and plain Newton alternates
-    // between two states in several load steps (99 iterations measured, 49 with the halving).
-    SimulationScene s;
-    s.mesh = mesh::make_beam({9, 5, 9}, Vec3(0.02, 0.01, 0.02));
-    s.material = fem::Material{3000.0, 0.45, 1000.0};
-    s.gravity = Vec3::Zero();
-    s.fixed.push_back(BoxSelector{Vec3(-1, -1, -1), Vec3(1, 0, 1)});
+    // between two states in several load steps (93 iterations measured, 44 with the halving).
+    SimulationScene s = coarse_block({9, 5, 9});
     const double radius = 0.004;
     s.obstacles.push_back(SphereObstacle{Vec3(0.0103, 0.01 + radius + 1e-5, 0.0097), radius});
     PrescribedMotion down;
