@@ -170,6 +170,21 @@ std::vector<int> outward_signs(const MatX3& points, const PointNormals& result) 
     return signs_of(votes);
 }
 
+// Each point's normal dotted with the normal of its nearest reference point (#P).
+VecX reference_dots(const MatX3& points, const MatX3& normals, const MatX3& reference_points,
+                    const MatX3& reference_normals) {
+    if (reference_points.rows() == 0 || reference_normals.rows() != reference_points.rows())
+        fail(
+            "orienting normals needs reference points with one normal each ({} points, {} "
+            "normals)",
+            reference_points.rows(), reference_normals.rows());
+    const PointTree tree(reference_points);
+    VecX dots(points.rows());
+    for (Index i = 0; i < points.rows(); ++i)
+        dots[i] = normals.row(i).dot(reference_normals.row(tree.nearest(points.row(i).transpose())));
+    return dots;
+}
+
 }  // namespace
 
 PointNormals estimate_normals(const MatX3& points, const PointNormalOptions& options) {
@@ -181,8 +196,14 @@ PointNormals estimate_normals(const MatX3& points, const PointNormalOptions& opt
 PointNormals estimate_normals(const MatX3& points, const MatX3& reference_points,
                               const MatX3& reference_normals, const PointNormalOptions& options) {
     PointNormals result = consistent_normals(points, options);
-    apply_signs(result, reference_signs(points, result.normals, result.component, result.components,
-                                        reference_points, reference_normals));
+    // Each point's normal against its nearest reference normal: the majority per component signs
+    // it, and what still disagrees after that tells where the propagation crossed a thin part.
+    VecX dots = reference_dots(points, result.normals, reference_points, reference_normals);
+    const std::vector<int> signs =
+        majority_signs(result.component, result.components, [&](Index i) { return dots[i]; });
+    apply_signs(result, signs);
+    const Index n = points.rows();
+    for (Index i = 0; i < n; ++i) dots[i] *= signs[static_cast<size_t>(result.component[i])];
     // Where the propagation crossed a part thinner than the spacing, a whole region of the
     // component faces inwards: more than kCrossedShare of the points whose reference is clear
     // (|n . r| > kClearCosine) disagree with it. Such a component is signed point by point
@@ -190,11 +211,6 @@ PointNormals estimate_normals(const MatX3& points, const MatX3& reference_points
     constexpr double kClearCosine = 0.5;
     constexpr double kCrossedShare = 0.05;
     constexpr int kNeighbourSweeps = 3;
-    const PointTree tree(reference_points);
-    const Index n = points.rows();
-    VecX dots(n);
-    for (Index i = 0; i < n; ++i)
-        dots[i] = result.normals.row(i).dot(reference_normals.row(tree.nearest(points.row(i).transpose())));
     std::vector<Index> clear(static_cast<size_t>(result.components), 0), against(clear);
     for (Index i = 0; i < n; ++i)
         if (std::abs(dots[i]) > kClearCosine) {
@@ -223,15 +239,8 @@ PointNormals estimate_normals(const MatX3& points, const MatX3& reference_points
 std::vector<int> reference_signs(const MatX3& points, const MatX3& normals, const VecXi& component,
                                  Index components, const MatX3& reference_points,
                                  const MatX3& reference_normals) {
-    if (reference_points.rows() == 0 || reference_normals.rows() != reference_points.rows())
-        fail(
-            "orienting normals needs reference points with one normal each ({} points, {} "
-            "normals)",
-            reference_points.rows(), reference_normals.rows());
-    const PointTree tree(reference_points);
-    return majority_signs(component, components, [&](Index i) {
-        return normals.row(i).dot(reference_normals.row(tree.nearest(points.row(i).transpose())));
-    });
+    const VecX dots = reference_dots(points, normals, reference_points, reference_normals);
+    return majority_signs(component, components, [&](Index i) { return dots[i]; });
 }
 
 NormalDisagreement check_given_normals(const MatX3& points, const MatX3& normals,
