@@ -18,6 +18,7 @@ as such. Usage:
     bench/robustness_table.py [--bcid build/bcid] [--data ../shared/data] [--out out/robustness]
         [--only SUBSTRING]"""
 import argparse
+import functools
 import json
 import os
 import subprocess
@@ -182,23 +183,20 @@ def main():
             return scene, [0, 0, 0], 3000.0, mesh, unit, tuple(up)
         return make
 
-    fine_liver_path = []
-
+    @functools.lru_cache(maxsize=None)
     def fine_liver():
         """The organ of issue 11's report: a liver of about 2500 nodes and 11000 tetrahedra, 18 cm
         long, in metres: SOFA's smooth liver surface scaled to 18 cm and meshed by `bcid mesh
         surface` (CGAL), made once per run."""
-        if not fine_liver_path:
-            folder = os.path.join(args.out, "liver_18_cm")
-            os.makedirs(folder, exist_ok=True)
-            smooth = meshio.read(os.path.join(sofa, "liver-smooth.obj"))
-            surface = os.path.join(folder, "liver18.stl")
-            meshio.write(surface, meshio.Mesh(smooth.points * (0.01 * FINE_LIVER_LENGTH / SOFA_LIVER_LENGTH),
-                                              [("triangle", smooth.cells_dict["triangle"])]))
-            mesh = os.path.join(folder, "liver18.vtu")
-            must([bcid, "mesh", "surface", surface, "-o", mesh, "--target-elements", FINE_LIVER_TETS, "-q"])
-            fine_liver_path.append(mesh)
-        return fine_liver_path[0]
+        folder = os.path.join(args.out, "liver_18_cm")
+        os.makedirs(folder, exist_ok=True)
+        smooth = meshio.read(os.path.join(sofa, "liver-smooth.obj"))
+        surface = os.path.join(folder, "liver18.stl")
+        meshio.write(surface, meshio.Mesh(smooth.points * (0.01 * FINE_LIVER_LENGTH / SOFA_LIVER_LENGTH),
+                                          [("triangle", smooth.cells_dict["triangle"])]))
+        mesh = os.path.join(folder, "liver18.vtu")
+        must([bcid, "mesh", "surface", surface, "-o", mesh, "--target-elements", FINE_LIVER_TETS, "-q"])
+        return mesh
 
     def liver2_soft(base):
         mesh = os.path.join(sofa, "liver2.msh")
