@@ -4,6 +4,7 @@
 #include <bcid/core/error.hpp>
 
 #include <algorithm>
+#include <cmath>
 
 namespace bcid::solver {
 
@@ -12,12 +13,14 @@ ContinuationResult solve_continuation(const LoadSolve& solve, const MatX3& start
                                       const Logger& logger,
                                       const std::function<void(double, const StaticResult&)>& accepted) {
     BCID_ASSERT(options.steps >= 1, "at least one load step");
+    BCID_ASSERT(options.start_halvings >= 0 && options.start_halvings <= options.max_halvings,
+                "the halvings to start from are within the budget");
     ContinuationResult out;
     const double nominal = 1.0 / static_cast<double>(options.steps);
-    double increment = nominal;
+    double increment = std::ldexp(nominal, -static_cast<int>(options.start_halvings));
     MatX3 positions = start_positions;
     VecX extra = start_extra;
-    Index halvings = 0, successes = 0;
+    Index halvings = options.start_halvings, successes = 0;
     // Load factors are kept on the grid of the nominal increment halved, so that t = 1 is hit
     // exactly (no rounding drift over many increments).
     while (out.load_factor < 1.0) {

@@ -16,6 +16,9 @@ namespace bcid::solver {
 struct ContinuationOptions {
     Index steps = 1;         ///< equal increments of the load factor to start with (>= 1)
     Index max_halvings = 6;  ///< a failed increment is halved at most this many times in a row
+    /// Start as if the nominal increment had already failed this many times (increment halved
+    /// as often, counted against max_halvings): for a caller that tried it itself.
+    Index start_halvings = 0;
     std::string name = "load step";  ///< what an increment is called in messages
 };
 

@@ -71,6 +71,30 @@ TEST(Continuation, GivesUpAfterTheHalvingsAndKeepsTheLastEquilibrium) {
     EXPECT_NE(r.message.find("too far"), std::string::npos) << r.message;
 }
 
+// A caller that tried the full load itself starts from the halved increment: the same attempts
+// as the continuation that tried it, but the first.
+TEST(Continuation, StartingFromAHalvingSkipsTheIncrementTheCallerTried) {
+    const ContinuationResult whole = solve_continuation(ReachLimited{0.3}, MatX3::Zero(1, 3), VecX(), {1, 6});
+    ContinuationOptions options{1, 6};
+    options.start_halvings = 1;
+    const ContinuationResult r = solve_continuation(ReachLimited{0.3}, MatX3::Zero(1, 3), VecX(), options);
+    ASSERT_TRUE(r.converged) << r.message;
+    ASSERT_EQ(r.attempts.size() + 1, whole.attempts.size());
+    for (size_t k = 0; k < r.attempts.size(); ++k) {
+        EXPECT_EQ(r.attempts[k].load_factor, whole.attempts[k + 1].load_factor) << k;
+        EXPECT_EQ(r.attempts[k].converged, whole.attempts[k + 1].converged) << k;
+    }
+    // The halving it starts from counts against the budget: with one halving allowed and
+    // 0.5 failing, it gives up there.
+    ContinuationOptions tight{1, 1};
+    tight.start_halvings = 1;
+    const ContinuationResult given_up = solve_continuation(ReachLimited{0.3}, MatX3::Zero(1, 3), VecX(), tight);
+    EXPECT_FALSE(given_up.converged);
+    ASSERT_EQ(given_up.attempts.size(), 1u);
+    EXPECT_EQ(given_up.attempts[0].load_factor, 0.5);
+    EXPECT_NE(given_up.message.find("after 1 halvings"), std::string::npos) << given_up.message;
+}
+
 TEST(Continuation, EqualStepsLandExactlyOnTheFullLoad) {
     std::vector<double> accepted;
     const ContinuationResult r = solve_continuation(ReachLimited{1.0}, MatX3::Zero(1, 3), VecX(), {7, 0}, {},
