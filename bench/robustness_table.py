@@ -297,7 +297,7 @@ def main():
                          "region_balance": e["region_balance_worst_rel_error"],
                          "mean_distance": summary["mean_control_point_distance_m"]}
         lines.append(
-            f"| {name} | yes | {summary['iterations']} ({a.get('stages', '')}, {summary.get('attempts', 1)}) | "
+            f"| {name} | yes | {summary['iterations']} ({a.get('stages', '')}, {a.get('attempts', '')}) | "
             f"{summary['mean_control_point_distance_m']:.1e} / {summary['max_control_point_distance_m']:.1e} m | "
             f"{100 * vm['mean']:.2f} % | {f['localisation']['precision']:.2f} / {f['localisation']['recall']:.2f} | "
             f"{100 * e['force_fraction_near_truth']:.1f} % | "

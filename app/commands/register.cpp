@@ -146,7 +146,8 @@ nlohmann::json summary_json(const ParsedRegistration& p, const registration::Reg
     j["relative_residual"] = s.load > 0 ? s.residual / s.load : 0.0;
     j["approach"] = {{"iterations", r.approach_iterations}, {"stages", r.approach_stages},
                      {"settled", r.approach_settled}, {"stiffness_factor", r.approach_stiffness_factor},
-                     {"line_search", p.options.line_search}};
+                     {"line_search", p.options.line_search}, {"attempts", r.attempts},
+                     {"start", r.rigid_start ? "rigid" : "rest"}};
     if (r.rigid_start) {
         const auto& t = *r.rigid_start;
         j["rigid_start"] = {{"rotation", {vec_json(t.rotation.row(0).transpose()), vec_json(t.rotation.row(1).transpose()),

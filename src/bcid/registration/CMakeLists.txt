@@ -11,4 +11,5 @@ target_sources(bcid PRIVATE
     regularised.cpp
     row_builder.cpp
     approach.cpp
+    attempt_plan.cpp
     registration.cpp)

@@ -1,6 +1,7 @@
 // The approach phase and its stiffness continuation.
 #include <bcid/registration/approach.hpp>
 
+#include <bcid/core/error.hpp>
 #include <bcid/registration/rebinding.hpp>
 
 #include <cmath>
@@ -17,8 +18,10 @@ constexpr double kWanderingShare = 0.005;
 
 ApproachResult run_approach(const fem::CorotationalModel& model, const VecX& gravity, RowBuilder& rows,
                             const MatX3& start, const ApproachOptions& options, const Logger& logger) {
+    BCID_ASSERT(options.stages != ApproachStages::Continuation || options.max_stiffness_decades > 0.0,
+                "a continuation alone needs stiffness decades");
     ApproachResult out;
-    bool first = true;
+    bool first = options.stages != ApproachStages::Continuation;
     // At load factor t the body is s = 10^(decades (1 - t)) times stiffer: rows of compliance
     // s c and gravity g / s have the same equilibrium as a body of s E under c and g. t = 1 is
     // the approach itself, tried first.
@@ -62,7 +65,9 @@ ApproachResult run_approach(const fem::CorotationalModel& model, const VecX& gra
     solver::ContinuationOptions continuation;
     continuation.steps = 1;
     continuation.name = "approach stage";
-    continuation.max_halvings = options.max_stiffness_decades > 0.0 ? options.max_halvings : 0;
+    continuation.max_halvings =
+        options.max_stiffness_decades > 0.0 && options.stages != ApproachStages::Direct ? options.max_halvings : 0;
+    continuation.start_halvings = options.stages == ApproachStages::Continuation ? 1 : 0;
     const solver::ContinuationResult path = solver::solve_continuation(stage, start, VecX(), continuation, logger);
     out.stages = path.accepted_steps;
     out.settled = path.converged;
@@ -75,7 +80,10 @@ ApproachResult run_approach(const fem::CorotationalModel& model, const VecX& gra
     }
     out.solve = path.last;
     if (!path.converged) {
-        logger.info("approach: did not settle ({}); the exact rows start from where it ended", path.message);
+        if (options.stages == ApproachStages::Direct)
+            logger.info("approach: the direct approach did not settle ({})", path.last.message);
+        else
+            logger.info("approach: did not settle ({}); the exact rows start from where it ended", path.message);
         out.solve.positions = path.positions;
     }
     return out;

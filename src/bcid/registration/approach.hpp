@@ -12,6 +12,13 @@
 
 namespace bcid::registration {
 
+/// Which stages an approach runs.
+enum class ApproachStages {
+    Both,          ///< the direct approach, then the continuation if it does not settle
+    Direct,        ///< the direct approach alone (the body as it is, load factor 1)
+    Continuation,  ///< the continuation alone, for a start whose direct approach was tried before
+};
+
 /// Options of the approach.
 struct ApproachOptions {
     double compliance = 0.0;   ///< compliance of its rows at the end (m/N)
@@ -20,6 +27,7 @@ struct ApproachOptions {
     /// and only when the direct approach does not settle: 0 disables it.
     double max_stiffness_decades = 4.0;
     Index max_halvings = 3;     ///< how far the continuation backs off (see solve_continuation)
+    ApproachStages stages = ApproachStages::Both;
     bool line_search = false;   ///< backtracking on the energy plus the rows' spring energy
     /// The direct approach that spends its budget has settled when all its nodes but
     /// kWanderingShare of them cycle (approach.cpp); off: only when the whole state cycles.

@@ -7,6 +7,7 @@
 #include <bcid/geometry/vertex_normals.hpp>
 #include <bcid/mesh/extract_boundary.hpp>
 #include <bcid/registration/approach.hpp>
+#include <bcid/registration/attempt_plan.hpp>
 #include <bcid/registration/rebinding.hpp>
 #include <bcid/registration/rigid_icp.hpp>
 #include <bcid/registration/row_builder.hpp>
@@ -287,46 +288,54 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
     out.compliance = c;
     const bool reverse = options.direction == BindingDirection::MeshToTarget;
     std::unique_ptr<RowBuilder> rows;
-    for (size_t attempt = 0; attempt < starts.size(); ++attempt) {
-        if (attempt > 0)
-            logger.info("registration did not converge ({}); again from {}", out.solve.message,
-                        starts[attempt].second ? "the rigid start" : "rest");
-        for (const bool accept_wandering : {true, false}) {
-            if (!accept_wandering)
-                logger.info("registration did not converge ({}) from an approach with wandering nodes; again from "
-                            "the same start, the approach settled only by a cycle of every node", out.solve.message);
-            approach.accept_wandering = accept_wandering;
-            rows = std::make_unique<RowBuilder>(X, boundary.faces, boundary.nodes, target, points, row_options, logger);
-            out.rigid_start = starts[attempt].second;
-            out.attempts = static_cast<Index>(attempt) + 1;
+    // Attempts, cheapest first (attempt_plan.hpp): the direct approach from each start, then
+    // the stiffness continuation from the starts whose direct approach did not settle.
+    AttemptPlan plan(starts.size(), options.stiffness_decades > 0.0);
+    const auto start_name = [&](size_t s) { return starts[s].second ? "the rigid start" : "rest"; };
+    while (const std::optional<Attempt> a = plan.next()) {
+        if (plan.begun() > 1)
+            logger.info("registration did not converge ({}); again from {}{}", out.solve.message, start_name(a->start),
+                        a->stages == ApproachStages::Continuation ? ", with the stiffness continuation"
+                        : a->accept_wandering                     ? ""
+                                              : ", the approach settled only by a cycle of every node");
+        approach.stages = a->stages;
+        approach.accept_wandering = a->accept_wandering;
+        rows = std::make_unique<RowBuilder>(X, boundary.faces, boundary.nodes, target, points, row_options, logger);
+        out.rigid_start = starts[a->start].second;
+        out.attempts = plan.begun();
 
-            // 4. The approach: every FE surface node slides onto the target on soft rows (springs of
-            // 100 mean diag K), which always have a solution; far from the target, closest-point
-            // bindings can contradict each other, which exact rows cannot absorb.
-            logger.info("approach: the FE surface nodes slide onto the target (soft rows, compliance "
-                        "{:.3e} m/N, at most {:.3e} m per row and step)",
-                        approach.compliance, row_options.max_correction);
-            const ApproachResult approached = run_approach(model, gravity, *rows, starts[attempt].first, approach, logger);
-            out.approach_iterations = approached.iterations;
-            out.approach_stages = approached.stages;
-            out.approach_settled = approached.settled;
-            out.approach_stiffness_factor = approached.stiffness_factor;
-
-            // 5. The method's rows from the approach's state, to full convergence: exact (or of the
-            // compliance asked for), or the penalty springs; re-bound until the bindings come to rest.
-            logger.info("{} rows{} from the approach ({} iterations)", penalty ? "penalty" : "exact",
-                        c > 0.0 ? fmt::format(" (compliance {:.3e} m/N)", c) : "", out.approach_iterations);
-            RowBuilder& r = *rows;
-            FreezingRows exact_rows(
-                [&](const MatX3& x, const VecX&) { return reverse ? r.mesh_to_target(x, c) : r.covered(x, c); },
-                1e-9 * diagonal_of(X), 1e-3 * row_options.max_correction,
-                std::max<Index>(1, options.solver.max_iterations / 2), "exact", logger);
-            out.solve = solver::solve_static(
-                model, gravity, [&](const MatX3& x, const VecX& e) { return exact_rows(x, e); }, options.solver, logger,
-                approached.solve.positions);
-            if (out.solve.converged || !approached.wandering) break;
+        // 4. The approach: every FE surface node slides onto the target on soft rows (springs of
+        // 100 mean diag K), which always have a solution; far from the target, closest-point
+        // bindings can contradict each other, which exact rows cannot absorb.
+        logger.info("approach: the FE surface nodes slide onto the target (soft rows, compliance "
+                    "{:.3e} m/N, at most {:.3e} m per row and step)",
+                    approach.compliance, row_options.max_correction);
+        const ApproachResult approached = run_approach(model, gravity, *rows, starts[a->start].first, approach, logger);
+        out.approach_iterations = a->earlier_iterations + approached.iterations;
+        out.approach_stages = approached.stages;
+        out.approach_settled = approached.settled;
+        out.approach_stiffness_factor = approached.stiffness_factor;
+        if (!plan.approached(approached)) {
+            out.solve = approached.solve;
+            out.solve.converged = false;
+            out.solve.message = fmt::format("the direct approach did not settle: {}", approached.solve.message);
+            continue;
         }
+
+        // 5. The method's rows from the approach's state, to full convergence: exact (or of the
+        // compliance asked for), or the penalty springs; re-bound until the bindings come to rest.
+        logger.info("{} rows{} from the approach ({} iterations)", penalty ? "penalty" : "exact",
+                    c > 0.0 ? fmt::format(" (compliance {:.3e} m/N)", c) : "", out.approach_iterations);
+        RowBuilder& r = *rows;
+        FreezingRows exact_rows(
+            [&](const MatX3& x, const VecX&) { return reverse ? r.mesh_to_target(x, c) : r.covered(x, c); },
+            1e-9 * diagonal_of(X), 1e-3 * row_options.max_correction,
+            std::max<Index>(1, options.solver.max_iterations / 2), "exact", logger);
+        out.solve = solver::solve_static(
+            model, gravity, [&](const MatX3& x, const VecX& e) { return exact_rows(x, e); }, options.solver, logger,
+            approached.solve.positions);
         if (out.solve.converged) break;
+        plan.exact_failed(approached);
     }
 
     // 5b. The regularised identification: the target met within its noise level, the forces

@@ -12,7 +12,8 @@ target_sources(bcid_tests PRIVATE
     test_rebinding.cpp
     test_hold_unmoved.cpp
     test_noise_level.cpp
-    test_prepared_target.cpp)
+    test_prepared_target.cpp
+    test_attempt_plan.cpp)
 # Every test of these two is in scripts/sanitizer-skip.txt (over 1 s): the sanitizer build
 # (BCID_SANITIZE) does not compile them.
 if(NOT BCID_SANITIZE)

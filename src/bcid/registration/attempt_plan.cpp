@@ -1,0 +1,35 @@
+// The order of a registration's attempts.
+#include <bcid/registration/attempt_plan.hpp>
+
+#include <bcid/core/error.hpp>
+
+namespace bcid::registration {
+
+AttemptPlan::AttemptPlan(size_t starts, bool continuation) {
+    for (size_t s = 0; s < starts; ++s)
+        m_attempts.push_back({s, continuation ? ApproachStages::Direct : ApproachStages::Both, true, 0});
+}
+
+std::optional<Attempt> AttemptPlan::next() {
+    if (m_next >= m_attempts.size()) return std::nullopt;
+    return m_attempts[m_next++];
+}
+
+bool AttemptPlan::approached(const ApproachResult& result) {
+    BCID_ASSERT(m_next > 0, "an attempt is under way");
+    const Attempt current = m_attempts[m_next - 1];
+    if (current.stages != ApproachStages::Direct) return true;
+    if (!result.settled || result.wandering)
+        m_attempts.push_back({current.start, ApproachStages::Continuation, true, result.iterations});
+    return result.settled;
+}
+
+void AttemptPlan::exact_failed(const ApproachResult& result) {
+    BCID_ASSERT(m_next > 0, "an attempt is under way");
+    const Attempt current = m_attempts[m_next - 1];
+    if (current.stages == ApproachStages::Both && current.accept_wandering && result.wandering)
+        m_attempts.insert(m_attempts.begin() + static_cast<std::ptrdiff_t>(m_next),
+                          {current.start, ApproachStages::Both, false, 0});
+}
+
+}  // namespace bcid::registration

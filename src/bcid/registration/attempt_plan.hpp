@@ -1,0 +1,48 @@
+// The order of a registration's attempts, cheapest first: the direct approach from each start,
+// then the stiffness continuation from the starts whose direct approach did not settle.
+#pragma once
+
+#include <bcid/core/types.hpp>
+#include <bcid/registration/approach.hpp>
+
+#include <cstddef>
+#include <optional>
+#include <vector>
+
+namespace bcid::registration {
+
+/// One attempt: an approach from a start, then (if it settles) the exact rows.
+struct Attempt {
+    size_t start = 0;                              ///< index of the start
+    ApproachStages stages = ApproachStages::Both;  ///< what its approach runs
+    bool accept_wandering = true;                  ///< see ApproachOptions::accept_wandering
+    Index earlier_iterations = 0;                  ///< of this start's direct approach, tried before
+};
+
+/// Which attempt comes next, given what the earlier ones did. With the continuation, each start's
+/// direct approach (about a tenth of a continuation's cost) is tried before any continuation:
+/// a start that turns out poor costs one direct approach, not a whole continuation. A start
+/// whose direct approach did not settle, or settled with wandering nodes that the exact rows did
+/// not absorb, is tried again with the continuation, after every start's direct approach.
+/// Without it, a start whose wandering approach the exact rows did not absorb is tried again at
+/// once, settled only by a cycle of every node.
+class AttemptPlan {
+public:
+    AttemptPlan(size_t starts, bool continuation);
+
+    /// The next attempt, or none when every attempt has run.
+    std::optional<Attempt> next();
+    /// What the current attempt's approach did; true when its exact rows are to run (false: the
+    /// direct approach did not settle, and the continuation will try again).
+    bool approached(const ApproachResult& result);
+    /// The current attempt's exact rows did not converge.
+    void exact_failed(const ApproachResult& result);
+    /// Attempts begun so far.
+    Index begun() const { return static_cast<Index>(m_next); }
+
+private:
+    std::vector<Attempt> m_attempts;
+    size_t m_next = 0;  ///< index of the attempt after the current one
+};
+
+}  // namespace bcid::registration

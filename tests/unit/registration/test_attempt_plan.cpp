@@ -1,0 +1,80 @@
+// The order of a registration's attempts: every start's direct approach before any continuation.
+#include <bcid/registration/attempt_plan.hpp>
+
+#include <gtest/gtest.h>
+
+namespace bcid::registration {
+namespace {
+
+ApproachResult approach(bool settled, bool wandering, Index iterations) {
+    ApproachResult r;
+    r.settled = settled;
+    r.wandering = wandering;
+    r.iterations = iterations;
+    return r;
+}
+
+TEST(AttemptPlan, EveryStartsDirectApproachComesBeforeAnyContinuation) {
+    AttemptPlan plan(2, true);
+    // Start 0: its direct approach does not settle; no exact rows now.
+    std::optional<Attempt> a = plan.next();
+    ASSERT_TRUE(a);
+    EXPECT_EQ(a->start, 0u);
+    EXPECT_EQ(a->stages, ApproachStages::Direct);
+    EXPECT_FALSE(plan.approached(approach(false, false, 50)));
+    // Start 1 next, directly too: settled by a cycle of every node, its exact rows fail.
+    a = plan.next();
+    ASSERT_TRUE(a);
+    EXPECT_EQ(a->start, 1u);
+    EXPECT_EQ(a->stages, ApproachStages::Direct);
+    EXPECT_TRUE(plan.approached(approach(true, false, 12)));
+    plan.exact_failed(approach(true, false, 12));
+    // Then start 0's continuation, which knows the iterations of its direct approach; start 1,
+    // whose approach settled, gets none.
+    a = plan.next();
+    ASSERT_TRUE(a);
+    EXPECT_EQ(a->start, 0u);
+    EXPECT_EQ(a->stages, ApproachStages::Continuation);
+    EXPECT_EQ(a->earlier_iterations, 50);
+    EXPECT_TRUE(plan.approached(approach(false, false, 300)));  // unsettled: its exact rows run anyway
+    plan.exact_failed(approach(false, false, 300));
+    EXPECT_FALSE(plan.next());
+    EXPECT_EQ(plan.begun(), 3);
+}
+
+TEST(AttemptPlan, AWanderingApproachWhoseExactRowsFailGetsTheContinuation) {
+    AttemptPlan plan(1, true);
+    ASSERT_TRUE(plan.next());
+    EXPECT_TRUE(plan.approached(approach(true, true, 50)));
+    plan.exact_failed(approach(true, true, 50));
+    const std::optional<Attempt> a = plan.next();
+    ASSERT_TRUE(a);
+    EXPECT_EQ(a->stages, ApproachStages::Continuation);
+    EXPECT_FALSE(plan.next());
+}
+
+TEST(AttemptPlan, WithoutTheContinuationAWanderingStartIsTriedAgainAtOnceWithoutWandering) {
+    AttemptPlan plan(2, false);
+    std::optional<Attempt> a = plan.next();
+    ASSERT_TRUE(a);
+    EXPECT_EQ(a->stages, ApproachStages::Both);
+    EXPECT_TRUE(plan.approached(approach(true, true, 50)));
+    plan.exact_failed(approach(true, true, 50));
+    a = plan.next();
+    ASSERT_TRUE(a);
+    EXPECT_EQ(a->start, 0u);
+    EXPECT_FALSE(a->accept_wandering);
+    EXPECT_TRUE(plan.approached(approach(false, false, 50)));
+    plan.exact_failed(approach(false, false, 50));
+    a = plan.next();
+    ASSERT_TRUE(a);
+    EXPECT_EQ(a->start, 1u);
+    EXPECT_TRUE(a->accept_wandering);
+    EXPECT_TRUE(plan.approached(approach(true, false, 10)));
+    plan.exact_failed(approach(true, false, 10));  // settled by a cycle of every node: no retry
+    EXPECT_FALSE(plan.next());
+    EXPECT_EQ(plan.begun(), 3);
+}
+
+}  // namespace
+}  // namespace bcid::registration
