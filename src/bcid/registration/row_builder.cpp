@@ -23,6 +23,10 @@ constexpr double kBeyondSpacings = 2.0;
 // A cloud point this close to an FE sharp edge or corner (a fraction of the cloud's spacing)
 // lies on that feature.
 constexpr double kOnFeatureFraction = 0.15;
+// On a feature whose sectors meet at a right angle or sharper (an end face's rim), the reach is
+// wider: a cloud point there stays off the FE surface by more than on a blunt crease.
+constexpr double kOnSharpFeatureFraction = 0.5;
+constexpr double kSharpFeatureCosine = 0.1;  // cos 84 degrees
 
 // The unit normals of the sectors of faces around a node or an edge: the faces' normals (#F
 // unit, of the faces given) grouped greedily, a face joining the first group whose mean is
@@ -208,16 +212,18 @@ void RowBuilder::cloud_directions_from_fe(const MatX3& x) {
     for (Index f = 0; f < m_boundary_faces.rows(); ++f)
         for (int a = 0; a < 3; ++a) faces_of[static_cast<size_t>(m_boundary_faces(f, a))].push_back(f);
     const double near = kOnFeatureFraction * m_target.spacing;
+    const double wide = kOnSharpFeatureFraction * m_target.spacing;
     for (Index i = 0; i < m_points.positions.rows(); ++i) {
         const Vec3 q = m_points.positions.row(i);
         std::vector<Vec3> around;
         const Index corner = closest_corner(m_features, x, q);
         std::array<Index, 2> edge{};
         double t = 0.0;
-        if (corner >= 0 && (Vec3(x.row(corner)) - q).norm() <= near) {
+        double distance = 0.0;
+        if (corner >= 0 && (distance = (Vec3(x.row(corner)) - q).norm()) <= wide) {
             for (const Index f : faces_of[static_cast<size_t>(corner)]) around.push_back(face_normals[static_cast<size_t>(f)]);
         } else if (closest_on_edges(m_features, x, q, edge, t) &&
-                   ((1.0 - t) * Vec3(x.row(edge[0])) + t * Vec3(x.row(edge[1])) - q).norm() <= near) {
+                   (distance = ((1.0 - t) * Vec3(x.row(edge[0])) + t * Vec3(x.row(edge[1])) - q).norm()) <= wide) {
             for (const Index f : faces_of[static_cast<size_t>(edge[0])])
                 for (int a = 0; a < 3; ++a)
                     if (m_boundary_faces(f, a) == edge[1]) around.push_back(face_normals[static_cast<size_t>(f)]);
@@ -225,6 +231,12 @@ void RowBuilder::cloud_directions_from_fe(const MatX3& x) {
         if (around.empty()) continue;
         std::vector<Vec3> dirs = sector_normals(around, m_sharp_cosine);
         if (dirs.size() < 2) continue;
+        if (distance > near) {
+            double sharpest = 1.0;
+            for (size_t a = 0; a < dirs.size(); ++a)
+                for (size_t b = a + 1; b < dirs.size(); ++b) sharpest = std::min(sharpest, dirs[a].dot(dirs[b]));
+            if (sharpest > kSharpFeatureCosine) continue;
+        }
         if (dirs.size() > 3 || m_options.sharp.rule == SharpRule::Hold) dirs = {Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ()};
         m_points.directions[static_cast<size_t>(i)] = dirs;
         ++m_cloud_sharp;

@@ -19,10 +19,6 @@ namespace {
 constexpr double kImperfectFactor = 1.5;   // the floor: within 1.5 times the clean figures
 constexpr double kBalance = 1e-6;          // identified forces vs weight
 constexpr double kMeanControlDistance = 1e-6;  // m, the floor for full surfaces
-// A cloud without normals: its estimated normals reject a few bindings near the creases, and
-// those points stay a few micrometres off (1.7e-6 m measured): what this version reaches.
-constexpr double kCloudDistanceReached = 5e-6;  // m
-constexpr double kCloudErrorReached = 0.03;     // 2.75 % measured: NOT within 1.5 times the clean 1.0 %
 constexpr double kRotatedFactor = 1.1;     // the floor for rotated targets
 
 struct Truth {
@@ -127,8 +123,12 @@ TEST(RegistrationTargets, APointCloudWithNormalsRegistersAsTheSurface) {
 TEST(RegistrationTargets, APointCloudWithoutNormalsGetsThemEstimatedOutward) {
     const mesh::SurfaceMesh& s = truth().surface;
     const Outcome o = register_onto(mesh::SurfaceMesh{s.positions, MatX3i(0, 3)}, MatX3(), "cloud.xyz");
-    expect_sound(o, kCloudDistanceReached);
-    EXPECT_LE(o.mean_error, kCloudErrorReached);
+    // The points at the clamped ends' rims, which the approach leaves 0.3-0.7 mm (0.15-0.37
+    // spacings) off the FE creases, take the creases' rows too (right angles reach further):
+    // 2.75 % mean error and 1.7e-6 m mean distance while they did not.
+    expect_sound(o, kMeanControlDistance);
+    EXPECT_GT(o.registered.sharp_points, 100);
+    EXPECT_LE(o.mean_error, kImperfectFactor * clean().mean_error);
     const MatX3 exact = geometry::vertex_normals(s.positions, s.faces);
     const MatX3& estimated = o.registered.control_points.normals;
     Index outward = 0;
