@@ -356,8 +356,9 @@ class Register(unittest.TestCase):
     def test_far_points_are_reported(self):
         # The coarse SOFA liver held on its lower part and indented by 30 % of its thickness turns
         # about the held patch; with hold_unmoved (no rigid start) it converges folded, two points
-        # about 2 mm off: a warning says so, and the registration runs again without the holds
-        # (which fits, as the run without the option does), and says that too.
+        # about 2 mm off: a warning says so, the registration runs again without the holds (which
+        # fits, as the run without the option does), and then with the holds again from there,
+        # which converges unfolded and is the result.
         with tempfile.TemporaryDirectory() as d:
             mesh = simulated_sofa_liver(self, d, gravity=[0, 0, 0],
                                         fixed=[{"half_space": {"point": [0, 0.95878, 0], "normal": [0, 1, 0]}}],
@@ -371,10 +372,13 @@ class Register(unittest.TestCase):
                 self.assertEqual(r.returncode, 0, r.stderr)
                 s = read_json(os.path.join(out, "summary.json"))
                 self.assertEqual("may have folded" in r.stderr, held)
-                self.assertEqual(any("this result is without the holds" in w for w in s["warnings"]), held, s["warnings"])
+                self.assertEqual("the holds again, from the registration without them" in r.stderr, held)
+                self.assertFalse(any("without the holds" in w for w in s["warnings"]), s["warnings"])
                 self.assertFalse(any("may have folded" in w for w in s["warnings"]), s["warnings"])
-                self.assertEqual(s["held_unmoved_nodes"], 0)
-                self.assertLess(s["max_control_point_distance_m"], 9e-4)
+                self.assertEqual(s["held_unmoved_nodes"] > 0, held)
+                self.assertEqual(s["approach"]["start"], "unheld registration" if held else "rigid")
+                # The size is about 6.5 cm: unfolded is under 1e-3 of it.
+                self.assertLess(s["max_control_point_distance_m"], 6.5e-5 if held else 9e-4)
 
     def test_regularised_fit_is_not_a_fold(self):
         # The regularised mode matches the target only within the noise level: given as 0.5 mm on

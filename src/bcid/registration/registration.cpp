@@ -35,6 +35,11 @@ constexpr double kRigidStartGain = 0.2;
 // source's size from the registered surface.
 constexpr double kFarPointFraction = 0.01;
 constexpr double kFarPointSigmas = 5.0;
+// With hold_unmoved and exact rows, a converged registration whose control point lies further than
+// this fraction of the size from the surface is taken as folded (the held part pins a body that turned about it
+// into a wrong optimum: 0.44 mm off, 0.5 %, on the coarse liver indented 40 %, where every
+// unfolded registration with holds measured stays under 1e-5 of the size).
+constexpr double kHeldFarFraction = 0.001;
 // A dense target's rows are met in the least-squares sense with springs this much stiffer.
 constexpr double kDenseStiffness = 1000.0;
 
@@ -52,8 +57,8 @@ double diagonal_of(const MatX3& points) {
 // How far a control point of a converged registration may lie from its surface: kFarPointFraction
 // of the source's size, plus, when the regularised identification matched the target only within
 // its noise level sigma, the few sigma its residuals reach by design.
-double far_point_distance(const RegistrationResult& r, double size) {
-    return kFarPointFraction * size + (r.regularised ? kFarPointSigmas * r.regularised->noise_level : 0.0);
+double far_point_distance(const RegistrationResult& r, double size, double fraction = kFarPointFraction) {
+    return fraction * size + (r.regularised ? kFarPointSigmas * r.regularised->noise_level : 0.0);
 }
 
 // Converged with a control point further than that: it took no row there, and the surface may
@@ -198,7 +203,7 @@ void read_forces(const fem::CorotationalModel& model, const VecX& gravity, const
 RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh::BoundarySurface& boundary,
                                  const mesh::SurfaceMesh& source_surface, const PreparedTarget& target,
                                  const RegistrationProblem& problem, const RegistrationOptions& options,
-                                 const Logger& logger) {
+                                 const Logger& logger, const MatX3* from = nullptr) {
     const MatX3& X = model.rest_positions();
     RegistrationResult out;
     out.boundary_faces = boundary.faces;
@@ -266,8 +271,10 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
     // is where the first attempt starts; the other start is the second attempt's, taken only if
     // the first does not converge (the rigid part of a large motion costs no strain, but a small
     // one only shifts where the sliding rows start).
-    std::vector<std::pair<MatX3, std::optional<RigidTransform>>> starts{{X, std::nullopt}};
-    if (options.rigid_start && out.held_nodes.empty()) {
+    // Or, given `from` (the registration without the holds, for one with them), from there alone.
+    std::vector<std::pair<MatX3, std::optional<RigidTransform>>> starts{{from ? *from : X, std::nullopt}};
+    out.from_unheld = from != nullptr;
+    if (options.rigid_start && out.held_nodes.empty() && !from) {
         const RigidStart fit = rigid_first_guess(target, source_surface);
         const bool first = fit.rms_after <= kRigidStartGain * fit.rms_before;
         logger.info("rigid start: the source moved by {:.3e} m and turned by {:.3g} degrees fits the target "
@@ -436,7 +443,10 @@ RegistrationResult register_mesh(const RegistrationProblem& problem, const Regis
         RegistrationResult out = register_onto(model, boundary, source_surface, target, problem, options, logger);
         // The holds exclude the rigid start and can leave a body that turns about its held part
         // unconverged or folded: then the registration without them, said in a warning.
-        if (!out.held_nodes.empty() && (!out.solve.converged || has_far_points(out, diagonal_of(X)))) {
+        // The regularised identification matches within the noise level: only the usual test.
+        const double folded = out.regularised ? kFarPointFraction : kHeldFarFraction;
+        if (!out.held_nodes.empty() &&
+            (!out.solve.converged || out.max_distance > far_point_distance(out, diagonal_of(X), folded))) {
             const std::string why = out.solve.converged ? fmt::format("converged folded, a control point {:.3e} m off "
                                                                       "the surface", out.max_distance)
                                                         : out.solve.message;
@@ -445,6 +455,20 @@ RegistrationResult register_mesh(const RegistrationProblem& problem, const Regis
             RegistrationOptions free = options;
             free.hold_unmoved = 0.0;
             RegistrationResult again = register_onto(model, boundary, source_surface, target, problem, free, logger);
+            if (again.solve.converged) {
+                // The holds again, from where the registration without them ended (the rigid
+                // start it may have taken is what the holds exclude): kept if it converges unfolded.
+                logger.info("hold_unmoved: the holds again, from the registration without them");
+                RegistrationResult held = register_onto(model, boundary, source_surface, target, problem, options,
+                                                        logger, &again.solve.positions);
+                if (held.solve.converged && !held.held_nodes.empty() &&
+                    held.max_distance <= far_point_distance(held, diagonal_of(X), folded)) {
+                    out = std::move(held);
+                    out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+                    return out;
+                }
+                logger.info("hold_unmoved: from there the holds {}", held.solve.converged ? "left it folded" : held.solve.message);
+            }
             if (again.solve.converged) {
                 const std::string message = fmt::format(
                     "hold_unmoved: the registration with {} nodes held {}; this result is without the holds",

@@ -175,6 +175,9 @@ struct RegistrationResult {
     double approach_stiffness_factor = 1.0;  ///< how much stiffer the body was at its first stage
     bool approach_settled = false;      ///< the approach converged or ended by cycling
     std::optional<RigidTransform> rigid_start;  ///< the rigid start of the attempt that counts, if any
+    /// hold_unmoved: started from the registration without the holds, which did not converge
+    /// from rest with them
+    bool from_unheld = false;
     Index attempts = 0;                 ///< attempts begun (attempt_plan.hpp); 1: the first one converged
     Index target_points = 0;            ///< points of the prepared target
     Index rim_points = 0;               ///< of them on the rim of the data (open edges, cloud rim)
