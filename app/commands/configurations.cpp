@@ -75,6 +75,7 @@ std::vector<Configuration> parse_configurations(const nlohmann::json& config, co
         absolute.max_passes = static_cast<int>(a.integer("max_passes", absolute.max_passes));
         absolute.max_rest_iterations = static_cast<int>(a.integer("max_rest_iterations", absolute.max_rest_iterations));
         absolute.rest_tolerance = a.number("rest_tolerance", absolute.rest_tolerance);
+        absolute.hold_support = a.boolean("hold_support", absolute.hold_support);
         a.reject_unknown_keys();
         if (!(absolute.held_fraction >= 0.0 && absolute.held_fraction < 1.0))
             fail("{}: absolute.held_fraction must be in [0, 1), got {}", name, absolute.held_fraction);
@@ -265,7 +266,8 @@ nlohmann::json register_configurations(const RegisterOptions& options, const nlo
                                                 {"zero_fraction", absolute.zero_fraction},
                                                 {"max_passes", absolute.max_passes},
                                                 {"max_rest_iterations", absolute.max_rest_iterations},
-                                                {"rest_tolerance", absolute.rest_tolerance}}},
+                                                {"rest_tolerance", absolute.rest_tolerance},
+                                                {"hold_support", absolute.hold_support}}},
                                    {"source_absolute_resultant_N", vec_json(fs)}};
             if (!a.rest_converged) summary["absolute"]["message"] = a.message;
             converged = a.rest_converged;

@@ -26,15 +26,18 @@ def bench():
 
 
 class AbsoluteLoads(unittest.TestCase):
-    def check_floors(self, row, recall=True):
+    def check_floors(self, row):
         # The rest shape within 10 % of the largest displacement between the configurations.
         self.assertLess(row["rest_error_fraction"], 0.10, row)
         for name, c in row["configurations"].items():
             self.assertTrue(c["converged"], name)
             self.assertLess(c["balance_rel_error"], 0.02, name)  # each carries its weight
             self.assertTrue(c["fixed_patch_found"], name)        # the held patch in all three
-            if recall:
-                self.assertGreaterEqual(c["recall"], 0.8, name)
+            # Localisation: the registrations from the rest shape hold its held support
+            # (absolute.hold_support), whose shear the sliding rows alone spread over the next
+            # rings of nodes (precision 0.22-0.84 without).
+            self.assertGreaterEqual(c["precision"], 0.8, name)
+            self.assertGreaterEqual(c["recall"], 0.8, name)
         # Identified from the first two, the third predicted within 25 % of the distance
         # between the first and the third.
         self.assertLess(row["prediction"]["predicted_fraction"], 0.25, row["prediction"])
@@ -49,6 +52,7 @@ class AbsoluteLoads(unittest.TestCase):
         self.assertEqual(summary["loads"], "absolute")
         self.assertEqual([c["name"] for c in summary["configurations"]], ["0deg", "90deg", "180deg"])
         self.assertEqual(summary["absolute"]["held_nodes"], 36)  # the end face, 6 x 6 nodes
+        self.assertTrue(summary["absolute"]["options"]["hold_support"])
         self.assertEqual(int(rest.point_data["held"].sum()), 36)
         self.assertTrue(np.all(np.abs(rest.points[rest.point_data["held"].ravel() > 0.5, 2]) < 1e-9))
         # The source's absolute forces off the held face: the plane under the free end, carrying
@@ -65,9 +69,7 @@ class AbsoluteLoads(unittest.TestCase):
             self.skipTest("built without Gmsh: liver.msh cannot be read")
         with tempfile.TemporaryDirectory() as d:
             row = bench().case(ARGS.bcid, ARGS.source, d, 20000.0, "liver")
-        # Recall is not asserted here: 0.79 to 0.87 (README, Several configurations), as a
-        # registration from the true rest shape gets on this coarse liver.
-        self.check_floors(row, recall=False)
+        self.check_floors(row)
 
 
 class ConfigurationRuns(unittest.TestCase):
@@ -153,6 +155,10 @@ class ConfigurationRuns(unittest.TestCase):
         r = run("register", path, "--out", out, "-q")
         self.assertEqual(r.returncode, 1)
         self.assertIn("used twice", r.stderr)
+        path, c = self.config(["0deg", "90deg"], loads="absolute", absolute={"hold_support": "yes"})
+        r = run("register", path, "--out", out, "-q")
+        self.assertEqual(r.returncode, 1)
+        self.assertIn("hold_support", r.stderr)
         path, c = self.config(["0deg", "90deg"], gravity=[0, -9.81, 0])
         r = run("register", path, "--out", out, "-q")
         self.assertEqual(r.returncode, 1)

@@ -315,6 +315,7 @@ AbsoluteResult estimate_absolute_loads(std::vector<registration::RegistrationPro
             registration::RegistrationProblem p = problems[i];
             p.source.rest_positions = out.rest;
             p.gravity_source = Vec3::Zero();
+            if (absolute.hold_support) p.held_nodes = out.held;
             logger.info("pass {}, configuration {} of {}: absolute loads from the rest shape ({})", out.outer_iterations,
                         i + 1, problems.size(), p.target_name);
             out.absolute.push_back(registration::register_mesh(p, options, logger));

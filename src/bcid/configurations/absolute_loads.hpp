@@ -35,6 +35,10 @@ struct AbsoluteOptions {
     /// ... ended when a pass moves the rest shape by less than this fraction of its distance to
     /// the source.
     double pass_tolerance = 0.01;
+    /// The registrations from the rest shape (step 4) hold the held support where the rest shape
+    /// has it, in all three directions (RegistrationProblem::held_nodes), as the model of the
+    /// absolute loads and `bcid predict` do; the sliding rows alone cannot carry its shear.
+    bool hold_support = true;
 };
 
 struct AbsoluteResult {

@@ -217,7 +217,12 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
     // 2. Control points and the rows' settings; with hold_unmoved, the nodes that did not move
     // held and the control points on their faces dropped.
     out.control_points = control_points(target, std::max<Index>(1, options.control_stride), out.sharp_points);
-    if (options.hold_unmoved > 0.0) {
+    if (!problem.held_nodes.empty()) {
+        out.held_nodes = problem.held_nodes;
+        std::sort(out.held_nodes.begin(), out.held_nodes.end());
+        out.held_nodes.erase(std::unique(out.held_nodes.begin(), out.held_nodes.end()), out.held_nodes.end());
+        logger.info("{} nodes known to be held: held at rest in all directions", out.held_nodes.size());
+    } else if (options.hold_unmoved > 0.0) {
         out.held_nodes = unmoved_nodes(X, boundary, target, options.hold_unmoved);
         logger.info("hold_unmoved: {} FE surface nodes lie within {:.3e} m of the target at rest: held there in all "
                     "directions{}",
@@ -421,8 +426,13 @@ RegistrationResult register_mesh(const RegistrationProblem& problem, const Regis
     if (options.hold_unmoved > 0.0 && options.align)
         fail("hold_unmoved holds the source where the target shows it unmoved, in one frame: it cannot be combined "
              "with align");
-    if (options.hold_unmoved > 0.0 && problem.target.faces.rows() == 0)
+    if (options.hold_unmoved > 0.0 && problem.target.faces.rows() == 0 && problem.held_nodes.empty())
         fail("hold_unmoved needs a target surface: {} is a point cloud", problem.target_name);
+    if (!problem.held_nodes.empty() && options.align)
+        fail("held nodes stay where the source has them, in the target's frame: they cannot be combined with align");
+    for (const Index v : problem.held_nodes)
+        if (v < 0 || v >= problem.source.num_nodes())
+            fail("{}: held node {} is not one of its {} nodes", problem.source_name, v, problem.source.num_nodes());
     const fem::CorotationalModel model(problem.source, problem.material, problem.source_name);
     const MatX3& X = model.rest_positions();
     const mesh::BoundarySurface boundary = mesh::extract_closed_boundary(X, problem.source.tets, problem.source_name);
@@ -454,7 +464,9 @@ RegistrationResult register_mesh(const RegistrationProblem& problem, const Regis
                         out.held_nodes.size(), why);
             RegistrationOptions free = options;
             free.hold_unmoved = 0.0;
-            RegistrationResult again = register_onto(model, boundary, source_surface, target, problem, free, logger);
+            RegistrationProblem unheld = problem;
+            unheld.held_nodes.clear();
+            RegistrationResult again = register_onto(model, boundary, source_surface, target, unheld, free, logger);
             if (again.solve.converged) {
                 // The holds again, from where the registration without them ended (the rigid
                 // start it may have taken is what the holds exclude): kept if it converges unfolded.

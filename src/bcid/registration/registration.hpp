@@ -54,6 +54,10 @@ struct RegistrationProblem {
     /// change of gravity, so the identified forces are the change of the boundary forces between
     /// the two configurations (the paper's section 4.2; README, The change of loads).
     Vec3 gravity_source = Vec3::Zero();
+    /// Nodes (indices into source) known to be held: held at their rest positions in all three
+    /// directions, as hold_unmoved holds the nodes it finds (which it then does not look for);
+    /// the absolute loads pass their held support here. Empty: none.
+    std::vector<Index> held_nodes;
 
     /// The gravity that loads the source: gravity - gravity_source.
     [[nodiscard]] Vec3 load_gravity() const { return gravity - gravity_source; }

@@ -106,6 +106,27 @@ TEST(HoldUnmoved, RegularisedMeetsTheCleanScenarioFloor) {
     EXPECT_LE(s.shear_error[1], 0.10);
 }
 
+// Nodes known to be held (RegistrationProblem::held_nodes, as the absolute loads pass their held
+// support) are held as the ones hold_unmoved finds: the truth's fixed faces give its figures.
+TEST(HoldUnmoved, KnownHeldNodesAreHeldAsTheFoundOnes) {
+    RegistrationProblem known = problem();
+    known.held_nodes = truth_fixed_nodes();
+    const RegistrationResult r = register_mesh(known, {});
+    ASSERT_TRUE(r.solve.converged) << r.solve.message;
+    EXPECT_EQ(r.held_nodes, truth_fixed_nodes());
+    const Scores s = score(r);
+    EXPECT_LT(s.max, 1e-3);
+    EXPECT_LT(s.shear_error[0], 1e-4);
+    EXPECT_LT(s.shear_error[1], 1e-4);
+    // A node that is not the source's, or with align: refused.
+    RegistrationProblem outside = problem();
+    outside.held_nodes = {0, outside.source.num_nodes()};
+    EXPECT_THROW(register_mesh(outside, {}), Error);
+    RegistrationOptions aligned;
+    aligned.align = true;
+    EXPECT_THROW(register_mesh(known, aligned), Error);
+}
+
 TEST(HoldUnmoved, BadUseIsRefused) {
     RegistrationOptions negative;
     negative.hold_unmoved = -1e-6;
