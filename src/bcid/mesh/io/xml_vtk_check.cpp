@@ -4,6 +4,7 @@
 #include "xml_vtk_check.hpp"
 
 #include "input_guard.hpp"
+#include "vtk_convert.hpp"
 
 #include <bcid/core/error.hpp>
 #include <bcid/core/input_limits.hpp>
@@ -11,12 +12,17 @@
 #include <algorithm>
 #include <array>
 #include <charconv>
+#include <cstring>
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include <vtkDataCompressor.h>
+#include <vtkLZ4DataCompressor.h>
+#include <vtkLZMADataCompressor.h>
+#include <vtkSmartPointer.h>
 #include <zlib.h>
 
 namespace bcid::mesh::io::detail {
@@ -153,7 +159,6 @@ public:
                 fail("{}: a data array of format \"{}\" {}", m_source, format,
                      format == "appended" ? "has no offset" : "has an offset");
         }
-        if (!m_compressed) return;
         const size_t file_tag = m_xml.find("<VTKFile");
         const std::string_view vtk_file =
             file_tag == std::string_view::npos ? std::string_view() : tag_at(file_tag);
@@ -162,8 +167,13 @@ public:
         m_compressor = std::string(attribute(vtk_file, "compressor").value_or(""));
         appended();
         for (size_t at = m_xml.find("<DataArray"); at != std::string_view::npos;
-             at = m_xml.find("<DataArray", at + 1))
-            data_array(at);
+             at = m_xml.find("<DataArray", at + 1)) {
+            const bool offsets = is_offsets(at);
+            std::optional<std::string> bytes;
+            if (m_compressed) bytes = data_array(at, offsets);
+            else if (offsets) bytes = uncompressed_bytes(at);
+            if (offsets) check_offsets(at, bytes);
+        }
     }
 
 private:
@@ -243,18 +253,21 @@ private:
         }
     }
 
-    void data_array(size_t at) {
+    // Checks the compressed DataArray at `at` (its header, block table and blocks) and, with
+    // `keep`, returns its inflated bytes: nullopt when VTK will report the array itself or the
+    // compressor is none this check knows.
+    std::optional<std::string> data_array(size_t at, bool keep) {
         const std::string_view tag = tag_at(at);
         const std::string_view format = attribute(tag, "format").value_or("ascii");
         std::string header;
         size_t words = 3 * static_cast<size_t>(m_word);
         std::string_view data;
         if (format == "appended") {
-            if (m_appended == std::string::npos) return;
+            if (m_appended == std::string::npos) return std::nullopt;
             const std::optional<std::string_view> offset_text = attribute(tag, "offset");
-            if (!offset_text) return;
+            if (!offset_text) return std::nullopt;
             const std::int64_t offset = count(*offset_text, "offset");
-            if (offset > static_cast<std::int64_t>(m_bytes.size() - m_appended)) return;
+            if (offset > static_cast<std::int64_t>(m_bytes.size() - m_appended)) return std::nullopt;
             data = std::string_view(m_bytes).substr(m_appended + static_cast<size_t>(offset));
             if (m_appended_base64) {
                 Base64Stream stream(data);
@@ -264,16 +277,16 @@ private:
             }
         } else if (format == "binary") {
             const size_t open = at + tag.size() + 1;
-            if (open >= m_xml.size()) return;
+            if (open >= m_xml.size()) return std::nullopt;
             data = m_xml.substr(open);
             check_base64(data.substr(0, data.find('<')), "a binary DataArray");
             data = skip_leading_space(data);
             Base64Stream stream(data);
             header = stream.read(words);
         } else {
-            return;
+            return std::nullopt;
         }
-        if (header.size() < words) return;  // VTK reports the truncation itself
+        if (header.size() < words) return std::nullopt;  // VTK reports the truncation itself
         const std::int64_t blocks = word(header, 0);
         const std::int64_t block_size = word(header, 1);
         const std::int64_t last_size = word(header, 2);
@@ -318,7 +331,7 @@ private:
         } else {
             header = std::string(data.substr(0, words));
         }
-        if (header.size() < words) return;  // VTK reports the truncation itself
+        if (header.size() < words) return std::nullopt;  // VTK reports the truncation itself
         std::vector<std::int64_t> compressed(static_cast<size_t>(blocks));
         std::int64_t stored = 0;
         for (std::int64_t b = 0; b < blocks; ++b) {
@@ -328,7 +341,7 @@ private:
                      m_source, b, compressed[static_cast<size_t>(b)], m_bytes.size());
             stored += compressed[static_cast<size_t>(b)];
         }
-        if (m_compressor != "vtkZLibDataCompressor" || stored > size) return;
+        if (stored > size) return std::nullopt;
         // VTK dereferences null when a block does not inflate: each must, to its declared size.
         // The blocks, each read as VTK reads it: base64 blocks by a seek to their offset in the
         // stream that starts after the header's own encoding.
@@ -340,28 +353,58 @@ private:
             for (std::int64_t b = 0; b < blocks; ++b) {
                 stream.seek(static_cast<size_t>(block_start));
                 const std::string block = stream.read(static_cast<size_t>(compressed[static_cast<size_t>(b)]));
-                if (static_cast<std::int64_t>(block.size()) < compressed[static_cast<size_t>(b)]) return;  // VTK reports it
+                if (static_cast<std::int64_t>(block.size()) < compressed[static_cast<size_t>(b)]) return std::nullopt;  // VTK reports it
                 blob += block;
                 block_start += compressed[static_cast<size_t>(b)];
             }
         } else {
             blob = std::string(data.substr(std::min(words, data.size()), static_cast<size_t>(stored)));
         }
-        if (static_cast<std::int64_t>(blob.size()) < stored) return;  // VTK reports the truncation
+        if (static_cast<std::int64_t>(blob.size()) < stored) return std::nullopt;  // VTK reports the truncation
         std::vector<unsigned char> out(static_cast<size_t>(std::max(block_size, last_size)) + 1);
+        std::string inflated;
         std::int64_t offset = 0;
         for (std::int64_t b = 0; b < blocks; ++b) {
             const std::int64_t expected = b + 1 == blocks && last_size > 0 ? last_size : block_size;
-            uLongf length = static_cast<uLongf>(out.size());
-            const int status = ::uncompress(
-                out.data(), &length, reinterpret_cast<const Bytef*>(blob.data() + offset),
-                static_cast<uLong>(compressed[static_cast<size_t>(b)]));
-            if (status != Z_OK || static_cast<std::int64_t>(length) != expected)
+            const auto length = inflate(blob.data() + offset, compressed[static_cast<size_t>(b)], expected, out);
+            if (!length) return std::nullopt;  // a compressor VTK does not know: VTK says so
+            if (length->first != expected)
                 fail("{}: compressed block {} of a data array does not inflate to its {} bytes "
-                     "(zlib: {})",
-                     m_source, b, expected, status == Z_OK ? "a different size" : zError(status));
+                     "({}: {})",
+                     m_source, b, expected, m_compressor,
+                     length->second.empty() ? "a different size" : length->second);
+            if (keep) inflated.append(reinterpret_cast<const char*>(out.data()), static_cast<size_t>(expected));
             offset += compressed[static_cast<size_t>(b)];
         }
+        if (!keep) return std::nullopt;
+        return inflated;
+    }
+
+    // Inflates `size` bytes at `data` into `out` as VTK's compressor of the file does, expecting
+    // `expected` bytes: the inflated size (-1 on failure) and what went wrong; nullopt for an
+    // unknown compressor. zlib is asked for all of `out` (a longer block shows as longer); VTK's
+    // LZ4 and LZMA compressors for `expected` bytes (they fail on any other size).
+    std::optional<std::pair<std::int64_t, std::string>> inflate(const char* data, std::int64_t size,
+                                                                std::int64_t expected,
+                                                                std::vector<unsigned char>& out) const {
+        if (m_compressor == "vtkZLibDataCompressor") {
+            uLongf length = static_cast<uLongf>(out.size());
+            const int status = ::uncompress(out.data(), &length, reinterpret_cast<const Bytef*>(data),
+                                            static_cast<uLong>(size));
+            if (status != Z_OK) return std::pair<std::int64_t, std::string>{-1, zError(status)};
+            return std::pair<std::int64_t, std::string>{static_cast<std::int64_t>(length), ""};
+        }
+        vtkSmartPointer<vtkDataCompressor> compressor;
+        if (m_compressor == "vtkLZ4DataCompressor") compressor = vtkSmartPointer<vtkLZ4DataCompressor>::New();
+        else if (m_compressor == "vtkLZMADataCompressor") compressor = vtkSmartPointer<vtkLZMADataCompressor>::New();
+        else return std::nullopt;
+        VtkErrorCapture capture;
+        capture.watch(compressor);
+        const size_t length = compressor->Uncompress(reinterpret_cast<const unsigned char*>(data),
+                                                     static_cast<size_t>(size), out.data(),
+                                                     static_cast<size_t>(expected));
+        if (length == 0) return std::pair<std::int64_t, std::string>{-1, "does not decompress"};
+        return std::pair<std::int64_t, std::string>{static_cast<std::int64_t>(length), ""};
     }
 
     // True when the DataArray at `at` lies inside an element `name` (opened and not closed).
@@ -380,19 +423,24 @@ private:
         return open != std::string_view::npos && (close == std::string_view::npos || close < open);
     }
 
-    // The bytes VTK reads for the DataArray at `at`: its declared values (points, point or cell
-    // data, cell offsets and types) times their size; 0 where the count is not declared (a
-    // connectivity array, an unknown type).
-    std::int64_t needed_bytes(size_t at) const {
+    // The size of one value of the DataArray at `at` (bytes; 0 for a type this check does not
+    // know, a string, say).
+    std::int64_t type_size(size_t at) const {
+        const std::string_view type = attribute(tag_at(at), "type").value_or("");
+        return type == "Int8" || type == "UInt8" || type == "Char"          ? 1
+               : type == "Int16" || type == "UInt16"                        ? 2
+               : type == "Int32" || type == "UInt32" || type == "Float32" ? 4
+               : type == "Int64" || type == "UInt64" || type == "Float64" ? 8
+                                                                            : 0;
+    }
+
+    // The values VTK reads from the DataArray at `at`: those its piece declares (points, point or
+    // cell data, cell offsets and types, polyhedron face offsets); 0 where the count is not
+    // declared (a connectivity array).
+    std::int64_t declared_values(size_t at) const {
         const std::string_view tag = tag_at(at);
-        const std::string_view type = attribute(tag, "type").value_or("");
-        const std::int64_t size = type == "Int8" || type == "UInt8" || type == "Char" ? 1
-                                  : type == "Int16" || type == "UInt16"            ? 2
-                                  : type == "Int32" || type == "UInt32" || type == "Float32" ? 4
-                                  : type == "Int64" || type == "UInt64" || type == "Float64" ? 8
-                                                                                               : 0;
         const size_t piece_at = m_xml.rfind("<Piece", at);
-        if (size == 0 || piece_at == std::string_view::npos) return 0;
+        if (piece_at == std::string_view::npos) return 0;
         const std::string_view piece = tag_at(piece_at);
         const auto declared = [&](std::string_view name) -> std::int64_t {
             const std::optional<std::string_view> v = attribute(piece, name);
@@ -412,14 +460,133 @@ private:
         std::int64_t values = 0;
         if (inside(at, "Points") || inside(at, "PointData")) values = declared("NumberOfPoints") * components;
         else if (inside(at, "CellData")) values = cells * components;
-        else if (inside(at, "Cells") && (name == "offsets" || name == "types")) values = declared("NumberOfCells");
+        else if (inside(at, "Cells") && (name == "offsets" || name == "types" || name == "faceoffsets"))
+            values = declared("NumberOfCells");
         else if (name == "offsets")
             for (const auto& [section, count] : {std::pair<std::string_view, std::string_view>{"Verts", "NumberOfVerts"},
                                                  {"Lines", "NumberOfLines"},
                                                  {"Strips", "NumberOfStrips"},
                                                  {"Polys", "NumberOfPolys"}})
                 if (inside(at, section)) values = declared(count);
+        return values;
+    }
+
+    // The bytes VTK reads for the DataArray at `at`: its declared values times their size.
+    std::int64_t needed_bytes(size_t at) const {
+        const std::int64_t size = type_size(at);
+        if (size == 0) return 0;
+        const std::int64_t values = declared_values(at);
         return values > m_room / size ? m_room : values * size;
+    }
+
+    // True for an array of cell offsets (of Cells, Verts, Lines, Strips or Polys) or of
+    // polyhedron face offsets: VTK sizes the connectivity (faces) array it reads next by
+    // the largest of them.
+    bool is_offsets(size_t at) const {
+        const std::string_view name = attribute(tag_at(at), "Name").value_or("");
+        return name == "offsets" || name == "faceoffsets";
+    }
+
+    // The bytes of the uncompressed binary (inline base64 or appended) DataArray at `at` as VTK
+    // reads them, after their header: at most the bytes its header declares and its declared
+    // values need; nullopt for ASCII data or where VTK reports a short header itself.
+    std::optional<std::string> uncompressed_bytes(size_t at) const {
+        const std::string_view tag = tag_at(at);
+        const std::string_view format = attribute(tag, "format").value_or("ascii");
+        std::string_view data;
+        bool base64 = true;
+        if (format == "appended") {
+            if (m_appended == std::string::npos) return std::nullopt;
+            const std::optional<std::string_view> offset_text = attribute(tag, "offset");
+            if (!offset_text) return std::nullopt;
+            const std::int64_t offset = count(*offset_text, "offset");
+            if (offset > static_cast<std::int64_t>(m_bytes.size() - m_appended)) return std::nullopt;
+            data = std::string_view(m_bytes).substr(m_appended + static_cast<size_t>(offset));
+            base64 = m_appended_base64;
+        } else if (format == "binary") {
+            const size_t open = at + tag.size() + 1;
+            if (open >= m_xml.size()) return std::nullopt;
+            data = m_xml.substr(open);
+            check_base64(data.substr(0, data.find('<')), "a binary DataArray");
+            data = skip_leading_space(data);
+        } else {
+            return std::nullopt;
+        }
+        const auto words = static_cast<size_t>(m_word);
+        std::optional<Base64Stream> stream;
+        if (base64) stream.emplace(data);
+        const std::string header = base64 ? stream->read(words) : std::string(data.substr(0, words));
+        if (header.size() < words) return std::nullopt;  // VTK reports the truncation itself
+        const std::int64_t declared = word(header, 0);
+        const std::int64_t size = type_size(at);
+        const std::int64_t values = declared_values(at);
+        std::int64_t length = declared < 0 ? m_room : std::min(declared, m_room);
+        if (size > 0 && values > 0 && values <= m_room / size) length = std::min(length, values * size);
+        if (!base64) return std::string(data.substr(std::min(words, data.size()), static_cast<size_t>(length)));
+        stream->seek(words);  // as VTK does, past the header
+        return stream->read(static_cast<size_t>(length));
+    }
+
+    // Refuses offsets at `at` whose largest value (of those VTK reads) is more connectivity
+    // entries than the file can hold (a fuzz finding: VTK allocated 8 bytes per entry of a last
+    // offset read from a mutated binary array). `bytes`: the decoded binary values, if any;
+    // ASCII values are read from the text.
+    void check_offsets(size_t at, const std::optional<std::string>& bytes) const {
+        const std::string_view tag = tag_at(at);
+        const std::string_view format = attribute(tag, "format").value_or("ascii");
+        std::int64_t limit = declared_values(at);
+        if (limit <= 0) limit = m_room;
+        double largest = 0;
+        std::int64_t read = 0;
+        if (format == "ascii") {
+            const size_t open = at + tag.size() + 1;
+            if (open >= m_xml.size()) return;
+            std::string_view text = m_xml.substr(open);
+            text = text.substr(0, text.find('<'));
+            for (size_t p = 0; read < limit;) {
+                p = text.find_first_not_of(" \t\r\n\f\v", p);
+                if (p == std::string_view::npos) break;
+                const size_t end = std::min(text.find_first_of(" \t\r\n\f\v", p), text.size());
+                double v = 0;
+                const auto [ptr, error] = std::from_chars(text.data() + p, text.data() + end, v);
+                if (error != std::errc() || ptr == text.data() + p) break;  // VTK stops there too
+                largest = std::max(largest, v);
+                ++read;
+                p = end;
+            }
+        } else {
+            const std::int64_t size = type_size(at);
+            if (!bytes || size == 0) return;
+            const std::string_view type = attribute(tag, "type").value_or("");
+            const std::int64_t n = std::min(limit, static_cast<std::int64_t>(bytes->size()) / size);
+            for (std::int64_t i = 0; i < n; ++i) largest = std::max(largest, value(*bytes, i, size, type));
+        }
+        if (largest > static_cast<double>(m_room))
+            fail("{}: an offsets array ends at {}, more entries than the file's {} bytes can hold",
+                 m_source, largest, m_bytes.size());
+    }
+
+    // Value `i` of decoded binary values of `size` bytes each and VTK type `type`.
+    double value(const std::string& bytes, std::int64_t i, std::int64_t size, std::string_view type) const {
+        std::uint64_t v = 0;
+        for (std::int64_t b = 0; b < size; ++b) {
+            const auto k = static_cast<size_t>(i * size + (m_big_endian ? b : size - 1 - b));
+            v = (v << 8) | static_cast<unsigned char>(bytes[k]);
+        }
+        if (type == "Float32") {
+            const auto bits = static_cast<std::uint32_t>(v);
+            float f = 0;
+            std::memcpy(&f, &bits, sizeof f);
+            return static_cast<double>(f);
+        }
+        if (type == "Float64") {
+            double d = 0;
+            std::memcpy(&d, &v, sizeof d);
+            return d;
+        }
+        if (type.starts_with("UInt")) return static_cast<double>(v);
+        const int shift = static_cast<int>(64 - 8 * size);  // sign-extend
+        return static_cast<double>(static_cast<std::int64_t>(v << shift) >> shift);
     }
 
     // Word `i` of a compressed-data header, as a signed count (huge values become negative).

@@ -11,7 +11,16 @@
 
 #include <fmt/format.h>
 
+#include <array>
+#include <cstdint>
+#include <cstring>
+
+#include <vtkCellArray.h>
+#include <vtkCellType.h>
+#include <vtkIdTypeArray.h>
 #include <vtkNew.h>
+#include <vtkPoints.h>
+#include <vtkUnsignedCharArray.h>
 #include <vtkPolyData.h>
 #include <vtkUnstructuredGrid.h>
 #include <vtkXMLPolyDataReader.h>
@@ -176,10 +185,82 @@ TEST(XmlVtkCheck, CompressedBlocksMustInflateToTheirSize) {
     write_text(dir / "corrupt.vtu", corrupt);
     BCID_EXPECT_IO_ERROR(read_mesh(dir / "corrupt.vtu"), dir / "corrupt.vtu",
                          "compressed block 0 of a data array does not inflate");
+    // The same with VTK's LZ4 and LZMA compressors: the first array's first block, after its
+    // header of 3 + blocks words (raw appended data, 64-bit words).
+    vtkNew<vtkXMLUnstructuredGridReader> reader;
+    reader->SetFileName((dir / "grid.vtu").c_str());
+    reader->Update();
+    for (const int compressor : {vtkXMLWriter::LZ4, vtkXMLWriter::LZMA}) {
+        const fs::path path = dir / fmt::format("c{}.vtu", compressor);
+        vtkNew<vtkXMLUnstructuredGridWriter> writer;
+        writer->SetDataModeToAppended();
+        writer->SetEncodeAppendedData(false);
+        writer->SetHeaderTypeToUInt64();
+        writer->SetCompressorType(compressor);
+        writer->SetInputData(reader->GetOutput());
+        writer->SetFileName(path.c_str());
+        ASSERT_EQ(writer->Write(), 1);
+        ASSERT_EQ(read_mesh(path).num_tets(), 48);
+        std::string written = read_text(path);
+        const size_t start = written.find('_', written.find("<AppendedData")) + 1;
+        std::uint64_t blocks = 0;
+        std::memcpy(&blocks, written.data() + start, sizeof blocks);
+        const size_t first_block = start + 8 * (3 + blocks);
+        ASSERT_LT(first_block + 8, written.size());
+        for (size_t k = first_block; k < first_block + 8; ++k) written[k] = static_cast<char>(0xff);
+        write_text(path, written);
+        BCID_EXPECT_IO_ERROR(read_mesh(path), path, "compressed block 0 of a data array does not inflate");
+    }
+}
+
+// The mesh_vtu fuzz finding of CI on 2026-12-23: VTK sizes the connectivity it reads by the last
+// cell offset, here 7.7e16 read from raw appended data (an allocation of 620 PB); refused before
+// VTK reads, in every encoding VTK writes and in ASCII.
+TEST(XmlVtkCheck, OffsetsCannotDeclareMoreConnectivityThanTheFileHolds) {
+    const fs::path finding = fs::path(config::kTestDataDir) / "fuzz_findings" / "mesh_vtu-last-offset-huge.vtu";
+    BCID_EXPECT_IO_ERROR(read_mesh(finding), finding, "an offsets array ends at 7.742659124075366e+16");
+    TempDir dir;
+    std::string ascii = tet_vtu("NumberOfPoints=\"4\" NumberOfCells=\"1\"");
+    ascii.replace(ascii.find(">4</DataArray>"), 14, ">40000000000000</DataArray>");
+    write_text(dir / "ascii.vtu", ascii);
+    BCID_EXPECT_IO_ERROR(read_mesh(dir / "ascii.vtu"), dir / "ascii.vtu", "an offsets array ends at 40000000000000");
+    // A grid whose one tetrahedron's offset is 2^40, in each encoding VTK writes.
+    vtkNew<vtkPoints> points;
+    for (const auto& p : {std::array{0., 0., 0.}, {1., 0., 0.}, {0., 1., 0.}, {0., 0., 1.}}) points->InsertNextPoint(p.data());
+    vtkNew<vtkIdTypeArray> offsets, connectivity;
+    for (const vtkIdType v : {vtkIdType{0}, vtkIdType{1} << 40}) offsets->InsertNextValue(v);
+    for (const vtkIdType v : {0, 1, 2, 3}) connectivity->InsertNextValue(v);
+    vtkNew<vtkCellArray> cells;
+    cells->SetData(offsets, connectivity);
+    vtkNew<vtkUnsignedCharArray> types;
+    types->InsertNextValue(VTK_TETRA);
+    vtkNew<vtkUnstructuredGrid> grid;
+    grid->SetPoints(points);
+    grid->SetCells(types, cells);
+    int written = 0;
+    for (const int mode : {vtkXMLWriter::Binary, vtkXMLWriter::Appended})
+        for (const bool base64 : {false, true})
+            for (const bool zlib : {false, true})
+                for (const int header : {vtkXMLWriter::UInt32, vtkXMLWriter::UInt64}) {
+                    if (mode != vtkXMLWriter::Appended && base64) continue;
+                    const std::string name = fmt::format("m{}_b{}_z{}_h{}.vtu", mode, base64, zlib, header);
+                    vtkNew<vtkXMLUnstructuredGridWriter> writer;
+                    writer->SetDataMode(mode);
+                    writer->SetEncodeAppendedData(base64);
+                    writer->SetHeaderType(header);
+                    if (zlib) writer->SetCompressorTypeToZLib();
+                    else writer->SetCompressorTypeToNone();
+                    writer->SetInputData(grid);
+                    writer->SetFileName((dir / name).c_str());
+                    ASSERT_EQ(writer->Write(), 1) << name;
+                    BCID_EXPECT_IO_ERROR(read_mesh(dir / name), dir / name, "an offsets array ends at 1099511627776");
+                    ++written;
+                }
+    EXPECT_EQ(written, 12);
 }
 
 // Every encoding VTK's own writers produce passes the checks: ASCII, inline base64, appended
-// raw and base64, with and without zlib, blocks of 64 bytes (many per array), 32- and 64-bit
+// raw and base64, uncompressed and with each compressor (zlib, LZ4, LZMA), blocks of 64 bytes (many per array), 32- and 64-bit
 // headers.
 TEST(XmlVtkCheck, PassesEveryEncodingVtkWrites) {
     TempDir dir;
@@ -194,17 +275,16 @@ TEST(XmlVtkCheck, PassesEveryEncodingVtkWrites) {
     int written = 0;
     for (const int mode : {vtkXMLWriter::Ascii, vtkXMLWriter::Binary, vtkXMLWriter::Appended})
         for (const bool base64 : {false, true})
-            for (const bool zlib : {false, true})
+            for (const int compressor : {vtkXMLWriter::NONE, vtkXMLWriter::ZLIB, vtkXMLWriter::LZ4, vtkXMLWriter::LZMA})
                 for (const int header : {vtkXMLWriter::UInt32, vtkXMLWriter::UInt64}) {
                     if (mode != vtkXMLWriter::Appended && base64) continue;
-                    const std::string name = fmt::format("m{}_b{}_z{}_h{}", mode, base64, zlib, header);
+                    const std::string name = fmt::format("m{}_b{}_c{}_h{}", mode, base64, compressor, header);
                     const auto configure = [&](vtkXMLWriter* writer) {
                         writer->SetDataMode(mode);
                         writer->SetEncodeAppendedData(base64);
                         writer->SetHeaderType(header);
                         writer->SetBlockSize(64);
-                        if (zlib) writer->SetCompressorTypeToZLib();
-                        else writer->SetCompressorTypeToNone();
+                        writer->SetCompressorType(compressor);
                     };
                     vtkNew<vtkXMLUnstructuredGridWriter> mesh_writer;
                     configure(mesh_writer);
@@ -220,7 +300,7 @@ TEST(XmlVtkCheck, PassesEveryEncodingVtkWrites) {
                     EXPECT_EQ(read_surface(dir / (name + ".vtp")).num_faces(), 8) << name;
                     ++written;
                 }
-    EXPECT_EQ(written, 16);
+    EXPECT_EQ(written, 32);
 }
 
 }  // namespace
