@@ -58,8 +58,19 @@ constexpr Input kInputs[] = {
 const Input* g_input = nullptr;
 
 // The directory of this process's files: the input, and the mesh and target JSON inputs name.
+// Its name has the same length in every process (mkdtemp's six letters, not the process id):
+// the paths in messages then take the same branches of the instrumented code in every run, so
+// that a fixed seed gives the same corpus on every machine (with the pid, one more digit was one
+// more edge at the first input, and CI's corpus parted from this machine's from there).
 const fs::path& work_dir() {
-    static const fs::path dir = fs::path("/dev/shm") / ("bcid-fuzz-" + std::to_string(::getpid()));
+    static const fs::path dir = [] {
+        char name[] = "/dev/shm/bcid-fuzz-XXXXXX";
+        if (::mkdtemp(name) == nullptr) {
+            std::perror("fuzz target: mkdtemp under /dev/shm");
+            std::abort();
+        }
+        return fs::path(name);
+    }();
     return dir;
 }
 

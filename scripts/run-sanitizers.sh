@@ -40,8 +40,9 @@ done
 ((failed == 0)) || exit 1
 
 # Each fuzz target from its seed corpus for a fixed number of executions with a fixed seed
-# (fuzz/ci-runs.txt, about 20 s each, slowest first), two at once: the same mutations on every run, so a
-# finding is the change's, never the clock's.
+# (fuzz/ci-runs.txt, about 20 s each, slowest first), two at once. The same seed and count on
+# every run, but not quite the same mutations on every machine (see the finding's note below), so
+# a finding prints its input.
 mkdir -p "$build/fuzz/artifacts"
 fuzz_one() {
   local target=$1 runs=$2 timeout=$3 corpus
@@ -54,6 +55,16 @@ fuzz_one() {
   else
     echo "fuzz_$target: FINDING (seed 1, $runs runs)"
     tail -40 "$build/fuzz/$target.log"
+    # The input itself (at most -max_len bytes): runs part from one machine to another after a
+    # few thousand inputs (libFuzzer's compared values include heap addresses), so the finding
+    # may not come back elsewhere; this reproduces it.
+    local artifact
+    for artifact in "$build/fuzz/artifacts/$target-"*; do
+      [[ -f $artifact ]] || continue
+      echo "fuzz_$target: input $(basename "$artifact"), base64 (echo ... | base64 -d > input):"
+      base64 -w0 "$artifact"
+      echo
+    done
     rm -rf "$corpus"
     return 1
   fi
