@@ -310,10 +310,12 @@ AbsoluteResult estimate_absolute_loads(std::vector<registration::RegistrationPro
         out.rest = rest;
 
         // 4. Each configuration from the rest shape under its own gravity.
+        std::vector<registration::RegistrationResult> previous = std::move(out.absolute);
         out.absolute.clear();
         for (size_t i = 0; i < problems.size(); ++i) {
             registration::RegistrationProblem p = problems[i];
             p.source.rest_positions = out.rest;
+            if (i < previous.size() && previous[i].solve.converged) p.start_positions = previous[i].solve.positions;
             p.gravity_source = Vec3::Zero();
             if (absolute.hold_support) p.held_nodes = out.held;
             logger.info("pass {}, configuration {} of {}: absolute loads from the rest shape ({})", out.outer_iterations,

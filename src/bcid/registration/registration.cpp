@@ -430,6 +430,10 @@ RegistrationResult register_mesh(const RegistrationProblem& problem, const Regis
         fail("hold_unmoved needs a target surface: {} is a point cloud", problem.target_name);
     if (!problem.held_nodes.empty() && options.align)
         fail("held nodes stay where the source has them, in the target's frame: they cannot be combined with align");
+    if (problem.start_positions.rows() > 0 &&
+        (problem.start_positions.rows() != problem.source.num_nodes() || !problem.start_positions.allFinite()))
+        fail("{}: the start positions must be finite, one per node ({} given for {} nodes)", problem.source_name,
+             problem.start_positions.rows(), problem.source.num_nodes());
     for (const Index v : problem.held_nodes)
         if (v < 0 || v >= problem.source.num_nodes())
             fail("{}: held node {} is not one of its {} nodes", problem.source_name, v, problem.source.num_nodes());
@@ -450,7 +454,9 @@ RegistrationResult register_mesh(const RegistrationProblem& problem, const Regis
                                                  source_surface, problem.source_name, target_options, logger);
     const Index tied = target.alignment ? std::min(target.alignment->tied_poses, kMostTiedPoses) : 1;
     if (tied <= 1 || !options.tied_poses_by_energy) {
-        RegistrationResult out = register_onto(model, boundary, source_surface, target, problem, options, logger);
+        const MatX3* given_start = problem.start_positions.rows() > 0 ? &problem.start_positions : nullptr;
+        RegistrationResult out = register_onto(model, boundary, source_surface, target, problem, options, logger, given_start);
+        out.from_unheld = false;
         // The holds exclude the rigid start and can leave a body that turns about its held part
         // unconverged or folded: then the registration without them, said in a warning.
         // The regularised identification matches within the noise level: only the usual test.

@@ -58,6 +58,9 @@ struct RegistrationProblem {
     /// directions, as hold_unmoved holds the nodes it finds (which it then does not look for);
     /// the absolute loads pass their held support here. Empty: none.
     std::vector<Index> held_nodes;
+    /// (#V x 3, m) where to start instead of the rest positions (the rigid start is then off):
+    /// the absolute loads start each pass's registrations where the last pass's ended. Empty: rest.
+    MatX3 start_positions;
 
     /// The gravity that loads the source: gravity - gravity_source.
     [[nodiscard]] Vec3 load_gravity() const { return gravity - gravity_source; }

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 namespace bcid::registration {
 namespace {
@@ -125,6 +126,32 @@ TEST(HoldUnmoved, KnownHeldNodesAreHeldAsTheFoundOnes) {
     RegistrationOptions aligned;
     aligned.align = true;
     EXPECT_THROW(register_mesh(known, aligned), Error);
+}
+
+// A registration started where an earlier one ended (RegistrationProblem::start_positions, as
+// the absolute loads start each pass where the last ended) ends where it did, in fewer Newton
+// iterations; start positions of another node count, or not finite, are refused.
+TEST(HoldUnmoved, StartPositionsStartTheRegistrationThere) {
+    RegistrationProblem known = problem();
+    known.held_nodes = truth_fixed_nodes();
+    const RegistrationResult first = register_mesh(known, {});
+    ASSERT_TRUE(first.solve.converged) << first.solve.message;
+    RegistrationProblem again = known;
+    again.start_positions = first.solve.positions;
+    const RegistrationResult second = register_mesh(again, {});
+    ASSERT_TRUE(second.solve.converged) << second.solve.message;
+    const double size = (known.source.rest_positions.colwise().maxCoeff() -
+                         known.source.rest_positions.colwise().minCoeff()).norm();
+    EXPECT_LT((second.solve.positions - first.solve.positions).cwiseAbs().maxCoeff(), 1e-9 * size);
+    EXPECT_LT(second.approach_iterations + second.solve.iterations, first.approach_iterations + first.solve.iterations)
+        << first.approach_iterations << " + " << first.solve.iterations << " vs " << second.approach_iterations << " + "
+        << second.solve.iterations;
+    RegistrationProblem short_start = known;
+    short_start.start_positions = first.solve.positions.topRows(first.solve.positions.rows() - 1);
+    EXPECT_THROW(register_mesh(short_start, {}), Error);
+    RegistrationProblem nan_start = again;
+    nan_start.start_positions(3, 1) = std::nan("");
+    EXPECT_THROW(register_mesh(nan_start, {}), Error);
 }
 
 TEST(HoldUnmoved, BadUseIsRefused) {
