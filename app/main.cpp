@@ -71,6 +71,10 @@ int main(int argc, char** argv) {
     reg_cmd->add_option("--identification", rf.identification, "exact (default) or regularised")
         ->check(CLI::IsMember({"exact", "regularised"}));
     reg_cmd->add_option("--noise-level", rf.noise_level, "Target noise (m) for regularised; default: estimated");
+    reg_cmd->add_option("--noise-selection", rf.noise_selection,
+                        "discrepancy (default: the noise level is the tolerance) or plateau (a sweep of tolerances "
+                        "from it; the start of the forces' plateau)")
+        ->check(CLI::IsMember({"discrepancy", "plateau"}));
     reg_cmd->add_option("--prior-exponent", rf.prior_exponent,
                         "p of regularised's force prior sum |f|^p, in (0, 1]; default 1 (group L1)");
     reg_cmd->add_option("--hold-unmoved", rf.hold_unmoved,

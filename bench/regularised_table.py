@@ -20,6 +20,8 @@ EXAMPLES = os.path.join(ROOT, "examples")
 MESH = os.path.join(EXAMPLES, "beam.vtu")
 # 2 mm of the beam's diagonal (62 mm): the model-error table's share of force near the ends.
 NEAR_2MM = "0.0323"
+# The noise level at the start of the forces' plateau (README, Choosing the tolerance).
+PLATEAU = ["--identification", "regularised", "--noise-selection", "plateau"]
 # --prior-exponent: the regularised runs' p (default: bcid's, 1)
 PRIOR_EXPONENT = None
 
@@ -95,7 +97,9 @@ def main():
         m = evaluate(args.bcid, truth, reg, None)
         vm, loc = m["von_mises_rel_error"], m["forces"]["localisation"]
         sigma = noise_of(s)
-        if sigma is not None and "--noise-level" not in extra:
+        if sigma is not None and "plateau" in extra:
+            label += f" (sigma {1e6 * sigma:.2g} um)"
+        elif sigma is not None and "--noise-level" not in extra:
             label += f" (sigma estimated {1e6 * sigma:.2g} um)"
         lines.append(f"| {case} | {label} | {loc['precision']:.2f} / {loc['recall']:.2f} | "
                      f"{100 * m['forces']['near_truth']['force_fraction']:.1f} % | {100 * vm['mean']:.2f} % / "
@@ -116,11 +120,13 @@ def main():
             row(case, "regularised, sigma given", truth1, target, s1,
                 ["--identification", "regularised", "--noise-level", str(sigma)], f"s1_{sigma:g}_given")
         row(case, "regularised", truth1, target, s1, ["--identification", "regularised"], f"s1_{sigma:g}_estimated")
+        row(case, "regularised, plateau", truth1, target, s1, PLATEAU, f"s1_{sigma:g}_plateau")
     truth2 = os.path.join(args.out, "truth_s2")
     simulate(args.bcid, s2, truth2)
     target2 = os.path.join(truth2, "surface.stl")
     row("scenario 2, clean", "exact", truth2, target2, s2, [], "s2_exact")
     row("scenario 2, clean", "regularised", truth2, target2, s2, ["--identification", "regularised"], "s2_estimated")
+    row("scenario 2, clean", "regularised, plateau", truth2, target2, s2, PLATEAU, "s2_plateau")
     # hold_unmoved: the nodes the target shows unmoved held (1 um: the float32 STL's rounding is
     # 4 nm); on a noisy target a tolerance above the noise also takes the nodes next to the fixed
     # faces, which move by less than it.
@@ -139,7 +145,8 @@ def main():
 
     # Model error: scenario 1 at 20 kPa made by one law, registered with the other.
     lines2 = ["| target law -> model law | exact | regularised, sigma estimated | regularised, sigma 2 um given | "
-              "exact, hold_unmoved 1 um | time (exact / estimated / given / held) |", "|---|---|---|---|---|---|"]
+              "exact, hold_unmoved 1 um | regularised, plateau | time (exact / estimated / given / held / plateau) |",
+              "|---|---|---|---|---|---|---|"]
     for made, model in (("stvk", "corotational"), ("corotational", "stvk")):
         scene = json.loads(json.dumps(s1))
         scene["material"]["young_modulus"] = 20000.0
@@ -151,13 +158,13 @@ def main():
         cells, times = [], []
         for label, extra in (("exact", []), ("estimated", ["--identification", "regularised"]),
                              ("given", ["--identification", "regularised", "--noise-level", "2e-6"]),
-                             ("held", hold)):
+                             ("held", hold), ("plateau", PLATEAU)):
             reg = os.path.join(args.out, f"law_{made}_{model}_{label}")
             s = register(args.bcid, os.path.join(truth, "surface.stl"), reg_scene, reg, extra)
             m = evaluate(args.bcid, truth, reg, NEAR_2MM)
             cell = f"{100 * m['forces']['near_truth']['force_fraction']:.1f} %"
             sigma = noise_of(s)
-            if label == "estimated" and sigma is not None:
+            if label in ("estimated", "plateau") and sigma is not None:
                 cell += f" (sigma {1e6 * sigma:.2g} um)"
             cells.append(cell)
             times.append(f"{s['wall_s']:.1f}")

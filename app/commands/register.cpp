@@ -75,6 +75,7 @@ nlohmann::json options_json(const registration::RegistrationOptions& o) {
     return {{"method", o.method == registration::RegistrationMethod::Penalty ? "penalty" : "constraint"},
             {"identification", o.identification == registration::Identification::Regularised ? "regularised" : "exact"},
             {"noise_level_m", o.noise_level >= 0.0 ? nlohmann::json(o.noise_level) : nlohmann::json("estimated")},
+            {"noise_selection", o.noise_selection == registration::NoiseSelection::Plateau ? "plateau" : "discrepancy"},
             {"hold_unmoved_m", o.hold_unmoved},
             {"prior_exponent", o.prior_exponent},
             {"penalty_stiffness_N_per_m", o.penalty_stiffness},
@@ -174,7 +175,16 @@ nlohmann::json summary_json(const ParsedRegistration& p, const registration::Reg
         const auto& g = *r.regularised;
         j["regularised"] = {{"noise_level_m", g.noise_level}, {"noise_level_given", p.options.noise_level >= 0.0},
                             {"alpha_m", g.alpha}, {"rms_distance_m", g.rms_distance}, {"passes", g.passes},
-                            {"discrepancy_met", g.met}};
+                            {"discrepancy_met", g.met}, {"force_sum_N", g.force_sum}};
+        if (!r.noise_sweep.empty()) {
+            nlohmann::json sweep = nlohmann::json::array();
+            for (const registration::NoiseSweepPoint& point : r.noise_sweep)
+                sweep.push_back({{"noise_level_m", point.noise_level}, {"force_sum_N", point.force_sum},
+                                 {"rms_distance_m", point.rms_distance}, {"discrepancy_met", point.met}});
+            j["regularised"]["noise_sweep"] = sweep;
+            j["regularised"]["noise_sweep_plateau"] =
+                r.noise_sweep_chosen >= 0 ? nlohmann::json(r.noise_sweep_chosen) : nlohmann::json(nullptr);
+        }
     }
     if (r.alignment) {
         j["alignment"] = alignment_json(*r.alignment, p.options.alignment);

@@ -22,6 +22,12 @@ registration::Identification parse_identification(const std::string& name, const
     fail("{}: identification must be 'exact' or 'regularised', got '{}'", where, name);
 }
 
+registration::NoiseSelection parse_noise_selection(const std::string& name, const std::string& where) {
+    if (name == "discrepancy") return registration::NoiseSelection::Discrepancy;
+    if (name == "plateau") return registration::NoiseSelection::Plateau;
+    fail("{}: noise_selection must be 'discrepancy' or 'plateau', got '{}'", where, name);
+}
+
 double checked_hold_unmoved(double tolerance, const std::string& where) {
     if (!(tolerance >= 0.0) || !std::isfinite(tolerance))
         fail("{}: hold_unmoved must be a distance >= 0 (m), got {}", where, tolerance);
@@ -101,6 +107,8 @@ ParsedRegistration parse_registration_json(const nlohmann::json* config, const s
         o.method = parse_method(r.string("method", "constraint"));
         o.identification = parse_identification(r.string("identification", "exact"), path.string());
         if (r.has("noise_level")) o.noise_level = checked_noise_level(r.number("noise_level"), path.string());
+        if (r.has("noise_selection"))
+            o.noise_selection = parse_noise_selection(r.string("noise_selection"), path.string());
         if (r.has("hold_unmoved")) o.hold_unmoved = checked_hold_unmoved(r.number("hold_unmoved"), path.string());
         if (r.has("prior_exponent"))
             o.prior_exponent = checked_prior_exponent(r.number("prior_exponent"), path.string());
@@ -163,6 +171,7 @@ ParsedRegistration parse_registration_json(const nlohmann::json* config, const s
     if (flags.law) problem.material.law = fem::parse_material_law(*flags.law, "--law");
     if (flags.identification) o.identification = parse_identification(*flags.identification, "--identification");
     if (flags.noise_level) o.noise_level = checked_noise_level(*flags.noise_level, "--noise-level");
+    if (flags.noise_selection) o.noise_selection = parse_noise_selection(*flags.noise_selection, "--noise-selection");
     if (flags.hold_unmoved) o.hold_unmoved = checked_hold_unmoved(*flags.hold_unmoved, "--hold-unmoved");
     if (flags.prior_exponent) o.prior_exponent = checked_prior_exponent(*flags.prior_exponent, "--prior-exponent");
     have_material = have_material || (flags.young_modulus && flags.poisson_ratio && flags.density);

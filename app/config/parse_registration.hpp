@@ -24,6 +24,7 @@ struct RegisterFlags {
     std::optional<std::string> law;  ///< material law (fem::parse_material_law's names)
     std::optional<std::string> identification;  ///< exact or regularised
     std::optional<double> noise_level;          ///< m
+    std::optional<std::string> noise_selection; ///< discrepancy or plateau
     std::optional<double> prior_exponent;       ///< p of the regularised force prior
     std::optional<double> hold_unmoved;         ///< m
     std::optional<std::vector<double>> gravity;

@@ -17,7 +17,7 @@ the gravity load m (g_flank - g_supine), the share of the identified force withi
 true contact regions (spine, ribs, held patch), and forces.png.
 
     /usr/bin/python3 examples/liver-supine-to-flank/run.py [--bcid build/bcid] [--out out/liver]
-        [--identification exact|regularised] [--noise-level SIGMA]
+        [--identification exact|regularised] [--noise-level SIGMA] [--noise-selection discrepancy|plateau]
 """
 import argparse
 import json
@@ -163,6 +163,7 @@ def main():
          "--density", MATERIAL["density"], "--gravity", *G_FLANK, "--gravity-source", *G_SUPINE,
          "--identification", ARGS.identification,
          *(["--noise-level", ARGS.noise_level] if ARGS.noise_level is not None else []),
+         *(["--noise-selection", ARGS.noise_selection] if ARGS.noise_selection else []),
          "--out", path("registered"))
     t_registered = time.time()
     for image, extra in (("supine_ct.nrrd", []), ("supine_labels.nrrd", ["--labels"])):
@@ -201,6 +202,7 @@ def main():
         "registration_converged": summary["converged"],
         "identification": ARGS.identification,
         "noise_level_m": (summary.get("regularised") or {}).get("noise_level_m"),
+        "noise_selection": ARGS.noise_selection or "discrepancy",
         "time_registration_s": t_registered - t_register,
         "time_total_s": time.time() - start, "time_part2_s": time.time() - t2,
     }
@@ -248,5 +250,7 @@ if __name__ == "__main__":
     parser.add_argument("--identification", choices=("exact", "regularised"), default="exact",
                         help="bcid register's identification (default exact)")
     parser.add_argument("--noise-level", type=float, help="the regularised mode's noise level (m); default: estimated")
+    parser.add_argument("--noise-selection", choices=("discrepancy", "plateau"),
+                        help="bcid register's noise selection for the regularised mode (default discrepancy)")
     ARGS = parser.parse_args()
     main()

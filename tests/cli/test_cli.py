@@ -353,6 +353,46 @@ class Register(unittest.TestCase):
                 self.assertIn("prior_exponent must be in (0, 1]", r.stderr)
                 self.assertFalse(os.path.exists(os.path.join(d, "bad", "registered.vtu")))
 
+    def test_noise_selection_plateau(self):
+        # The plateau selection sweeps the tolerance and records the sweep; on the clean
+        # scenario 1 it finds no knee and keeps the estimate, as the discrepancy mode does; a
+        # name it does not know is refused from the flag and from a config.
+        with tempfile.TemporaryDirectory() as d:
+            truth = os.path.join(d, "truth")
+            self.assertEqual(run("simulate", os.path.join(ARGS.source, "examples", "beam-fixed-both-ends.json"),
+                                 "--out", truth, "-q").returncode, 0)
+            common = ["--source", os.path.join(ARGS.source, "examples", "beam.vtu"), "--target",
+                      os.path.join(truth, "surface.stl"), "--young-modulus", 5000, "--poisson-ratio", 0.45,
+                      "--density", 1000, "--gravity", 0, -9.81, 0, "--identification", "regularised"]
+            summaries = {}
+            for selection in ("discrepancy", "plateau"):
+                out = os.path.join(d, selection)
+                r = run("register", *common, "--noise-selection", selection, "--out", out)
+                self.assertEqual(r.returncode, 0, r.stderr)
+                summaries[selection] = read_json(os.path.join(out, "summary.json"))
+                self.assertEqual(summaries[selection]["options"]["noise_selection"], selection)
+            self.assertIn("noise-level sweep: no plateau", r.stderr)
+            reg = summaries["plateau"]["regularised"]
+            sweep = reg["noise_sweep"]
+            self.assertEqual(len(sweep), 8)
+            self.assertIsNone(reg["noise_sweep_plateau"])
+            levels = [p["noise_level_m"] for p in sweep]
+            for a, b in zip(levels, levels[1:]):
+                self.assertAlmostEqual(b / a, 2.0)
+            self.assertAlmostEqual(levels[1], reg["noise_level_m"])
+            self.assertAlmostEqual(reg["noise_level_m"], summaries["discrepancy"]["regularised"]["noise_level_m"])
+            self.assertAlmostEqual(reg["force_sum_N"], summaries["discrepancy"]["regularised"]["force_sum_N"], places=9)
+            self.assertNotIn("noise_sweep", summaries["discrepancy"]["regularised"])
+            config = os.path.join(d, "bad.json")
+            with open(config, "w") as f:
+                json.dump({"noise_selection": "lcurve"}, f)
+            for before, after, message in (([], ["--noise-selection", "lcurve"], "lcurve not in"),
+                                           ([config], [], "noise_selection must be 'discrepancy' or 'plateau'")):
+                r = run("register", *before, *common, *after, "--out", os.path.join(d, "bad"), "-q")
+                self.assertEqual(r.returncode, 1, r.stderr)
+                self.assertIn(message, r.stderr)
+                self.assertFalse(os.path.exists(os.path.join(d, "bad", "registered.vtu")))
+
     def test_far_points_are_reported(self):
         # The coarse SOFA liver held on its lower part and indented by 30 % of its thickness turns
         # about the held patch; with hold_unmoved (no rigid start) it converges folded, two points

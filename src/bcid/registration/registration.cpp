@@ -366,11 +366,53 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
         } else {
             logger.info("regularised identification: noise level {:.3e} m ({})", regularised.noise_level,
                         options.noise_level >= 0.0 ? "given" : "estimated from the target");
-            RegularisedReport report;
-            solver::StaticResult r = identify_regularised(model, gravity, *rows, out.solve, regularised, options.solver,
-                                                          logger, report);
-            out.solve = std::move(r);
-            out.regularised = report;
+            if (options.noise_selection == NoiseSelection::Discrepancy) {
+                RegularisedReport report;
+                solver::StaticResult r = identify_regularised(model, gravity, *rows, out.solve, regularised,
+                                                              options.solver, logger, report);
+                out.solve = std::move(r);
+                out.regularised = report;
+            } else {
+                // The sweep: each level from the exact registration, doubling, until the forces'
+                // plateau starts (choose_plateau) or a level's discrepancy is not met.
+                const double base = regularised.noise_level;
+                std::vector<solver::StaticResult> solves;
+                std::vector<RegularisedReport> reports;
+                const Logger quiet;
+                std::optional<size_t> chosen;
+                bool any_met = false;
+                for (int k = kFirstSweepPower; k <= kLastSweepPower && !chosen; ++k) {
+                    regularised.noise_level = std::ldexp(base, k);
+                    RegularisedReport report;
+                    solves.push_back(identify_regularised(model, gravity, *rows, out.solve, regularised, options.solver,
+                                                          quiet, report));
+                    logger.info("noise-level sweep: sigma {:.3e} m, RMS distance {:.3e} m, sum of the point forces "
+                                "{:.4e} N{}",
+                                report.noise_level, report.rms_distance, report.force_sum,
+                                report.met ? "" : any_met ? " (discrepancy not met: the sweep ends)"
+                                                          : " (discrepancy not met: too tight, not counted)");
+                    out.noise_sweep.push_back({report.noise_level, report.force_sum, report.rms_distance, report.met});
+                    reports.push_back(report);
+                    if (!report.met && any_met) break;
+                    any_met = any_met || report.met;
+                    chosen = choose_plateau(out.noise_sweep);
+                }
+                const auto at_base = static_cast<size_t>(-kFirstSweepPower);
+                while (!chosen && solves.size() <= at_base) {  // the sweep ended below the base level
+                    regularised.noise_level = std::ldexp(base, kFirstSweepPower + static_cast<int>(solves.size()));
+                    RegularisedReport report;
+                    solves.push_back(identify_regularised(model, gravity, *rows, out.solve, regularised, options.solver,
+                                                          quiet, report));
+                    reports.push_back(report);
+                }
+                const size_t keep = chosen ? *chosen : at_base;
+                out.noise_sweep_chosen = chosen ? static_cast<Index>(*chosen) : -1;
+                logger.info("noise-level sweep: {}", chosen ? fmt::format("the forces' plateau starts at sigma {:.3e} m",
+                                                                          reports[keep].noise_level)
+                                                            : fmt::format("no plateau: sigma {:.3e} m kept", base));
+                out.solve = std::move(solves[keep]);
+                out.regularised = reports[keep];
+            }
         }
     }
 

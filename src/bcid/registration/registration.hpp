@@ -29,6 +29,13 @@ enum class RegistrationMethod { Constraint, Penalty };
 /// (registration/regularised.hpp states the problem).
 enum class Identification { Exact, Regularised };
 
+/// How the regularised identification's noise level is set. Discrepancy (default): the level
+/// given, or estimated from the target, is the tolerance. Plateau: a sweep of tolerances
+/// doubling from that level's half to 64 times it, each from the exact registration, and the
+/// one at the start of the plateau of the forces (choose_plateau): what sees a model's error,
+/// which the target's own estimate does not.
+enum class NoiseSelection { Discrepancy, Plateau };
+
 /// Which points the rows hold in the exact phase. TargetToMesh (default, the paper): the target's
 /// vertices slide on the FE surface. MeshToTarget: the FE surface nodes slide on the target
 /// surface (always feasible, whatever the target's resolution).
@@ -73,6 +80,7 @@ struct RegistrationOptions {
     /// The target's noise level sigma (m) for the regularised identification; < 0: estimated
     /// from the target (estimate_noise_level).
     double noise_level = -1.0;
+    NoiseSelection noise_selection = NoiseSelection::Discrepancy;
     /// p of the regularised identification's force prior sum_i |f_i|^p, in (0, 1]: 1 the convex
     /// group L1 (default), below 1 sparser (RegularisedOptions::prior_exponent).
     double prior_exponent = 1.0;
@@ -201,6 +209,10 @@ struct RegistrationResult {
     double compliance = 0.0;            ///< the rows' compliance used (m/N)
     /// The regularised identification's report, when it ran.
     std::optional<RegularisedReport> regularised;
+    /// noise_selection plateau: the sweep, in order of the levels, and the one kept (an index;
+    /// -1: no knee, the level it started from was kept).
+    std::vector<NoiseSweepPoint> noise_sweep;
+    Index noise_sweep_chosen = -1;
     geometry::SurfaceKind surface = geometry::SurfaceKind::Pn;  ///< the FE surface used
     double wall_time_s = 0.0;
 };

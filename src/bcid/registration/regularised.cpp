@@ -128,7 +128,30 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
         else alpha *= 10.0;
     }
     report.passes = std::min(report.passes, options.passes);
+    report.force_sum = force.sum() + held_force.sum();  // the prior's: held nodes are reweighted as points
     return r;
+}
+
+std::optional<size_t> choose_plateau(const std::vector<NoiseSweepPoint>& sweep) {
+    // The run of met levels after any leading unmet ones (tolerances too tight for the passes).
+    size_t first = 0;
+    while (first < sweep.size() && !sweep[first].met) ++first;
+    std::vector<double> p;
+    for (size_t k = first; k < sweep.size(); ++k) {
+        if (!sweep[k].met || !(std::isfinite(sweep[k].force_sum) && sweep[k].force_sum > 0.0)) break;
+        p.push_back(sweep[k].force_sum);
+    }
+    if (p.size() < 3) return std::nullopt;
+    std::vector<double> slope(p.size() - 1);
+    for (size_t k = 0; k < slope.size(); ++k) slope[k] = std::log2(p[k] / p[k + 1]);
+    double knee = 0.0;  // the largest knee's slope so far
+    for (size_t k = 1; k < slope.size(); ++k) {
+        const size_t j = k - 1;  // a knee once its next slope is known
+        const double before = j == 0 ? 0.0 : slope[j - 1];
+        if (slope[j] >= before && slope[j] > slope[k] && slope[j] >= kKneeSlope) knee = std::max(knee, slope[j]);
+        if (knee > 0.0 && slope[k] < 0.5 * knee) return first + k;
+    }
+    return std::nullopt;
 }
 
 namespace {

@@ -15,6 +15,9 @@
 #include <bcid/registration/row_builder.hpp>
 #include <bcid/solver/static_solve.hpp>
 
+#include <optional>
+#include <vector>
+
 namespace bcid::registration {
 
 /// Controls of the regularised identification.
@@ -39,7 +42,38 @@ struct RegularisedReport {
     double rms_distance = 0.0;  ///< of the control points at the end (m)
     Index passes = 0;
     bool met = false;           ///< the discrepancy was met within its tolerance
+    double force_sum = 0.0;     ///< sum_i |f_i| over the control points and held nodes at the end (N): the prior's value
 };
+
+/// One registration of the noise-level sweep (noise_selection: plateau).
+struct NoiseSweepPoint {
+    double noise_level = 0.0;   ///< sigma (m)
+    double force_sum = 0.0;     ///< sum_i |f_i| (N) found with it
+    double rms_distance = 0.0;  ///< m
+    bool met = false;           ///< its discrepancy was met
+};
+
+/// The sweep's levels: sigma_k = base 2^k, k = kFirstSweepPower .. kLastSweepPower.
+inline constexpr int kFirstSweepPower = -1;
+inline constexpr int kLastSweepPower = 6;
+
+/// The plateau rule over a sweep of noise levels, each double the one before (index k:
+/// sigma_k), given what each found. Only the first run of levels whose discrepancy was met
+/// counts (a tolerance the passes could not meet says nothing of the forces: leading ones are
+/// too tight for them, and after a met level an unmet one ends the run). With P_k = sum_i |f_i| and
+/// the slopes s_k = log2(P_k / P_(k+1)) (how much of the force one doubling of the tolerance
+/// removes), a knee is a local maximum of s (s_(-1) = 0) of at least kKneeSlope: there the
+/// tolerance passes what the data cannot explain (noise, or the model's error) and the forces
+/// that explained it go. The level chosen is sigma_k of the first k after a knee j whose slope
+/// has fallen below half of s_j: where the forces' plateau starts, the corner of the curve
+/// (log sigma, log P), past which a larger tolerance only smooths the forces the data need.
+/// Nullopt when no such k exists: no knee (a clean target and a right model, whose forces fall
+/// slowly and evenly), or one not yet followed by its plateau. Adding points after a level was
+/// chosen does not change the choice, so a sweep can stop there.
+std::optional<size_t> choose_plateau(const std::vector<NoiseSweepPoint>& sweep);
+
+/// The smallest knee slope (log2 of the force removed per doubling: 0.05 is 3.4 %).
+inline constexpr double kKneeSlope = 0.05;
 
 /// Runs the reweighted, compliant rows from the exact registration `exact` (converged), the
 /// rows' control points bound by `rows` (covered rows, target to mesh), holding its held nodes

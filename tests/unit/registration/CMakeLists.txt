@@ -13,7 +13,8 @@ target_sources(bcid_tests PRIVATE
     test_hold_unmoved.cpp
     test_noise_level.cpp
     test_prepared_target.cpp
-    test_attempt_plan.cpp)
+    test_attempt_plan.cpp
+    test_noise_selection.cpp)
 # Every test of these two is in scripts/sanitizer-skip.txt (over 1 s): the sanitizer build
 # (BCID_SANITIZE) does not compile them.
 if(NOT BCID_SANITIZE)
