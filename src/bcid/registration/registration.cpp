@@ -374,17 +374,21 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
                 out.regularised = report;
             } else {
                 // The sweep: each level from the exact registration, doubling, until the forces'
-                // plateau starts (choose_plateau) or a level's discrepancy is not met.
+                // plateau starts (choose_plateau) or a level's discrepancy is not met. It takes the
+                // convex group L1 (p = 1) whatever the prior asked for: the tolerance is the data's,
+                // and below 1 the passes can oscillate at a level without meeting it.
                 const double base = regularised.noise_level;
+                RegularisedOptions convex = regularised;
+                convex.prior_exponent = 1.0;
                 std::vector<solver::StaticResult> solves;
                 std::vector<RegularisedReport> reports;
                 const Logger quiet;
                 std::optional<size_t> chosen;
                 bool any_met = false;
                 for (int k = kFirstSweepPower; k <= kLastSweepPower && !chosen; ++k) {
-                    regularised.noise_level = std::ldexp(base, k);
+                    convex.noise_level = std::ldexp(base, k);
                     RegularisedReport report;
-                    solves.push_back(identify_regularised(model, gravity, *rows, out.solve, regularised, options.solver,
+                    solves.push_back(identify_regularised(model, gravity, *rows, out.solve, convex, options.solver,
                                                           quiet, report));
                     logger.info("noise-level sweep: sigma {:.3e} m, RMS distance {:.3e} m, sum of the point forces "
                                 "{:.4e} N{}",
@@ -397,21 +401,22 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
                     any_met = any_met || report.met;
                     chosen = choose_plateau(out.noise_sweep);
                 }
-                const auto at_base = static_cast<size_t>(-kFirstSweepPower);
-                while (!chosen && solves.size() <= at_base) {  // the sweep ended below the base level
-                    regularised.noise_level = std::ldexp(base, kFirstSweepPower + static_cast<int>(solves.size()));
-                    RegularisedReport report;
-                    solves.push_back(identify_regularised(model, gravity, *rows, out.solve, regularised, options.solver,
-                                                          quiet, report));
-                    reports.push_back(report);
-                }
-                const size_t keep = chosen ? *chosen : at_base;
                 out.noise_sweep_chosen = chosen ? static_cast<Index>(*chosen) : -1;
-                logger.info("noise-level sweep: {}", chosen ? fmt::format("the forces' plateau starts at sigma {:.3e} m",
-                                                                          reports[keep].noise_level)
-                                                            : fmt::format("no plateau: sigma {:.3e} m kept", base));
-                out.solve = std::move(solves[keep]);
-                out.regularised = reports[keep];
+                regularised.noise_level = chosen ? reports[*chosen].noise_level : base;
+                logger.info("noise-level sweep: {}",
+                            chosen ? fmt::format("the forces' plateau starts at sigma {:.3e} m", regularised.noise_level)
+                                   : fmt::format("no plateau: sigma {:.3e} m kept", base));
+                const auto at_base = static_cast<size_t>(-kFirstSweepPower);
+                const size_t keep = chosen ? *chosen : at_base;
+                if (regularised.prior_exponent == 1.0 && keep < solves.size()) {
+                    out.solve = std::move(solves[keep]);
+                    out.regularised = reports[keep];
+                } else {  // the level with the prior asked for (or the base level, not reached by the sweep)
+                    RegularisedReport report;
+                    out.solve = identify_regularised(model, gravity, *rows, out.solve, regularised, options.solver,
+                                                     logger, report);
+                    out.regularised = report;
+                }
             }
         }
     }

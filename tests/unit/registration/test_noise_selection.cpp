@@ -73,12 +73,14 @@ double near_fixed(const RegistrationResult& r, const MatX3& X) {
     return near / total;
 }
 
-TEST(NoiseSelection, ThePlateauSeesTheModelsError) {
+// Scenario 1 at E = 20 kPa under St. Venant-Kirchhoff, as a file holds it, to be registered with
+// the co-rotational law.
+RegistrationProblem model_error_problem(double& total_weight) {
     simulation::SimulationScene scene = simulation::paper_scenario_one();
     scene.material.young_modulus = 20e3;
     scene.material.law = fem::MaterialLaw::StVenantKirchhoff;
     const simulation::SimulationResult truth = simulation::run_simulation(scene);
-    ASSERT_TRUE(truth.solve.converged) << truth.solve.message;
+    EXPECT_TRUE(truth.solve.converged) << truth.solve.message;
     RegistrationProblem p;
     p.source = scene.mesh;
     p.target = mesh::extract_boundary(scene.mesh.tets, scene.mesh.num_nodes()).compact(truth.solve.positions);
@@ -87,6 +89,13 @@ TEST(NoiseSelection, ThePlateauSeesTheModelsError) {
     p.material = scene.material;
     p.material.law = fem::MaterialLaw::Corotational;
     p.gravity = scene.gravity;
+    total_weight = truth.total_weight;
+    return p;
+}
+
+TEST(NoiseSelection, ThePlateauSeesTheModelsError) {
+    double total_weight = 0.0;
+    const RegistrationProblem p = model_error_problem(total_weight);
     RegistrationOptions discrepancy;
     discrepancy.identification = Identification::Regularised;
     RegistrationOptions plateau = discrepancy;
@@ -96,10 +105,10 @@ TEST(NoiseSelection, ThePlateauSeesTheModelsError) {
     ASSERT_TRUE(d.solve.converged && q.solve.converged) << d.solve.message << " / " << q.solve.message;
     ASSERT_TRUE(d.regularised && q.regularised);
     for (const RegistrationResult* r : {&d, &q})
-        EXPECT_LT((r->resultant - Vec3(0, truth.total_weight, 0)).norm(), 1e-2 * truth.total_weight);
+        EXPECT_LT((r->resultant - Vec3(0, total_weight, 0)).norm(), 1e-2 * total_weight);
     // Measured: the estimate 0.32 um and 85.5 % near the fixed nodes; the plateau at 1.3 um
     // (four times the estimate), 97.6 % (bench/RESULTS.md, model error). Issue 14's floor: 95 %.
-    const double d_near = near_fixed(d, scene.mesh.rest_positions), q_near = near_fixed(q, scene.mesh.rest_positions);
+    const double d_near = near_fixed(d, p.source.rest_positions), q_near = near_fixed(q, p.source.rest_positions);
     EXPECT_LT(d_near, 0.9);
     EXPECT_GE(q_near, 0.95);
     ASSERT_GE(q.noise_sweep_chosen, 1);
@@ -108,6 +117,27 @@ TEST(NoiseSelection, ThePlateauSeesTheModelsError) {
     EXPECT_TRUE(q.regularised->met);
     std::cout << "near the fixed nodes: discrepancy " << 100 * d_near << " % (sigma " << 1e6 * d.regularised->noise_level
               << " um), plateau " << 100 * q_near << " % (sigma " << 1e6 * q.regularised->noise_level << " um)\n";
+}
+
+// With a prior below p = 1 and the holds, the discrepancy loop oscillated at 0.65 um and ended the
+// sweep there (87 % near the ends); the sweep takes p = 1 and the level it keeps is solved with
+// the p asked for. Measured: 1.3 um, 99.5 %.
+TEST(NoiseSelection, BelowPOneTheSweepIsConvexAndTheLevelKeptTakesThePrior) {
+    double total_weight = 0.0;
+    const RegistrationProblem p = model_error_problem(total_weight);
+    RegistrationOptions o;
+    o.identification = Identification::Regularised;
+    o.noise_selection = NoiseSelection::Plateau;
+    o.prior_exponent = 0.5;
+    o.hold_unmoved = 1e-6;
+    const RegistrationResult r = register_mesh(p, o);
+    ASSERT_TRUE(r.solve.converged) << r.solve.message;
+    ASSERT_TRUE(r.regularised);
+    EXPECT_LT((r.resultant - Vec3(0, total_weight, 0)).norm(), 1e-2 * total_weight);
+    ASSERT_GE(r.noise_sweep_chosen, 1);
+    EXPECT_EQ(r.regularised->noise_level, r.noise_sweep[static_cast<size_t>(r.noise_sweep_chosen)].noise_level);
+    EXPECT_TRUE(r.regularised->met);
+    EXPECT_GE(near_fixed(r, p.source.rest_positions), 0.95);
 }
 
 }  // namespace
