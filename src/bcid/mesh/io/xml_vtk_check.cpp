@@ -484,7 +484,12 @@ private:
     // the largest of them.
     bool is_offsets(size_t at) const {
         const std::string_view name = attribute(tag_at(at), "Name").value_or("");
-        return name == "offsets" || name == "faceoffsets";
+        if (name != "offsets" && name != "faceoffsets") return false;
+        // Only in a cell list: point or cell data may be named "offsets" too.
+        if (inside(at, "PointData") || inside(at, "CellData") || inside(at, "FieldData")) return false;
+        for (const std::string_view section : {"Cells", "Verts", "Lines", "Strips", "Polys"})
+            if (inside(at, section)) return true;
+        return false;
     }
 
     // The bytes of the uncompressed binary (inline base64 or appended) DataArray at `at` as VTK

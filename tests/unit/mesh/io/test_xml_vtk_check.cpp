@@ -224,6 +224,13 @@ TEST(XmlVtkCheck, OffsetsCannotDeclareMoreConnectivityThanTheFileHolds) {
     ascii.replace(ascii.find(">4</DataArray>"), 14, ">40000000000000</DataArray>");
     write_text(dir / "ascii.vtu", ascii);
     BCID_EXPECT_IO_ERROR(read_mesh(dir / "ascii.vtu"), dir / "ascii.vtu", "an offsets array ends at 40000000000000");
+    // Point data may be named "offsets" and hold anything: not a cell list, not checked.
+    std::string field = tet_vtu("NumberOfPoints=\"4\" NumberOfCells=\"1\"");
+    field.replace(field.find("<Points>"), 8,
+                  "<PointData><DataArray type=\"Float64\" Name=\"offsets\" format=\"ascii\">1e30 2 3 4</DataArray>"
+                  "</PointData><Points>");
+    write_text(dir / "field.vtu", field);
+    EXPECT_EQ(read_mesh(dir / "field.vtu").num_tets(), 1);
     // A grid whose one tetrahedron's offset is 2^40, in each encoding VTK writes.
     vtkNew<vtkPoints> points;
     for (const auto& p : {std::array{0., 0., 0.}, {1., 0., 0.}, {0., 1., 0.}, {0., 0., 1.}}) points->InsertNextPoint(p.data());
