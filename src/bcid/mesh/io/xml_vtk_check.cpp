@@ -12,6 +12,8 @@
 #include <algorithm>
 #include <array>
 #include <charconv>
+#include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <cstdint>
 #include <optional>
@@ -31,12 +33,18 @@ namespace {
 
 // The value of attribute `name` inside the tag text `tag`, if present.
 std::optional<std::string_view> attribute(std::string_view tag, std::string_view name) {
+    const auto space = [](char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; };
     for (size_t at = tag.find(name); at != std::string_view::npos; at = tag.find(name, at + 1)) {
-        const size_t equals = at + name.size();
-        if (at > 0 && tag[at - 1] != ' ' && tag[at - 1] != '\t' && tag[at - 1] != '\n') continue;
+        size_t equals = at + name.size();
+        if (at > 0 && !space(tag[at - 1])) continue;
+        while (equals < tag.size() && space(tag[equals])) ++equals;  // XML allows white space around '='
         if (equals + 1 >= tag.size() || tag[equals] != '=') continue;
-        const char quote = tag[equals + 1];
+        size_t open = equals + 1;
+        while (open < tag.size() && space(tag[open])) ++open;
+        if (open >= tag.size()) continue;
+        const char quote = tag[open];
         if (quote != '"' && quote != '\'') continue;
+        equals = open - 1;  // the value starts at equals + 2
         const size_t close = tag.find(quote, equals + 2);
         if (close == std::string_view::npos) return std::nullopt;
         return tag.substr(equals + 2, close - equals - 2);
@@ -139,13 +147,17 @@ class XmlCheck {
 public:
     XmlCheck(std::string bytes, std::string source)
         : m_bytes(std::move(bytes)), m_source(std::move(source)) {
-        m_xml = std::string_view(m_bytes).substr(
-            0, std::min(m_bytes.find("<AppendedData"), m_bytes.size()));
-        m_compressed = m_xml.find("compressor=") != std::string_view::npos;
+        m_text = m_bytes.substr(0, std::min(m_bytes.find("<AppendedData"), m_bytes.size()));
+        blank_comments();
+        m_xml = m_text;
+        const size_t file_tag = m_xml.find("<VTKFile");
+        m_vtk_file = file_tag == std::string_view::npos ? std::string_view() : tag_at(file_tag);
+        m_compressed = attribute(m_vtk_file, "compressor").has_value();
         m_room = static_cast<std::int64_t>(m_bytes.size()) * (m_compressed ? kMaxCompressionRatio : 1);
     }
 
     void run() {
+        markup();
         counts();
         for (size_t at = m_xml.find("<DataArray"); at != std::string_view::npos;
              at = m_xml.find("<DataArray", at + 1)) {
@@ -159,12 +171,15 @@ public:
                 fail("{}: a data array of format \"{}\" {}", m_source, format,
                      format == "appended" ? "has no offset" : "has an offset");
         }
-        const size_t file_tag = m_xml.find("<VTKFile");
-        const std::string_view vtk_file =
-            file_tag == std::string_view::npos ? std::string_view() : tag_at(file_tag);
-        m_word = attribute(vtk_file, "header_type").value_or("UInt32") == "UInt64" ? 8 : 4;
-        m_big_endian = attribute(vtk_file, "byte_order").value_or("") == "BigEndian";
-        m_compressor = std::string(attribute(vtk_file, "compressor").value_or(""));
+        m_word = attribute(m_vtk_file, "header_type").value_or("UInt32") == "UInt64" ? 8 : 4;
+        m_big_endian = attribute(m_vtk_file, "byte_order").value_or("") == "BigEndian";
+        m_compressor = std::string(attribute(m_vtk_file, "compressor").value_or(""));
+        // VTK reads the data of an unknown compressor as uncompressed, after an error.
+        if (m_compressed && m_compressor != "vtkZLibDataCompressor" && m_compressor != "vtkLZ4DataCompressor" &&
+            m_compressor != "vtkLZMADataCompressor")
+            fail("{}: compressor \"{}\" is none VTK reads (vtkZLibDataCompressor, vtkLZ4DataCompressor, "
+                 "vtkLZMADataCompressor)",
+                 m_source, m_compressor);
         appended();
         for (size_t at = m_xml.find("<DataArray"); at != std::string_view::npos;
              at = m_xml.find("<DataArray", at + 1)) {
@@ -177,6 +192,49 @@ public:
     }
 
 private:
+    // Comments blanked (the same length, so that every offset stays): expat skips them, and
+    // the element tree this check reads must be the one VTK reads. Inside a data array's text
+    // VTK reads the raw bytes, comment included: refused there.
+    void blank_comments() {
+        for (size_t at = m_text.find("<!--"); at != std::string::npos; at = m_text.find("<!--", at)) {
+            const size_t end = m_text.find("-->", at + 4);
+            const size_t stop = end == std::string::npos ? m_text.size() : end + 3;
+            const size_t array = m_text.rfind("<DataArray", at);
+            if (array != std::string::npos) {
+                const size_t closed = m_text.rfind("</DataArray", at);
+                const size_t tag_end = m_text.find('>', array);
+                if ((closed == std::string::npos || closed < array) && tag_end < at && m_text[tag_end - 1] != '/')
+                    fail("{}: a comment inside a data array's values", m_source);
+            }
+            std::fill(m_text.begin() + static_cast<std::ptrdiff_t>(at), m_text.begin() + static_cast<std::ptrdiff_t>(stop), ' ');
+            at = stop;
+        }
+    }
+
+    // Markup that would make the element tree VTK reads differ from the text this check reads:
+    // a document type (entities), CDATA sections, character references in a cell list's tags,
+    // a '>' inside a data array tag's attribute value.
+    void markup() const {
+        if (m_xml.find("<!DOCTYPE") != std::string_view::npos || m_xml.find("<!ENTITY") != std::string_view::npos)
+            fail("{}: a document type declaration (bcid reads VTK XML without entities)", m_source);
+        if (m_xml.find("<![CDATA[") != std::string_view::npos)
+            fail("{}: a CDATA section (VTK XML has none)", m_source);
+        for (size_t at = m_xml.find("<DataArray"); at != std::string_view::npos; at = m_xml.find("<DataArray", at + 1)) {
+            const std::string_view tag = tag_at(at);
+            if (std::count(tag.begin(), tag.end(), '"') % 2 != 0 || std::count(tag.begin(), tag.end(), '\'') % 2 != 0)
+                fail("{}: a data array tag with '>' inside an attribute value", m_source);
+            if (tag.find('&') != std::string_view::npos && in_cell_list(at))
+                fail("{}: a character reference in a cell list's data array tag", m_source);
+        }
+    }
+
+    bool in_cell_list(size_t at) const {
+        if (inside(at, "PointData") || inside(at, "CellData") || inside(at, "FieldData")) return false;
+        for (const std::string_view section : {"Cells", "Verts", "Lines", "Strips", "Polys"})
+            if (inside(at, section)) return true;
+        return false;
+    }
+
     std::string_view tag_at(size_t at) const {
         const size_t end = m_xml.find('>', at);
         return m_xml.substr(at, end == std::string_view::npos ? std::string_view::npos : end - at);
@@ -341,7 +399,11 @@ private:
                      m_source, b, compressed[static_cast<size_t>(b)], m_bytes.size());
             stored += compressed[static_cast<size_t>(b)];
         }
-        if (stored > size) return std::nullopt;
+        // VTK reads only the blocks that hold the values it asks for: a table past the file's end
+        // would leave blocks this check cannot inflate, and VTK would read them.
+        if (stored > size)
+            fail("{}: the compressed blocks of a data array declare {} bytes, the file has {}", m_source, stored,
+                 m_bytes.size());
         // VTK dereferences null when a block does not inflate: each must, to its declared size.
         // The blocks, each read as VTK reads it: base64 blocks by a seek to their offset in the
         // stream that starts after the header's own encoding.
@@ -353,14 +415,18 @@ private:
             for (std::int64_t b = 0; b < blocks; ++b) {
                 stream.seek(static_cast<size_t>(block_start));
                 const std::string block = stream.read(static_cast<size_t>(compressed[static_cast<size_t>(b)]));
-                if (static_cast<std::int64_t>(block.size()) < compressed[static_cast<size_t>(b)]) return std::nullopt;  // VTK reports it
+                if (static_cast<std::int64_t>(block.size()) < compressed[static_cast<size_t>(b)])
+                    fail("{}: compressed block {} of a data array is cut short ({} of {} bytes)", m_source, b,
+                         block.size(), compressed[static_cast<size_t>(b)]);
                 blob += block;
                 block_start += compressed[static_cast<size_t>(b)];
             }
         } else {
             blob = std::string(data.substr(std::min(words, data.size()), static_cast<size_t>(stored)));
         }
-        if (static_cast<std::int64_t>(blob.size()) < stored) return std::nullopt;  // VTK reports the truncation
+        if (static_cast<std::int64_t>(blob.size()) < stored)
+            fail("{}: the compressed blocks of a data array are cut short ({} of {} bytes)", m_source, blob.size(),
+                 stored);
         std::vector<unsigned char> out(static_cast<size_t>(std::max(block_size, last_size)) + 1);
         std::string inflated;
         std::int64_t offset = 0;
@@ -484,12 +550,8 @@ private:
     // the largest of them.
     bool is_offsets(size_t at) const {
         const std::string_view name = attribute(tag_at(at), "Name").value_or("");
-        if (name != "offsets" && name != "faceoffsets") return false;
         // Only in a cell list: point or cell data may be named "offsets" too.
-        if (inside(at, "PointData") || inside(at, "CellData") || inside(at, "FieldData")) return false;
-        for (const std::string_view section : {"Cells", "Verts", "Lines", "Strips", "Polys"})
-            if (inside(at, section)) return true;
-        return false;
+        return (name == "offsets" || name == "faceoffsets") && in_cell_list(at);
     }
 
     // The bytes of the uncompressed binary (inline base64 or appended) DataArray at `at` as VTK
@@ -543,26 +605,33 @@ private:
         if (limit <= 0) limit = m_room;
         double largest = 0;
         std::int64_t read = 0;
+        const std::string_view type = attribute(tag, "type").value_or("");
+        const bool is_unsigned = type.starts_with("UInt");
         if (format == "ascii") {
             const size_t open = at + tag.size() + 1;
             if (open >= m_xml.size()) return;
-            std::string_view text = m_xml.substr(open);
-            text = text.substr(0, text.find('<'));
-            for (size_t p = 0; read < limit;) {
-                p = text.find_first_not_of(" \t\r\n\f\v", p);
-                if (p == std::string_view::npos) break;
-                const size_t end = std::min(text.find_first_of(" \t\r\n\f\v", p), text.size());
-                double v = 0;
-                const auto [ptr, error] = std::from_chars(text.data() + p, text.data() + end, v);
-                if (error != std::errc() || ptr == text.data() + p) break;  // VTK stops there too
-                largest = std::max(largest, v);
+            std::string_view view = m_xml.substr(open);
+            // As VTK's stream reads values: each from where the last ended (white space skipped,
+            // a sign taken, "4+9" two values), until one does not parse; an unsigned type takes a
+            // negative value modulo 2^64 (libstdc++), so it counts as huge.
+            const std::string text(view.substr(0, view.find('<')));
+            const char* p = text.c_str();
+            while (read < limit) {
+                char* end = nullptr;
+                const double v = std::strtod(p, &end);
+                if (end == p) break;
+                largest = std::max(largest, is_unsigned && v < 0.0 ? HUGE_VAL : v);
                 ++read;
                 p = end;
             }
         } else {
             const std::int64_t size = type_size(at);
             if (!bytes || size == 0) return;
-            const std::string_view type = attribute(tag, "type").value_or("");
+            const std::int64_t declared = declared_values(at);
+            // VTK accepts a short uncompressed read and leaves the rest of its buffer as it was.
+            if (declared > 0 && static_cast<std::int64_t>(bytes->size()) < declared * size)
+                fail("{}: an offsets array holds {} bytes, its {} declared values need {}", m_source, bytes->size(),
+                     declared, declared * size);
             const std::int64_t n = std::min(limit, static_cast<std::int64_t>(bytes->size()) / size);
             for (std::int64_t i = 0; i < n; ++i) largest = std::max(largest, value(*bytes, i, size, type));
         }
@@ -607,7 +676,9 @@ private:
 
     std::string m_bytes;
     std::string m_source;
-    std::string_view m_xml;
+    std::string m_text;      // the XML part, comments blanked
+    std::string_view m_xml;  // m_text
+    std::string_view m_vtk_file;  // the VTKFile tag
     bool m_compressed = false;
     std::int64_t m_room = 0;
     int m_word = 4;

@@ -266,6 +266,108 @@ TEST(XmlVtkCheck, OffsetsCannotDeclareMoreConnectivityThanTheFileHolds) {
     EXPECT_EQ(written, 12);
 }
 
+// A single tetrahedron in raw appended data (64-bit headers, no compressor): its one offset and
+// the byte count its offsets array's header declares.
+std::string raw_tet(std::int64_t offset, std::uint64_t offsets_header = 8) {
+    const auto word = [](std::uint64_t v) { return std::string(reinterpret_cast<const char*>(&v), 8); };
+    std::string points;
+    for (const double c : {0., 0., 0., 1., 0., 0., 0., 1., 0., 0., 0., 1.}) points += std::string(reinterpret_cast<const char*>(&c), 8);
+    std::string connectivity;
+    for (const std::int64_t v : {0, 1, 2, 3}) connectivity += std::string(reinterpret_cast<const char*>(&v), 8);
+    const std::string blobs[] = {word(points.size()) + points, word(connectivity.size()) + connectivity,
+                                 word(offsets_header) + std::string(reinterpret_cast<const char*>(&offset), 8),
+                                 word(1) + std::string(1, static_cast<char>(10))};
+    size_t at[4] = {0, 0, 0, 0};
+    for (int k = 1; k < 4; ++k) at[k] = at[k - 1] + blobs[k - 1].size();
+    return fmt::format(
+        "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n"
+        "<UnstructuredGrid><Piece NumberOfPoints=\"4\" NumberOfCells=\"1\">\n"
+        "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"appended\" offset=\"{}\"/></Points>\n"
+        "<Cells><DataArray type=\"Int64\" Name=\"connectivity\" format=\"appended\" offset=\"{}\"/>\n"
+        "<DataArray type=\"Int64\" Name=\"offsets\" format=\"appended\" offset=\"{}\"/>\n"
+        "<DataArray type=\"UInt8\" Name=\"types\" format=\"appended\" offset=\"{}\"/></Cells>\n"
+        "</Piece></UnstructuredGrid>\n<AppendedData encoding=\"raw\">\n_{}{}{}{}\n</AppendedData>\n</VTKFile>\n",
+        at[0], at[1], at[2], at[3], blobs[0], blobs[1], blobs[2], blobs[3]);
+}
+
+// After a review of the offsets check (2026-12-23): what VTK reads and the check must read too.
+TEST(XmlVtkCheck, TheCheckReadsWhatVtkReads) {
+    TempDir dir;
+    write_text(dir / "tet.vtu", raw_tet(4));
+    EXPECT_EQ(read_mesh(dir / "tet.vtu").num_tets(), 1);
+    // VTK accepts a short uncompressed read and leaves the rest of its buffer as it was.
+    write_text(dir / "short.vtu", raw_tet(4, 0));
+    BCID_EXPECT_IO_ERROR(read_mesh(dir / "short.vtu"), dir / "short.vtu", "an offsets array holds 0 bytes");
+    // ASCII values as VTK's stream reads them: with a sign, and a negative value of an unsigned
+    // type (modulo 2^64).
+    const std::string ascii = tet_vtu("NumberOfPoints=\"4\" NumberOfCells=\"1\"");
+    const std::pair<const char*, const char*> odd[] = {{">+90000000000000", "Int32"}, {">-1", "UInt64"}};
+    int k = 0;
+    for (const auto& [values, type] : odd) {
+        std::string text = ascii;
+        text.replace(text.find(">4</DataArray>"), 2, values);
+        const size_t name = text.find("Name=\"offsets\"");
+        text.replace(text.rfind("Int32", name), 5, type);
+        const fs::path path = dir / fmt::format("ascii{}.vtu", k++);
+        write_text(path, text);
+        BCID_EXPECT_IO_ERROR(read_mesh(path), path, "an offsets array ends at");
+    }
+    // Markup the check cannot follow as expat does is refused; comments outside the values are
+    // skipped (meshio writes one), inside them refused (VTK reads the raw bytes there).
+    const std::pair<std::string, const char*> markup[] = {
+        {"<!DOCTYPE VTKFile [<!ENTITY o \"offsets\">]>", "document type"},
+        {"<![CDATA[x]]>", "CDATA"},
+    };
+    for (const auto& [text, message] : markup) {
+        const fs::path path = dir / "markup.vtu";
+        write_text(path, text + ascii);
+        BCID_EXPECT_IO_ERROR(read_mesh(path), path, message);
+    }
+    std::string quoted = ascii;
+    quoted.replace(quoted.find("<DataArray type=\"Int32\" Name=\"offsets\""), 10, "<DataArray a=\">\"");
+    write_text(dir / "quoted.vtu", quoted);
+    BCID_EXPECT_IO_ERROR(read_mesh(dir / "quoted.vtu"), dir / "quoted.vtu", "'>' inside an attribute value");
+    std::string referenced = ascii;
+    referenced.replace(referenced.find("Name=\"offsets\""), 15, "Name=\"&#111;ffsets\"");
+    write_text(dir / "referenced.vtu", referenced);
+    BCID_EXPECT_IO_ERROR(read_mesh(dir / "referenced.vtu"), dir / "referenced.vtu", "character reference");
+    write_text(dir / "commented.vtu", "<!-- made by hand -->\n" + ascii);
+    EXPECT_EQ(read_mesh(dir / "commented.vtu").num_tets(), 1);
+    std::string inside = ascii;
+    inside.replace(inside.find(">4</DataArray>"), 2, "><!-- 4 -->4");
+    write_text(dir / "inside.vtu", inside);
+    BCID_EXPECT_IO_ERROR(read_mesh(dir / "inside.vtu"), dir / "inside.vtu", "a comment inside a data array");
+    // A compressor VTK does not know (it reads the data as uncompressed then).
+    write_mesh(dir / "grid.vtu", grid_mesh(1, 0.01));
+    std::string other = read_text(dir / "grid.vtu");
+    other.replace(other.find("vtkZLibDataCompressor"), 21, "vtkFooDataCompressor");
+    write_text(dir / "other.vtu", other);
+    BCID_EXPECT_IO_ERROR(read_mesh(dir / "other.vtu"), dir / "other.vtu", "compressor \"vtkFooDataCompressor\" is none VTK reads");
+    // A block table past the file's end (VTK reads only the blocks it needs).
+    vtkNew<vtkXMLUnstructuredGridReader> reader;
+    reader->SetFileName((dir / "grid.vtu").c_str());
+    reader->Update();
+    vtkNew<vtkXMLUnstructuredGridWriter> writer;
+    writer->SetDataModeToAppended();
+    writer->SetEncodeAppendedData(false);
+    writer->SetHeaderTypeToUInt64();
+    writer->SetCompressorTypeToZLib();
+    writer->SetBlockSize(64);
+    writer->SetInputData(reader->GetOutput());
+    writer->SetFileName((dir / "blocks.vtu").c_str());
+    ASSERT_EQ(writer->Write(), 1);
+    ASSERT_EQ(read_mesh(dir / "blocks.vtu").num_tets(), 6);
+    std::string blocks = read_text(dir / "blocks.vtu");
+    const size_t start = blocks.find('_', blocks.find("<AppendedData")) + 1;
+    std::uint64_t count = 0;
+    std::memcpy(&count, blocks.data() + start, 8);
+    ASSERT_GE(count, 2u);
+    const std::uint64_t past = blocks.size();
+    std::memcpy(blocks.data() + start + 8 * 4, &past, 8);  // the second block's compressed size
+    write_text(dir / "past.vtu", blocks);
+    BCID_EXPECT_IO_ERROR(read_mesh(dir / "past.vtu"), dir / "past.vtu", "the compressed blocks of a data array declare");
+}
+
 // Every encoding VTK's own writers produce passes the checks: ASCII, inline base64, appended
 // raw and base64, uncompressed and with each compressor (zlib, LZ4, LZMA), blocks of 64 bytes (many per array), 32- and 64-bit
 // headers.
