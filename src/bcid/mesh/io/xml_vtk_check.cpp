@@ -221,8 +221,14 @@ private:
             fail("{}: a CDATA section (VTK XML has none)", m_source);
         for (size_t at = m_xml.find("<DataArray"); at != std::string_view::npos; at = m_xml.find("<DataArray", at + 1)) {
             const std::string_view tag = tag_at(at);
-            if (std::count(tag.begin(), tag.end(), '"') % 2 != 0 || std::count(tag.begin(), tag.end(), '\'') % 2 != 0)
-                fail("{}: a data array tag with '>' inside an attribute value", m_source);
+            // The tag ends at its first '>' here: inside a quoted value there (a '"' may hold a
+            // '\'' and the reverse), the element VTK reads goes on.
+            char quote = 0;
+            for (const char c : tag) {
+                if (quote == 0 && (c == '"' || c == '\'')) quote = c;
+                else if (c == quote) quote = 0;
+            }
+            if (quote != 0) fail("{}: a data array tag with '>' inside an attribute value", m_source);
             if (tag.find('&') != std::string_view::npos && in_cell_list(at))
                 fail("{}: a character reference in a cell list's data array tag", m_source);
         }

@@ -327,6 +327,10 @@ TEST(XmlVtkCheck, TheCheckReadsWhatVtkReads) {
     quoted.replace(quoted.find("<DataArray type=\"Int32\" Name=\"offsets\""), 10, "<DataArray a=\">\"");
     write_text(dir / "quoted.vtu", quoted);
     BCID_EXPECT_IO_ERROR(read_mesh(dir / "quoted.vtu"), dir / "quoted.vtu", "'>' inside an attribute value");
+    std::string apostrophe = ascii;  // a value holding the other quote passes
+    apostrophe.replace(apostrophe.find("<DataArray type=\"Int32\" Name=\"offsets\""), 10, "<DataArray a=\"it's\"");
+    write_text(dir / "apostrophe.vtu", apostrophe);
+    EXPECT_EQ(read_mesh(dir / "apostrophe.vtu").num_tets(), 1);
     std::string referenced = ascii;
     referenced.replace(referenced.find("Name=\"offsets\""), 15, "Name=\"&#111;ffsets\"");
     write_text(dir / "referenced.vtu", referenced);
