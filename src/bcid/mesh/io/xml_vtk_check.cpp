@@ -317,39 +317,43 @@ private:
         }
     }
 
-    // Checks the compressed DataArray at `at` (its header, block table and blocks) and, with
-    // `keep`, returns its inflated bytes: nullopt when VTK will report the array itself or the
-    // compressor is none this check knows.
-    std::optional<std::string> data_array(size_t at, bool keep) {
+    // Where the binary DataArray at `at` starts (its header, then its data) and whether it is
+    // base64: in the appended data at its offset, or its inline text (checked to be base64);
+    // nullopt for ASCII data or an offset VTK reports itself.
+    struct ArrayBytes {
+        std::string_view data;
+        bool base64 = true;
+    };
+    std::optional<ArrayBytes> array_bytes(size_t at) const {
         const std::string_view tag = tag_at(at);
         const std::string_view format = attribute(tag, "format").value_or("ascii");
-        std::string header;
-        size_t words = 3 * static_cast<size_t>(m_word);
-        std::string_view data;
         if (format == "appended") {
             if (m_appended == std::string::npos) return std::nullopt;
             const std::optional<std::string_view> offset_text = attribute(tag, "offset");
             if (!offset_text) return std::nullopt;
             const std::int64_t offset = count(*offset_text, "offset");
             if (offset > static_cast<std::int64_t>(m_bytes.size() - m_appended)) return std::nullopt;
-            data = std::string_view(m_bytes).substr(m_appended + static_cast<size_t>(offset));
-            if (m_appended_base64) {
-                Base64Stream stream(data);
-                header = stream.read(words);
-            } else {
-                header = std::string(data.substr(0, words));
-            }
-        } else if (format == "binary") {
-            const size_t open = at + tag.size() + 1;
-            if (open >= m_xml.size()) return std::nullopt;
-            data = m_xml.substr(open);
-            check_base64(data.substr(0, data.find('<')), "a binary DataArray");
-            data = skip_leading_space(data);
-            Base64Stream stream(data);
-            header = stream.read(words);
-        } else {
-            return std::nullopt;
+            return ArrayBytes{std::string_view(m_bytes).substr(m_appended + static_cast<size_t>(offset)),
+                              m_appended_base64};
         }
+        if (format != "binary") return std::nullopt;
+        const size_t open = at + tag.size() + 1;
+        if (open >= m_xml.size()) return std::nullopt;
+        const std::string_view data = m_xml.substr(open);
+        check_base64(data.substr(0, data.find('<')), "a binary DataArray");
+        return ArrayBytes{skip_leading_space(data), true};
+    }
+
+    // Checks the compressed DataArray at `at` (its header, block table and blocks) and, with
+    // `keep`, returns its inflated bytes: nullopt when VTK will report the array itself or the
+    // compressor is none this check knows.
+    std::optional<std::string> data_array(size_t at, bool keep) {
+        size_t words = 3 * static_cast<size_t>(m_word);
+        const std::optional<ArrayBytes> located = array_bytes(at);
+        if (!located) return std::nullopt;
+        const std::string_view data = located->data;
+        const bool base64 = located->base64;
+        std::string header = base64 ? Base64Stream(data).read(words) : std::string(data.substr(0, words));
         if (header.size() < words) return std::nullopt;  // VTK reports the truncation itself
         const std::int64_t blocks = word(header, 0);
         const std::int64_t block_size = word(header, 1);
@@ -386,7 +390,6 @@ private:
                  m_source, blocks, m_bytes.size());
         const size_t first_words = words;
         words = static_cast<size_t>(3 + blocks) * static_cast<size_t>(m_word);
-        const bool base64 = format == "binary" || m_appended_base64;
         if (base64) {
             // As VTK reads them: the three words, then the block sizes, in two reads of one stream.
             Base64Stream stream(data);
@@ -564,27 +567,10 @@ private:
     // reads them, after their header: at most the bytes its header declares and its declared
     // values need; nullopt for ASCII data or where VTK reports a short header itself.
     std::optional<std::string> uncompressed_bytes(size_t at) const {
-        const std::string_view tag = tag_at(at);
-        const std::string_view format = attribute(tag, "format").value_or("ascii");
-        std::string_view data;
-        bool base64 = true;
-        if (format == "appended") {
-            if (m_appended == std::string::npos) return std::nullopt;
-            const std::optional<std::string_view> offset_text = attribute(tag, "offset");
-            if (!offset_text) return std::nullopt;
-            const std::int64_t offset = count(*offset_text, "offset");
-            if (offset > static_cast<std::int64_t>(m_bytes.size() - m_appended)) return std::nullopt;
-            data = std::string_view(m_bytes).substr(m_appended + static_cast<size_t>(offset));
-            base64 = m_appended_base64;
-        } else if (format == "binary") {
-            const size_t open = at + tag.size() + 1;
-            if (open >= m_xml.size()) return std::nullopt;
-            data = m_xml.substr(open);
-            check_base64(data.substr(0, data.find('<')), "a binary DataArray");
-            data = skip_leading_space(data);
-        } else {
-            return std::nullopt;
-        }
+        const std::optional<ArrayBytes> located = array_bytes(at);
+        if (!located) return std::nullopt;
+        const std::string_view data = located->data;
+        const bool base64 = located->base64;
         const auto words = static_cast<size_t>(m_word);
         std::optional<Base64Stream> stream;
         if (base64) stream.emplace(data);
