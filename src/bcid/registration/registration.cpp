@@ -373,50 +373,12 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
                 out.solve = std::move(r);
                 out.regularised = report;
             } else {
-                // The sweep: each level from the exact registration, doubling, until the forces'
-                // plateau starts (choose_plateau) or a level's discrepancy is not met. It takes the
-                // convex group L1 (p = 1) whatever the prior asked for: the tolerance is the data's,
-                // and below 1 the passes can oscillate at a level without meeting it.
-                const double base = regularised.noise_level;
-                RegularisedOptions convex = regularised;
-                convex.prior_exponent = 1.0;
-                std::vector<solver::StaticResult> solves;
-                std::vector<RegularisedReport> reports;
-                const Logger quiet;
-                std::optional<size_t> chosen;
-                bool any_met = false;
-                for (int k = kFirstSweepPower; k <= kLastSweepPower && !chosen; ++k) {
-                    convex.noise_level = std::ldexp(base, k);
-                    RegularisedReport report;
-                    solves.push_back(identify_regularised(model, gravity, *rows, out.solve, convex, options.solver,
-                                                          quiet, report));
-                    logger.info("noise-level sweep: sigma {:.3e} m, RMS distance {:.3e} m, sum of the point forces "
-                                "{:.4e} N{}",
-                                report.noise_level, report.rms_distance, report.force_sum,
-                                report.met ? "" : any_met ? " (discrepancy not met: the sweep ends)"
-                                                          : " (discrepancy not met: too tight, not counted)");
-                    out.noise_sweep.push_back({report.noise_level, report.force_sum, report.rms_distance, report.met});
-                    reports.push_back(report);
-                    if (!report.met && any_met) break;
-                    any_met = any_met || report.met;
-                    chosen = choose_plateau(out.noise_sweep);
-                }
-                out.noise_sweep_chosen = chosen ? static_cast<Index>(*chosen) : -1;
-                regularised.noise_level = chosen ? reports[*chosen].noise_level : base;
-                logger.info("noise-level sweep: {}",
-                            chosen ? fmt::format("the forces' plateau starts at sigma {:.3e} m", regularised.noise_level)
-                                   : fmt::format("no plateau: sigma {:.3e} m kept", base));
-                const auto at_base = static_cast<size_t>(-kFirstSweepPower);
-                const size_t keep = chosen ? *chosen : at_base;
-                if (regularised.prior_exponent == 1.0 && keep < solves.size()) {
-                    out.solve = std::move(solves[keep]);
-                    out.regularised = reports[keep];
-                } else {  // the level with the prior asked for (or the base level, not reached by the sweep)
-                    RegularisedReport report;
-                    out.solve = identify_regularised(model, gravity, *rows, out.solve, regularised, options.solver,
-                                                     logger, report);
-                    out.regularised = report;
-                }
+                PlateauResult plateau = identify_regularised_plateau(model, gravity, *rows, out.solve, regularised,
+                                                                     options.solver, logger);
+                out.solve = std::move(plateau.solve);
+                out.regularised = plateau.report;
+                out.noise_sweep = std::move(plateau.sweep);
+                out.noise_sweep_chosen = plateau.chosen ? static_cast<Index>(*plateau.chosen) : -1;
             }
         }
     }

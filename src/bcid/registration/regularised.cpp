@@ -132,6 +132,45 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
     return r;
 }
 
+PlateauResult identify_regularised_plateau(const fem::CorotationalModel& model, const VecX& gravity, RowBuilder& rows,
+                                           const solver::StaticResult& exact, const RegularisedOptions& options,
+                                           const solver::StaticOptions& solver, const Logger& logger) {
+    const double base = options.noise_level;
+    RegularisedOptions convex = options;
+    convex.prior_exponent = 1.0;
+    PlateauResult out;
+    std::vector<solver::StaticResult> solves;
+    std::vector<RegularisedReport> reports;
+    const Logger quiet;
+    bool any_met = false;
+    for (int k = kFirstSweepPower; k <= kLastSweepPower && !out.chosen; ++k) {
+        convex.noise_level = std::ldexp(base, k);
+        RegularisedReport report;
+        solves.push_back(identify_regularised(model, gravity, rows, exact, convex, solver, quiet, report));
+        logger.info("noise-level sweep: sigma {:.3e} m, RMS distance {:.3e} m, sum of the point forces {:.4e} N{}",
+                    report.noise_level, report.rms_distance, report.force_sum,
+                    report.met ? "" : any_met ? " (discrepancy not met: the sweep ends)"
+                                              : " (discrepancy not met: too tight, not counted)");
+        out.sweep.push_back({report.noise_level, report.force_sum, report.rms_distance, report.met});
+        reports.push_back(report);
+        if (!report.met && any_met) break;
+        any_met = any_met || report.met;
+        out.chosen = choose_plateau(out.sweep);
+    }
+    RegularisedOptions kept = options;
+    kept.noise_level = out.chosen ? reports[*out.chosen].noise_level : base;
+    if (out.chosen) logger.info("noise-level sweep: the forces' plateau starts at sigma {:.3e} m", kept.noise_level);
+    else logger.info("noise-level sweep: no plateau: sigma {:.3e} m kept", base);
+    const size_t keep = out.chosen ? *out.chosen : static_cast<size_t>(-kFirstSweepPower);
+    if (options.prior_exponent == 1.0 && keep < solves.size()) {
+        out.solve = std::move(solves[keep]);
+        out.report = reports[keep];
+    } else {  // the level with the prior asked for (or the base level, which the sweep did not reach)
+        out.solve = identify_regularised(model, gravity, rows, exact, kept, solver, logger, out.report);
+    }
+    return out;
+}
+
 std::optional<size_t> choose_plateau(const std::vector<NoiseSweepPoint>& sweep) {
     // The run of met levels after any leading unmet ones (tolerances too tight for the passes).
     size_t first = 0;

@@ -84,6 +84,22 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
                                           const solver::StaticOptions& solver, const Logger& logger,
                                           RegularisedReport& report);
 
+/// The regularised identification with its tolerance chosen by the forces' plateau
+/// (noise_selection: plateau): levels options.noise_level 2^k, k = kFirstSweepPower ..
+/// kLastSweepPower, each by identify_regularised from `exact` with p = 1 (the tolerance is the
+/// data's; below 1 the passes can oscillate at a level without meeting it), until choose_plateau
+/// chooses or a level after a met one is not met. The level chosen (none: options.noise_level)
+/// is then the result, solved again with options.prior_exponent when that is below 1.
+struct PlateauResult {
+    solver::StaticResult solve;
+    RegularisedReport report;
+    std::vector<NoiseSweepPoint> sweep;  ///< in the order of the levels
+    std::optional<size_t> chosen;        ///< index into sweep; nullopt: no plateau
+};
+PlateauResult identify_regularised_plateau(const fem::CorotationalModel& model, const VecX& gravity, RowBuilder& rows,
+                                           const solver::StaticResult& exact, const RegularisedOptions& options,
+                                           const solver::StaticOptions& solver, const Logger& logger);
+
 /// Noise level (m) of a target estimated from its points (#P x 3, m) and unit normals (#P x 3):
 /// each point's distance to the quadric (a height over their tangent plane) fitted through those
 /// of its k nearest neighbours whose normals lie within 30 degrees of its own (one side of any
