@@ -34,8 +34,10 @@ list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(bcid_warnings)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-set(BCID_VTK_COMPONENTS CommonCore CommonDataModel FiltersCore IOXML IOLegacy IOGeometry IOPLY IOImage)
-find_package(VTK 9.1 REQUIRED COMPONENTS ${BCID_VTK_COMPONENTS})
+# The core's VTK; IOGeometry (STL, OBJ: it pulls rendering and image I/O) only in the module
+# bcid_vtk_geometry.
+set(BCID_VTK_COMPONENTS CommonCore CommonDataModel FiltersCore IOXML IOLegacy IOPLY)
+find_package(VTK 9.1 REQUIRED COMPONENTS ${BCID_VTK_COMPONENTS} IOGeometry)
 find_package(TBB REQUIRED)
 # zlib (the licence of the same name): inflating compressed VTK XML blocks before VTK trusts them.
 find_package(ZLIB REQUIRED)
@@ -50,18 +52,22 @@ if(BCID_WITH_GMSH)
     find_path(GMSH_INCLUDE_DIR gmsh.h REQUIRED)
     find_library(GMSH_LIBRARY gmsh REQUIRED)
 endif()
-# Only the module bcid_gmsh links Gmsh; bcid loads it on first .msh use (src/bcid/mesh/io).
+# bcid's modules, loaded with dlopen on first use (src/bcid/mesh/io/module_loader.cpp): bcid_gmsh
+# links Gmsh (.msh files), bcid_vtk_geometry VTK's IOGeometry (STL and OBJ), so that commands that
+# touch neither never load their libraries.
 include(GNUInstallDirs)
-# The module is found relative to the binary that holds bcid's code (gmsh_loader.cpp): in the
-# build tree at lib/bcid/ beside it or one level up, installed at the install tree's relative path
-# from the binaries to the libraries. No absolute path of the build or source tree is installed.
+# The modules are found relative to the binary that holds bcid's code: in the build tree at
+# lib/bcid/ beside it or one level up, installed at the install tree's relative path from the
+# binaries to the libraries. No absolute path of the build or source tree is installed.
 set(BCID_GMSH_MODULE_FILE ${CMAKE_SHARED_MODULE_PREFIX}bcid_gmsh${CMAKE_SHARED_MODULE_SUFFIX})
-file(RELATIVE_PATH BCID_GMSH_MODULE_DIR_FROM_BIN ${CMAKE_INSTALL_FULL_BINDIR}
+set(BCID_VTK_GEOMETRY_MODULE_FILE
+    ${CMAKE_SHARED_MODULE_PREFIX}bcid_vtk_geometry${CMAKE_SHARED_MODULE_SUFFIX})
+file(RELATIVE_PATH BCID_MODULE_DIR_FROM_BIN ${CMAKE_INSTALL_FULL_BINDIR}
      ${CMAKE_INSTALL_FULL_LIBDIR}/bcid)
-set(BCID_GMSH_MODULE_INSTALL_DIR ${CMAKE_INSTALL_FULL_LIBDIR}/bcid)
+set(BCID_MODULE_INSTALL_DIR ${CMAKE_INSTALL_FULL_LIBDIR}/bcid)
 set(BCID_PYTHON_INSTALL_DIR "lib/python3/dist-packages" CACHE STRING
     "Where cmake --install puts the Python package (relative to the prefix)")
-file(RELATIVE_PATH BCID_GMSH_MODULE_DIR_FROM_PYTHON ${CMAKE_INSTALL_PREFIX}/${BCID_PYTHON_INSTALL_DIR}/bcid
+file(RELATIVE_PATH BCID_MODULE_DIR_FROM_PYTHON ${CMAKE_INSTALL_PREFIX}/${BCID_PYTHON_INSTALL_DIR}/bcid
      ${CMAKE_INSTALL_FULL_LIBDIR}/bcid)
 # The back-ends and the licence the build carries (bcid --version, summary.json).
 set(BCID_VTK_VERSION ${VTK_VERSION})
@@ -119,6 +125,7 @@ include(CMakePackageConfigHelpers)
 install(TARGETS bcid EXPORT bcidTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS bcid_vtk_geometry LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/bcid)
 if(BCID_WITH_GMSH)
     install(TARGETS bcid_gmsh LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/bcid)
 endif()

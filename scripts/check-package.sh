@@ -4,6 +4,7 @@
 #  - no installed text file names the source or build tree;
 #  - the installed bcid runs, says its licence, and reads and writes .msh through the Gmsh module
 #    found relative to itself (when built with Gmsh; else .msh is refused with a message);
+#  - the installed Python package reads STL and OBJ through the VTK geometry module;
 #  - a project outside the tree builds against it with find_package(bcid) and with pkg-config,
 #    and its program (the paper's scenario 1, simulated and registered) succeeds; with the image
 #    path, so does one with find_package(bcid COMPONENTS imaging) and pkg-config bcid-imaging.
@@ -67,13 +68,16 @@ fi
 # The installed Python package, where the prefix put it (when the build has one).
 pydir=$(find "$prefix" -type d -name bcid -path "*dist-packages*" | head -1)
 if [[ -n $pydir ]]; then
-  (cd "$tmp" && PYTHONPATH=$(dirname "$pydir") /usr/bin/python3 - "$tmp/beam.msh" <<'PY') || fail "the installed Python package failed"
+  printf 'solid t\n facet normal 0 0 -1\n  outer loop\n   vertex 0 0 0\n   vertex 0 1 0\n   vertex 1 0 0\n  endloop\n endfacet\nendsolid t\n' >"$tmp/triangle.stl"
+  (cd "$tmp" && PYTHONPATH=$(dirname "$pydir") /usr/bin/python3 - "$tmp/beam.msh" "$tmp/triangle.stl" <<'PY') || fail "the installed Python package failed"
 import os, sys
 import bcid
 assert bcid.__file__.startswith(os.environ["PYTHONPATH"]), bcid.__file__
 if "Gmsh SDK" in bcid.build_info():
     mesh = bcid.read_mesh(sys.argv[1])  # the Gmsh module, found from the installed package
     assert mesh.tets.shape == (72, 4), mesh.tets.shape
+target = bcid.read_target(sys.argv[2])  # STL: the VTK geometry module, found from the package
+assert target.points.shape == (3, 3) and target.faces.shape == (1, 3), target
 print("python", bcid.__version__, bcid.licence)
 PY
 fi

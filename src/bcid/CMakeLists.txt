@@ -3,6 +3,7 @@ find_package(fmt REQUIRED)
 
 add_library(bcid)
 add_library(bcid::bcid ALIAS bcid)
+list(TRANSFORM BCID_VTK_COMPONENTS PREPEND VTK:: OUTPUT_VARIABLE _bcid_vtk_targets)
 target_compile_features(bcid PUBLIC cxx_std_20)
 set_target_properties(bcid PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(bcid PUBLIC
@@ -11,7 +12,7 @@ target_include_directories(bcid PUBLIC
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(bcid
     PUBLIC Eigen3::Eigen fmt::fmt
-    PRIVATE $<BUILD_INTERFACE:bcid::warnings> TBB::tbb ${VTK_LIBRARIES} ZLIB::ZLIB
+    PRIVATE $<BUILD_INTERFACE:bcid::warnings> TBB::tbb ${_bcid_vtk_targets} ZLIB::ZLIB
             $<BUILD_INTERFACE:nanoflann::nanoflann>)  # header-only: nothing to export
 if(BCID_PRECOMPILED_HEADERS)
     target_precompile_headers(bcid PRIVATE <Eigen/Core> <Eigen/Sparse> <fmt/format.h> <vector>

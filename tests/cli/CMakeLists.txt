@@ -60,8 +60,8 @@ add_test(NAME cli.imperfect_target
                  --source ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli.imperfect_target PROPERTIES TIMEOUT 300)
 # The tool as a package: --version and licence, exit codes, the README's annotated configs,
-# what summary.json records, progress as text and JSON lines.
-foreach(suite Version ExitCodes Report ReadmeConfigs Summary Progress)
+# what summary.json records, progress as text and JSON lines, modules loaded on first use.
+foreach(suite Version StartUp ExitCodes Report ReadmeConfigs Summary Progress)
     add_test(NAME cli.package.${suite}
              COMMAND ${BCID_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_package.py
                      --bcid $<TARGET_FILE:bcid_cli> --source ${PROJECT_SOURCE_DIR} ${suite})

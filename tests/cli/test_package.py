@@ -65,6 +65,44 @@ class Version(unittest.TestCase):
         self.assertEqual(bool(gpl), cholmod or gmsh or cgal)
 
 
+def loaded_libraries(*args, cwd=None):
+    """The shared objects the dynamic loader initialises while bcid runs `args` (LD_DEBUG=libs),
+    and the run."""
+    env = dict(os.environ, LD_DEBUG="libs")
+    r = subprocess.run([ARGS.bcid, *map(str, args)], capture_output=True, text=True, cwd=cwd, env=env)
+    return set(re.findall(r"calling init: (\S+)", r.stderr)), r
+
+
+class StartUp(unittest.TestCase):
+    """Libraries only some commands need load on first use (the Gmsh and VTK geometry modules)."""
+
+    HEAVY = ("libvtkIOGeometry", "libvtkRenderingCore", "libvtkIOImage", "libgmsh", "libbcid_")
+
+    def test_version_loads_none_of_the_modules_libraries(self):
+        libs, r = loaded_libraries("--version")
+        self.assertEqual(r.returncode, 0, r.stderr[-2000:])
+        self.assertTrue(any("libvtkIOXML" in l for l in libs), sorted(libs))  # the check sees loads
+        heavy = sorted(l for l in libs if any(h in os.path.basename(l) for h in self.HEAVY))
+        self.assertEqual(heavy, [])
+
+    def test_an_stl_target_loads_the_vtk_geometry_module(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            stl = os.path.join(tmp, "target.stl")
+            with open(stl, "w") as f:  # a single triangle: read, then refused as a target
+                f.write("solid t\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertex 1 0 0\n"
+                        "   vertex 0 1 0\n  endloop\n endfacet\nendsolid t\n")
+            beam = os.path.join(tmp, "beam.vtu")
+            self.assertEqual(run("mesh", "beam", "--nodes", 3, 3, 4, "-o", beam).returncode, 0)
+            libs, r = loaded_libraries("register", "--source", beam, "--target", stl, "--out",
+                                       os.path.join(tmp, "out"), "--quiet", "--young-modulus", 1e4,
+                                       "--poisson-ratio", 0.3, "--density", 1000)
+            self.assertEqual(r.returncode, 1)
+            self.assertIn("target.stl: 3 points, too few to register onto", r.stderr)
+            self.assertTrue(any(os.path.basename(l) == "libbcid_vtk_geometry.so" for l in libs), sorted(libs))
+            self.assertTrue(any("libvtkIOGeometry" in l for l in libs), sorted(libs))
+            self.assertNotIn("was not found", r.stderr)
+
+
 class ExitCodes(unittest.TestCase):
     """OPTIONS.md: 0 success, 1 bad input or arguments, 2 a solve that does not converge."""
 

@@ -159,6 +159,15 @@ MatX3 from_vtk_points(vtkPoints* points, double scale, const std::string& source
     return positions;
 }
 
+void run_vtk_write(vtkAlgorithm* writer, const std::function<int()>& write,
+                   const std::string& source, const std::string& what) {
+    VtkErrorCapture capture;
+    capture.watch(writer);
+    const int ok = write();
+    capture.throw_if_failed(writer, source, "cannot write the " + what);
+    if (ok != 1) fail("{}: cannot write the {} (the writer reported failure)", source, what);
+}
+
 void add_arrays(vtkDataSetAttributes* attributes, const std::vector<DataArray>& arrays, Index rows,
                 const char* kind, const std::string& source) {
     std::set<std::string> names;

@@ -7,6 +7,7 @@
 
 #include <vtkSmartPointer.h>
 
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -54,18 +55,19 @@ MatX3 from_vtk_points(vtkPoints* points, double scale, const std::string& source
 void add_arrays(vtkDataSetAttributes* attributes, const std::vector<DataArray>& arrays, Index rows,
                 const char* kind, const std::string& source);
 
-/// Runs a VTK file writer on `data` into `file`; throws bcid::Error "`source`: cannot write the
-/// `what` (first VTK message)" when it fails.
+/// Runs `write` (a VTK file writer's Write, its file and input set) with the writer's messages
+/// captured; throws bcid::Error "`source`: cannot write the `what` (first VTK message)" when it
+/// fails.
+void run_vtk_write(vtkAlgorithm* writer, const std::function<int()>& write,
+                   const std::string& source, const std::string& what);
+
+/// Runs a VTK file writer on `data` into `file`, as run_vtk_write.
 template <typename Writer, typename Data>
 void run_writer(Writer* writer, Data* data, const std::string& file, const std::string& source,
                 const std::string& what) {
-    VtkErrorCapture capture;
-    capture.watch(writer);
     writer->SetFileName(file.c_str());
     writer->SetInputData(data);
-    const int ok = writer->Write();
-    capture.throw_if_failed(writer, source, "cannot write the " + what);
-    if (ok != 1) fail("{}: cannot write the {} (the writer reported failure)", source, what);
+    run_vtk_write(writer, [writer] { return writer->Write(); }, source, what);
 }
 
 }  // namespace bcid::mesh::io::detail

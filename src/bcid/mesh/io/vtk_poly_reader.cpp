@@ -6,6 +6,7 @@
 #include "xml_vtk_check.hpp"
 #include "legacy_vtk_check.hpp"
 #include "surface_file_check.hpp"
+#include "vtk_geometry_loader.hpp"
 #include "vtk_convert.hpp"
 
 #include <bcid/core/error.hpp>
@@ -14,12 +15,10 @@
 #include <vtkCellArray.h>
 #include <vtkCellType.h>
 #include <vtkCellTypes.h>
-#include <vtkOBJReader.h>
 #include <vtkPLYReader.h>
 #include <vtkPointData.h>
 #include <vtkPolyData.h>
 #include <vtkPolyDataReader.h>
-#include <vtkSTLReader.h>
 #include <vtkTriangleFilter.h>
 #include <vtkUnsignedCharArray.h>
 #include <vtkUnstructuredGrid.h>
@@ -119,12 +118,10 @@ vtkSmartPointer<vtkPolyData> read_poly_data(const fs::path& path) {
     const std::string ext = lower_extension(path);
     const std::string source = path.string();
     vtkSmartPointer<vtkAlgorithm> reader;
-    if (ext == ".stl") {
-        auto stl = make_reader<vtkSTLReader>(source);
-        stl->MergingOn();  // STL stores each triangle's corners separately
-        reader = stl;
+    if (ext == ".stl") {  // VTK's STL and OBJ readers come from the module (merging corners)
+        reader.TakeReference(vtk_geometry_module(source, "read STL").stl_reader(source.c_str()));
     } else if (ext == ".obj") {
-        reader = make_reader<vtkOBJReader>(source);
+        reader.TakeReference(vtk_geometry_module(source, "read OBJ").obj_reader(source.c_str()));
     } else if (ext == ".ply") {
         reader = make_reader<vtkPLYReader>(source);
     } else if (ext == ".vtp") {

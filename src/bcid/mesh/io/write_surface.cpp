@@ -2,6 +2,7 @@
 #include <bcid/mesh/io/write_surface.hpp>
 
 #include "file_access.hpp"
+#include "vtk_geometry_loader.hpp"
 #include "vtk_convert.hpp"
 #include "vtu_grid.hpp"
 
@@ -11,11 +12,10 @@
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkCellType.h>
-#include <vtkOBJWriter.h>
+#include <vtkWriter.h>
 #include <vtkPLYWriter.h>
 #include <vtkPointData.h>
 #include <vtkPolyData.h>
-#include <vtkSTLWriter.h>
 #include <vtkUnstructuredGrid.h>
 #include <vtkSmartPointer.h>
 #include <vtkXMLPolyDataWriter.h>
@@ -83,17 +83,20 @@ void write_surface(const fs::path& path, const SurfaceMesh& surface, const MeshA
         write_vtp(path, poly);
         return;
     }
+    // VTK's STL and OBJ writers come from the module, loaded before any file is made.
+    decltype(&bcid_vtk_geometry_stl_writer) geometry_writer = nullptr;
+    if (ext == ".stl") geometry_writer = detail::vtk_geometry_module(source, "write STL").stl_writer;
+    if (ext == ".obj") geometry_writer = detail::vtk_geometry_module(source, "write OBJ").obj_writer;
     write_atomically(path, [&](const fs::path& temporary) {
-        if (ext == ".stl") {
-            auto writer = vtkSmartPointer<vtkSTLWriter>::New();
-            writer->SetFileTypeToBinary();
-            detail::run_writer(writer.Get(), poly.Get(), temporary.string(), source, "surface file");
-        } else if (ext == ".ply") {
+        if (geometry_writer != nullptr) {
+            vtkSmartPointer<vtkWriter> writer;
+            writer.TakeReference(geometry_writer(temporary.c_str()));
+            writer->SetInputData(poly);
+            detail::run_vtk_write(writer, [&writer] { return writer->Write(); }, source,
+                                  "surface file");
+        } else {
             auto writer = vtkSmartPointer<vtkPLYWriter>::New();
             writer->SetFileTypeToBinary();
-            detail::run_writer(writer.Get(), poly.Get(), temporary.string(), source, "surface file");
-        } else {
-            auto writer = vtkSmartPointer<vtkOBJWriter>::New();
             detail::run_writer(writer.Get(), poly.Get(), temporary.string(), source, "surface file");
         }
     });

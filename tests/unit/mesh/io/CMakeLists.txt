@@ -1,5 +1,5 @@
 target_sources(bcid_tests PRIVATE
-    test_gmsh_loader.cpp
+    test_module_loader.cpp
     test_gmsh_child.cpp
     test_read_mesh.cpp
     test_read_surface.cpp
