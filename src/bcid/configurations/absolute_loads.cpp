@@ -174,6 +174,51 @@ MatX3 forward_from_rest(const mesh::TetMesh& mesh, const MatX3& rest, const fem:
     return r.solve.positions;
 }
 
+RestShapeFixedPoint find_rest_shape(const MatX3& target, const MatX3& start,
+                                    const std::function<MatX3(const MatX3&)>& forward, double tolerance,
+                                    int max_iterations, const Logger& logger, int pass) {
+    RestShapeFixedPoint out;
+    out.rest = start;
+    out.residual = std::numeric_limits<double>::infinity();
+    double omega = 1.0;
+    MatX3 last_rest = start, last_step;
+    for (out.iterations = 0; out.iterations < max_iterations; ++out.iterations) {
+        MatX3 y;
+        std::string error;
+        try {
+            y = forward(out.rest);
+        } catch (const Error& e) {
+            error = e.what();
+        }
+        const double residual =
+            error.empty() ? (y - target).rowwise().norm().maxCoeff() : std::numeric_limits<double>::infinity();
+        logger.info("pass {}, rest shape {:3d}: the forward solve is {:.3e} m from the source{}", pass, out.iterations,
+                    residual, error.empty() ? "" : " (it failed)");
+        if (last_step.rows() == 0 && !error.empty()) {  // the start itself: no step to halve
+            out.failure = error;
+            ++out.iterations;
+            break;
+        }
+        if (last_step.rows() > 0 && !(residual < out.residual)) {
+            omega *= 0.5;
+            if (omega < 1e-3) break;
+            out.rest = last_rest + omega * last_step;
+            continue;
+        }
+        out.residual = residual;
+        if (residual <= tolerance) {
+            out.converged = true;
+            break;
+        }
+        last_rest = out.rest;
+        last_step = target - y;
+        omega = std::min(1.0, 2.0 * omega);
+        out.rest += omega * last_step;
+    }
+    if (!out.converged) out.rest = last_rest;
+    return out;
+}
+
 AbsoluteResult estimate_absolute_loads(std::vector<registration::RegistrationProblem> problems, size_t source_index,
                                        const registration::RegistrationOptions& options,
                                        const AbsoluteOptions& absolute, const Logger& logger) {
@@ -256,45 +301,27 @@ AbsoluteResult estimate_absolute_loads(std::vector<registration::RegistrationPro
                                 : smallest_compressive_forces(changes, free_surface, normals, absolute.zero_fraction);
         // 3. The rest shape: R <- R + (x_s - y(R)), y(R) the forward solve from R under g_s and F_s,
         // the held support where it is in the source.
-        // A step that takes the forward solve farther from the source (or fails) is halved.
-        out.rest_converged = false;
-        double omega = 1.0, last = std::numeric_limits<double>::infinity();
-        MatX3 last_rest = rest, last_step = MatX3::Zero(xs.rows(), 3);
-        for (out.rest_iterations = 0; out.rest_iterations < absolute.max_rest_iterations; ++out.rest_iterations) {
-            MatX3 y;
-            bool solved = true;
-            try {
-                y = forward_from_rest(source, rest, problems[source_index].material, g_s, out.source_forces, xs,
-                                      forward_held);
-            } catch (const Error&) {
-                solved = false;
-            }
-            const double residual = solved ? (y - xs).rowwise().norm().maxCoeff() : std::numeric_limits<double>::infinity();
-            logger.info("pass {}, rest shape {:3d}: the forward solve is {:.3e} m from the source", out.outer_iterations,
-                        out.rest_iterations, residual);
-            if (!(residual < last) && out.rest_iterations > 0) {
-                omega *= 0.5;
-                if (omega < 1e-3) break;
-                rest = last_rest + omega * last_step;
-                continue;
-            }
-            out.rest_residual = residual;
-            if (residual <= absolute.rest_tolerance * size) {
-                out.rest_converged = true;
-                break;
-            }
-            last = residual;
-            last_rest = rest;
-            last_step = xs - y;
-            omega = std::min(1.0, 2.0 * omega);
-            rest += omega * last_step;
-        }
-        if (!out.rest_converged) rest = last_rest;
+        const auto forward = [&](const MatX3& r) {
+            return forward_from_rest(source, r, problems[source_index].material, g_s, out.source_forces, xs,
+                                     forward_held);
+        };
+        RestShapeFixedPoint fixed =
+            find_rest_shape(xs, rest, forward, absolute.rest_tolerance * size, absolute.max_rest_iterations, logger,
+                            out.outer_iterations);
+        rest = std::move(fixed.rest);
+        out.rest_iterations = fixed.iterations;
+        out.rest_residual = fixed.residual;
+        out.rest_converged = fixed.converged;
         if (!out.rest_converged) {
-            out.message = fmt::format("the rest shape's fixed point did not reach {:.1e} of the size in {} iterations "
-                                      "(the forward solve from the best rest shape ends {:.3e} m from the source; are "
-                                      "the deformations too large for the supports to be told from the change of loads?)",
-                                      absolute.rest_tolerance, out.rest_iterations, out.rest_residual);
+            out.message =
+                !fixed.failure.empty()
+                    ? fmt::format("the forward solve from the source as the rest shape failed (the source's forces "
+                                  "as the change of loads chose them cannot be held by the held support): {}",
+                                  fixed.failure)
+                    : fmt::format("the rest shape's fixed point did not reach {:.1e} of the size in {} iterations "
+                                  "(the forward solve from the best rest shape ends {:.3e} m from the source; are "
+                                  "the deformations too large for the supports to be told from the change of loads?)",
+                                  absolute.rest_tolerance, out.rest_iterations, out.rest_residual);
             out.rest = rest;
             break;
         }

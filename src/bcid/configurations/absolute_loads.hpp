@@ -7,6 +7,7 @@
 #include <bcid/registration/registration.hpp>
 
 #include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -80,6 +81,24 @@ AbsoluteResult estimate_absolute_loads(std::vector<registration::RegistrationPro
 /// converge.
 MatX3 forward_from_rest(const mesh::TetMesh& mesh, const MatX3& rest, const fem::Material& material, const Vec3& gravity,
                         const MatX3& forces, const MatX3& deformed, const std::vector<Index>& held_nodes = {});
+
+/// The rest shape's fixed point of step 3, as found.
+struct RestShapeFixedPoint {
+    MatX3 rest;                ///< the best rest shape (the start when no forward solve succeeded)
+    int iterations = 0;        ///< forward solves tried
+    double residual = 0.0;     ///< m, max node distance of the best forward solve to `target`
+    bool converged = false;
+    std::string failure;       ///< the first forward solve's error when it had none to go from
+};
+
+/// R <- R + w (target - forward(R)) from `start`, w doubled after a step that brings forward(R)
+/// closer to `target` (at most 1) and halved, from the last good R, after one that does not or
+/// whose forward solve throws bcid::Error; until max_v |forward_v(R) - target_v| <= `tolerance`
+/// (converged), `max_iterations` forward solves, or w below 1e-3. When the first forward solve
+/// throws there is no step to halve: it stops there with its message in `failure`.
+RestShapeFixedPoint find_rest_shape(const MatX3& target, const MatX3& start,
+                                    const std::function<MatX3(const MatX3&)>& forward, double tolerance,
+                                    int max_iterations, const Logger& logger = {}, int pass = 1);
 
 /// Three nodes of `x` (#V x 3) far apart and not on one line: the farthest from the centroid, the
 /// farthest from it, and the farthest from the line through both (they hold a body's rigid modes).

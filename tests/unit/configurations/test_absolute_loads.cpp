@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <string>
+
 namespace bcid::configurations {
 namespace {
 
@@ -83,6 +86,57 @@ TEST(AbsoluteLoads, TheForwardSolveFromTheTrueRestShapeGivesTheConfiguration) {
     const MatX3 y = forward_from_rest(s.mesh, s.mesh.rest_positions, s.material, s.gravity,
                                       MatX3::Zero(s.mesh.num_nodes(), 3), truth.solve.positions, truth.fixed_nodes);
     EXPECT_LT((y - truth.solve.positions).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+// forward(R) = A R + b row by row with A = diag(0.5, 0.8, 1.2): the fixed point R* solves
+// A R* + b = target, which the iteration R <- R + w (target - forward(R)) reaches.
+MatX3 affine(const MatX3& r) {
+    MatX3 y = r;
+    y.col(0) *= 0.5;
+    y.col(1) *= 0.8;
+    y.col(2) *= 1.2;
+    return y.array() + 0.01;
+}
+
+TEST(RestShape, TheFixedPointReachesTheShapeThatTheForwardSolveTurnsIntoTheTarget) {
+    MatX3 target(3, 3);
+    target << 0.0, 0.1, 0.2, 0.3, -0.1, 0.05, 0.2, 0.2, -0.2;
+    const RestShapeFixedPoint r = find_rest_shape(target, target, affine, 1e-12, 200);
+    ASSERT_TRUE(r.converged) << r.residual;
+    EXPECT_TRUE(r.failure.empty());
+    EXPECT_LE((affine(r.rest) - target).rowwise().norm().maxCoeff(), 1e-12);
+    EXPECT_EQ(r.residual, (affine(r.rest) - target).rowwise().norm().maxCoeff());
+}
+
+TEST(RestShape, AFirstForwardSolveThatFailsEndsWithItsMessageAndNoStep) {
+    // Reading a failed solve's (empty) positions as a step crashed the liver's two configurations.
+    MatX3 target = MatX3::Ones(4, 3);
+    int calls = 0;
+    const auto failing = [&](const MatX3&) -> MatX3 {
+        ++calls;
+        fail("Newton diverged at iteration 3");
+    };
+    const RestShapeFixedPoint r = find_rest_shape(target, target, failing, 1e-9, 60);
+    EXPECT_EQ(calls, 1);
+    EXPECT_EQ(r.iterations, 1);
+    EXPECT_FALSE(r.converged);
+    EXPECT_NE(r.failure.find("Newton diverged at iteration 3"), std::string::npos) << r.failure;
+    EXPECT_EQ(r.rest, target);  // the start, untouched
+    EXPECT_TRUE(std::isinf(r.residual));
+}
+
+TEST(RestShape, ALaterFailureHalvesTheStepFromTheLastGoodShape) {
+    MatX3 target(2, 3);
+    target << 0.1, 0.2, 0.3, -0.1, 0.0, 0.4;
+    int calls = 0;
+    const auto sometimes = [&](const MatX3& r) -> MatX3 {
+        if (++calls == 2) fail("did not converge");  // the first full step fails
+        return affine(r);
+    };
+    const RestShapeFixedPoint r = find_rest_shape(target, target, sometimes, 1e-12, 200);
+    ASSERT_TRUE(r.converged);
+    EXPECT_TRUE(r.failure.empty());
+    EXPECT_LE((affine(r.rest) - target).rowwise().norm().maxCoeff(), 1e-12);
 }
 
 TEST(AbsoluteLoads, OneConfigurationIsRefused) {
