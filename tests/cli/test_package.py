@@ -50,7 +50,7 @@ class Version(unittest.TestCase):
         backends = [l.strip() for l in lines[lines.index("back-ends:") + 1:]]
         self.assertTrue(any(b.startswith("sparse Cholesky: ") for b in backends), backends)
         self.assertTrue(any(b.startswith(".msh I/O: ") for b in backends), backends)
-        self.assertTrue(any(b.startswith("mesh and surface I/O: VTK 9.") for b in backends), backends)
+        self.assertTrue(any(re.match(r"mesh and surface I/O: VTK \(STL and OBJ: module libbcid_vtk_geometry.so, loaded on first use\) 9\.", b) for b in backends), backends)
         gpl = [b for b in backends if "(GPL-" in b]
         cgal = any("CGAL Mesh_3" in b for b in backends)
         if gpl:

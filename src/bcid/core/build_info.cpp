@@ -54,7 +54,8 @@ BuildInfo make_build_info() {
 #else
     b.push_back({"image I/O", "none (the image commands are refused)", "", "", false});
 #endif
-    b.push_back({"mesh and surface I/O", "VTK", config::kVtkVersion, "BSD-3-Clause", false});
+    b.push_back({"mesh and surface I/O", "VTK (STL and OBJ: module libbcid_vtk_geometry.so, loaded on first use)",
+                 config::kVtkVersion, "BSD-3-Clause", false});
     b.push_back({"linear algebra", "Eigen",
                  fmt::format("{}.{}.{}", EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION,
                              EIGEN_MINOR_VERSION),
