@@ -53,8 +53,8 @@ if(BCID_WITH_GMSH)
     find_library(GMSH_LIBRARY gmsh REQUIRED)
 endif()
 # bcid's modules, loaded with dlopen on first use (src/bcid/mesh/io/module_loader.cpp): bcid_gmsh
-# links Gmsh (.msh files), bcid_vtk_geometry VTK's IOGeometry (STL and OBJ), so that commands that
-# touch neither never load their libraries.
+# links Gmsh (.msh files), bcid_vtk_geometry VTK's IOGeometry (STL and OBJ), bcid_itk ITK's image
+# I/O, so that commands that touch none of them never load their libraries.
 include(GNUInstallDirs)
 # The modules are found relative to the binary that holds bcid's code: in the build tree at
 # lib/bcid/ beside it or one level up, installed at the install tree's relative path from the
@@ -62,6 +62,7 @@ include(GNUInstallDirs)
 set(BCID_GMSH_MODULE_FILE ${CMAKE_SHARED_MODULE_PREFIX}bcid_gmsh${CMAKE_SHARED_MODULE_SUFFIX})
 set(BCID_VTK_GEOMETRY_MODULE_FILE
     ${CMAKE_SHARED_MODULE_PREFIX}bcid_vtk_geometry${CMAKE_SHARED_MODULE_SUFFIX})
+set(BCID_ITK_MODULE_FILE ${CMAKE_SHARED_MODULE_PREFIX}bcid_itk${CMAKE_SHARED_MODULE_SUFFIX})
 file(RELATIVE_PATH BCID_MODULE_DIR_FROM_BIN ${CMAKE_INSTALL_FULL_BINDIR}
      ${CMAKE_INSTALL_FULL_LIBDIR}/bcid)
 set(BCID_MODULE_INSTALL_DIR ${CMAKE_INSTALL_FULL_LIBDIR}/bcid)
@@ -168,20 +169,13 @@ Cflags: -I\${includedir}
 ")
 install(FILES ${PROJECT_BINARY_DIR}/bcid.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 # The image path as a component: find_package(bcid COMPONENTS imaging) gives bcid::imaging
-# (bcidImagingTargets.cmake, with ITK, VTK's filters and CGAL found for it), pkg-config
-# bcid-imaging. Static as well: ITK's libraries (no .pc files in Debian) by path.
+# (bcidImagingTargets.cmake, with VTK's filters and CGAL found for it), pkg-config bcid-imaging.
+# ITK is not among them: only the module libbcid_itk.so links it.
 if(BCID_WITH_IMAGING)
     install(TARGETS bcid_imaging EXPORT bcidImagingTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+    install(TARGETS bcid_itk LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/bcid)
     install(EXPORT bcidImagingTargets NAMESPACE bcid:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/bcid)
     set(_bcid_imaging_pc_private "")
-    foreach(_lib ${BCID_ITK_LIBRARIES})
-        if(TARGET ${_lib})
-            get_target_property(_type ${_lib} TYPE)
-            if(_type MATCHES "^(SHARED|STATIC|UNKNOWN)_LIBRARY$")  # not ITK's header-only targets
-                string(APPEND _bcid_imaging_pc_private " $<TARGET_LINKER_FILE:${_lib}>")
-            endif()
-        endif()
-    endforeach()
     foreach(_c FiltersCore FiltersGeneral CommonExecutionModel CommonMisc)
         string(APPEND _bcid_imaging_pc_private " $<TARGET_LINKER_FILE:VTK::${_c}>")
     endforeach()

@@ -47,6 +47,9 @@ cmake --build "$tmp/consumer" >>"$tmp/consumer.log" 2>&1 || { cat "$tmp/consumer
 "$tmp/consumer/consumer" || fail "the consumer (find_package) failed"
 if [[ $imaging == ON ]]; then
   mkdir -p "$tmp/images"
+  # A program linked elsewhere finds the modules under the configured prefix; this one is moved.
+  BCID_ITK_MODULE=$(find "$prefix" -name libbcid_itk.so | head -1); export BCID_ITK_MODULE
+  [[ -f $BCID_ITK_MODULE ]] || fail "no ITK module installed under $prefix"
   "$tmp/consumer/consumer_imaging" "$tmp/images" || fail "the imaging consumer (find_package COMPONENTS imaging) failed"
 fi
 

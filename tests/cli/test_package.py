@@ -74,9 +74,10 @@ def loaded_libraries(*args, cwd=None):
 
 
 class StartUp(unittest.TestCase):
-    """Libraries only some commands need load on first use (the Gmsh and VTK geometry modules)."""
+    """Libraries only some commands need load on first use (the Gmsh, VTK geometry and ITK
+    modules)."""
 
-    HEAVY = ("libvtkIOGeometry", "libvtkRenderingCore", "libvtkIOImage", "libgmsh", "libbcid_")
+    HEAVY = ("libvtkIOGeometry", "libvtkRenderingCore", "libvtkIOImage", "libgmsh", "libbcid_", "libITK", "libitk")
 
     def test_version_loads_none_of_the_modules_libraries(self):
         libs, r = loaded_libraries("--version")
@@ -101,6 +102,19 @@ class StartUp(unittest.TestCase):
             self.assertTrue(any(os.path.basename(l) == "libbcid_vtk_geometry.so" for l in libs), sorted(libs))
             self.assertTrue(any("libvtkIOGeometry" in l for l in libs), sorted(libs))
             self.assertNotIn("was not found", r.stderr)
+            self.assertFalse(any("libITK" in l for l in libs), sorted(libs))
+
+    def test_an_image_loads_the_itk_module(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            image = os.path.join(tmp, "labels.nrrd")
+            with open(image, "wb") as f:  # 2 x 2 x 2 labels, one voxel of label 1
+                f.write(b"NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nspacings: 1 1 1\n"
+                        b"encoding: raw\n\n" + bytes([1, 0, 0, 0, 0, 0, 0, 0]))
+            libs, r = loaded_libraries("dice", image, image, "--label", 1, "--json")
+            self.assertEqual(r.returncode, 0, r.stderr[-2000:])
+            self.assertEqual(json.loads(r.stdout)["dice"], 1.0)
+            self.assertTrue(any(os.path.basename(l) == "libbcid_itk.so" for l in libs), sorted(libs))
+            self.assertTrue(any("libITKIONRRD" in l for l in libs), sorted(libs))
 
 
 class ExitCodes(unittest.TestCase):

@@ -1,18 +1,12 @@
-// Images through ITK: NIfTI, NRRD and MetaImage with their geometry, millimetres on disk.
+// Images through ITK (the module libbcid_itk.so, loaded on first use): NIfTI, NRRD and
+// MetaImage with their geometry, millimetres on disk.
 #include <bcid/imaging/image_io.hpp>
+
+#include "itk_loader.hpp"
 
 #include <bcid/core/atomic_file.hpp>
 #include <bcid/core/error.hpp>
 #include <bcid/core/input_limits.hpp>
-
-#include <itkImage.h>
-#include <itkImageFileReader.h>
-#include <itkImageFileWriter.h>
-#include <itkImageIOBase.h>
-#include <itkImageIOFactory.h>
-#include <itkMetaImageIOFactory.h>
-#include <itkNiftiImageIOFactory.h>
-#include <itkNrrdImageIOFactory.h>
 
 #include <zlib.h>
 
@@ -26,6 +20,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <sstream>
 #include <string>
@@ -46,20 +41,6 @@ constexpr Index kNiftiMinimumOffset = 352;
 // Largest length (mm) a NIfTI header's spacing, offsets and sform may hold: a kilometre.
 constexpr double kMaxNiftiLength = 1e6;
 
-using FloatImage = itk::Image<float, 3>;
-using LabelImage = itk::Image<short, 3>;
-
-// The formats bcid reads, registered once (without ITK's global factory registration, which
-// would need ITK's CMake machinery in every consumer).
-void register_formats() {
-    static std::once_flag once;
-    std::call_once(once, [] {
-        itk::NiftiImageIOFactory::RegisterOneFactory();
-        itk::NrrdImageIOFactory::RegisterOneFactory();
-        itk::MetaImageIOFactory::RegisterOneFactory();
-    });
-}
-
 std::string lower(std::string s) {
     std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
     return s;
@@ -67,13 +48,6 @@ std::string lower(std::string s) {
 
 bool ends_with(const std::string& s, const std::string& suffix) {
     return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-// ITK's message without its file and line preamble.
-std::string itk_message(const itk::ExceptionObject& e) {
-    std::string m = e.GetDescription();
-    while (!m.empty() && (m.back() == '\n' || m.back() == ' ')) m.pop_back();
-    return m;
 }
 
 std::string trimmed(const std::string& value) {
@@ -437,38 +411,14 @@ void check_nifti_geometry(const fs::path& path, const std::string& name) {
                  kMaxNiftiLength);
 }
 
-template <typename ItkImage>
-void copy_geometry(const Image3& image, ItkImage* out) {
-    typename ItkImage::SizeType size;
-    typename ItkImage::SpacingType spacing;
-    typename ItkImage::PointType origin;
-    typename ItkImage::DirectionType direction;
-    for (unsigned a = 0; a < 3; ++a) {
-        size[a] = static_cast<itk::SizeValueType>(image.size[a]);
-        spacing[a] = image.spacing[a] / kMetresPerMillimetre;
-        origin[a] = image.origin[a] / kMetresPerMillimetre;
-        for (unsigned b = 0; b < 3; ++b) direction(a, b) = image.direction(a, b);
-    }
-    typename ItkImage::RegionType region;
-    region.SetSize(size);
-    out->SetRegions(region);
-    out->SetSpacing(spacing);
-    out->SetOrigin(origin);
-    out->SetDirection(direction);
-    out->Allocate();
-}
+// A result of the module, freed with it.
+using ModuleImage = std::unique_ptr<const BcidItkImage, void (*)(const BcidItkImage*)>;
 
-template <typename ItkImage>
-void write_itk(const fs::path& path, const fs::path& temporary, const ItkImage* image) {
-    auto writer = itk::ImageFileWriter<ItkImage>::New();
-    writer->SetFileName(temporary.string());
-    writer->SetInput(image);
-    writer->SetUseCompression(true);
-    try {
-        writer->Update();
-    } catch (const itk::ExceptionObject& e) {
-        fail("{}: cannot write the image ({})", path.string(), itk_message(e));
-    }
+// Throws bcid::Error naming `source` when the module reports an error.
+void check_module_image(const BcidItkImage& image, const std::string& source) {
+    if (image.error == BCID_ITK_NO_READER) fail("{}: not a readable NIfTI, NRRD or MetaImage file", source);
+    if (image.error == BCID_ITK_EXCEPTION) fail("{}: cannot read the image ({})", source, image.message);
+    if (image.error == BCID_ITK_OUT_OF_MEMORY) fail("{}: not enough memory to read the image", source);
 }
 
 }  // namespace
@@ -492,45 +442,33 @@ Image3 read_image(const fs::path& path) {
     if (ends_with(name, ".nii") || ends_with(name, ".nii.gz")) check_nifti_geometry(path, name);
     if (ends_with(name, ".mha") || ends_with(name, ".mhd")) (void)check_metaimage_header(path);
     if (ends_with(name, ".nrrd") || ends_with(name, ".nhdr")) check_nrrd_header(path);
-    register_formats();
-    itk::ImageIOBase::Pointer io =
-        itk::ImageIOFactory::CreateImageIO(source.c_str(), itk::ImageIOFactory::IOFileModeEnum::ReadMode);
-    if (!io) fail("{}: not a readable NIfTI, NRRD or MetaImage file", source);
+    const detail::ItkModule& itk = detail::itk_module(source, "read the image");
+    const ModuleImage header(itk.read_header(source.c_str()), itk.free_image);
+    check_module_image(*header, source);
+    const unsigned dims = header->dims;
+    if (dims < 2 || dims > 3)
+        fail("{}: a {}-dimensional image; bcid reads 3D images (2D as one slice)", source, dims);
+    Index voxels = 1;
+    for (unsigned a = 0; a < dims; ++a) {
+        const auto n = static_cast<Index>(header->file_size[a]);
+        if (n <= 0) fail("{}: axis {} has no voxels", source, a);
+        if (voxels > kMaxVoxels / n)
+            fail("{}: more than {} voxels declared; bcid reads at most that many", source, kMaxVoxels);
+        voxels *= n;
+    }
+    check_declared_size(path, lower(path.filename().string()),
+                        voxels * static_cast<Index>(header->components) * static_cast<Index>(header->component_bytes));
+    const ModuleImage read(itk.read(source.c_str()), itk.free_image);
+    check_module_image(*read, source);
     Image3 image;
+    for (unsigned a = 0; a < 3; ++a) {
+        image.size[a] = static_cast<Index>(read->size[a]);
+        image.spacing[a] = read->spacing_mm[a] * kMetresPerMillimetre;
+        image.origin[a] = read->origin_mm[a] * kMetresPerMillimetre;
+        for (unsigned b = 0; b < 3; ++b) image.direction(a, b) = read->direction[3 * a + b];
+    }
     try {
-        io->SetFileName(source);
-        io->ReadImageInformation();
-        const unsigned dims = io->GetNumberOfDimensions();
-        if (dims < 2 || dims > 3)
-            fail("{}: a {}-dimensional image; bcid reads 3D images (2D as one slice)", source, dims);
-        Index voxels = 1;
-        for (unsigned a = 0; a < dims; ++a) {
-            const auto n = static_cast<Index>(io->GetDimensions(a));
-            if (n <= 0) fail("{}: axis {} has no voxels", source, a);
-            if (voxels > kMaxVoxels / n)
-                fail("{}: more than {} voxels declared; bcid reads at most that many", source,
-                     kMaxVoxels);
-            voxels *= n;
-        }
-        check_declared_size(path, lower(path.filename().string()),
-                            voxels * static_cast<Index>(io->GetNumberOfComponents()) *
-                                static_cast<Index>(io->GetComponentSize()));
-        auto reader = itk::ImageFileReader<FloatImage>::New();
-        reader->SetFileName(source);
-        reader->SetImageIO(io);
-        reader->Update();
-        const FloatImage* itk_image = reader->GetOutput();
-        const auto region = itk_image->GetLargestPossibleRegion();
-        for (unsigned a = 0; a < 3; ++a) {
-            image.size[a] = static_cast<Index>(region.GetSize()[a]);
-            image.spacing[a] = itk_image->GetSpacing()[a] * kMetresPerMillimetre;
-            image.origin[a] = itk_image->GetOrigin()[a] * kMetresPerMillimetre;
-            for (unsigned b = 0; b < 3; ++b) image.direction(a, b) = itk_image->GetDirection()(a, b);
-        }
-        const float* data = itk_image->GetBufferPointer();
-        image.values.assign(data, data + image.num_voxels());
-    } catch (const itk::ExceptionObject& e) {
-        fail("{}: cannot read the image ({})", source, itk_message(e));
+        image.values.assign(read->values, read->values + image.num_voxels());
     } catch (const std::bad_alloc&) {
         fail("{}: not enough memory to read the image", source);
     }
@@ -548,27 +486,27 @@ void write_image(const fs::path& path, const Image3& image, PixelKind kind) {
              "it); write .nrrd or .mha",
              source);
     check_image(image, source);
-    register_formats();
-    write_atomically(path, [&](const fs::path& temporary) {
-        if (kind == PixelKind::Label) {
-            auto out = LabelImage::New();
-            copy_geometry(image, out.GetPointer());
-            short* data = out->GetBufferPointer();
-            for (std::size_t v = 0; v < image.values.size(); ++v) {
-                const float value = std::round(image.values[v]);
-                if (value < std::numeric_limits<short>::min() ||
-                    value > std::numeric_limits<short>::max())
-                    fail("{}: voxel {} holds {}, outside the 16-bit labels", source, v,
-                         image.values[v]);
-                data[v] = static_cast<short>(value);
-            }
-            write_itk(path, temporary, out.GetPointer());
-        } else {
-            auto out = FloatImage::New();
-            copy_geometry(image, out.GetPointer());
-            std::copy(image.values.begin(), image.values.end(), out->GetBufferPointer());
-            write_itk(path, temporary, out.GetPointer());
+    if (kind == PixelKind::Label)
+        for (std::size_t v = 0; v < image.values.size(); ++v) {
+            const float value = std::round(image.values[v]);
+            if (value < std::numeric_limits<short>::min() || value > std::numeric_limits<short>::max())
+                fail("{}: voxel {} holds {}, outside the 16-bit labels", source, v, image.values[v]);
         }
+    const detail::ItkModule& itk = detail::itk_module(source, "write the image");
+    std::size_t size[3];
+    double spacing[3], origin[3], direction[9];
+    for (unsigned a = 0; a < 3; ++a) {
+        size[a] = static_cast<std::size_t>(image.size[a]);
+        spacing[a] = image.spacing[a] / kMetresPerMillimetre;
+        origin[a] = image.origin[a] / kMetresPerMillimetre;
+        for (unsigned b = 0; b < 3; ++b) direction[3 * a + b] = image.direction(a, b);
+    }
+    write_atomically(path, [&](const fs::path& temporary) {
+        const std::unique_ptr<const char, void (*)(const char*)> error(
+            itk.write(temporary.c_str(), size, spacing, origin, direction, image.values.data(),
+                      kind == PixelKind::Label ? 1 : 0),
+            itk.free_error);
+        if (error) fail("{}: cannot write the image ({})", source, error.get());
     });
 }
 

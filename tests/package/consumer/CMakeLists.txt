@@ -1,7 +1,7 @@
 # A project that uses an installed bcid as its peers' packages are used: find_package, one target
 # per component. The image path is built when the installed bcid has it (IMAGING=ON requires it).
 cmake_minimum_required(VERSION 3.20)
-project(bcid_consumer LANGUAGES C CXX)  # C: ITK's package configuration (component imaging) compiles C checks
+project(bcid_consumer LANGUAGES CXX)  # C is not needed: ITK stays inside bcid's module
 option(IMAGING "Also build the imaging consumer (find_package(bcid COMPONENTS imaging))" OFF)
 if(IMAGING)
     find_package(bcid 0.1 REQUIRED COMPONENTS imaging)

@@ -5,10 +5,16 @@
 #include <bcid/source_tree.hpp>
 
 #include "imaging_test_support.hpp"
+#include "support/scoped_env.hpp"
+
+#include <bcid/imaging/itk_loader.hpp>
 
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <optional>
+#include <string>
+#include <vector>
 #include <fstream>
 
 namespace bcid::imaging::test {
@@ -44,6 +50,31 @@ INSTANTIATE_TEST_SUITE_P(ImageIo, ImageFormat, ::testing::Values(".nii", ".nii.g
                                  if (c == '.') c = '_';
                              return name;
                          });
+
+TEST(ItkModule, IsFoundInTheBuildTreeAndAMissingOneIsAClearError) {
+    {
+        const bcid::test::ScopedEnv env("BCID_ITK_MODULE", std::nullopt);
+        const detail::ItkModule module = detail::load_itk_module();
+        EXPECT_EQ(module.path.filename(), "libbcid_itk.so");
+        EXPECT_EQ(module.path.parent_path().filename(), "bcid");
+        EXPECT_NE(module.read, nullptr);
+        EXPECT_NE(module.write, nullptr);
+    }
+    const TempDir dir;
+    const bcid::test::ScopedEnv env("BCID_ITK_MODULE", (dir / "libbcid_itk.so").string());
+    EXPECT_EQ(detail::itk_module_candidates(), std::vector<fs::path>{dir / "libbcid_itk.so"});
+    std::string message;
+    try {
+        detail::load_itk_module();
+    } catch (const Error& e) {
+        message = e.what();
+    }
+    EXPECT_NE(message.find("bcid was built with image I/O (ITK) support but the module libbcid_itk.so "
+                           "was not found (looked in " + (dir / "libbcid_itk.so").string() +
+                           "); set BCID_ITK_MODULE to its path"),
+              std::string::npos)
+        << message;
+}
 
 TEST(ImageIo, LabelsAreWrittenAsIntegers) {
     TempDir dir;

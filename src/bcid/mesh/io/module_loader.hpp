@@ -45,4 +45,17 @@ Function* module_symbol(const ModuleSpec& spec, const OpenedModule& module, cons
     return reinterpret_cast<Function*>(module_function(spec, module, name));  // NOLINT: dlsym
 }
 
+/// What `Load` (a module's loader) returns, loaded by the first call that succeeds (thread-safe:
+/// a function-local static; a failed load throws, leaves it uninitialised and is retried by the
+/// next call) and kept for the process. Throws bcid::Error "<source>: cannot <action>: <why>".
+template <auto Load>
+const auto& module_once(const std::string& source, const char* action) {
+    try {
+        static const auto module = Load();
+        return module;
+    } catch (const Error& e) {
+        fail("{}: cannot {}: {}", source, action, e.what());
+    }
+}
+
 }  // namespace bcid::mesh::io::detail

@@ -37,13 +37,7 @@ VtkGeometryModule load_vtk_geometry_module() {
 }
 
 const VtkGeometryModule& vtk_geometry_module(const std::string& source, const char* action) {
-    try {
-        // Process-wide, initialised once and thread-safely; a failed load is retried next time.
-        static const VtkGeometryModule module = load_vtk_geometry_module();
-        return module;
-    } catch (const Error& e) {
-        fail("{}: cannot {}: {}", source, action, e.what());
-    }
+    return module_once<&load_vtk_geometry_module>(source, action);
 }
 
 }  // namespace bcid::mesh::io::detail

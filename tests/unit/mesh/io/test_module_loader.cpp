@@ -6,6 +6,7 @@
 #include <bcid/mesh/io/write_surface.hpp>
 
 #include "io_test_support.hpp"
+#include "support/scoped_env.hpp"
 
 #include <gtest/gtest.h>
 
@@ -19,29 +20,7 @@
 namespace bcid::mesh::io::test {
 namespace {
 
-// Sets (or, with nullopt, unsets) an environment variable for the scope of a test.
-class ScopedEnv {
-public:
-    ScopedEnv(const char* name, const std::optional<std::string>& value) : m_name(name) {
-        if (const char* old = std::getenv(name)) m_old = old;
-        if (value)
-            setenv(name, value->c_str(), 1);
-        else
-            unsetenv(name);
-    }
-    ~ScopedEnv() {
-        if (m_old)
-            setenv(m_name, m_old->c_str(), 1);
-        else
-            unsetenv(m_name);
-    }
-    ScopedEnv(const ScopedEnv&) = delete;
-    ScopedEnv& operator=(const ScopedEnv&) = delete;
-
-private:
-    const char* m_name;
-    std::optional<std::string> m_old;
-};
+using bcid::test::ScopedEnv;
 
 // The test program lives in build/tests/; the build tree's modules in build/lib/bcid/.
 fs::path build_tree_module(const char* file) {
