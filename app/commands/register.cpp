@@ -269,16 +269,14 @@ nlohmann::json write_registration_outputs(const OutputFolder& out, const ParsedR
             a.cell_arrays.push_back({"von_mises", MatX(r.von_mises.element), false});
             mesh::io::write_mesh(out.path("registered.vtu"), r.solve.positions, parsed.problem.source.tets, a);
             const Index nc = r.control_points.positions.rows();
-            MatX normals(nc, 3);
             VecX rows(nc);
             for (Index i = 0; i < nc; ++i) {
-                normals.row(i) = r.binding.closest[static_cast<size_t>(i)].normal.transpose();
                 const auto& d = r.control_points.directions[static_cast<size_t>(i)];
                 rows[i] = d.empty() ? 1.0 : static_cast<double>(d.size());
             }
             mesh::io::write_point_cloud(out.path("control_points.vtu"), r.control_points.positions,
                                         {{"lambda", MatX(r.point_lambda), false},
-                                         {"normal", normals, false},
+                                         {"normal", MatX(r.point_normal), false},
                                          {"force", MatX(r.point_force), false},
                                          {"distance", MatX(r.point_distance), false},
                                          {"rows", MatX(rows), true}});

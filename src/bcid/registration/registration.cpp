@@ -167,19 +167,30 @@ RigidStart rigid_first_guess(const PreparedTarget& target, const mesh::SurfaceMe
 // Per control point: its force on the body (lambda > 0 pushes along -n) and its distance to
 // where it is bound; the nodal forces, their regions and the energies.
 void read_forces(const fem::CorotationalModel& model, const VecX& gravity, const RegistrationProblem& problem,
-                 const RegistrationOptions& options, bool rows_are_the_binding, RegistrationResult& out) {
+                 const RegistrationOptions& options, const std::vector<BindingRow>& solved_rows,
+                 RegistrationResult& out) {
     const ControlPoints& points = out.control_points;
     const Index nc = points.positions.rows();
     out.point_lambda = VecX::Zero(nc);
     out.point_force = MatX3::Zero(nc, 3);
     out.point_distance.resize(nc);
-    // The solve's multipliers are the binding's rows first (then the uncovered nodes' rows).
-    const bool same_rows = rows_are_the_binding &&
-                           out.solve.lambda.size() == static_cast<Index>(out.binding.row_info.size()) +
-                                                          3 * static_cast<Index>(out.held_nodes.size()) +
-                                                          out.uncovered_node_rows;
-    for (size_t r = 0; same_rows && r < out.binding.row_info.size(); ++r) {
-        const BindingRow& row = out.binding.row_info[r];
+    // The solve's first multipliers are its binding's rows (then the held nodes' and the uncovered
+    // nodes' rows): `solved_rows`, the binding those rows were built from (a re-binding at the
+    // result may give the points other rows), says whose each is.
+    const bool attributable = static_cast<Index>(solved_rows.size()) <= out.solve.lambda.size();
+    out.point_normal.resize(nc, 3);
+    std::vector<char> has_row(static_cast<size_t>(nc), 0);
+    for (size_t r = 0; r < solved_rows.size(); ++r) {
+        const Index i = solved_rows[r].control_point;
+        if (has_row[static_cast<size_t>(i)]) continue;
+        has_row[static_cast<size_t>(i)] = 1;
+        out.point_normal.row(i) = solved_rows[r].direction.transpose();
+    }
+    for (Index i = 0; i < nc; ++i)
+        if (!has_row[static_cast<size_t>(i)])
+            out.point_normal.row(i) = out.binding.closest[static_cast<size_t>(i)].normal.transpose();
+    for (size_t r = 0; attributable && r < solved_rows.size(); ++r) {
+        const BindingRow& row = solved_rows[r];
         const double lambda = out.solve.lambda[static_cast<Index>(r)];
         out.point_lambda[row.control_point] += lambda;
         out.point_force.row(row.control_point) -= lambda * row.direction.transpose();
@@ -350,6 +361,18 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
         plan.exact_failed(approached);
     }
 
+    // The binding the solve's rows came from (the rows froze on it, or it was the last): which
+    // control point each of its first multipliers belongs to. Mesh-to-target rows have none.
+    std::vector<BindingRow> solved_rows;
+    if (out.solve.converged && !reverse) solved_rows = rows->binding().row_info;
+    if (out.solve.converged && rows->control_points().positions.rows() == 0 && !reverse) {
+        const std::string message =
+            "no control points: every target point lies on the rim of its data (or the stride left none); only the "
+            "FE surface nodes slid onto the target, and no force is read per point";
+        logger.warn("{}: {}", problem.target_name, message);
+        out.warnings.push_back(message);
+    }
+
     // 5b. The regularised identification: the target met within its noise level, the forces
     // sparse over the surface, from the exact solution.
     if (out.solve.converged && options.identification == Identification::Regularised) {
@@ -368,14 +391,16 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
                         options.noise_level >= 0.0 ? "given" : "estimated from the target");
             if (options.noise_selection == NoiseSelection::Discrepancy) {
                 RegularisedReport report;
-                solver::StaticResult r = identify_regularised(model, gravity, *rows, out.solve, regularised,
-                                                              options.solver, logger, report);
+                solver::StaticResult r = identify_regularised(model, gravity, *rows, out.solve, solved_rows,
+                                                              regularised, options.solver, logger, report);
                 out.solve = std::move(r);
+                solved_rows = report.rows;
                 out.regularised = report;
             } else {
-                PlateauResult plateau = identify_regularised_plateau(model, gravity, *rows, out.solve, regularised,
-                                                                     options.solver, logger);
+                PlateauResult plateau = identify_regularised_plateau(model, gravity, *rows, out.solve, solved_rows,
+                                                                     regularised, options.solver, logger);
                 out.solve = std::move(plateau.solve);
+                solved_rows = plateau.report.rows;
                 out.regularised = plateau.report;
                 out.noise_sweep = std::move(plateau.sweep);
                 out.noise_sweep_chosen = plateau.chosen ? static_cast<Index>(*plateau.chosen) : -1;
@@ -393,7 +418,8 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
     out.uncovered_node_rows = reverse ? 0 : rows->fill_rows();
     out.held_dropped_points = rows->held_dropped_points();
     if (!rows->holding()) out.held_nodes.clear();  // the holds did not take part
-    read_forces(model, gravity, problem, options, !reverse, out);
+    out.point_rows = std::move(solved_rows);
+    read_forces(model, gravity, problem, options, out.point_rows, out);
     // Rows met do not mean every point is: a point that took no row (normal-incompatible at the
     // end, or on held nodes) may lie far from a surface that folded away from it.
     const double size = diagonal_of(X);

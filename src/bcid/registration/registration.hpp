@@ -170,6 +170,13 @@ struct RegistrationResult {
     Binding binding;                    ///< the final binding at equilibrium
     VecX point_lambda;                  ///< (#C) sum of the point's multipliers (N); > 0 pushes in
     MatX3 point_force;                  ///< (#C x 3) force of the point on the body (N)
+    /// (#C x 3) the direction of the point's first row in the solve (its force is -lambda along
+    /// it for a point with one row); where it had none, the normal at its final binding.
+    MatX3 point_normal;
+    /// The binding rows of the solve's constraint set (its first multipliers, in order): which
+    /// control point each belongs to and its direction; point_lambda and point_force sum them.
+    /// `binding` is the re-binding at the result, which may give the points other rows.
+    std::vector<BindingRow> point_rows;
     /// (#C) final |q_i - q_s| (m): the distance of q_i to the registered surface at the point it
     /// is bound to (on a PN patch, or on an FE crease for a point on a sharp feature).
     VecX point_distance;

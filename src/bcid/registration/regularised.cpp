@@ -20,10 +20,11 @@ constexpr double kSameSideCosine = 0.866;  // cos 30 degrees
 
 // Each control point's force magnitude |sum over its rows of lambda n| (N) for the multipliers
 // of a solve whose rows are the binding's (then the uncovered nodes').
-VecX point_forces(const Binding& b, const VecX& lambda, Index points) {
+// Per control point |f_i| from the multipliers of a solve whose binding rows were `rows`.
+VecX point_forces(const std::vector<BindingRow>& rows, const VecX& lambda, Index points) {
     MatX3 f = MatX3::Zero(points, 3);
-    for (size_t r = 0; r < b.row_info.size() && static_cast<Index>(r) < lambda.size(); ++r)
-        f.row(b.row_info[r].control_point) += lambda[static_cast<Index>(r)] * b.row_info[r].direction.transpose();
+    for (size_t r = 0; r < rows.size() && static_cast<Index>(r) < lambda.size(); ++r)
+        f.row(rows[r].control_point) += lambda[static_cast<Index>(r)] * rows[r].direction.transpose();
     return f.rowwise().norm();
 }
 
@@ -41,7 +42,8 @@ double rms_distance(const Binding& b, const MatX3& points) {
 }  // namespace
 
 solver::StaticResult identify_regularised(const fem::CorotationalModel& model, const VecX& gravity, RowBuilder& rows,
-                                          const solver::StaticResult& exact, const RegularisedOptions& options,
+                                          const solver::StaticResult& exact, const std::vector<BindingRow>& exact_rows,
+                                          const RegularisedOptions& options,
                                           const solver::StaticOptions& solver_options, const Logger& logger,
                                           RegularisedReport& report) {
     if (!(options.noise_level > 0.0)) fail("regularised identification: the noise level must be positive");
@@ -51,8 +53,13 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
     report = {};
     report.noise_level = sigma;
     const Index np = rows.control_points().positions.rows();
+    if (np == 0)
+        fail("regularised identification: the target gave no control points (every point lies on the rim of its "
+             "data, or the stride left none); it weighs the control points' forces");
     rows.covered(exact.positions, 0.0);
-    VecX force = point_forces(rows.binding(), exact.lambda, np);
+    // The exact solve's forces per point, from the binding its multipliers belong to.
+    VecX force = point_forces(exact_rows, exact.lambda, np);
+    report.rows = exact_rows;
     const double mean_force = std::max(force.mean(), 1e-300);
     // Nodes that did not move (hold_unmoved) are held from here (the exact rows' solution slid
     // them), reweighted as the points are: a held node's rows (3, after the binding's) take the
@@ -99,12 +106,15 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
             break;
         }
         r = std::move(next);
-        // The held nodes' forces, from the rows of the solve's last binding (before re-binding).
-        const Index offset = static_cast<Index>(rows.binding().row_info.size());
+        // The points' and held nodes' forces, from the rows of the solve's last binding (the
+        // binding its multipliers belong to, before re-binding at the result for the distances).
+        std::vector<BindingRow> solved = rows.binding().row_info;
+        const Index offset = static_cast<Index>(solved.size());
         for (Index k = 0; k < held_force.size() && offset + 3 * k + 2 < r.lambda.size(); ++k)
             held_force[k] = r.lambda.segment<3>(offset + 3 * k).norm();
+        force = point_forces(solved, r.lambda, np);
+        report.rows = std::move(solved);
         rows.covered(r.positions, alpha / mean_force);
-        force = point_forces(rows.binding(), r.lambda, np);
         report.rms_distance = rms_distance(rows.binding(), rows.control_points().positions);
         report.alpha = alpha;
         const double ratio = report.rms_distance / sigma;
@@ -133,7 +143,8 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
 }
 
 PlateauResult identify_regularised_plateau(const fem::CorotationalModel& model, const VecX& gravity, RowBuilder& rows,
-                                           const solver::StaticResult& exact, const RegularisedOptions& options,
+                                           const solver::StaticResult& exact, const std::vector<BindingRow>& exact_rows,
+                                           const RegularisedOptions& options,
                                            const solver::StaticOptions& solver, const Logger& logger) {
     const double base = options.noise_level;
     RegularisedOptions convex = options;
@@ -146,7 +157,7 @@ PlateauResult identify_regularised_plateau(const fem::CorotationalModel& model, 
     for (int k = kFirstSweepPower; k <= kLastSweepPower && !out.chosen; ++k) {
         convex.noise_level = std::ldexp(base, k);
         RegularisedReport report;
-        solves.push_back(identify_regularised(model, gravity, rows, exact, convex, solver, quiet, report));
+        solves.push_back(identify_regularised(model, gravity, rows, exact, exact_rows, convex, solver, quiet, report));
         logger.info("noise-level sweep: sigma {:.3e} m, RMS distance {:.3e} m, sum of the point forces {:.4e} N{}",
                     report.noise_level, report.rms_distance, report.force_sum,
                     report.met ? "" : any_met ? " (discrepancy not met: the sweep ends)"
@@ -166,7 +177,7 @@ PlateauResult identify_regularised_plateau(const fem::CorotationalModel& model, 
         out.solve = std::move(solves[keep]);
         out.report = reports[keep];
     } else {  // the level with the prior asked for (or the base level, which the sweep did not reach)
-        out.solve = identify_regularised(model, gravity, rows, exact, kept, solver, logger, out.report);
+        out.solve = identify_regularised(model, gravity, rows, exact, exact_rows, kept, solver, logger, out.report);
     }
     return out;
 }

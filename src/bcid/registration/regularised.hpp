@@ -43,6 +43,9 @@ struct RegularisedReport {
     Index passes = 0;
     bool met = false;           ///< the discrepancy was met within its tolerance
     double force_sum = 0.0;     ///< sum_i |f_i| over the control points and held nodes at the end (N): the prior's value
+    /// The binding rows of the returned solve's constraint set, in the order of its first
+    /// multipliers (which control point each belongs to, and its direction).
+    std::vector<BindingRow> rows;
 };
 
 /// One registration of the noise-level sweep (noise_selection: plateau).
@@ -75,12 +78,14 @@ std::optional<size_t> choose_plateau(const std::vector<NoiseSweepPoint>& sweep);
 /// The smallest knee slope (log2 of the force removed per doubling: 0.05 is 3.4 %).
 inline constexpr double kKneeSlope = 0.05;
 
-/// Runs the reweighted, compliant rows from the exact registration `exact` (converged), the
-/// rows' control points bound by `rows` (covered rows, target to mesh), holding its held nodes
-/// (RowBuilder::set_holding) from the first pass. Returns the last solve
-/// (its lambda in the rows' order); `report` says what was found.
+/// Runs the reweighted, compliant rows from the exact registration `exact` (converged; its first
+/// multipliers those of `exact_rows`, the binding its rows were built from), the rows' control
+/// points bound by `rows` (covered rows, target to mesh), holding its held nodes
+/// (RowBuilder::set_holding) from the first pass. Returns the last solve (its lambda in the order
+/// of report.rows); `report` says what was found. Throws bcid::Error without control points.
 solver::StaticResult identify_regularised(const fem::CorotationalModel& model, const VecX& gravity, RowBuilder& rows,
-                                          const solver::StaticResult& exact, const RegularisedOptions& options,
+                                          const solver::StaticResult& exact, const std::vector<BindingRow>& exact_rows,
+                                          const RegularisedOptions& options,
                                           const solver::StaticOptions& solver, const Logger& logger,
                                           RegularisedReport& report);
 
@@ -97,7 +102,8 @@ struct PlateauResult {
     std::optional<size_t> chosen;        ///< index into sweep; nullopt: no plateau
 };
 PlateauResult identify_regularised_plateau(const fem::CorotationalModel& model, const VecX& gravity, RowBuilder& rows,
-                                           const solver::StaticResult& exact, const RegularisedOptions& options,
+                                           const solver::StaticResult& exact, const std::vector<BindingRow>& exact_rows,
+                                           const RegularisedOptions& options,
                                            const solver::StaticOptions& solver, const Logger& logger);
 
 /// Noise level (m) of a target estimated from its points (#P x 3, m) and unit normals (#P x 3):

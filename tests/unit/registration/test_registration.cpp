@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <string>
 
 namespace bcid::registration {
 namespace {
@@ -64,6 +65,41 @@ TEST(Registration, WithGravityTheForcesOnlyCarryTheWeight) {
     ASSERT_TRUE(r.solve.converged) << r.solve.message;
     EXPECT_LT((r.resultant - Vec3(0, r.weight, 0)).norm(), 1e-9 * r.weight);
     EXPECT_LT(r.mean_distance, 1e-9);
+}
+
+// Each control point's force is its share of the solve's own rows: summed over the points it is
+// the resultant of the binding rows' multipliers, J_b^T lambda_b (the rows that the solve froze
+// on, which a re-binding at the result may lay out otherwise: with a stride or a coarser target,
+// uncovered nodes' rows then changed count and every point's force was written as zero).
+void expect_point_forces_are_the_rows_share(const RegistrationResult& r, const std::string& what) {
+    ASSERT_TRUE(r.solve.converged) << what << ": " << r.solve.message;
+    const Index nb = static_cast<Index>(r.point_rows.size());
+    ASSERT_GT(nb, 0) << what;
+    ASSERT_LE(nb, r.solve.lambda.size()) << what;
+    const VecX nodal = r.solve.constraints.jacobian.topRows(nb).transpose() * r.solve.lambda.head(nb);
+    Vec3 rows_resultant = Vec3::Zero();
+    for (Index v = 0; v < nodal.size() / 3; ++v) rows_resultant += nodal.segment<3>(3 * v);
+    const Vec3 points_resultant = r.point_force.colwise().sum().transpose();
+    EXPECT_GT(rows_resultant.norm(), 1e-3 * r.weight) << what;
+    EXPECT_LT((points_resultant - rows_resultant).norm(), 1e-9 * r.weight) << what << ": points "
+        << points_resultant.transpose() << ", rows " << rows_resultant.transpose();
+    EXPECT_NEAR(r.point_lambda.sum(), r.solve.lambda.head(nb).sum(), 1e-9 * r.weight) << what;
+}
+
+TEST(Registration, PointForcesAreTheSolvesRowsWithAStrideOrACoarseTarget) {
+    RegistrationProblem p;
+    p.source = mesh::make_beam({4, 4, 12}, Vec3(0.01, 0.01, 0.06));
+    p.material = fem::Material{5000.0, 0.45, 1000.0};
+    p.gravity = Vec3(0, -9.81, 0);
+    p.target = mesh::extract_boundary(p.source.tets, p.source.num_nodes()).compact(p.source.rest_positions);
+    for (const Index stride : {1, 2, 4}) {
+        RegistrationOptions o;
+        o.control_stride = stride;
+        expect_point_forces_are_the_rows_share(register_mesh(p, o), fmt::format("stride {}", stride));
+    }
+    const mesh::TetMesh coarse = mesh::make_beam({3, 3, 5}, Vec3(0.01, 0.01, 0.06));
+    p.target = mesh::extract_boundary(coarse.tets, coarse.num_nodes()).compact(coarse.rest_positions);
+    expect_point_forces_are_the_rows_share(register_mesh(p, {}), "a coarser target");
 }
 
 TEST(Registration, BadInputGivesClearErrors) {
