@@ -8,6 +8,8 @@
 #include <bcid/simulation/direct_simulation.hpp>
 #include <bcid/simulation/paper_scenarios.hpp>
 
+#include <bcid/core/error.hpp>
+
 #include <gtest/gtest.h>
 
 #include <iostream>
@@ -161,6 +163,48 @@ TEST(RegistrationTargets, APartialViewHoldsOnlyWhereItHasData) {
 
 // The beam is box-like: eight poses of the target fit the source as well, and only one of them
 // puts the sag along gravity. Registered from each, the least potential energy finds it.
+TEST(RegistrationTargets, AStrideThatLeavesOnlyRimPointsHasNoControlPointsAndSaysSo) {
+    // The surface without its end face at z = 0.06 (open there), its first vertex moved to that
+    // rim, and a stride that keeps the first vertex alone: no control point is left.
+    const mesh::SurfaceMesh& s = truth().surface;
+    const double end = s.positions.col(2).maxCoeff() - 1e-4;
+    std::vector<Index> kept;
+    for (Index f = 0; f < s.num_faces(); ++f) {
+        bool on_end = true;
+        for (int a = 0; a < 3; ++a) on_end = on_end && s.positions(s.faces(f, a), 2) > end;
+        if (!on_end) kept.push_back(f);
+    }
+    mesh::SurfaceMesh open{s.positions, MatX3i(static_cast<Index>(kept.size()), 3)};
+    for (size_t k = 0; k < kept.size(); ++k) open.faces.row(static_cast<Index>(k)) = s.faces.row(kept[k]);
+    Index rim = -1;
+    for (Index f = 0; f < open.num_faces() && rim < 0; ++f)
+        for (int a = 0; a < 3; ++a)
+            if (open.positions(open.faces(f, a), 2) > end) rim = open.faces(f, a);
+    ASSERT_GE(rim, 0);
+    open.positions.row(0).swap(open.positions.row(rim));
+    for (Index f = 0; f < open.num_faces(); ++f)
+        for (int a = 0; a < 3; ++a)
+            open.faces(f, a) = open.faces(f, a) == 0 ? rim : open.faces(f, a) == rim ? 0 : open.faces(f, a);
+    RegistrationOptions exact_options;
+    exact_options.control_stride = 1000000;
+    const Outcome exact = register_onto(open, MatX3(), "open.stl", exact_options);
+    ASSERT_TRUE(exact.registered.solve.converged) << exact.registered.solve.message;
+    ASSERT_EQ(exact.registered.control_points.positions.rows(), 0);
+    EXPECT_TRUE(std::any_of(exact.registered.warnings.begin(), exact.registered.warnings.end(),
+                            [](const std::string& w) { return w.find("no control points") != std::string::npos; }));
+    // The regularised mode weighs the points' forces: with none it says so (it crashed on their
+    // empty mean).
+    RegistrationOptions regularised = exact_options;
+    regularised.identification = Identification::Regularised;
+    regularised.noise_level = 1e-5;
+    try {
+        register_onto(open, MatX3(), "open.stl", regularised);
+        ADD_FAILURE() << "the regularised mode ran without control points";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("no control points"), std::string::npos) << e.what();
+    }
+}
+
 TEST(RegistrationTargets, ARotatedTargetOfTheSymmetricBeamFindsItsPoseByEnergy) {
     const mesh::SurfaceMesh& s = truth().surface;
     const Vec3 centroid = s.positions.colwise().mean().transpose();
