@@ -49,8 +49,8 @@ BuildInfo make_build_info() {
                  "mesh surface are refused)", "", "", false});
 #endif
 #if BCID_WITH_IMAGING
-    b.push_back({"image I/O (NIfTI, NRRD, MetaImage)", "ITK", config::kItkVersion, "Apache-2.0",
-                 false});
+    b.push_back({"image I/O (NIfTI, NRRD, MetaImage)", "ITK (module libbcid_itk.so, loaded on first use)",
+                 config::kItkVersion, "Apache-2.0", false});
 #else
     b.push_back({"image I/O", "none (the image commands are refused)", "", "", false});
 #endif
