@@ -408,6 +408,11 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
         }
     }
 
+    if (out.regularised && !out.regularised->fallback.empty()) {
+        logger.warn("{}: {}", problem.target_name, out.regularised->fallback);
+        out.warnings.push_back(out.regularised->fallback);
+    }
+
     // 6. The final binding, and the forces read off it.
     if (reverse) rows->target_to_mesh(out.solve.positions, out.compliance);
     else rows->covered(out.solve.positions, out.compliance);

@@ -60,6 +60,8 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
     // The exact solve's forces per point, from the binding its multipliers belong to.
     VecX force = point_forces(exact_rows, exact.lambda, np);
     report.rows = exact_rows;
+    report.rms_distance = rms_distance(rows.binding(), rows.control_points().positions);
+    const bool exact_held = rows.holding();
     const double mean_force = std::max(force.mean(), 1e-300);
     // Nodes that did not move (hold_unmoved) are held from here (the exact rows' solution slid
     // them), reweighted as the points are: a held node's rows (3, after the binding's) take the
@@ -103,6 +105,12 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
             r.positions);
         if (!next.converged) {
             logger.info("regularised pass {}: did not converge ({}); kept the pass before", report.passes, next.message);
+            if (report.passes == 1) {  // the exact solve stands, with its own holds
+                rows.set_holding(exact_held);
+                report.fallback = fmt::format(
+                    "the first regularised pass did not converge ({}): the exact rows' solve and forces are kept",
+                    next.message);
+            }
             break;
         }
         r = std::move(next);

@@ -16,6 +16,7 @@
 #include <bcid/solver/static_solve.hpp>
 
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace bcid::registration {
@@ -46,6 +47,9 @@ struct RegularisedReport {
     /// The binding rows of the returned solve's constraint set, in the order of its first
     /// multipliers (which control point each belongs to, and its direction).
     std::vector<BindingRow> rows;
+    /// Not empty when the first pass did not converge: why, and that the exact rows' solve is
+    /// what is returned (its holds as they were, rms_distance the exact binding's).
+    std::string fallback;
 };
 
 /// One registration of the noise-level sweep (noise_selection: plateau).
