@@ -230,8 +230,7 @@ ParsedRegistration parse_registration_json(const nlohmann::json* config, const s
         input = *given.target;
         const double unit = metres_per(parse_length_unit(target_unit));
         input.positions *= unit;
-        if (!input.positions.allFinite())
-            fail("{}: the target has a non-finite coordinate", given.target_name);
+        mesh::io::check_given_target(input, given.target_name);
         problem.target_name = given.target_name;
     } else {
         input = mesh::io::read_target(target, parse_length_unit(target_unit));

@@ -87,6 +87,18 @@ def test_register_identifies_the_fixed_ends(truth):
     assert reg.constraint_force.shape == (1080, 3)
 
 
+def test_given_target_normals_are_checked_as_a_files_are(truth):
+    points = np.array(truth.surface().points)
+    normals = np.zeros_like(points)
+    normals[:, 1] = 1.0
+    normals[3] = [np.nan, 0.0, 1.0]
+    config = {"material": MATERIAL, "gravity": [0, -9.81, 0]}
+    with pytest.raises(bcid.Error, match="point 3 has a non-finite normal"):
+        bcid.register(config, source=truth.mesh, target=bcid.Target(points, np.zeros((0, 3), np.int32), normals))
+    with pytest.raises(bcid.Error, match="normals for"):
+        bcid.register(config, source=truth.mesh, target=bcid.Target(points, np.zeros((0, 3), np.int32), normals[:5]))
+
+
 def test_register_takes_a_point_cloud_array(truth):
     surface = truth.surface()
     reg = bcid.register({"material": MATERIAL, "gravity": [0, -9.81, 0]},

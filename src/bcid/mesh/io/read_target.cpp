@@ -112,4 +112,12 @@ TargetInput read_target(const fs::path& path, LengthUnit unit) {
     return target;
 }
 
+void check_given_target(TargetInput& target, const std::string& source) {
+    if (!target.positions.allFinite()) fail("{}: the target has a non-finite coordinate", source);
+    if (target.normals.rows() != 0 && target.normals.rows() != target.positions.rows())
+        fail("{}: {} normals for {} points (give one per point, or none)", source, target.normals.rows(),
+             target.positions.rows());
+    normalise_normals(target, source, [](Index i) { return fmt::format("point {}", i); });
+}
+
 }  // namespace bcid::mesh::io

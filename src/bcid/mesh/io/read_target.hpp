@@ -38,4 +38,9 @@ struct TargetInput {
 /// kMinimumTargetPoints points.
 TargetInput read_target(const std::filesystem::path& path, LengthUnit unit = LengthUnit::Metre);
 
+/// A target given in memory (the Python API) checked as a file's would be: finite coordinates,
+/// normals as many as the points, finite and made unit, all dropped when some are zero (counted
+/// in zero_normals); throws bcid::Error naming `source` otherwise.
+void check_given_target(TargetInput& target, const std::string& source);
+
 }  // namespace bcid::mesh::io
