@@ -322,7 +322,9 @@ AbsoluteResult estimate_absolute_loads(std::vector<registration::RegistrationPro
                                   "(the forward solve from the best rest shape ends {:.3e} m from the source; are "
                                   "the deformations too large for the supports to be told from the change of loads?)",
                                   absolute.rest_tolerance, out.rest_iterations, out.rest_residual);
-            out.rest = rest;
+            // The first pass's best try; in a later one the last pass's rest shape stays, with
+            // the registrations made from it.
+            if (out.absolute.empty()) out.rest = rest;
             break;
         }
         if (out.held.empty()) {

@@ -56,6 +56,8 @@ struct AbsoluteResult {
     /// 3. The rest shape (m, #V x 3): the forward solve from it, under the source configuration's
     /// gravity and F_s, reproduces the source; placed rigidly so that its supports (nodes whose
     /// |F_s| >= support_fraction max) lie where they are in the source.
+    /// When a pass after the first does not find it, the last pass's (the one `absolute` was
+    /// registered from) stays; when the first does not, its best try.
     MatX3 rest;
     int rest_iterations = 0;
     double rest_residual = 0.0;  ///< m, max node distance of the last forward solve to the source
