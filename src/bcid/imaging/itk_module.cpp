@@ -133,9 +133,13 @@ void write_itk(const char* path, const ItkImage* image) {
     writer->Update();
 }
 
-char* copy_message(const std::string& m) {
+// The message when even its copy cannot be allocated (never freed).
+constexpr const char* kNoMemoryMessage = "not enough memory";
+
+const char* copy_message(const std::string& m) {
     char* out = static_cast<char*>(std::malloc(m.size() + 1));
-    if (out != nullptr) std::memcpy(out, m.c_str(), m.size() + 1);
+    if (out == nullptr) return kNoMemoryMessage;  // still an error: never null
+    std::memcpy(out, m.c_str(), m.size() + 1);
     return out;
 }
 
@@ -198,9 +202,11 @@ const char* bcid_itk_write(const char* path, const std::size_t size[3], const do
     } catch (const itk::ExceptionObject& e) {
         return copy_message(itk_message(e));
     } catch (const std::bad_alloc&) {
-        return copy_message("not enough memory");
+        return copy_message(kNoMemoryMessage);
     }
 }
 
-void bcid_itk_free_error(const char* message) { std::free(const_cast<char*>(message)); }
+void bcid_itk_free_error(const char* message) {
+    if (message != kNoMemoryMessage) std::free(const_cast<char*>(message));
+}
 }
