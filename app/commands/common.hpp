@@ -2,6 +2,7 @@
 #pragma once
 
 #include <bcid/core/log.hpp>
+#include <bcid/core/types.hpp>
 #include <bcid/fem/material.hpp>
 
 #include <nlohmann/json.hpp>
@@ -51,6 +52,9 @@ void set_command_line(int argc, const char* const* argv);
 /// What every summary.json records of the run itself: bcid's version, the build's licence and
 /// back-ends, the command line, the working directory and the thread count.
 nlohmann::json run_json();
+
+/// A vector as summary.json records it: [x, y, z].
+inline nlohmann::json vec_json(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
 
 /// The material as summary.json records it: law, young_modulus_Pa, poisson_ratio, density_kg_m3.
 nlohmann::json material_json(const fem::Material& material);

@@ -33,8 +33,6 @@ struct Configuration {
     ParsedRegistration parsed;
 };
 
-nlohmann::json vec_json(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
-
 double mesh_volume(const mesh::TetMesh& m) {
     double v = 0.0;
     for (Index t = 0; t < m.num_tets(); ++t) v += mesh::signed_volume(m.rest_positions, m.tets, t);

@@ -30,10 +30,6 @@ namespace {
 namespace fs = std::filesystem;
 using mesh::io::MeshWithArrays;
 
-nlohmann::json vec_json(const Vec3& v) {
-    return {v.x(), v.y(), v.z()};
-}
-
 // Runs `compute`; a bcid::Error it throws gets `context` (the file) in front.
 template <typename F>
 auto with_context(const std::string& context, F&& compute) {

@@ -18,8 +18,6 @@ namespace bcid::app {
 
 namespace {
 
-nlohmann::json vec_json(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
-
 nlohmann::json regions_json(const registration::RegistrationResult& r,
                             const registration::RegistrationOptions& o) {
     nlohmann::json j;

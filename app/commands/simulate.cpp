@@ -20,8 +20,6 @@ namespace bcid::app {
 
 namespace {
 
-nlohmann::json vec_json(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
-
 nlohmann::json summary_json(const ParsedScene& parsed, const simulation::SimulationResult& r,
                             double wall_time_s) {
     const auto& s = r.solve;

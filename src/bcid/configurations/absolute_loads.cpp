@@ -255,7 +255,7 @@ AbsoluteResult estimate_absolute_loads(std::vector<registration::RegistrationPro
     const mesh::BoundarySurface boundary = mesh::extract_boundary(source.tets, source.num_nodes());
     const std::vector<Index> surface(boundary.nodes.data(), boundary.nodes.data() + boundary.nodes.size());
     const MatX3& xs = source.rest_positions;
-    const double size = metrics::bounding_box_diagonal(xs);
+    const double size = bounding_box_diagonal(xs);
     // The held support: surface nodes that stay where they are in every configuration.
     double largest_move = 0.0;
     for (const auto& r : out.changes) largest_move = std::max(largest_move, r.displacement.rowwise().norm().maxCoeff());

@@ -46,4 +46,10 @@ inline Eigen::Map<MatX3> as_rows(VecX& v) { return {v.data(), v.size() / 3, 3}; 
 /// Const row-major (#V x 3) view of a 3#V vector.
 inline Eigen::Map<const MatX3> as_rows(const VecX& v) { return {v.data(), v.size() / 3, 3}; }
 
+/// Length of the diagonal of the axis-aligned box around the points (0 for none): a body's size.
+inline double bounding_box_diagonal(const MatX3& points) {
+    if (points.rows() == 0) return 0.0;
+    return (points.colwise().maxCoeff() - points.colwise().minCoeff()).norm();
+}
+
 }  // namespace bcid

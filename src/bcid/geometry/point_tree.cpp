@@ -8,7 +8,8 @@
 
 namespace bcid::geometry {
 
-namespace {
+// Named, not anonymous: PointTree::Impl holds these (-Wsubobject-linkage in a unity build).
+namespace point_tree_detail {
 
 // nanoflann's dataset interface over the row-major (#P x 3) points.
 struct Dataset {
@@ -28,9 +29,11 @@ struct Dataset {
 using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Dataset>,
                                                    Dataset, 3, std::uint32_t>;
 
-}  // namespace
+}  // namespace point_tree_detail
 
 struct PointTree::Impl {
+    using Dataset = point_tree_detail::Dataset;
+    using KdTree = point_tree_detail::KdTree;
     explicit Impl(const MatX3& points) : data{points}, tree(3, data, {kLeafSize}) {}
     static constexpr size_t kLeafSize = 10;
     Dataset data;  // before `tree`, which refers to it

@@ -8,11 +8,6 @@
 
 namespace bcid::metrics {
 
-double bounding_box_diagonal(const MatX3& positions) {
-    if (positions.rows() == 0) return 0.0;
-    return (positions.colwise().maxCoeff() - positions.colwise().minCoeff()).norm();
-}
-
 ForceRecovery force_recovery(const MatX3& truth_positions, const MatX3i& truth_faces,
                              const MatX3& truth_forces, const VecXi& truth_kinds,
                              const MatX3& identified_forces, const ForceRecoveryOptions& options,

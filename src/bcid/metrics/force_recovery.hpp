@@ -32,9 +32,6 @@ struct ForceRecovery {
     GlobalBalance global;         ///< over every node, whatever the data
 };
 
-/// Diagonal (m) of the axis-aligned bounding box of positions (#V x 3, m); 0 if #V = 0.
-double bounding_box_diagonal(const MatX3& positions);
-
 /// Force recovery of identified nodal forces (#V x 3, N) against the truth's (#V x 3, N), both
 /// compared at the truth positions (#V x 3, m; the meshes share their nodes): the true
 /// constraint nodes (F_t != 0), those within data_tolerance of `data` if given (a target: its

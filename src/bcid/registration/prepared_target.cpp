@@ -34,10 +34,6 @@ constexpr double kUnitRatio = 5.0;
 // the source surface does not overlap it.
 constexpr double kOverlapFraction = 0.25;
 
-double diagonal_of(const MatX3& points) {
-    return (points.colwise().maxCoeff() - points.colwise().minCoeff()).norm();
-}
-
 void check_points(const MatX3& points, const std::string& name) {
     if (points.rows() < kMinimumPoints)
         fail("{}: {} points, too few to register onto (at least {})", name, points.rows(), kMinimumPoints);
@@ -47,7 +43,7 @@ void check_points(const MatX3& points, const std::string& name) {
 
 void check_units(const MatX3& target, const mesh::SurfaceMesh& source, const std::string& name,
                  const std::string& source_name) {
-    const double ds = diagonal_of(source.positions), dt = diagonal_of(target);
+    const double ds = bounding_box_diagonal(source.positions), dt = bounding_box_diagonal(target);
     const double ratio = dt / ds;
     if (ratio > kUnitRatio || ratio < 1.0 / kUnitRatio)
         fail("{}: the target is {:.3g} times the size of the source {} ({:.3g} m vs {:.3g} m): "
@@ -63,7 +59,7 @@ void check_overlap(const MatX3& target, const mesh::SurfaceMesh& source, const s
     double mean = 0.0;
     for (const auto& cp : surface.closest_points(target)) mean += std::abs(cp.signed_distance);
     mean /= static_cast<double>(target.rows());
-    const double ds = diagonal_of(source.positions);
+    const double ds = bounding_box_diagonal(source.positions);
     if (mean > kOverlapFraction * ds)
         fail("{}: the target does not overlap the source {} (mean distance {:.3g} m for a source "
              "of size {:.3g} m); align them first (align / --align) or check the frames",
@@ -149,7 +145,7 @@ std::pair<MatX3, MatX3> source_moved_onto(const MatX3& points, const mesh::Surfa
     geometry::PnSurfaceOptions flat;
     flat.kind = geometry::SurfaceKind::Flat;
     const geometry::PnSurface surface(source.positions, source.faces, flat);
-    const RigidTransform onto = refine_rigidly(points, surface, RigidTransform{}, diagonal_of(source.positions))
+    const RigidTransform onto = refine_rigidly(points, surface, RigidTransform{}, bounding_box_diagonal(source.positions))
                                     .transform.inverse();
     return {onto.apply(source.positions),
             geometry::vertex_normals(source.positions, source.faces) * onto.rotation.transpose()};

@@ -50,10 +50,6 @@ double mean_edge_length(const MatX3& x, const MatX3i& faces) {
     return sum / static_cast<double>(3 * faces.rows());
 }
 
-double diagonal_of(const MatX3& points) {
-    return (points.colwise().maxCoeff() - points.colwise().minCoeff()).norm();
-}
-
 // How far a control point of a converged registration may lie from its surface: kFarPointFraction
 // of the source's size, plus, when the regularised identification matched the target only within
 // its noise level sigma, the few sigma its residuals reach by design.
@@ -160,7 +156,7 @@ RigidStart rigid_first_guess(const PreparedTarget& target, const mesh::SurfaceMe
     geometry::PnSurfaceOptions flat;
     flat.kind = geometry::SurfaceKind::Flat;
     const geometry::PnSurface surface(source.positions, source.faces, flat);
-    const IcpResult fit = refine_rigidly(target.positions, surface, RigidTransform{}, diagonal_of(source.positions));
+    const IcpResult fit = refine_rigidly(target.positions, surface, RigidTransform{}, bounding_box_diagonal(source.positions));
     return {fit.transform.inverse(), trimmed_rms_distance(target.positions, surface, 1.0), fit.rms};
 }
 
@@ -352,7 +348,7 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
         RowBuilder& r = *rows;
         FreezingRows exact_rows(
             [&](const MatX3& x, const VecX&) { return reverse ? r.mesh_to_target(x, c) : r.covered(x, c); },
-            1e-9 * diagonal_of(X), 1e-3 * row_options.max_correction,
+            1e-9 * bounding_box_diagonal(X), 1e-3 * row_options.max_correction,
             std::max<Index>(1, options.solver.max_iterations / 2), "exact", logger);
         out.solve = solver::solve_static(
             model, gravity, [&](const MatX3& x, const VecX& e) { return exact_rows(x, e); }, options.solver, logger,
@@ -379,11 +375,11 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
         if (penalty || reverse) fail("the regularised identification takes the constraint method, target to mesh");
         RegularisedOptions regularised;
         regularised.prior_exponent = options.prior_exponent;
-        if (options.noise_level > diagonal_of(X))
-            fail("the noise level {:.3e} m is larger than the organ ({:.3e} m across)", options.noise_level, diagonal_of(X));
+        if (options.noise_level > bounding_box_diagonal(X))
+            fail("the noise level {:.3e} m is larger than the organ ({:.3e} m across)", options.noise_level, bounding_box_diagonal(X));
         regularised.noise_level =
             options.noise_level >= 0.0 ? options.noise_level : referenced_noise_level(X, boundary.faces, *rows);
-        if (!(regularised.noise_level > 1e-9 * diagonal_of(X))) {
+        if (!(regularised.noise_level > 1e-9 * bounding_box_diagonal(X))) {
             logger.info("regularised identification: noise level {:.3e} m, nothing to regularise: the exact rows' "
                         "forces stand", regularised.noise_level);
         } else {
@@ -427,7 +423,7 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
     read_forces(model, gravity, problem, options, out.point_rows, out);
     // Rows met do not mean every point is: a point that took no row (normal-incompatible at the
     // end, or on held nodes) may lie far from a surface that folded away from it.
-    const double size = diagonal_of(X);
+    const double size = bounding_box_diagonal(X);
     if (has_far_points(out, size)) {
         const double limit = far_point_distance(out, size);
         Index far = 0;
@@ -502,7 +498,7 @@ RegistrationResult register_mesh(const RegistrationProblem& problem, const Regis
         // The regularised identification matches within the noise level: only the usual test.
         const double folded = out.regularised ? kFarPointFraction : kHeldFarFraction;
         if (!out.held_nodes.empty() &&
-            (!out.solve.converged || out.max_distance > far_point_distance(out, diagonal_of(X), folded))) {
+            (!out.solve.converged || out.max_distance > far_point_distance(out, bounding_box_diagonal(X), folded))) {
             const std::string why = out.solve.converged ? fmt::format("converged folded, a control point {:.3e} m off "
                                                                       "the surface", out.max_distance)
                                                         : out.solve.message;
@@ -520,7 +516,7 @@ RegistrationResult register_mesh(const RegistrationProblem& problem, const Regis
                 RegistrationResult held = register_onto(model, boundary, source_surface, target, problem, options,
                                                         logger, &again.solve.positions);
                 if (held.solve.converged && !held.held_nodes.empty() &&
-                    held.max_distance <= far_point_distance(held, diagonal_of(X), folded)) {
+                    held.max_distance <= far_point_distance(held, bounding_box_diagonal(X), folded)) {
                     out = std::move(held);
                     out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
                     return out;

@@ -114,8 +114,7 @@ AlignmentResult align_rigidly(const MatX3& target, const mesh::SurfaceMesh& sour
     flat.kind = geometry::SurfaceKind::Flat;
     const geometry::PnSurface surface(source.positions, source.faces, flat);
     AlignmentResult out;
-    out.size =
-        (source.positions.colwise().maxCoeff() - source.positions.colwise().minCoeff()).norm();
+    out.size = bounding_box_diagonal(source.positions);
 
     // The subset is spread evenly over the target whatever its sampling, so that its principal
     // axes approach the area-weighted ones of the source for a full target.

@@ -115,7 +115,7 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
     const auto start = std::chrono::steady_clock::now();
     const fem::CorotationalModel model(scene.mesh, scene.material, scene.mesh_source);
     const MatX3& X = model.rest_positions();
-    const double diagonal = (X.colwise().maxCoeff() - X.colwise().minCoeff()).norm();
+    const double diagonal = bounding_box_diagonal(X);
     const double tol = scene.selection_tolerance > 0.0 ? scene.selection_tolerance : 1e-9 * diagonal;
     for (size_t o = 0; o < scene.obstacles.size(); ++o)
         check_obstacle(scene.obstacles[o], fmt::format("obstacles[{}]", o));

@@ -104,7 +104,7 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
     // The state is the displacement u (x = X + u), which keeps the digits of small motions.
     MatX3 u = initial_positions.rows() ? MatX3(initial_positions - X) : MatX3(MatX3::Zero(X.rows(), 3));
     VecX e = extra.initial;
-    const double diagonal = (X.colwise().maxCoeff() - X.colwise().minCoeff()).norm();
+    const double diagonal = bounding_box_diagonal(X);
     const double violation_tol =
         options.violation_tolerance > 0.0 ? options.violation_tolerance : 1e-12 * diagonal;
     constraints::ConstraintSolverOptions csolver = options.constraints;

@@ -52,6 +52,11 @@ std::string clean(const char* text) {
     return s;
 }
 
+}  // namespace
+
+// Named, not anonymous: VtkErrorCapture::Impl holds these (-Wsubobject-linkage in a unity build).
+namespace capture {
+
 struct Messages {
     std::vector<std::string> errors;
     std::vector<std::string> warnings;
@@ -86,7 +91,11 @@ public:
     Messages* messages = nullptr;
 };
 
-}  // namespace
+}  // namespace capture
+
+using capture::CaptureObserver;
+using capture::CaptureWindow;
+using capture::Messages;
 
 struct VtkErrorCapture::Impl {
     vtkSmartPointer<vtkOutputWindow> previous;
