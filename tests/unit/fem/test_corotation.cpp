@@ -9,6 +9,7 @@
 #include "support/tiny_meshes.hpp"
 
 namespace bcid::fem {
+namespace corotation_test {
 namespace {
 
 constexpr double kZeroTol = 1e-10;
@@ -117,4 +118,5 @@ TEST(Corotation, VonMisesOfUniaxialStressIsItsMagnitude) {
 }
 
 }  // namespace
+}  // namespace corotation_test
 }  // namespace bcid::fem

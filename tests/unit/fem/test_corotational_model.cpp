@@ -15,6 +15,7 @@
 #include "support/tiny_meshes.hpp"
 
 namespace bcid::fem {
+namespace corotational_model_test {
 namespace {
 
 constexpr double kZeroTol = 1e-10;
@@ -132,4 +133,5 @@ TEST(CorotationalModel, ParallelAssemblyIsBitIdenticalForOneAndTwoThreads) {
 }
 
 }  // namespace
+}  // namespace corotational_model_test
 }  // namespace bcid::fem

@@ -10,6 +10,7 @@
 #include "support/tiny_meshes.hpp"
 
 namespace bcid::fem {
+namespace element_stiffness_test {
 namespace {
 
 constexpr double kFdTol = 1e-6;
@@ -138,4 +139,5 @@ TEST(ElementStiffness, ClosedFormFallsBackWhereTheTangentDoes) {
 }
 
 }  // namespace
+}  // namespace element_stiffness_test
 }  // namespace bcid::fem

@@ -18,6 +18,7 @@
 #include "support/tiny_meshes.hpp"
 
 namespace bcid::fem {
+namespace hyperelastic_test {
 namespace {
 
 constexpr double kE = 5000.0, kNu = 0.45;
@@ -214,4 +215,5 @@ TEST(Hyperelastic, PaperScenarioOneSagsAlikeUnderEachLaw) {
 }
 
 }  // namespace
+}  // namespace hyperelastic_test
 }  // namespace bcid::fem

@@ -6,6 +6,7 @@
 #include <limits>
 
 namespace bcid::geometry {
+namespace aabb_test {
 namespace {
 
 constexpr double kTol = 1e-15;
@@ -41,4 +42,5 @@ TEST(Aabb, SquaredDistanceIsZeroInsideAndEuclideanOutside) {
 }
 
 }  // namespace
+}  // namespace aabb_test
 }  // namespace bcid::geometry

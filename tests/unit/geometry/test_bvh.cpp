@@ -9,6 +9,7 @@
 #include <vector>
 
 namespace bcid::geometry {
+namespace bvh_test {
 namespace {
 
 constexpr int kPrimitives = 1000;
@@ -123,4 +124,5 @@ TEST(Bvh, HandlesEmptyAndSingleAndCoincidentBoxes) {
 }
 
 }  // namespace
+}  // namespace bvh_test
 }  // namespace bcid::geometry

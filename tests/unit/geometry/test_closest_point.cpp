@@ -8,6 +8,7 @@
 #include "support/brute_force_minimum.hpp"
 
 namespace bcid::geometry {
+namespace closest_point_test {
 namespace {
 
 constexpr double kExactTol = 1e-12;  // m, for triangles of size ~1
@@ -159,4 +160,5 @@ TEST(ClosestPointOnPatch, NeverWorseThanItsStart) {
 }
 
 }  // namespace
+}  // namespace closest_point_test
 }  // namespace bcid::geometry

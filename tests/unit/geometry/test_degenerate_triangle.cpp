@@ -8,6 +8,7 @@
 #include <string>
 
 namespace bcid::geometry {
+namespace degenerate_triangle_test {
 namespace {
 
 constexpr double kTol = 1e-15;
@@ -85,4 +86,5 @@ TEST(DegenerateTriangle, ErrorsNameTheTriangle) {
 }
 
 }  // namespace
+}  // namespace degenerate_triangle_test
 }  // namespace bcid::geometry

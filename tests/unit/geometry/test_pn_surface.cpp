@@ -17,6 +17,7 @@
 #include "support/surface_meshes.hpp"
 
 namespace bcid::geometry {
+namespace pn_surface_test {
 namespace {
 
 constexpr double kRadius = 0.04;     // m, an organ-sized sphere
@@ -536,4 +537,5 @@ TEST_F(PnSurfaceTest, DegenerateInputIsAClearErrorNotNaN) {
 }
 
 }  // namespace
+}  // namespace pn_surface_test
 }  // namespace bcid::geometry

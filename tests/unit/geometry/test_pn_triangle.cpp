@@ -10,6 +10,7 @@
 #include "support/finite_difference.hpp"
 
 namespace bcid::geometry {
+namespace pn_triangle_test {
 namespace {
 
 constexpr double kExactTol = 1e-12;  // identities that hold up to rounding (m or unit)
@@ -204,4 +205,5 @@ TEST(PnTriangle, ZeroAreaPatchOrNonUnitNormalIsAnError) {
 }
 
 }  // namespace
+}  // namespace pn_triangle_test
 }  // namespace bcid::geometry

@@ -15,6 +15,7 @@
 #include <random>
 
 namespace bcid::geometry {
+namespace point_normals_test {
 namespace {
 
 // PCA fits the plane through the centroid of a neighbourhood: on a curved surface its normal is
@@ -243,4 +244,5 @@ TEST(PointNormals, SmallCloudsClampKAndTooSmallOnesAreRefused) {
 }
 
 }  // namespace
+}  // namespace point_normals_test
 }  // namespace bcid::geometry

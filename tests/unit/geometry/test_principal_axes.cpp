@@ -12,6 +12,7 @@
 #include <random>
 
 namespace bcid::geometry {
+namespace principal_axes_test {
 namespace {
 
 constexpr double kTolerance = 1e-12;
@@ -64,4 +65,5 @@ TEST(PrincipalAxes, RejectsEmptyInput) {
 }
 
 }  // namespace
+}  // namespace principal_axes_test
 }  // namespace bcid::geometry

@@ -11,6 +11,7 @@
 #include <random>
 
 namespace bcid::geometry {
+namespace rotation_samples_test {
 namespace {
 
 constexpr double kTolerance = 1e-12;
@@ -61,4 +62,5 @@ TEST(RotationSamples, UniformSpiralCoversTheRotations) {
 }
 
 }  // namespace
+}  // namespace rotation_samples_test
 }  // namespace bcid::geometry

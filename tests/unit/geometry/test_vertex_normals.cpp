@@ -11,6 +11,7 @@
 #include "support/surface_meshes.hpp"
 
 namespace bcid::geometry {
+namespace vertex_normals_test {
 namespace {
 
 constexpr double kTol = 1e-14;
@@ -134,4 +135,5 @@ TEST(CornerSectors, SmoothSurfaceHasOneSectorUnlessTheLimitIsBelowItsAngles) {
 }
 
 }  // namespace
+}  // namespace vertex_normals_test
 }  // namespace bcid::geometry

@@ -7,6 +7,7 @@
 #include "support/tiny_meshes.hpp"
 
 namespace bcid::linalg {
+namespace polar_decomposition_test {
 namespace {
 
 constexpr double kTol = 1e-12;
@@ -86,4 +87,5 @@ TEST(PolarDecomposition, AxialInvertsCrossMatrix) {
 }
 
 }  // namespace
+}  // namespace polar_decomposition_test
 }  // namespace bcid::linalg

@@ -7,6 +7,7 @@
 #include <vector>
 
 namespace bcid::linalg {
+namespace sparse_solver_test {
 namespace {
 
 constexpr double kTol = 1e-12;
@@ -74,4 +75,5 @@ TEST(SparseSolver, ParsesBackendNames) {
 }
 
 }  // namespace
+}  // namespace sparse_solver_test
 }  // namespace bcid::linalg

@@ -11,6 +11,7 @@
 #include <utility>
 
 namespace bcid::metrics {
+namespace constraint_regions_test {
 namespace {
 
 constexpr int kNx = 3, kNy = 3, kNz = 6;  // beam nodes; node (i, j, k) is i + kNx (j + kNy k)
@@ -118,4 +119,5 @@ TEST(ConstraintRegions, BadInput) {
 }
 
 }  // namespace
+}  // namespace constraint_regions_test
 }  // namespace bcid::metrics

@@ -8,6 +8,7 @@
 #include <random>
 
 namespace bcid::metrics {
+namespace displacement_error_test {
 namespace {
 
 constexpr double kTolerance = 1e-15;  // m
@@ -60,4 +61,5 @@ TEST(MetricsDisplacementError, MismatchedNodeCountsThrow) {
 }
 
 }  // namespace
+}  // namespace displacement_error_test
 }  // namespace bcid::metrics

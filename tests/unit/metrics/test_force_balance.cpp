@@ -10,6 +10,7 @@
 #include <random>
 
 namespace bcid::metrics {
+namespace force_balance_test {
 namespace {
 
 constexpr double kTolerance = 1e-12;
@@ -137,4 +138,5 @@ TEST(ForceBalance, NoRegionsAndBadInput) {
 }
 
 }  // namespace
+}  // namespace force_balance_test
 }  // namespace bcid::metrics

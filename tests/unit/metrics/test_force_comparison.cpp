@@ -12,6 +12,7 @@
 #include <random>
 
 namespace bcid::metrics {
+namespace force_comparison_test {
 namespace {
 
 constexpr double kTolerance = 1e-12;
@@ -108,4 +109,5 @@ TEST(ForceComparison, OptionsAndShapesAreChecked) {
 }
 
 }  // namespace
+}  // namespace force_comparison_test
 }  // namespace bcid::metrics

@@ -11,6 +11,7 @@
 #include <random>
 
 namespace bcid::metrics {
+namespace force_direction_test {
 namespace {
 
 constexpr double kTolerance = 1e-12;
@@ -104,4 +105,5 @@ TEST(ForceDirection, ForcesOnNeighbouringNodesCompareAfterSpreading) {
 }
 
 }  // namespace
+}  // namespace force_direction_test
 }  // namespace bcid::metrics

@@ -8,6 +8,7 @@
 #include <cmath>
 
 namespace bcid::metrics {
+namespace force_localisation_test {
 namespace {
 
 constexpr double kTolerance = 1e-12;
@@ -89,4 +90,5 @@ TEST(ForceLocalisation, EmptySets) {
 }
 
 }  // namespace
+}  // namespace force_localisation_test
 }  // namespace bcid::metrics

@@ -8,6 +8,7 @@
 #include <cmath>
 
 namespace bcid::metrics {
+namespace force_near_truth_test {
 namespace {
 
 constexpr double kTolerance = 1e-12;
@@ -72,4 +73,5 @@ TEST(ForceNearTruth, NoIdentifiedForceAndBadInput) {
 }
 
 }  // namespace
+}  // namespace force_near_truth_test
 }  // namespace bcid::metrics

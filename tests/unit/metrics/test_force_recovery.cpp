@@ -11,6 +11,7 @@
 #include <cmath>
 
 namespace bcid::metrics {
+namespace force_recovery_test {
 namespace {
 
 constexpr double kTolerance = 1e-12;
@@ -141,4 +142,5 @@ TEST(ForceRecovery, BadInput) {
 }
 
 }  // namespace
+}  // namespace force_recovery_test
 }  // namespace bcid::metrics

@@ -9,6 +9,7 @@
 #include <random>
 
 namespace bcid::metrics {
+namespace nearest_node_test {
 namespace {
 
 // Nodes on the x axis, 1 m apart: distances are exact integers.
@@ -71,4 +72,5 @@ TEST(NearestNode, MatchesBruteForceOnARandomCloud) {
 }
 
 }  // namespace
+}  // namespace nearest_node_test
 }  // namespace bcid::metrics

@@ -9,6 +9,7 @@
 #include <cmath>
 
 namespace bcid::metrics {
+namespace nodes_under_data_test {
 namespace {
 
 constexpr double kTolerance = 1e-12;
@@ -84,4 +85,5 @@ TEST(NodesUnderData, BadInput) {
 }
 
 }  // namespace
+}  // namespace nodes_under_data_test
 }  // namespace bcid::metrics

@@ -10,6 +10,7 @@
 #include <random>
 
 namespace bcid::metrics {
+namespace statistics_test {
 namespace {
 
 constexpr double kTolerance = 1e-12;
@@ -107,4 +108,5 @@ TEST(Statistics, EmptyOrNonFiniteSampleThrows) {
 }
 
 }  // namespace
+}  // namespace statistics_test
 }  // namespace bcid::metrics

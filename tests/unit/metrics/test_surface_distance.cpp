@@ -11,6 +11,7 @@
 #include <cmath>
 
 namespace bcid::metrics {
+namespace surface_distance_test {
 namespace {
 
 constexpr double kTolerance = 1e-12;  // m
@@ -66,4 +67,5 @@ TEST(SurfaceDistance, EmptySurfaceThrows) {
 }
 
 }  // namespace
+}  // namespace surface_distance_test
 }  // namespace bcid::metrics

@@ -9,6 +9,7 @@
 #include <random>
 
 namespace bcid::metrics {
+namespace von_mises_error_test {
 namespace {
 
 constexpr double kTolerance = 1e-12;
@@ -104,4 +105,5 @@ TEST(VonMisesError, BadInputThrows) {
 }
 
 }  // namespace
+}  // namespace von_mises_error_test
 }  // namespace bcid::metrics

@@ -14,6 +14,7 @@
 #include <cmath>
 
 namespace bcid::registration {
+namespace hold_unmoved_test {
 namespace {
 
 const simulation::SimulationScene& scene() {
@@ -170,4 +171,5 @@ TEST(HoldUnmoved, BadUseIsRefused) {
 }
 
 }  // namespace
+}  // namespace hold_unmoved_test
 }  // namespace bcid::registration

@@ -12,6 +12,7 @@
 #include <iostream>
 
 namespace bcid::registration {
+namespace registration_laws_test {
 namespace {
 
 struct Outcome {
@@ -73,4 +74,5 @@ TEST(RegistrationLaws, TheLawThatMadeTheShapeFindsItsForces) {
 }
 
 }  // namespace
+}  // namespace registration_laws_test
 }  // namespace bcid::registration

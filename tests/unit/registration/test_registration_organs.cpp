@@ -24,6 +24,7 @@
 #include <vector>
 
 namespace bcid::registration {
+namespace registration_organs_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -193,4 +194,5 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 }  // namespace
+}  // namespace registration_organs_test
 }  // namespace bcid::registration

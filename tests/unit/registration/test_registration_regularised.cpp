@@ -14,6 +14,7 @@
 #include <random>
 
 namespace bcid::registration {
+namespace registration_regularised_test {
 namespace {
 
 constexpr double kNoise = 1e-5;  // m
@@ -85,4 +86,5 @@ TEST(RegistrationRegularised, BadNoiseLevelIsRefused) {
 }
 
 }  // namespace
+}  // namespace registration_regularised_test
 }  // namespace bcid::registration

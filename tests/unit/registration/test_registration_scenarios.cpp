@@ -14,6 +14,7 @@
 #include <map>
 
 namespace bcid::registration {
+namespace registration_scenarios_test {
 namespace {
 
 // Issue 5's acceptance floors.
@@ -299,4 +300,5 @@ TEST_F(RegistrationScenario, TwoMeetsTheTargetAndFindsTheContacts) {
 }
 
 }  // namespace
+}  // namespace registration_scenarios_test
 }  // namespace bcid::registration

@@ -16,6 +16,7 @@
 #include <numbers>
 
 namespace bcid::registration {
+namespace registration_targets_test {
 namespace {
 
 constexpr double kImperfectFactor = 1.5;   // the floor: within 1.5 times the clean figures
@@ -228,4 +229,5 @@ TEST(RegistrationTargets, ARotatedTargetOfTheSymmetricBeamFindsItsPoseByEnergy) 
 }
 
 }  // namespace
+}  // namespace registration_targets_test
 }  // namespace bcid::registration

@@ -31,6 +31,7 @@
 #include <vector>
 
 namespace bcid::registration {
+namespace rigid_alignment_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -426,4 +427,5 @@ TEST(RigidAlignmentBeam, RejectsBadInput) {
 }
 
 }  // namespace
+}  // namespace rigid_alignment_test
 }  // namespace bcid::registration

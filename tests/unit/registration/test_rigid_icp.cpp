@@ -15,6 +15,7 @@
 #include <numbers>
 
 namespace bcid::registration {
+namespace rigid_icp_test {
 namespace {
 
 constexpr double kExact = 1e-10;  // of the size
@@ -134,4 +135,5 @@ TEST(RigidIcp, TrimmedRmsDistance) {
 }
 
 }  // namespace
+}  // namespace rigid_icp_test
 }  // namespace bcid::registration

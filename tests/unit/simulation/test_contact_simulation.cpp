@@ -12,6 +12,7 @@
 #include <iostream>
 
 namespace bcid::simulation {
+namespace contact_simulation_test {
 namespace {
 
 constexpr double kBalanceTol = 1e-8;
@@ -176,4 +177,5 @@ TEST(ContactSimulation, InvalidBodyIsAnError) {
 }
 
 }  // namespace
+}  // namespace contact_simulation_test
 }  // namespace bcid::simulation

@@ -13,6 +13,7 @@
 #include <numbers>
 
 namespace bcid::simulation {
+namespace friction_test {
 namespace {
 
 constexpr double kTheta = 20.0 * std::numbers::pi / 180.0;  // tan = 0.364
@@ -138,4 +139,5 @@ TEST(Friction, TangentBasisIsOrthonormal) {
 }
 
 }  // namespace
+}  // namespace friction_test
 }  // namespace bcid::simulation

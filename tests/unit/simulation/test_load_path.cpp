@@ -14,6 +14,7 @@
 #include <numbers>
 
 namespace bcid::simulation {
+namespace load_path_test {
 namespace {
 
 constexpr double kBalanceTol = 1e-8;     // of the indenter's force
@@ -174,4 +175,5 @@ TEST(LoadPath, GravityInStepsReachesTheSameEquilibrium) {
 }
 
 }  // namespace
+}  // namespace load_path_test
 }  // namespace bcid::simulation

@@ -11,6 +11,7 @@
 #include "support/finite_difference.hpp"
 
 namespace bcid::simulation {
+namespace obstacles_test {
 namespace {
 
 constexpr double kTol = 1e-14;
@@ -102,4 +103,5 @@ TEST(Obstacles, ImpossiblePosesAreErrors) {
 }
 
 }  // namespace
+}  // namespace obstacles_test
 }  // namespace bcid::simulation

@@ -8,6 +8,7 @@
 #include <numbers>
 
 namespace bcid::simulation {
+namespace prescribed_motion_test {
 namespace {
 
 constexpr double kTol = 1e-14;
@@ -57,4 +58,5 @@ TEST(PrescribedMotion, NonFiniteOrAxislessMotionsAreErrors) {
 }
 
 }  // namespace
+}  // namespace prescribed_motion_test
 }  // namespace bcid::simulation

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 namespace bcid::mesh::io::test {
+namespace read_mesh_test {
 namespace {
 
 constexpr double kExactTolerance = 1e-15;  // coordinates read from short ASCII decimals
@@ -258,4 +259,5 @@ TEST(ReadMesh, RejectsMissingFileAndUnknownExtension) {
 }
 
 }  // namespace
+}  // namespace read_mesh_test
 }  // namespace bcid::mesh::io::test

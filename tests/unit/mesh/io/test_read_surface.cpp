@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 namespace bcid::mesh::io::test {
+namespace read_surface_test {
 namespace {
 
 constexpr double kExactTolerance = 1e-15;  // m, coordinates from short ASCII decimals
@@ -138,4 +139,5 @@ TEST(ReadSurface, RejectsMissingFileAndUnknownExtension) {
 }
 
 }  // namespace
+}  // namespace read_surface_test
 }  // namespace bcid::mesh::io::test

@@ -21,6 +21,7 @@
 #include <tuple>
 
 namespace bcid::mesh::io::test {
+namespace read_target_test {
 namespace {
 
 constexpr double kExactTolerance = 1e-15;  // m, round trips of %.17g decimals
@@ -282,4 +283,5 @@ TEST(ReadTarget, VtpNormalsAttributeAndLegacyVtkCloud) {
 }
 
 }  // namespace
+}  // namespace read_target_test
 }  // namespace bcid::mesh::io::test

@@ -17,6 +17,7 @@
 #include <cstdlib>
 
 namespace bcid::mesh::io::test {
+namespace write_mesh_test {
 namespace {
 
 constexpr double kDoubleTolerance = 1e-12;  // m, formats that store Float64
@@ -216,4 +217,5 @@ TEST(WriteMesh, RejectsUnknownExtension) {
 }
 
 }  // namespace
+}  // namespace write_mesh_test
 }  // namespace bcid::mesh::io::test

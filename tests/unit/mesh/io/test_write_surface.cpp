@@ -14,6 +14,7 @@
 #include <vtkXMLPolyDataReader.h>
 
 namespace bcid::mesh::io::test {
+namespace write_surface_test {
 namespace {
 
 constexpr double kDoubleTolerance = 1e-12;  // m, formats that store Float64
@@ -134,4 +135,5 @@ TEST(WriteSurface, RejectsBadArraysPathsAndExtensions) {
 }
 
 }  // namespace
+}  // namespace write_surface_test
 }  // namespace bcid::mesh::io::test
