@@ -10,7 +10,9 @@ build="$root/build-permissive"
 "$root/scripts/install-deps.sh"
 launcher=()
 command -v ccache >/dev/null && [[ -z ${CCACHE_DISABLE:-} ]] && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" \
+# A unity build (the sources compiled eight to a unit: about a third less compile time); the main
+# build compiles each file alone, which keeps every file's own includes checked.
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" -DCMAKE_UNITY_BUILD=ON \
   -DBCID_WITH_CHOLMOD=OFF -DBCID_WITH_GMSH=OFF -DBCID_WITH_CGAL=OFF -DBCID_BUILD_TESTS=ON -DBCID_BUILD_PYTHON=OFF \
   -DBCID_WARNINGS_AS_ERRORS=ON >/dev/null
 cmake --build "$build" -j"$(nproc)" --target bcid_cli bcid_run bcid_report_assets

@@ -14,12 +14,16 @@ launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
 # -O1: the sanitizers' usual level (fast enough to run, quick to build); line tables for reports.
 # Without CGAL: its meshing TU alone took 172 s of this build (its own tests run in the normal step,
-# and CGAL reads no file of ours: bcid hands it an image in memory).
+# and CGAL reads no file of ours: bcid hands it an image in memory). A unity build (eight sources
+# to a unit), and only what this step runs: the unit tests and the fuzz targets (with the modules
+# they load), not the tool, the Python package or the report's assets.
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 "${launcher[@]}" \
-  -DCMAKE_CXX_FLAGS_RELEASE="-O1 -gline-tables-only -DNDEBUG" \
-  -DBCID_SANITIZE=ON -DBCID_BUILD_FUZZERS=ON -DBCID_BUILD_TESTS=ON -DBCID_WITH_CGAL=OFF >/dev/null
-cmake --build "$build" -j"$(nproc)"
+  -DCMAKE_CXX_FLAGS_RELEASE="-O1 -gline-tables-only -DNDEBUG" -DCMAKE_UNITY_BUILD=ON \
+  -DBCID_SANITIZE=ON -DBCID_BUILD_FUZZERS=ON -DBCID_BUILD_TESTS=ON -DBCID_WITH_CGAL=OFF \
+  -DBCID_BUILD_PYTHON=OFF >/dev/null
+mapfile -t fuzz_targets < <(sed 's/^/fuzz_/' "$build/fuzz/targets.txt")
+cmake --build "$build" -j"$(nproc)" --target bcid_tests "${fuzz_targets[@]}"
 
 source "$root/scripts/sanitizer-env.sh"
 
