@@ -234,7 +234,7 @@ void evaluate_into(const EvaluateOptions& options, OutputFolder& out,
     ro.near_fraction = options.near_fraction;
     ro.data_tolerance_fraction = options.data_tolerance;
     const auto recovery = with_context(pair, [&] {
-        return metrics::force_recovery(xt, boundary.faces, ft, kinds, fr, ro, data);
+        return metrics::force_recovery(xt, truth.mesh.tets, ft, kinds, fr, ro, data);
     });
     logger.info(
         "identified force near the truth: {:.3g} % within {:.3g} m; {} truth regions, worst "

@@ -1,4 +1,4 @@
-// Connected components of a node set over surface edges (union-find with path halving).
+// Connected components of a node set over surface or mesh edges (union-find with path halving).
 #include <bcid/metrics/constraint_regions.hpp>
 
 #include <bcid/core/error.hpp>
@@ -18,11 +18,12 @@ Index find_root(std::vector<Index>& parent, Index i) {
     return i;
 }
 
-}  // namespace
-
-std::vector<ConstraintRegion> constraint_regions(const MatX3i& faces, Index num_nodes,
-                                                 const std::vector<Index>& nodes,
-                                                 const VecXi& kinds) {
+// Regions of `nodes` joined over the edges that `for_each_edge(join)` passes to join(a, b, e)
+// (e: the index of the face or tetrahedron the edge comes from, for messages).
+template <typename ForEachEdge>
+std::vector<ConstraintRegion> regions_over_edges(const char* what, Index num_nodes,
+                                                 const std::vector<Index>& nodes, const VecXi& kinds,
+                                                 ForEachEdge&& for_each_edge) {
     if (kinds.size() != 0 && kinds.size() != num_nodes)
         fail("{} constraint kinds for {} nodes: one kind per node", kinds.size(), num_nodes);
     std::vector<char> in_set(static_cast<size_t>(num_nodes), 0);
@@ -33,18 +34,15 @@ std::vector<ConstraintRegion> constraint_regions(const MatX3i& faces, Index num_
     const auto kind_of = [&](Index i) { return kinds.size() ? kinds[i] : 0; };
     std::vector<Index> parent(static_cast<size_t>(num_nodes));
     for (Index i = 0; i < num_nodes; ++i) parent[static_cast<size_t>(i)] = i;
-    for (Index f = 0; f < faces.rows(); ++f)
-        for (int k = 0; k < 3; ++k) {
-            const Index a = faces(f, k), b = faces(f, (k + 1) % 3);
-            if (a < 0 || a >= num_nodes || b < 0 || b >= num_nodes)
-                fail("face {} has a node outside 0..{}", f, num_nodes - 1);
-            if (!in_set[static_cast<size_t>(a)] || !in_set[static_cast<size_t>(b)] ||
-                kind_of(a) != kind_of(b))
-                continue;
-            const Index ra = find_root(parent, a), rb = find_root(parent, b);
-            // The smaller root stays: a region's root is then its smallest node.
-            parent[static_cast<size_t>(std::max(ra, rb))] = std::min(ra, rb);
-        }
+    for_each_edge([&](Index a, Index b, Index e) {
+        if (a < 0 || a >= num_nodes || b < 0 || b >= num_nodes)
+            fail("{} {} has a node outside 0..{}", what, e, num_nodes - 1);
+        if (!in_set[static_cast<size_t>(a)] || !in_set[static_cast<size_t>(b)] || kind_of(a) != kind_of(b))
+            return;
+        const Index ra = find_root(parent, a), rb = find_root(parent, b);
+        // The smaller root stays: a region's root is then its smallest node.
+        parent[static_cast<size_t>(std::max(ra, rb))] = std::min(ra, rb);
+    });
     std::vector<Index> sorted(nodes);
     std::sort(sorted.begin(), sorted.end());
     sorted.erase(std::unique(sorted.begin(), sorted.end()), sorted.end());
@@ -60,6 +58,27 @@ std::vector<ConstraintRegion> constraint_regions(const MatX3i& faces, Index num_
         regions[region_of_root[static_cast<size_t>(root)]].nodes.push_back(i);
     }
     return regions;
+}
+
+}  // namespace
+
+std::vector<ConstraintRegion> constraint_regions(const MatX3i& faces, Index num_nodes,
+                                                 const std::vector<Index>& nodes,
+                                                 const VecXi& kinds) {
+    return regions_over_edges("face", num_nodes, nodes, kinds, [&](const auto& join) {
+        for (Index f = 0; f < faces.rows(); ++f)
+            for (int k = 0; k < 3; ++k) join(faces(f, k), faces(f, (k + 1) % 3), f);
+    });
+}
+
+std::vector<ConstraintRegion> constraint_regions(const MatX4i& tets, Index num_nodes,
+                                                 const std::vector<Index>& nodes,
+                                                 const VecXi& kinds) {
+    return regions_over_edges("tetrahedron", num_nodes, nodes, kinds, [&](const auto& join) {
+        for (Index t = 0; t < tets.rows(); ++t)
+            for (int a = 0; a < 4; ++a)
+                for (int b = a + 1; b < 4; ++b) join(tets(t, a), tets(t, b), t);
+    });
 }
 
 }  // namespace bcid::metrics

@@ -1,5 +1,6 @@
 // The true constraint nodes split into regions: connected patches over the edges of the
-// boundary surface, one kind of constraint each (a clamped end, an indenter's contact).
+// boundary surface or of the mesh, one kind of constraint each (a clamped end, an indenter's
+// contact).
 #pragma once
 
 #include <bcid/core/types.hpp>
@@ -21,6 +22,15 @@ struct ConstraintRegion {
 /// its own. Regions are ordered by their smallest node. Throws bcid::Error for an index out of
 /// range or `kinds` of another length than num_nodes.
 std::vector<ConstraintRegion> constraint_regions(const MatX3i& faces, Index num_nodes,
+                                                 const std::vector<Index>& nodes,
+                                                 const VecXi& kinds = {});
+
+/// The same over the edges of the tetrahedra (#T x 4) instead of the surface's: a support that
+/// holds interior nodes as well (a clamped half-space) is one region with them, so that its
+/// resultant is the whole support's reaction. Over a mesh's surface nodes alone the regions are
+/// those of its boundary faces but where a tetrahedron's edge joins two nodes the surface does
+/// not (a tetrahedron spanning a thin part).
+std::vector<ConstraintRegion> constraint_regions(const MatX4i& tets, Index num_nodes,
                                                  const std::vector<Index>& nodes,
                                                  const VecXi& kinds = {});
 

@@ -46,4 +46,14 @@ ForceRecovery force_recovery(const MatX3& truth_positions, const MatX3i& truth_f
                              const ForceRecoveryOptions& options = {},
                              const std::optional<mesh::SurfaceMesh>& data = std::nullopt);
 
+/// The same with the regions split over the edges of the truth's tetrahedra (#T x 4): interior
+/// constraint nodes (a clamped half-space) belong to the region of the surface nodes they hold
+/// with, so that each region's truth resultant is its support's whole reaction (what bcid
+/// evaluate reports). With `data`, interior nodes are kept only within data_tolerance of it.
+ForceRecovery force_recovery(const MatX3& truth_positions, const MatX4i& truth_tets,
+                             const MatX3& truth_forces, const VecXi& truth_kinds,
+                             const MatX3& identified_forces,
+                             const ForceRecoveryOptions& options = {},
+                             const std::optional<mesh::SurfaceMesh>& data = std::nullopt);
+
 }  // namespace bcid::metrics

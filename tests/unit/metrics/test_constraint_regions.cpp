@@ -93,6 +93,38 @@ TEST(ConstraintRegions, KindsSplitAPatch) {
     EXPECT_EQ(constraint_regions(b.boundary.faces, b.mesh.num_nodes(), nodes).size(), 2U);
 }
 
+TEST(ConstraintRegions, OverTheTetrahedraAnInteriorNodeJoinsItsSupport) {
+    const Beam b = beam();
+    // The two first layers, a clamped slab: over the surface the node inside (1, 1, 1) is a
+    // region of its own; over the tetrahedra's edges it is held with the rest.
+    std::vector<Index> slab = layer(0);
+    const std::vector<Index> next = layer(1);
+    slab.insert(slab.end(), next.begin(), next.end());
+    std::sort(slab.begin(), slab.end());
+    ASSERT_EQ(constraint_regions(b.boundary.faces, b.mesh.num_nodes(), slab).size(), 2U);
+    const std::vector<ConstraintRegion> one = constraint_regions(b.mesh.tets, b.mesh.num_nodes(), slab);
+    ASSERT_EQ(one.size(), 1U);
+    EXPECT_EQ(one[0].nodes, slab);
+    // The beam's two ends stay two regions (no edge joins them), and kinds still split.
+    std::vector<Index> ends = layer(0);
+    const std::vector<Index> far_end = layer(kNz - 1);
+    ends.insert(ends.end(), far_end.begin(), far_end.end());
+    EXPECT_EQ(constraint_regions(b.mesh.tets, b.mesh.num_nodes(), ends).size(), 2U);
+    VecXi kinds = VecXi::Zero(b.mesh.num_nodes());
+    for (const Index i : layer(0)) kinds[i] = 1;
+    for (const Index i : layer(1)) kinds[i] = 2;
+    const std::vector<ConstraintRegion> split =
+        constraint_regions(b.mesh.tets, b.mesh.num_nodes(), slab, kinds);
+    ASSERT_EQ(split.size(), 2U);
+    EXPECT_EQ(split[0].nodes, layer(0));
+    EXPECT_EQ(split[1].nodes, layer(1));
+    EXPECT_EQ(split[1].kind, 2);
+    // A tetrahedron naming a node the mesh does not have.
+    MatX4i bad = b.mesh.tets;
+    bad(3, 2) = static_cast<int>(b.mesh.num_nodes());
+    EXPECT_THROW(constraint_regions(bad, b.mesh.num_nodes(), slab), Error);
+}
+
 TEST(ConstraintRegions, StripByHand) {
     // Triangles (0 1 2), (1 2 3), ..., (6 7 8): edges join i to i + 1 and i + 2.
     MatX3i faces(7, 3);

@@ -79,6 +79,32 @@ TEST(ForceRecovery, ForcesOneLayerOff) {
     EXPECT_NEAR(r.regions.worst_rel_error, 0.0, kTolerance);
 }
 
+TEST(ForceRecovery, AClampedSlabIsOneRegionOverTheTetrahedra) {
+    // The near end clamped two layers deep: its reaction includes the node inside the slab,
+    // (1, 1, 1), which no surface force can stand for. The identification puts the slab's whole
+    // reaction on its surface nodes.
+    const mesh::TetMesh m = mesh::make_beam({kNx, kNy, kNz}, Vec3(kWidth, kWidth, kLength));
+    const Beam b = beam();
+    MatX3 truth = b.truth;
+    load_layer(truth, 1, kNearLoad);
+    const Index inside = node(1, 1, 1);
+    MatX3 identified = truth;
+    identified(node(1, 1, 0), 1) += truth(inside, 1);  // the surface node in front of it
+    identified(inside, 1) = 0.0;
+    // Over the surface's edges the inside node is a region that nothing balances (its share,
+    // 1 / 19 of the slab's reaction, is over 5 %).
+    const ForceRecovery surface = force_recovery(b.positions, b.faces, truth, {}, identified);
+    ASSERT_EQ(surface.regions.regions.size(), 3U);
+    EXPECT_NEAR(surface.regions.worst_rel_error, 1.0, kTolerance);
+    // Over the tetrahedra's edges the slab is one region, balanced.
+    const ForceRecovery mesh_edges = force_recovery(b.positions, m.tets, truth, {}, identified);
+    ASSERT_EQ(mesh_edges.regions.regions.size(), 2U);
+    EXPECT_EQ(mesh_edges.regions.regions[0].region.nodes.size(), static_cast<size_t>(2 * kLayerNodes));
+    EXPECT_NEAR(mesh_edges.regions.regions[0].truth_resultant.y(), 2 * kLayerNodes * kNearLoad, kTolerance);
+    EXPECT_NEAR(mesh_edges.regions.worst_rel_error, 0.0, kTolerance);
+    EXPECT_NEAR(mesh_edges.near.fraction, 1.0, kTolerance);
+}
+
 TEST(ForceRecovery, KindsAreKeptPerRegion) {
     const Beam b = beam();
     VecXi kinds = VecXi::Zero(b.positions.rows());
