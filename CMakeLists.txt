@@ -34,9 +34,13 @@ list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(bcid_warnings)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-# The core's VTK; IOGeometry (STL, OBJ: it pulls rendering and image I/O) only in the module
-# bcid_vtk_geometry.
-set(BCID_VTK_COMPONENTS CommonCore CommonDataModel FiltersCore IOXML IOLegacy IOPLY)
+# The core's VTK: every VTK library whose symbols the core calls itself (a static library's
+# consumer links them by name: bcid.pc, bcidConfig.cmake), CommonExecutionModel (vtkAlgorithm),
+# CommonMisc (vtkErrorCode) and IOCore (vtkWriter, the XML blocks' decompressors) included, not
+# only the ones that bring them; IOGeometry (STL, OBJ: it pulls rendering and image I/O) only in
+# the module bcid_vtk_geometry.
+set(BCID_VTK_COMPONENTS CommonCore CommonDataModel CommonExecutionModel CommonMisc FiltersCore IOCore
+    IOXML IOLegacy IOPLY)
 find_package(VTK 9.1 REQUIRED COMPONENTS ${BCID_VTK_COMPONENTS} IOGeometry)
 find_package(TBB REQUIRED)
 # zlib (the licence of the same name): inflating compressed VTK XML blocks before VTK trusts them.
