@@ -146,7 +146,10 @@ nlohmann::json summary_json(const ParsedRegistration& p, const registration::Reg
     j["approach"] = {{"iterations", r.approach_iterations}, {"stages", r.approach_stages},
                      {"settled", r.approach_settled}, {"stiffness_factor", r.approach_stiffness_factor},
                      {"line_search", p.options.line_search}, {"attempts", r.attempts},
-                     {"start", r.rigid_start ? "rigid" : r.from_unheld ? "unheld registration" : "rest"}};
+                     {"start", r.rigid_start   ? "rigid"
+                               : r.from_unheld ? "unheld registration"
+                               : r.given_start ? "given"
+                                               : "rest"}};
     if (r.rigid_start) {
         const auto& t = *r.rigid_start;
         j["rigid_start"] = {{"rotation", {vec_json(t.rotation.row(0).transpose()), vec_json(t.rotation.row(1).transpose()),

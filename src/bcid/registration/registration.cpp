@@ -310,7 +310,9 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
     // Attempts, cheapest first (attempt_plan.hpp): the direct approach from each start, then
     // the stiffness continuation from the starts whose direct approach did not settle.
     AttemptPlan plan(starts.size(), options.stiffness_decades > 0.0);
-    const auto start_name = [&](size_t s) { return starts[s].second ? "the rigid start" : "rest"; };
+    const auto start_name = [&](size_t s) {
+        return starts[s].second ? "the rigid start" : from ? "where it started" : "rest";
+    };
     while (const std::optional<Attempt> a = plan.next()) {
         if (plan.begun() > 1)
             logger.info("registration did not converge ({}); again from {}{}", out.solve.message, start_name(a->start),
@@ -493,6 +495,7 @@ RegistrationResult register_mesh(const RegistrationProblem& problem, const Regis
         const MatX3* given_start = problem.start_positions.rows() > 0 ? &problem.start_positions : nullptr;
         RegistrationResult out = register_onto(model, boundary, source_surface, target, problem, options, logger, given_start);
         out.from_unheld = false;
+        out.given_start = given_start != nullptr;
         // The holds exclude the rigid start and can leave a body that turns about its held part
         // unconverged or folded: then the registration without them, said in a warning.
         // The regularised identification matches within the noise level: only the usual test.

@@ -200,6 +200,8 @@ struct RegistrationResult {
     /// hold_unmoved: started from the registration without the holds, which did not converge
     /// from rest with them
     bool from_unheld = false;
+    /// started from RegistrationProblem::start_positions (the rigid start is then off)
+    bool given_start = false;
     Index attempts = 0;                 ///< attempts begun (attempt_plan.hpp); 1: the first one converged
     Index target_points = 0;            ///< points of the prepared target
     Index rim_points = 0;               ///< of them on the rim of the data (open edges, cloud rim)

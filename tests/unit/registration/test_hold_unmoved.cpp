@@ -141,6 +141,9 @@ TEST(HoldUnmoved, StartPositionsStartTheRegistrationThere) {
     again.start_positions = first.solve.positions;
     const RegistrationResult second = register_mesh(again, {});
     ASSERT_TRUE(second.solve.converged) << second.solve.message;
+    EXPECT_FALSE(first.given_start);
+    EXPECT_TRUE(second.given_start);  // summary.json's approach.start: "given", not "rest"
+    EXPECT_FALSE(second.from_unheld);
     const double size = (known.source.rest_positions.colwise().maxCoeff() -
                          known.source.rest_positions.colwise().minCoeff()).norm();
     EXPECT_LT((second.solve.positions - first.solve.positions).cwiseAbs().maxCoeff(), 1e-9 * size);
