@@ -177,6 +177,8 @@ MatX3 forward_from_rest(const mesh::TetMesh& mesh, const MatX3& rest, const fem:
 RestShapeFixedPoint find_rest_shape(const MatX3& target, const MatX3& start,
                                     const std::function<MatX3(const MatX3&)>& forward, double tolerance,
                                     int max_iterations, const Logger& logger, int pass) {
+    if (start.rows() != target.rows())
+        fail("the rest shape's fixed point starts from {} nodes for a target of {}", start.rows(), target.rows());
     RestShapeFixedPoint out;
     out.rest = start;
     out.residual = std::numeric_limits<double>::infinity();
@@ -190,6 +192,8 @@ RestShapeFixedPoint find_rest_shape(const MatX3& target, const MatX3& start,
         } catch (const Error& e) {
             error = e.what();
         }
+        if (error.empty() && y.rows() != target.rows())
+            fail("the forward solve gave {} positions for the {} nodes of the rest shape", y.rows(), target.rows());
         const double residual =
             error.empty() ? (y - target).rowwise().norm().maxCoeff() : std::numeric_limits<double>::infinity();
         logger.info("pass {}, rest shape {:3d}: the forward solve is {:.3e} m from the source{}", pass, out.iterations,

@@ -97,7 +97,9 @@ struct RestShapeFixedPoint {
 /// closer to `target` (at most 1) and halved, from the last good R, after one that does not or
 /// whose forward solve throws bcid::Error; until max_v |forward_v(R) - target_v| <= `tolerance`
 /// (converged), `max_iterations` forward solves, or w below 1e-3. When the first forward solve
-/// throws there is no step to halve: it stops there with its message in `failure`.
+/// throws there is no step to halve: it stops there with its message in `failure`. Throws
+/// bcid::Error itself for a start of another node count than `target`, or a forward map that
+/// returns another.
 RestShapeFixedPoint find_rest_shape(const MatX3& target, const MatX3& start,
                                     const std::function<MatX3(const MatX3&)>& forward, double tolerance,
                                     int max_iterations, const Logger& logger = {}, int pass = 1);

@@ -101,6 +101,10 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
                 "extra dof sizes");
     StaticResult result;
     const MatX3& X = model.rest_positions();
+    if (initial_positions.rows() != 0 && initial_positions.rows() != X.rows())
+        fail("{} initial positions for {} nodes: one row per node, or none for the rest positions",
+             initial_positions.rows(), X.rows());
+    if (!initial_positions.allFinite()) fail("the initial positions are not all finite");
     // The state is the displacement u (x = X + u), which keeps the digits of small motions.
     MatX3 u = initial_positions.rows() ? MatX3(initial_positions - X) : MatX3(MatX3::Zero(X.rows(), 3));
     VecX e = extra.initial;

@@ -108,7 +108,8 @@ struct ExtraDofs {
 /// Newton's method from `initial_positions` (empty: the rest positions); each step is one
 /// constrained_step with the tangent of options.tangent (falling back to R K R^T for a step whose
 /// consistent tangent is not positive definite). Progress goes to `logger`. Not converging
-/// within max_iterations returns converged = false with a message; it does not throw.
+/// within max_iterations returns converged = false with a message; it throws bcid::Error only
+/// for initial positions of another node count or not finite.
 StaticResult solve_static(const fem::CorotationalModel& model, const VecX& external_forces,
                           const ConstraintFunction& constraint_rows, const StaticOptions& options,
                           const Logger& logger = {}, const MatX3& initial_positions = {},

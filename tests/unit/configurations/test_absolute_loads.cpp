@@ -125,6 +125,13 @@ TEST(RestShape, AFirstForwardSolveThatFailsEndsWithItsMessageAndNoStep) {
     EXPECT_TRUE(std::isinf(r.residual));
 }
 
+TEST(RestShape, ShapesOfAnotherNodeCountAreRefused) {
+    MatX3 target = MatX3::Ones(4, 3);
+    EXPECT_THROW(find_rest_shape(target, MatX3::Ones(3, 3), affine, 1e-9, 10), Error);
+    const auto short_map = [](const MatX3& r) -> MatX3 { return r.topRows(r.rows() - 1); };
+    EXPECT_THROW(find_rest_shape(target, target, short_map, 1e-9, 10), Error);
+}
+
 TEST(RestShape, ALaterFailureHalvesTheStepFromTheLastGoodShape) {
     MatX3 target(2, 3);
     target << 0.1, 0.2, 0.3, -0.1, 0.0, 0.4;

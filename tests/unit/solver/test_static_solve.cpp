@@ -1,6 +1,7 @@
 #include <bcid/solver/static_solve.hpp>
 
 #include <bcid/constraints/constraint_solver.hpp>
+#include <bcid/core/error.hpp>
 #include <bcid/mesh/beam_mesh.hpp>
 #include <bcid/mesh/extract_boundary.hpp>
 #include <bcid/constraints/fixed_constraints.hpp>
@@ -108,6 +109,20 @@ TEST(StaticSolve, StepOfManyBodySizesIsReportedAsDivergence) {
     EXPECT_FALSE(r.converged);
     EXPECT_NE(r.message.find("diverged at iteration 0"), std::string::npos) << r.message;
     EXPECT_EQ(r.iterations, 0);
+}
+
+// Initial positions of another node count, or not finite, are refused before any step.
+TEST(StaticSolve, InitialPositionsOfAnotherShapeAreRefused) {
+    const BeamCase c = clamped_beam({3, 3, 6}, Vec3(0.01, 0.01, 0.06), false);
+    const fem::CorotationalModel model(c.mesh, kMaterial);
+    const auto rows = [&](const MatX3& x, const VecX&) { return fixed_node_constraints(c.fixed, x); };
+    const VecX g = model.gravity_forces(Vec3(0, -9.81, 0));
+    const MatX3& X = model.rest_positions();
+    EXPECT_THROW(solve_static(model, g, rows, {}, {}, MatX3(X.topRows(X.rows() - 1))), Error);
+    MatX3 nan = X;
+    nan(2, 1) = std::nan("");
+    EXPECT_THROW(solve_static(model, g, rows, {}, {}, nan), Error);
+    EXPECT_TRUE(solve_static(model, g, rows, {}, {}, X).converged);  // the rest positions given
 }
 
 // A caller's stopping rule ends the solve where it says, unconverged, with the message "stopped".
