@@ -1,15 +1,19 @@
 // The paper's scenario 1 through an installed bcid: the direct simulation makes the truth, the
 // registration identifies its boundary conditions; exits 0 when the identified forces carry the
-// beam's weight.
+// beam's weight and the truth goes through a .vtu and back (VTK's writer and reader, which a
+// static library's consumer links by name: bcid.pc's Libs.private).
 #include <bcid/config.hpp>
 #include <bcid/core/build_info.hpp>
 #include <bcid/mesh/extract_boundary.hpp>
+#include <bcid/mesh/io/read_mesh.hpp>
+#include <bcid/mesh/io/write_mesh.hpp>
 #include <bcid/registration/registration.hpp>
 #include <bcid/simulation/direct_simulation.hpp>
 #include <bcid/simulation/paper_scenarios.hpp>
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 int main() {
     using namespace bcid;
@@ -17,6 +21,14 @@ int main() {
     const simulation::SimulationResult truth = simulation::run_simulation(scene);
     if (!truth.solve.converged) {
         std::fprintf(stderr, "simulation did not converge: %s\n", truth.solve.message.c_str());
+        return 1;
+    }
+    const std::filesystem::path vtu = std::filesystem::temp_directory_path() / "bcid-consumer-truth.vtu";
+    mesh::io::write_mesh(vtu, truth.solve.positions, scene.mesh.tets);
+    const mesh::TetMesh back = mesh::io::read_mesh(vtu);
+    std::filesystem::remove(vtu);
+    if (back.num_nodes() != scene.mesh.num_nodes() || back.rest_positions != truth.solve.positions) {
+        std::fprintf(stderr, "the truth did not come back from %s\n", vtu.c_str());
         return 1;
     }
     registration::RegistrationProblem p;
