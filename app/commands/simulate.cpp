@@ -155,9 +155,13 @@ int run_simulate(const SimulateOptions& options) {
             mesh::extract_closed_boundary(parsed.scene.mesh.rest_positions, parsed.scene.mesh.tets, name));
         if (!pinched.empty()) logger.warn("{}: {}", name, pinched);
         out.begin();
+        // surface.stl needs the STL module: loaded beside the solve (nothing below uses VTK until
+        // the outputs).
+        const std::future<void> stl_module = mesh::io::load_stl_obj_module_async();
         const simulation::SimulationResult r = simulation::run_simulation(parsed.scene, logger);
         const double wall =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        stl_module.wait();
         write_simulation_outputs(out, parsed, r, wall);
         if (!r.solve.converged) {
             print_error(fmt::format("{}: {}", options.scene, r.solve.message));

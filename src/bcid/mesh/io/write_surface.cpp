@@ -22,6 +22,7 @@
 
 #include <numeric>
 #include <string>
+#include <system_error>
 #include <vector>
 
 namespace bcid::mesh::io {
@@ -65,6 +66,22 @@ void write_vtp(const fs::path& path, vtkPolyData* poly) {
 }
 
 }  // namespace
+
+std::future<void> load_stl_obj_module_async() {
+    try {
+        return std::async(std::launch::async, [] {
+            try {
+                detail::vtk_geometry_module("the STL and OBJ module", "load it");
+            } catch (const Error&) {
+                // Reported by the read or write that needs it.
+            }
+        });
+    } catch (const std::system_error&) {  // no thread to be had: it loads on first use
+        std::promise<void> ready;
+        ready.set_value();
+        return ready.get_future();
+    }
+}
 
 void write_surface(const fs::path& path, const SurfaceMesh& surface, const MeshArrays& arrays) {
     const std::string ext = detail::lower_extension(path);

@@ -13,6 +13,8 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <future>
 #include <optional>
 #include <string>
 #include <vector>
@@ -86,6 +88,29 @@ TEST(VtkGeometryLoader, StlAndObjRoundTripThroughTheModule) {
                 EXPECT_LT((back.positions.row(back.faces(f, a)) - square.positions.row(square.faces(f, a))).norm(), 1e-6)
                     << name;
     }
+}
+
+// The process's mapped files name the module once it is loaded.
+bool module_is_mapped(const char* file) {
+    std::ifstream maps("/proc/self/maps");
+    for (std::string line; std::getline(maps, line);)
+        if (line.find(file) != std::string::npos) return true;
+    return false;
+}
+
+TEST(VtkGeometryLoader, LoadedAheadOnAThreadOfItsOwn) {
+    const ScopedEnv env(kGeometryEnv, std::nullopt);
+    std::future<void> loading = load_stl_obj_module_async();
+    ASSERT_TRUE(loading.valid());
+    loading.get();  // a failure would be the write's to report; there is none here
+    EXPECT_TRUE(module_is_mapped(config::kVtkGeometryModuleFile));
+    const TempDir dir;
+    SurfaceMesh triangle;
+    triangle.positions = MatX3::Identity(3, 3);
+    triangle.faces = MatX3i(1, 3);
+    triangle.faces << 0, 1, 2;
+    write_surface(dir / "triangle.stl", triangle, {});
+    EXPECT_EQ(read_surface(dir / "triangle.stl").num_faces(), 1);
 }
 
 #if BCID_WITH_GMSH
