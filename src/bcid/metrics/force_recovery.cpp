@@ -8,14 +8,10 @@
 
 namespace bcid::metrics {
 
-namespace {
-
-// force_recovery with the regions joined over the edges of `cells` (faces or tetrahedra).
-template <typename Cells>
-ForceRecovery recovery_over(const MatX3& truth_positions, const Cells& cells,
-                            const MatX3& truth_forces, const VecXi& truth_kinds,
-                            const MatX3& identified_forces, const ForceRecoveryOptions& options,
-                            const std::optional<mesh::SurfaceMesh>& data) {
+ForceRecovery force_recovery(const MatX3& truth_positions, const MatX4i& truth_tets,
+                             const MatX3& truth_forces, const VecXi& truth_kinds,
+                             const MatX3& identified_forces, const ForceRecoveryOptions& options,
+                             const std::optional<mesh::SurfaceMesh>& data) {
     const Index nv = truth_positions.rows();
     if (truth_forces.rows() != nv || identified_forces.rows() != nv)
         fail(
@@ -40,29 +36,11 @@ ForceRecovery recovery_over(const MatX3& truth_positions, const Cells& cells,
     out.kept_truth_nodes = static_cast<Index>(truth_nodes.size());
     out.near = force_near_truth(truth_positions, truth_nodes, identified_forces, out.near_distance);
     const std::vector<ConstraintRegion> regions =
-        constraint_regions(cells, nv, truth_nodes, truth_kinds);
+        constraint_regions(truth_tets, nv, truth_nodes, truth_kinds);
     out.regions = region_balance(truth_positions, regions, truth_forces, identified_forces,
                                  out.near_distance, options.significant_share);
     out.global = global_balance(truth_forces, identified_forces);
     return out;
-}
-
-}  // namespace
-
-ForceRecovery force_recovery(const MatX3& truth_positions, const MatX3i& truth_faces,
-                             const MatX3& truth_forces, const VecXi& truth_kinds,
-                             const MatX3& identified_forces, const ForceRecoveryOptions& options,
-                             const std::optional<mesh::SurfaceMesh>& data) {
-    return recovery_over(truth_positions, truth_faces, truth_forces, truth_kinds, identified_forces,
-                         options, data);
-}
-
-ForceRecovery force_recovery(const MatX3& truth_positions, const MatX4i& truth_tets,
-                             const MatX3& truth_forces, const VecXi& truth_kinds,
-                             const MatX3& identified_forces, const ForceRecoveryOptions& options,
-                             const std::optional<mesh::SurfaceMesh>& data) {
-    return recovery_over(truth_positions, truth_tets, truth_forces, truth_kinds, identified_forces,
-                         options, data);
 }
 
 }  // namespace bcid::metrics

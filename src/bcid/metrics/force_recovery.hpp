@@ -36,20 +36,11 @@ struct ForceRecovery {
 /// compared at the truth positions (#V x 3, m; the meshes share their nodes): the true
 /// constraint nodes (F_t != 0), those within data_tolerance of `data` if given (a target: its
 /// points, and faces unless it is a point cloud; distance_to_data), are split into regions over
-/// the edges of `truth_faces` (#F x 3, the truth boundary) and, if `truth_kinds` (#V) is not
-/// empty, by kind; then force_near_truth and region_balance around them with d, and
-/// global_balance over every node. Throws bcid::Error for shapes that differ or options out of
-/// range.
-ForceRecovery force_recovery(const MatX3& truth_positions, const MatX3i& truth_faces,
-                             const MatX3& truth_forces, const VecXi& truth_kinds,
-                             const MatX3& identified_forces,
-                             const ForceRecoveryOptions& options = {},
-                             const std::optional<mesh::SurfaceMesh>& data = std::nullopt);
-
-/// The same with the regions split over the edges of the truth's tetrahedra (#T x 4): interior
-/// constraint nodes (a clamped half-space) belong to the region of the surface nodes they hold
-/// with, so that each region's truth resultant is its support's whole reaction (what bcid
-/// evaluate reports). With `data`, interior nodes are kept only within data_tolerance of it.
+/// the edges of the truth's tetrahedra (`truth_tets`, #T x 4: interior constraint nodes of a
+/// clamped half-space are in the region of the surface nodes held with them, so that a region's
+/// truth resultant is its support's whole reaction) and, if `truth_kinds` (#V) is not empty, by
+/// kind; then force_near_truth and region_balance around them with d, and global_balance over
+/// every node. Throws bcid::Error for shapes that differ or options out of range.
 ForceRecovery force_recovery(const MatX3& truth_positions, const MatX4i& truth_tets,
                              const MatX3& truth_forces, const VecXi& truth_kinds,
                              const MatX3& identified_forces,

@@ -22,7 +22,8 @@ constexpr Index kLayerNodes = kNx * kNy;
 
 struct Beam {
     MatX3 positions;
-    MatX3i faces;
+    MatX4i tets;
+    MatX3i faces;  // the boundary: partial data is a part of it
     MatX3 truth;  // the two ends carry kNearLoad and kFarLoad per node, upwards
 };
 
@@ -38,7 +39,7 @@ void load_layer(MatX3& f, int k, double load) {
 
 Beam beam() {
     const mesh::TetMesh m = mesh::make_beam({kNx, kNy, kNz}, Vec3(kWidth, kWidth, kLength));
-    Beam b{m.rest_positions, mesh::extract_boundary(m.tets, m.num_nodes()).faces,
+    Beam b{m.rest_positions, m.tets, mesh::extract_boundary(m.tets, m.num_nodes()).faces,
            MatX3::Zero(m.num_nodes(), 3)};
     load_layer(b.truth, 0, kNearLoad);
     load_layer(b.truth, kNz - 1, kFarLoad);
@@ -47,7 +48,7 @@ Beam beam() {
 
 TEST(ForceRecovery, ExactIdentification) {
     const Beam b = beam();
-    const ForceRecovery r = force_recovery(b.positions, b.faces, b.truth, {}, b.truth);
+    const ForceRecovery r = force_recovery(b.positions, b.tets, b.truth, {}, b.truth);
     EXPECT_NEAR(r.size, std::sqrt(2.0 * kWidth * kWidth + kLength * kLength), kTolerance);
     EXPECT_NEAR(r.near_distance, ForceRecoveryOptions{}.near_fraction * r.size, kTolerance);
     EXPECT_EQ(r.truth_nodes, 2 * kLayerNodes);
@@ -67,14 +68,14 @@ TEST(ForceRecovery, ForcesOneLayerOff) {
     load_layer(identified, 1, kNearLoad);
     load_layer(identified, kNz - 2, kFarLoad);
     // 0.01 m is more than 5 % of the size (3.1 mm): nothing is near, nothing balances.
-    ForceRecovery r = force_recovery(b.positions, b.faces, b.truth, {}, identified);
+    ForceRecovery r = force_recovery(b.positions, b.tets, b.truth, {}, identified);
     EXPECT_EQ(r.near.fraction, 0.0);
     EXPECT_NEAR(r.regions.worst_rel_error, 1.0, kTolerance);
     EXPECT_NEAR(r.global.rel_error, 0.0, kTolerance);  // the totals still agree
     // Within 20 % of the size (12.3 mm) each layer is counted for its own end.
     ForceRecoveryOptions wide;
     wide.near_fraction = 0.2;
-    r = force_recovery(b.positions, b.faces, b.truth, {}, identified, wide);
+    r = force_recovery(b.positions, b.tets, b.truth, {}, identified, wide);
     EXPECT_NEAR(r.near.fraction, 1.0, kTolerance);
     EXPECT_NEAR(r.regions.worst_rel_error, 0.0, kTolerance);
 }
@@ -82,8 +83,9 @@ TEST(ForceRecovery, ForcesOneLayerOff) {
 TEST(ForceRecovery, AClampedSlabIsOneRegionOverTheTetrahedra) {
     // The near end clamped two layers deep: its reaction includes the node inside the slab,
     // (1, 1, 1), which no surface force can stand for. The identification puts the slab's whole
-    // reaction on its surface nodes.
-    const mesh::TetMesh m = mesh::make_beam({kNx, kNy, kNz}, Vec3(kWidth, kWidth, kLength));
+    // reaction on its surface nodes. Regions joined over the surface's edges only would make the
+    // inside node a region of its own (1 / 19 of the slab's reaction: significant) that nothing
+    // balances, 100 % off.
     const Beam b = beam();
     MatX3 truth = b.truth;
     load_layer(truth, 1, kNearLoad);
@@ -91,18 +93,12 @@ TEST(ForceRecovery, AClampedSlabIsOneRegionOverTheTetrahedra) {
     MatX3 identified = truth;
     identified(node(1, 1, 0), 1) += truth(inside, 1);  // the surface node in front of it
     identified(inside, 1) = 0.0;
-    // Over the surface's edges the inside node is a region that nothing balances (its share,
-    // 1 / 19 of the slab's reaction, is over 5 %).
-    const ForceRecovery surface = force_recovery(b.positions, b.faces, truth, {}, identified);
-    ASSERT_EQ(surface.regions.regions.size(), 3U);
-    EXPECT_NEAR(surface.regions.worst_rel_error, 1.0, kTolerance);
-    // Over the tetrahedra's edges the slab is one region, balanced.
-    const ForceRecovery mesh_edges = force_recovery(b.positions, m.tets, truth, {}, identified);
-    ASSERT_EQ(mesh_edges.regions.regions.size(), 2U);
-    EXPECT_EQ(mesh_edges.regions.regions[0].region.nodes.size(), static_cast<size_t>(2 * kLayerNodes));
-    EXPECT_NEAR(mesh_edges.regions.regions[0].truth_resultant.y(), 2 * kLayerNodes * kNearLoad, kTolerance);
-    EXPECT_NEAR(mesh_edges.regions.worst_rel_error, 0.0, kTolerance);
-    EXPECT_NEAR(mesh_edges.near.fraction, 1.0, kTolerance);
+    const ForceRecovery r = force_recovery(b.positions, b.tets, truth, {}, identified);
+    ASSERT_EQ(r.regions.regions.size(), 2U);
+    EXPECT_EQ(r.regions.regions[0].region.nodes.size(), static_cast<size_t>(2 * kLayerNodes));
+    EXPECT_NEAR(r.regions.regions[0].truth_resultant.y(), 2 * kLayerNodes * kNearLoad, kTolerance);
+    EXPECT_NEAR(r.regions.worst_rel_error, 0.0, kTolerance);
+    EXPECT_NEAR(r.near.fraction, 1.0, kTolerance);
 }
 
 TEST(ForceRecovery, KindsAreKeptPerRegion) {
@@ -114,7 +110,7 @@ TEST(ForceRecovery, KindsAreKeptPerRegion) {
             kinds[node(i, j, kNz - 1)] = 1;
         }
     kinds[node(0, 0, 0)] = 1;  // one fixed corner inside the contact patch
-    const ForceRecovery r = force_recovery(b.positions, b.faces, b.truth, kinds, b.truth);
+    const ForceRecovery r = force_recovery(b.positions, b.tets, b.truth, kinds, b.truth);
     ASSERT_EQ(r.regions.regions.size(), 3U);
     EXPECT_EQ(r.regions.regions[0].region.kind, 2);
     EXPECT_EQ(r.regions.regions[0].region.nodes.size(), static_cast<size_t>(kLayerNodes - 1));
@@ -136,7 +132,7 @@ TEST(ForceRecovery, DataRestrictionDropsTheFarEnd) {
     data.faces.resize(static_cast<Index>(near_half.size()), 3);
     for (size_t k = 0; k < near_half.size(); ++k)
         data.faces.row(static_cast<Index>(k)) = b.faces.row(near_half[k]);
-    ForceRecovery r = force_recovery(b.positions, b.faces, b.truth, {}, b.truth, {}, data);
+    ForceRecovery r = force_recovery(b.positions, b.tets, b.truth, {}, b.truth, {}, data);
     EXPECT_TRUE(r.under_data);
     EXPECT_NEAR(r.data_tolerance, ForceRecoveryOptions{}.data_tolerance_fraction * r.size,
                 kTolerance);
@@ -150,7 +146,7 @@ TEST(ForceRecovery, DataRestrictionDropsTheFarEnd) {
     EXPECT_EQ(r.global.rel_error, 0.0);  // over every node, whatever the data
     // Data moved by twice the tolerance along each axis (the sides with it) keeps nothing.
     data.positions.array() -= 2.0 * r.data_tolerance;
-    r = force_recovery(b.positions, b.faces, b.truth, {}, b.truth, {}, data);
+    r = force_recovery(b.positions, b.tets, b.truth, {}, b.truth, {}, data);
     EXPECT_EQ(r.kept_truth_nodes, 0);
     EXPECT_TRUE(r.regions.regions.empty());
     EXPECT_EQ(r.near.fraction, 0.0);
@@ -160,11 +156,11 @@ TEST(ForceRecovery, BadInput) {
     const Beam b = beam();
     ForceRecoveryOptions o;
     o.near_fraction = -0.1;
-    EXPECT_THROW(force_recovery(b.positions, b.faces, b.truth, {}, b.truth, o), Error);
+    EXPECT_THROW(force_recovery(b.positions, b.tets, b.truth, {}, b.truth, o), Error);
     o = {};
     o.data_tolerance_fraction = -0.1;
-    EXPECT_THROW(force_recovery(b.positions, b.faces, b.truth, {}, b.truth, o), Error);
-    EXPECT_THROW(force_recovery(b.positions, b.faces, b.truth, {}, MatX3::Zero(3, 3)), Error);
+    EXPECT_THROW(force_recovery(b.positions, b.tets, b.truth, {}, b.truth, o), Error);
+    EXPECT_THROW(force_recovery(b.positions, b.tets, b.truth, {}, MatX3::Zero(3, 3)), Error);
 }
 
 }  // namespace
