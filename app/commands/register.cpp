@@ -176,7 +176,8 @@ nlohmann::json summary_json(const ParsedRegistration& p, const registration::Reg
         const auto& g = *r.regularised;
         j["regularised"] = {{"noise_level_m", g.noise_level}, {"noise_level_given", p.options.noise_level >= 0.0},
                             {"alpha_m", g.alpha}, {"rms_distance_m", g.rms_distance}, {"passes", g.passes},
-                            {"discrepancy_met", g.met}, {"force_sum_N", g.force_sum}};
+                            {"discrepancy_met", g.met}, {"force_sum_N", g.force_sum},
+                            {"exact_rows_held", r.exact_rows_held}};
         if (!r.noise_sweep.empty()) {
             nlohmann::json sweep = nlohmann::json::array();
             for (const registration::NoiseSweepPoint& point : r.noise_sweep)

@@ -210,7 +210,7 @@ void read_forces(const fem::CorotationalModel& model, const VecX& gravity, const
 RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh::BoundarySurface& boundary,
                                  const mesh::SurfaceMesh& source_surface, const PreparedTarget& target,
                                  const RegistrationProblem& problem, const RegistrationOptions& options,
-                                 const Logger& logger, const MatX3* from = nullptr) {
+                                 const Logger& logger, const MatX3* from = nullptr, bool hold_exact_rows = false) {
     const MatX3& X = model.rest_positions();
     RegistrationResult out;
     out.boundary_faces = boundary.faces;
@@ -234,9 +234,9 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
         logger.info("hold_unmoved: {} FE surface nodes lie within {:.3e} m of the target at rest: held there in all "
                     "directions{}",
                     out.held_nodes.size(), options.hold_unmoved,
-                    options.identification == Identification::Regularised
-                        ? " in the regularised passes (the exact rows before them slide them as usual)"
-                        : "");
+                    options.identification != Identification::Regularised ? ""
+                    : hold_exact_rows ? " in the exact rows and the regularised passes after them"
+                                      : " in the regularised passes (the exact rows before them slide them as usual)");
     }
     const ControlPoints& points = out.control_points;
     const double k_rest = model.linear_stiffness().diagonal().mean();
@@ -255,8 +255,9 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
     row_options.fill_uncovered_nodes = options.fill_uncovered_nodes;
     row_options.held_nodes = out.held_nodes;
     // Exact rows fit the target's noise, which holds next to them would contradict: with the
-    // regularised identification, the holds join its compliant passes.
-    row_options.hold_from_start = options.identification != Identification::Regularised;
+    // regularised identification, the holds join its compliant passes (or, when the exact rows
+    // do not converge without them, the exact rows too: `hold_exact_rows`).
+    row_options.hold_from_start = options.identification != Identification::Regularised || hold_exact_rows;
     row_options.min_normal_cosine = options.normal_compatibility_deg >= 180.0
                                         ? -2.0
                                         : std::cos(options.normal_compatibility_deg * std::numbers::pi / 180.0);
@@ -286,6 +287,7 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
     // Or, given `from` (the registration without the holds, for one with them), from there alone.
     std::vector<std::pair<MatX3, std::optional<RigidTransform>>> starts{{from ? *from : X, std::nullopt}};
     out.from_unheld = from != nullptr;
+    out.exact_rows_held = hold_exact_rows;
     if (options.rigid_start && out.held_nodes.empty() && !from) {
         const RigidStart fit = rigid_first_guess(target, source_surface);
         const bool first = fit.rms_after <= kRigidStartGain * fit.rms_before;
@@ -420,7 +422,8 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
     out.uncovered_nodes = rows->uncovered_nodes();
     out.uncovered_node_rows = reverse ? 0 : rows->fill_rows();
     out.held_dropped_points = rows->held_dropped_points();
-    if (!rows->holding()) out.held_nodes.clear();  // the holds did not take part
+    // The holds did not take part (unless the solve failed before the passes that would hold them).
+    if (!rows->holding() && out.solve.converged) out.held_nodes.clear();
     out.point_rows = std::move(solved_rows);
     read_forces(model, gravity, problem, options, out.point_rows, out);
     // Rows met do not mean every point is: a point that took no row (normal-incompatible at the
@@ -500,6 +503,27 @@ RegistrationResult register_mesh(const RegistrationProblem& problem, const Regis
         // unconverged or folded: then the registration without them, said in a warning.
         // The regularised identification matches within the noise level: only the usual test.
         const double folded = out.regularised ? kFarPointFraction : kHeldFarFraction;
+        // The regularised identification's exact rows slide the nodes it holds; when they do not
+        // converge so (a soft body whose held side the approach cannot settle), the exact rows with
+        // the holds from the start, as the exact identification takes them, and its passes from there.
+        const bool regularised_unheld_failed =
+            !out.held_nodes.empty() && !out.solve.converged && options.identification == Identification::Regularised;
+        if (regularised_unheld_failed) {
+            logger.info("hold_unmoved: the exact rows without the holds did not converge ({}); again with the {} "
+                        "nodes held from the start", out.solve.message, out.held_nodes.size());
+            RegistrationResult held = register_onto(model, boundary, source_surface, target, problem, options, logger,
+                                                    given_start, true);
+            if (held.solve.converged) {
+                held.from_unheld = false;
+                held.given_start = given_start != nullptr;
+                out = std::move(held);
+            } else {
+                // Without the holds it failed already: nothing more to try.
+                logger.info("hold_unmoved: with the holds from the start: {}", held.solve.message);
+                out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+                return out;
+            }
+        }
         if (!out.held_nodes.empty() &&
             (!out.solve.converged || out.max_distance > far_point_distance(out, bounding_box_diagonal(X), folded))) {
             const std::string why = out.solve.converged ? fmt::format("converged folded, a control point {:.3e} m off "

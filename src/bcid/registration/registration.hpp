@@ -202,6 +202,9 @@ struct RegistrationResult {
     bool from_unheld = false;
     /// started from RegistrationProblem::start_positions (the rigid start is then off)
     bool given_start = false;
+    /// the regularised identification with holds: its exact rows held the held nodes too, since
+    /// sliding them (as they do first) did not converge
+    bool exact_rows_held = false;
     Index attempts = 0;                 ///< attempts begun (attempt_plan.hpp); 1: the first one converged
     Index target_points = 0;            ///< points of the prepared target
     Index rim_points = 0;               ///< of them on the rim of the data (open edges, cloud rim)

@@ -17,6 +17,11 @@ namespace bcid::registration {
 namespace {
 
 constexpr double kSameSideCosine = 0.866;  // cos 30 degrees
+// A held node's rows in the regularised passes, against the first pass's row of a point that
+// carries the mean force (sigma / mean force): a hundred million times stiffer, so that the holds
+// move by rounding only, and fixed over the passes (alpha, which the discrepancy rule moves by
+// orders of magnitude, does not scale it).
+constexpr double kHeldCompliance = 1e-8;
 
 // Each control point's force magnitude |sum over its rows of lambda n| (N) for the multipliers
 // of a solve whose rows are the binding's (then the uncovered nodes').
@@ -63,10 +68,14 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
     report.rms_distance = rms_distance(rows.binding(), rows.control_points().positions);
     const bool exact_held = rows.holding();
     const double mean_force = std::max(force.mean(), 1e-300);
-    // Nodes that did not move (hold_unmoved) are held from here (the exact rows' solution slid
-    // them), reweighted as the points are: a held node's rows (3, after the binding's) take the
-    // points' weight of its force f_v (at first the exact rows' force there).
+    // Nodes that did not move (hold_unmoved) are held from here (the exact rows' solution may have
+    // slid them), rigidly to rounding: a held node's rows (3, after the binding's) take the
+    // compliance `held_compliance` in every pass, outside the prior. The holds are
+    // the user's statement of where the organ is supported, not data to be matched within the noise:
+    // reweighted as points (as they were until stop 31), the prior shrank a held support's small
+    // reactions and let it move by about the noise level.
     rows.set_holding(true);
+    const double held_compliance = kHeldCompliance * sigma / mean_force;
     VecX held_force(rows.holding() ? static_cast<Index>(rows.held_nodes().size()) : 0);
     for (Index k = 0; k < held_force.size(); ++k)
         held_force[k] = exact.constraint_forces.row(rows.held_nodes()[static_cast<size_t>(k)]).norm();
@@ -95,8 +104,7 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
                 for (size_t k = 0; k < b.row_info.size(); ++k)
                     set.compliance[static_cast<Index>(k)] = compliance[b.row_info[k].control_point];
                 const Index offset = static_cast<Index>(b.row_info.size());
-                for (Index k = 0; k < held_force.size(); ++k)
-                    set.compliance.segment<3>(offset + 3 * k).setConstant(weight(held_force[k]));
+                set.compliance.segment(offset, 3 * held_force.size()).setConstant(held_compliance);
                 return set;
             },
             1e-9, 1e-3 * sigma, std::max<Index>(1, o.max_iterations / 2), "regularised", quiet);
@@ -146,7 +154,7 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
         else alpha *= 10.0;
     }
     report.passes = std::min(report.passes, options.passes);
-    report.force_sum = force.sum() + held_force.sum();  // the prior's: held nodes are reweighted as points
+    report.force_sum = force.sum() + held_force.sum();  // with the holds' forces, as the plateau rule measures them
     return r;
 }
 

@@ -92,20 +92,57 @@ TEST(HoldUnmoved, FindsTheFixedFacesAndRecoversTheirShear) {
 }
 
 // Issue 14's floor for the regularised mode on clean scenario 1: mean <= 0.5 %, max <= 10 %, each
-// fixed face's shear reaction within 10 % of the truth's.
-TEST(HoldUnmoved, RegularisedMeetsTheCleanScenarioFloor) {
+// fixed face's shear reaction within 10 % of the truth's. The passes hold the held nodes rigidly
+// (outside the prior): they stay where they were at rest to rounding, and the figures come to the
+// exact holds' (reweighted as points until stop 31, they moved by about the noise level and left
+// 0.36 % / 1.9 % mean / max error and 0.5 % off each face's shear).
+TEST(HoldUnmoved, RegularisedMeetsTheCleanScenarioFloorWithRigidHolds) {
     RegistrationOptions options;
     options.hold_unmoved = 1e-6;
     options.identification = Identification::Regularised;
     const RegistrationResult r = register_mesh(problem(), options);
     ASSERT_TRUE(r.solve.converged) << r.solve.message;
     ASSERT_TRUE(r.regularised.has_value());
-    EXPECT_EQ(r.held_nodes.size(), truth_fixed_nodes().size());
+    ASSERT_GT(r.regularised->passes, 0);
+    ASSERT_TRUE(r.regularised->fallback.empty()) << r.regularised->fallback;
+    ASSERT_EQ(r.held_nodes.size(), truth_fixed_nodes().size());
+    EXPECT_FALSE(r.exact_rows_held);  // the sliding exact rows converged: the passes start there
+    double moved = 0.0;
+    for (const Index v : r.held_nodes) moved = std::max(moved, r.displacement.row(v).norm());
+    EXPECT_LT(moved, 1e-3 * r.regularised->noise_level);
     const Scores s = score(r);
-    EXPECT_LE(s.mean, 0.005);
-    EXPECT_LE(s.max, 0.10);
-    EXPECT_LE(s.shear_error[0], 0.10);
-    EXPECT_LE(s.shear_error[1], 0.10);
+    EXPECT_LT(s.mean, 1e-3);  // the floor: 0.5 %
+    EXPECT_LT(s.max, 0.01);   // 10 %
+    EXPECT_LT(s.shear_error[0], 0.01);  // 10 %
+    EXPECT_LT(s.shear_error[1], 0.01);
+}
+
+// When the regularised identification's exact rows do not converge without the holds (they slide
+// the held nodes), the exact rows run again with the holds from the start and the passes follow.
+// Scenario 1 at a tenth of its stiffness (500 Pa, 8 mm of sag on a 6 cm beam): sliding from rest
+// the approach does not settle (without the stiffness continuation; with it the exact rows
+// diverge after 38 s), held it converges in a second.
+TEST(HoldUnmoved, RegularisedExactRowsTakeTheHoldsWhenTheyFailWithout) {
+    simulation::SimulationScene soft = scene();
+    soft.material.young_modulus = 500.0;
+    const simulation::SimulationResult sagged = simulation::run_simulation(soft);
+    ASSERT_TRUE(sagged.solve.converged) << sagged.solve.message;
+    RegistrationProblem p = problem();
+    p.material = soft.material;
+    p.target = mesh::extract_boundary(soft.mesh.tets, soft.mesh.num_nodes()).compact(sagged.solve.positions);
+    RegistrationOptions options;
+    options.hold_unmoved = 1e-6;
+    options.stiffness_decades = 0.0;
+    options.rigid_start = false;
+    options.identification = Identification::Regularised;
+    const RegistrationResult r = register_mesh(p, options);
+    ASSERT_TRUE(r.solve.converged) << r.solve.message;
+    ASSERT_TRUE(r.regularised.has_value());
+    ASSERT_TRUE(r.regularised->fallback.empty()) << r.regularised->fallback;
+    EXPECT_TRUE(r.exact_rows_held);  // the sliding exact rows failed first
+    EXPECT_EQ(r.held_nodes.size(), truth_fixed_nodes().size());
+    const VecX e = (r.von_mises.nodal - sagged.von_mises.nodal).cwiseAbs().array() / sagged.von_mises.nodal.array();
+    EXPECT_LT(e.mean(), 0.05);
 }
 
 // Nodes known to be held (RegistrationProblem::held_nodes, as the absolute loads pass their held
