@@ -35,6 +35,46 @@ def run(cmd):
     return r.returncode, time.perf_counter() - start, r.stderr
 
 
+def run_case(bcid, data, out, case, config):
+    """One case of CASES: its truth by `bcid simulate`, the registration with the registration
+    JSON `config` (or None: the defaults) and its evaluation. Returns a dict: name, truth and
+    registration summaries, rc and wall times, and the evaluation's metrics (None if the
+    registration failed)."""
+    name, mesh_file, young, gravity, point, normal, split = case
+    mesh = os.path.abspath(os.path.join(data, "sofa", mesh_file))
+    if not os.path.exists(mesh):
+        sys.exit(f"{mesh}: not found (set --data or BCID_DATA_DIR)")
+    base = os.path.join(out, f"{mesh_file.split('.')[0]}_E{int(young)}{'_split' if split else ''}")
+    os.makedirs(base, exist_ok=True)
+    material = {"young_modulus": young, "poisson_ratio": 0.45, "density": 1000.0}
+    scene = os.path.join(base, "scene.json")
+    with open(scene, "w") as f:
+        json.dump({"mesh": mesh, "length_unit": "cm", "material": material, "gravity": gravity,
+                   "fixed": [{"half_space": {"point": point, "normal": normal}}]}, f, indent=1)
+    truth, reg, ev = (os.path.join(base, d) for d in ("truth", "registered", "evaluation"))
+    rc, t_direct, err = run([bcid, "simulate", scene, "--out", truth, "-q"])
+    if rc != 0:
+        sys.exit(f"{name}: the direct run failed ({rc}):\n{err}")
+    target = os.path.join(truth, "surface.stl")
+    if split:
+        fine = os.path.join(truth, "surface_split.stl")
+        r = subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "scripts", "subdivide_surface.py"), target, fine],
+                           capture_output=True, text=True)
+        if r.returncode != 0:
+            sys.exit(f"{name}: subdividing the target failed:\n{r.stderr}")
+        target = fine
+    rc, t_reg, err = run([bcid, "register", *([os.path.abspath(config)] if config else []), "--source", mesh,
+                          "--source-length-unit", "cm", "--target", target,
+                          "--young-modulus", str(young), "--poisson-ratio", "0.45",
+                          "--density", "1000", "--gravity", *map(str, gravity),
+                          "--out", reg, "-q"])
+    t = json.load(open(os.path.join(truth, "summary.json")))
+    s = json.load(open(os.path.join(reg, "summary.json")))
+    metrics = score(bcid, truth, reg, ev)[1] if rc == 0 else None
+    return {"name": name, "truth": t, "summary": s, "rc": rc, "t_direct": t_direct, "t_reg": t_reg,
+            "metrics": metrics}
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--bcid", default=os.path.join(ROOT, "build", "bcid"))
@@ -43,50 +83,22 @@ def main():
     parser.add_argument("--config", help="registration JSON passed to every `bcid register` (for example "
                                          "{\"identification\": \"regularised\"}); its table goes to its own block")
     args = parser.parse_args()
-    config = [os.path.abspath(args.config)] if args.config else []
     lines = [
         "| case | nodes / tetrahedra | max sag | converged | median / mean von Mises error | "
         "localisation P / R | resultant error | mean / max control distance | "
         "potential energy, registered vs truth | direct / registration wall time |",
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
-    for name, mesh_file, young, gravity, point, normal, split in CASES:
-        mesh = os.path.abspath(os.path.join(args.data, "sofa", mesh_file))
-        if not os.path.exists(mesh):
-            sys.exit(f"{mesh}: not found (set --data or BCID_DATA_DIR)")
-        base = os.path.join(args.out, f"{mesh_file.split('.')[0]}_E{int(young)}{'_split' if split else ''}")
-        os.makedirs(base, exist_ok=True)
-        material = {"young_modulus": young, "poisson_ratio": 0.45, "density": 1000.0}
-        scene = os.path.join(base, "scene.json")
-        with open(scene, "w") as f:
-            json.dump({"mesh": mesh, "length_unit": "cm", "material": material, "gravity": gravity,
-                       "fixed": [{"half_space": {"point": point, "normal": normal}}]}, f, indent=1)
-        truth, reg, ev = (os.path.join(base, d) for d in ("truth", "registered", "evaluation"))
-        rc, t_direct, err = run([args.bcid, "simulate", scene, "--out", truth, "-q"])
-        if rc != 0:
-            sys.exit(f"{name}: the direct run failed ({rc}):\n{err}")
-        target = os.path.join(truth, "surface.stl")
-        if split:
-            fine = os.path.join(truth, "surface_split.stl")
-            r = subprocess.run(["/usr/bin/python3", os.path.join(ROOT, "scripts", "subdivide_surface.py"), target, fine],
-                               capture_output=True, text=True)
-            if r.returncode != 0:
-                sys.exit(f"{name}: subdividing the target failed:\n{r.stderr}")
-            target = fine
-        rc, t_reg, err = run([args.bcid, "register", *config, "--source", mesh, "--source-length-unit", "cm",
-                              "--target", target,
-                              "--young-modulus", str(young), "--poisson-ratio", "0.45",
-                              "--density", "1000", "--gravity", *map(str, gravity),
-                              "--out", reg, "-q"])
-        t = json.load(open(os.path.join(truth, "summary.json")))
-        s = json.load(open(os.path.join(reg, "summary.json")))
+    for case in CASES:
+        c = run_case(args.bcid, args.data, args.out, case, args.config)
+        name, t, s, rc, t_direct, t_reg = c["name"], c["truth"], c["summary"], c["rc"], c["t_direct"], c["t_reg"]
         size = f"{t['nodes']} / {t['elements']}"
         sag = f"{1000 * t['max_displacement_m']:.2f} mm"
         if rc != 0:
             lines.append(f"| {name} | {size} | {sag} | **no** (exit {rc}: {s.get('message', '')}) | | | | | | "
                          f"{t_direct:.2f} s / {t_reg:.2f} s |")
             continue
-        _, m = score(args.bcid, truth, reg, ev)
+        m = c["metrics"]
         vm, f = m["von_mises_rel_error"], m["forces"]
         lines.append(
             f"| {name} | {size} | {sag} | yes, {s['iterations']} it | {100 * vm['median']:.1f} % / {100 * vm['mean']:.1f} % | "
@@ -101,6 +113,7 @@ def main():
         write_block(f"organ table, {name}", f"Real organ meshes with {name} (bench/organ_table.py --config)", table)
     else:
         write_block("organ table", "Real organ meshes (bench/organ_table.py)", table)
+
 
 if __name__ == "__main__":
     main()

@@ -44,14 +44,13 @@ def simulate(bcid, scene, out):
     run([bcid, "simulate", path, "--out", out, "-q"])
 
 
-def register(bcid, target, scene, out, extra, near_fraction=None):
-    """Registers the beam onto `target` with `scene`'s material and the flags `extra`; returns
-    (the registration's summary, the evaluation's metrics) against the truth beside `target`'s
-    scene, or None if it did not converge."""
+def register(bcid, target, scene, out, extra, config=None):
+    """Registers the beam onto `target` with `scene`'s material, the registration JSON `config`
+    (if any) and the flags `extra`; returns the registration's summary with its wall time."""
     if PRIOR_EXPONENT is not None and "regularised" in extra:
         extra = [*extra, "--prior-exponent", str(PRIOR_EXPONENT)]
-    wall = run([bcid, "register", "--source", MESH, "--target", target, *material_flags(scene), *extra,
-                "--out", out, "-q"])
+    wall = run([bcid, "register", *([config] if config else []), "--source", MESH, "--target", target,
+                *material_flags(scene), *extra, "--out", out, "-q"])
     with open(os.path.join(out, "summary.json")) as f:
         summary = json.load(f)
     summary["wall_s"] = wall
