@@ -18,6 +18,7 @@ true contact regions (spine, ribs, held patch), and forces.png.
 
     /usr/bin/python3 examples/liver-supine-to-flank/run.py [--bcid build/bcid] [--out out/liver]
         [--identification exact|regularised] [--noise-level SIGMA] [--noise-selection discrepancy|plateau]
+        [--hold-unmoved TOL]
 """
 import argparse
 import json
@@ -164,6 +165,7 @@ def main():
          "--identification", ARGS.identification,
          *(["--noise-level", ARGS.noise_level] if ARGS.noise_level is not None else []),
          *(["--noise-selection", ARGS.noise_selection] if ARGS.noise_selection else []),
+         *(["--hold-unmoved", ARGS.hold_unmoved] if ARGS.hold_unmoved else []),
          "--out", path("registered"))
     t_registered = time.time()
     for image, extra in (("supine_ct.nrrd", []), ("supine_labels.nrrd", ["--labels"])):
@@ -203,6 +205,8 @@ def main():
         "identification": ARGS.identification,
         "noise_level_m": (summary.get("regularised") or {}).get("noise_level_m"),
         "noise_selection": ARGS.noise_selection or "discrepancy",
+        "hold_unmoved_m": ARGS.hold_unmoved or 0.0, "held_unmoved_nodes": summary.get("held_unmoved_nodes", 0),
+        "warnings": summary.get("warnings", []),
         "time_registration_s": t_registered - t_register,
         "time_total_s": time.time() - start, "time_part2_s": time.time() - t2,
     }
@@ -252,5 +256,7 @@ if __name__ == "__main__":
     parser.add_argument("--noise-level", type=float, help="the regularised mode's noise level (m); default: estimated")
     parser.add_argument("--noise-selection", choices=("discrepancy", "plateau"),
                         help="bcid register's noise selection for the regularised mode (default discrepancy)")
+    parser.add_argument("--hold-unmoved", type=float, help="bcid register's hold_unmoved (m): hold the surface that "
+                        "the two scans show unmoved (default: off)")
     ARGS = parser.parse_args()
     main()
