@@ -161,6 +161,9 @@ def main():
     parser.add_argument("--hold-unmoved", type=float, default=0.0,
                         help="bcid register --hold-unmoved TOL (m) on every case it applies to (not the "
                              "aligned or point-cloud targets, which it refuses); its table goes to its own block")
+    parser.add_argument("--identification", choices=("exact", "regularised"), default="exact",
+                        help="bcid register --identification on every case; with regularised its table goes to "
+                             "its own block")
     args = parser.parse_args()
     sofa = os.path.join(args.data, "sofa")
     if not os.path.isdir(sofa):
@@ -267,6 +270,8 @@ def main():
             if "--align" in extra or "cloud" in kind:
                 continue  # refused with hold_unmoved: one frame and a surface are its premises
             extra = [*extra, "--hold-unmoved", str(args.hold_unmoved)]
+        if args.identification != "exact":
+            extra = [*extra, "--identification", args.identification]
         reg = os.path.join(work, "registered")
         rc, t_reg, err = run([bcid, "register", "--source", source, "--source-length-unit", unit,
                               "--target", target, "--target-length-unit", "m",
@@ -307,9 +312,13 @@ def main():
     table = "\n".join(lines)
     with open(os.path.join(args.out, "results.json"), "w") as f:
         json.dump(results, f, indent=1)
+    suffix = ", regularised" if args.identification == "regularised" else ""
     if not args.only and args.hold_unmoved > 0.0:
-        write_block("robustness table, hold_unmoved", "Robustness with hold_unmoved "
-                    "(bench/robustness_table.py --hold-unmoved)", table)
+        write_block(f"robustness table, hold_unmoved{suffix}", f"Robustness with hold_unmoved{suffix} "
+                    f"(bench/robustness_table.py --hold-unmoved{' --identification regularised' if suffix else ''})", table)
+    elif not args.only and suffix:
+        write_block("robustness table, regularised", "Robustness with the regularised identification "
+                    "(bench/robustness_table.py --identification regularised)", table)
     elif not args.only:
         write_block("robustness table", "Robustness: organs, large deformations, targets as they come "
                     "(bench/robustness_table.py)", table)
