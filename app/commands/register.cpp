@@ -177,7 +177,7 @@ nlohmann::json summary_json(const ParsedRegistration& p, const registration::Reg
         j["regularised"] = {{"noise_level_m", g.noise_level}, {"noise_level_given", p.options.noise_level >= 0.0},
                             {"alpha_m", g.alpha}, {"rms_distance_m", g.rms_distance}, {"passes", g.passes},
                             {"discrepancy_met", g.met}, {"force_sum_N", g.force_sum},
-                            {"exact_rows_held", r.exact_rows_held}};
+                            {"below_noise", g.below_noise}, {"exact_rows_held", r.exact_rows_held}};
         if (!r.noise_sweep.empty()) {
             nlohmann::json sweep = nlohmann::json::array();
             for (const registration::NoiseSweepPoint& point : r.noise_sweep)

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <vector>
 
 namespace bcid::registration {
@@ -22,6 +23,10 @@ constexpr double kSameSideCosine = 0.866;  // cos 30 degrees
 // move by rounding only, and fixed over the passes (alpha, which the discrepancy rule moves by
 // orders of magnitude, does not scale it).
 constexpr double kHeldCompliance = 1e-8;
+// The passes' early end: alpha at least this factor above the last pass's, and the RMS distance
+// within this fraction of the last pass's.
+constexpr double kLooserAlpha = 2.0;
+constexpr double kUnchangedFit = 1e-3;
 
 // Each control point's force magnitude |sum over its rows of lambda n| (N) for the multipliers
 // of a solve whose rows are the binding's (then the uncovered nodes').
@@ -88,6 +93,7 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
     // gradients on W + C badly conditioned, and an assembled W grows as the rows squared).
     solver::StaticOptions o = solver_options;
     o.constraints.strategy = constraints::ConstraintStrategy::Folded;
+    double last_alpha = std::numeric_limits<double>::infinity(), last_ratio = 0.0;
     for (report.passes = 1; report.passes <= options.passes; ++report.passes) {
         VecX compliance(np);
         // The IRLS weight of the group-lp prior sum |f_i|^p: |f_i|^(p - 2), scaled by the mean force
@@ -148,6 +154,17 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
         const bool met = std::abs(ratio - 1.0) <= options.discrepancy_tolerance;
         // Done when the discrepancy is met twice in a row: the weights have settled with it.
         if (met && report.met) break;
+        // Or when loosening the rows (alpha raised at least twofold) left the fit below the noise
+        // and unchanged: nothing the data need is left to give up.
+        if (!met && ratio < 1.0 && alpha >= kLooserAlpha * last_alpha &&
+            std::abs(ratio - last_ratio) <= kUnchangedFit * last_ratio) {
+            report.below_noise = true;
+            logger.info("regularised pass {}: the fit stays at {:.2f} sigma however loose the rows: done",
+                        report.passes, ratio);
+            break;
+        }
+        last_alpha = alpha;
+        last_ratio = ratio;
         report.met = met;
         // The distance grows about in proportion to alpha: the secant in log space is a ratio.
         if (ratio > 0.0) alpha /= ratio;

@@ -43,6 +43,10 @@ struct RegularisedReport {
     double rms_distance = 0.0;  ///< of the control points at the end (m)
     Index passes = 0;
     bool met = false;           ///< the discrepancy was met within its tolerance
+    /// The passes ended because the fit stayed below the noise level however loose the rows
+    /// were (alpha multiplied, the RMS distance unchanged): the holds or the exact rows' forces
+    /// explain the data, and no tolerance can be met by giving up more force.
+    bool below_noise = false;
     double force_sum = 0.0;     ///< sum_i |f_i| over the control points and held nodes at the end (N): the prior's value
     /// The binding rows of the returned solve's constraint set, in the order of its first
     /// multipliers (which control point each belongs to, and its direction).

@@ -107,6 +107,11 @@ TEST(HoldUnmoved, RegularisedMeetsTheCleanScenarioFloorWithRigidHolds) {
     ASSERT_TRUE(r.regularised->fallback.empty()) << r.regularised->fallback;
     ASSERT_EQ(r.held_nodes.size(), truth_fixed_nodes().size());
     EXPECT_FALSE(r.exact_rows_held);  // the sliding exact rows converged: the passes start there
+    // The holds explain the target: the fit stays below the noise however loose the rows, and the
+    // passes end there instead of raising alpha to their cap.
+    EXPECT_TRUE(r.regularised->below_noise);
+    EXPECT_FALSE(r.regularised->met);
+    EXPECT_LE(r.regularised->passes, 4);
     double moved = 0.0;
     for (const Index v : r.held_nodes) moved = std::max(moved, r.displacement.row(v).norm());
     EXPECT_LT(moved, 1e-3 * r.regularised->noise_level);
