@@ -293,10 +293,22 @@ PreparedTarget prepare_target(const mesh::SurfaceMesh& target, const MatX3& targ
     if (out.point_cloud) {
         if (given_normals.rows()) {
             out.normals = given_normals.rowwise().normalized();
-            const geometry::NormalDisagreement d = geometry::check_given_normals(out.positions, out.normals);
-            if (!d.disagreeing.empty())
-                warn(fmt::format("{} of its {} given normals disagree with the orientation of their neighbours",
-                                 d.disagreeing.size(), d.points));
+            // A normal is doubtful when it points into the source's surface moved rigidly onto
+            // the cloud (against the nearest vertex normal there). The orientation a normal's
+            // neighbours agree on (geometry::check_given_normals) is no test on a coarse cloud:
+            // the coarse liver's vertices with their own surface's normals disagree with it at 63
+            // of 140 points, a thin ellipsoid's at 80 of 162, and none of either points into
+            // the source; nor on a cloud reversed as a whole, on which its neighbours agree.
+            const auto [reference, reference_normals] = source_moved_onto(out.positions, source);
+            const geometry::PointTree tree(reference);
+            Index inward = 0;
+            for (Index i = 0; i < out.positions.rows(); ++i)
+                inward += out.normals.row(i).dot(reference_normals.row(tree.nearest(out.positions.row(i)))) < 0.0;
+            if (inward > 0)
+                warn(fmt::format("{} of its {} given normals point into the source's surface (moved rigidly onto the "
+                                 "cloud): {}; they are used as given",
+                                 inward, out.positions.rows(),
+                                 2 * inward > out.positions.rows() ? "inward normals?" : "check their signs"));
         } else {
             geometry::PointNormalOptions o;
             o.neighbours = options.normal_neighbours;

@@ -5,10 +5,13 @@
 #include <bcid/registration/rigid_transform.hpp>
 #include <support/surface_meshes.hpp>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <numbers>
+#include <string>
+#include <vector>
 
 namespace bcid::registration {
 namespace {
@@ -40,6 +43,40 @@ TEST(PreparedTarget, ACoarseCloudOfAThinBodyThatMovedHasOutwardNormalsAndNoRim) 
     // A cloud all around the body has no rim: every point is a control point.
     EXPECT_TRUE(t.closed);
     EXPECT_EQ(std::count(t.rim.begin(), t.rim.end(), 1), 0);
+}
+
+// Given normals are checked against the source's surface moved rigidly onto the cloud: right
+// normals on a cloud coarser than the body is thick give no warning (the orientation their
+// neighbours agree on turns at half of them there), a few reversed ones are counted, and a cloud
+// reversed as a whole is called inward.
+TEST(PreparedTarget, GivenNormalsAreDoubtedWhereTheyPointIntoTheSource) {
+    const Vec3 semi(0.04, 0.02, 0.002);
+    const mesh::SurfaceMesh source = test::ellipsoid(4, semi).first;
+    const auto [coarse, coarse_normals] = test::ellipsoid(2, semi);
+    RigidTransform motion;
+    motion.rotation = Eigen::AngleAxisd(20.0 * std::numbers::pi / 180.0, Vec3(1.0, 2.0, 3.0).normalized()).toRotationMatrix();
+    motion.translation = Vec3(0.005, 0.0, 0.001);
+    const mesh::SurfaceMesh cloud{motion.apply(coarse.positions), MatX3i(0, 3)};
+    const MatX3 right = coarse_normals * motion.rotation.transpose();
+    const auto warnings = [&](const MatX3& normals) {
+        return prepare_target(cloud, normals, "cloud.xyz", source, "source", TargetOptions{}, Logger{}).warnings;
+    };
+    const auto mentions = [](const std::vector<std::string>& w, const std::string& text) {
+        return std::any_of(w.begin(), w.end(), [&](const std::string& m) { return m.find(text) != std::string::npos; });
+    };
+    EXPECT_FALSE(mentions(warnings(right), "given normals"));
+
+    MatX3 some = right;
+    const Index flipped = 5;
+    for (Index k = 0; k < flipped; ++k) some.row(7 * k + 3) *= -1.0;
+    const std::vector<std::string> w = warnings(some);
+    EXPECT_TRUE(mentions(w, fmt::format("{} of its {} given normals point into the source's surface", flipped,
+                                        right.rows())))
+        << (w.empty() ? "no warning" : w.front());
+    EXPECT_TRUE(mentions(w, "check their signs"));
+
+    EXPECT_TRUE(mentions(warnings(-right), fmt::format("{} of its {} given normals point into", right.rows(), right.rows())));
+    EXPECT_TRUE(mentions(warnings(-right), "inward normals?"));
 }
 
 }  // namespace
