@@ -14,21 +14,40 @@
 #include <vector>
 
 namespace bcid::registration {
+namespace prepared_target_test {
 namespace {
 
+// The source: a thin body 80 x 40 x 4 mm, finely triangulated. The target: its coarse vertices
+// alone (about 6 mm apart, more than the thickness), turned by 20 degrees about an oblique axis
+// and moved by 5 mm, with their true normals.
+struct ThinBodyCloud {
+    Vec3 semi{0.04, 0.02, 0.002};
+    mesh::SurfaceMesh source;
+    mesh::SurfaceMesh coarse;
+    mesh::SurfaceMesh cloud;
+    MatX3 truth;  ///< the cloud's outward normals
+    ThinBodyCloud() {
+        source = test::ellipsoid(4, semi).first;
+        const auto [c, normals] = test::ellipsoid(2, semi);
+        coarse = c;
+        RigidTransform motion;
+        motion.rotation =
+            Eigen::AngleAxisd(20.0 * std::numbers::pi / 180.0, Vec3(1.0, 2.0, 3.0).normalized()).toRotationMatrix();
+        motion.translation = Vec3(0.005, 0.0, 0.001);
+        truth = normals * motion.rotation.transpose();
+        cloud = {motion.apply(coarse.positions), MatX3i(0, 3)};
+    }
+};
+
 TEST(PreparedTarget, ACoarseCloudOfAThinBodyThatMovedHasOutwardNormalsAndNoRim) {
-    // The source: a thin body 80 x 40 x 4 mm, finely triangulated. The target: its coarse
-    // vertices alone (about 6 mm apart, more than the thickness), turned by 20 degrees about an
-    // oblique axis and moved by 5 mm. Against the source where it lies, the nearest vertex of a
-    // point is often on the other face; the source moved rigidly onto the cloud is not.
-    const Vec3 semi(0.04, 0.02, 0.002);
-    const mesh::SurfaceMesh source = test::ellipsoid(4, semi).first;
-    const auto [coarse, coarse_normals] = test::ellipsoid(2, semi);
-    RigidTransform motion;
-    motion.rotation = Eigen::AngleAxisd(20.0 * std::numbers::pi / 180.0, Vec3(1.0, 2.0, 3.0).normalized()).toRotationMatrix();
-    motion.translation = Vec3(0.005, 0.0, 0.001);
-    const MatX3 truth = coarse_normals * motion.rotation.transpose();
-    const mesh::SurfaceMesh cloud{motion.apply(coarse.positions), MatX3i(0, 3)};
+    // Against the source where it lies, the nearest vertex of a point is often on the other face;
+    // the source moved rigidly onto the cloud is not.
+    const ThinBodyCloud b;
+    const Vec3& semi = b.semi;
+    const mesh::SurfaceMesh& source = b.source;
+    const mesh::SurfaceMesh& coarse = b.coarse;
+    const mesh::SurfaceMesh& cloud = b.cloud;
+    const MatX3& truth = b.truth;
     const PreparedTarget t = prepare_target(cloud, MatX3(), "cloud.xyz", source, "source", TargetOptions{}, Logger{});
     ASSERT_TRUE(t.point_cloud);
     ASSERT_TRUE(t.normals_estimated);
@@ -50,16 +69,10 @@ TEST(PreparedTarget, ACoarseCloudOfAThinBodyThatMovedHasOutwardNormalsAndNoRim) 
 // neighbours agree on turns at half of them there), a few reversed ones are counted, and a cloud
 // reversed as a whole is called inward.
 TEST(PreparedTarget, GivenNormalsAreDoubtedWhereTheyPointIntoTheSource) {
-    const Vec3 semi(0.04, 0.02, 0.002);
-    const mesh::SurfaceMesh source = test::ellipsoid(4, semi).first;
-    const auto [coarse, coarse_normals] = test::ellipsoid(2, semi);
-    RigidTransform motion;
-    motion.rotation = Eigen::AngleAxisd(20.0 * std::numbers::pi / 180.0, Vec3(1.0, 2.0, 3.0).normalized()).toRotationMatrix();
-    motion.translation = Vec3(0.005, 0.0, 0.001);
-    const mesh::SurfaceMesh cloud{motion.apply(coarse.positions), MatX3i(0, 3)};
-    const MatX3 right = coarse_normals * motion.rotation.transpose();
+    const ThinBodyCloud b;
+    const MatX3& right = b.truth;
     const auto warnings = [&](const MatX3& normals) {
-        return prepare_target(cloud, normals, "cloud.xyz", source, "source", TargetOptions{}, Logger{}).warnings;
+        return prepare_target(b.cloud, normals, "cloud.xyz", b.source, "source", TargetOptions{}, Logger{}).warnings;
     };
     const auto mentions = [](const std::vector<std::string>& w, const std::string& text) {
         return std::any_of(w.begin(), w.end(), [&](const std::string& m) { return m.find(text) != std::string::npos; });
@@ -80,4 +93,5 @@ TEST(PreparedTarget, GivenNormalsAreDoubtedWhereTheyPointIntoTheSource) {
 }
 
 }  // namespace
+}  // namespace prepared_target_test
 }  // namespace bcid::registration
