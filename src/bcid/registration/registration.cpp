@@ -422,8 +422,7 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
     out.uncovered_nodes = rows->uncovered_nodes();
     out.uncovered_node_rows = reverse ? 0 : rows->fill_rows();
     out.held_dropped_points = rows->held_dropped_points();
-    // The holds did not take part (unless the solve failed before the passes that would hold them).
-    if (!rows->holding() && out.solve.converged) out.held_nodes.clear();
+    if (!rows->holding()) out.held_nodes.clear();  // the holds did not take part
     out.point_rows = std::move(solved_rows);
     read_forces(model, gravity, problem, options, out.point_rows, out);
     // Rows met do not mean every point is: a point that took no row (normal-incompatible at the
@@ -499,31 +498,24 @@ RegistrationResult register_mesh(const RegistrationProblem& problem, const Regis
         RegistrationResult out = register_onto(model, boundary, source_surface, target, problem, options, logger, given_start);
         out.from_unheld = false;
         out.given_start = given_start != nullptr;
-        // The holds exclude the rigid start and can leave a body that turns about its held part
-        // unconverged or folded: then the registration without them, said in a warning.
-        // The regularised identification matches within the noise level: only the usual test.
-        const double folded = out.regularised ? kFarPointFraction : kHeldFarFraction;
         // The regularised identification's exact rows slide the nodes it holds; when they do not
         // converge so (a soft body whose held side the approach cannot settle), the exact rows with
-        // the holds from the start, as the exact identification takes them, and its passes from there.
-        const bool regularised_unheld_failed =
-            !out.held_nodes.empty() && !out.solve.converged && options.identification == Identification::Regularised;
-        if (regularised_unheld_failed) {
-            logger.info("hold_unmoved: the exact rows without the holds did not converge ({}); again with the {} "
-                        "nodes held from the start", out.solve.message, out.held_nodes.size());
-            RegistrationResult held = register_onto(model, boundary, source_surface, target, problem, options, logger,
-                                                    given_start, true);
-            if (held.solve.converged) {
-                held.from_unheld = false;
-                held.given_start = given_start != nullptr;
-                out = std::move(held);
-            } else {
-                // Without the holds it failed already: nothing more to try.
-                logger.info("hold_unmoved: with the holds from the start: {}", held.solve.message);
-                out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-                return out;
-            }
+        // the holds from the start, as the exact identification takes them, and its passes from
+        // there. If that fails too, the fallback below takes it up.
+        if (!out.solve.converged && options.identification == Identification::Regularised &&
+            (!problem.held_nodes.empty() ||
+             (options.hold_unmoved > 0.0 && !unmoved_nodes(X, boundary, target, options.hold_unmoved).empty()))) {
+            logger.info("holds: the exact rows without the holds did not converge ({}); again with the nodes held "
+                        "from the start", out.solve.message);
+            out = register_onto(model, boundary, source_surface, target, problem, options, logger, given_start, true);
+            out.from_unheld = false;
+            out.given_start = given_start != nullptr;
         }
+        // The holds exclude the rigid start and can leave a body that turns about its held part
+        // unconverged or folded: then the registration without them (with the rigid start), and the
+        // holds again from where it ended, said in a warning. The regularised identification
+        // matches within the noise level: only the usual test.
+        const double folded = out.regularised ? kFarPointFraction : kHeldFarFraction;
         if (!out.held_nodes.empty() &&
             (!out.solve.converged || out.max_distance > far_point_distance(out, bounding_box_diagonal(X), folded))) {
             const std::string why = out.solve.converged ? fmt::format("converged folded, a control point {:.3e} m off "

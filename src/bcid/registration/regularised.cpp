@@ -18,15 +18,16 @@ namespace bcid::registration {
 namespace {
 
 constexpr double kSameSideCosine = 0.866;  // cos 30 degrees
-// A held node's rows in the regularised passes, against the first pass's row of a point that
-// carries the mean force (sigma / mean force): a hundred million times stiffer, so that the holds
-// move by rounding only, and fixed over the passes (alpha, which the discrepancy rule moves by
-// orders of magnitude, does not scale it).
-constexpr double kHeldCompliance = 1e-8;
-// The passes' early end: alpha at least this factor above the last pass's, and the RMS distance
-// within this fraction of the last pass's.
+// A held node's rows in the regularised passes: springs of this many times the body's mean
+// diagonal stiffness, so that the holds move by rounding only (scenario 1's under 1e-4 of its noise
+// level), fixed over the passes (alpha, which the discrepancy rule moves by orders of magnitude,
+// does not scale them) and whatever force the points carry.
+constexpr double kHeldStiffness = 1e6;
+// The passes' early end: twice in a row, alpha at least this factor above the last pass's and
+// the RMS distance within this fraction of the last pass's.
 constexpr double kLooserAlpha = 2.0;
 constexpr double kUnchangedFit = 1e-3;
+constexpr int kUnchangedPasses = 2;
 
 // Each control point's force magnitude |sum over its rows of lambda n| (N) for the multipliers
 // of a solve whose rows are the binding's (then the uncovered nodes').
@@ -75,12 +76,12 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
     const double mean_force = std::max(force.mean(), 1e-300);
     // Nodes that did not move (hold_unmoved) are held from here (the exact rows' solution may have
     // slid them), rigidly to rounding: a held node's rows (3, after the binding's) take the
-    // compliance `held_compliance` in every pass, outside the prior. The holds are
+    // compliance `held_compliance` (kHeldStiffness) in every pass, outside the prior. The holds are
     // the user's statement of where the organ is supported, not data to be matched within the noise:
     // reweighted as points (as they were until stop 31), the prior shrank a held support's small
     // reactions and let it move by about the noise level.
     rows.set_holding(true);
-    const double held_compliance = kHeldCompliance * sigma / mean_force;
+    const double held_compliance = 1.0 / (kHeldStiffness * model.linear_stiffness().diagonal().mean());
     VecX held_force(rows.holding() ? static_cast<Index>(rows.held_nodes().size()) : 0);
     for (Index k = 0; k < held_force.size(); ++k)
         held_force[k] = exact.constraint_forces.row(rows.held_nodes()[static_cast<size_t>(k)]).norm();
@@ -94,6 +95,7 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
     solver::StaticOptions o = solver_options;
     o.constraints.strategy = constraints::ConstraintStrategy::Folded;
     double last_alpha = std::numeric_limits<double>::infinity(), last_ratio = 0.0;
+    int unchanged_passes = 0;
     for (report.passes = 1; report.passes <= options.passes; ++report.passes) {
         VecX compliance(np);
         // The IRLS weight of the group-lp prior sum |f_i|^p: |f_i|^(p - 2), scaled by the mean force
@@ -154,10 +156,13 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
         const bool met = std::abs(ratio - 1.0) <= options.discrepancy_tolerance;
         // Done when the discrepancy is met twice in a row: the weights have settled with it.
         if (met && report.met) break;
+        report.met = met;
         // Or when loosening the rows (alpha raised at least twofold) left the fit below the noise
-        // and unchanged: nothing the data need is left to give up.
-        if (!met && ratio < 1.0 && alpha >= kLooserAlpha * last_alpha &&
-            std::abs(ratio - last_ratio) <= kUnchangedFit * last_ratio) {
+        // and unchanged, twice in a row: nothing the data need is left to give up.
+        const bool unchanged = !met && ratio < 1.0 && alpha >= kLooserAlpha * last_alpha &&
+                               std::abs(ratio - last_ratio) <= kUnchangedFit * last_ratio;
+        unchanged_passes = unchanged ? unchanged_passes + 1 : 0;
+        if (unchanged_passes >= kUnchangedPasses) {
             report.below_noise = true;
             logger.info("regularised pass {}: the fit stays at {:.2f} sigma however loose the rows: done",
                         report.passes, ratio);
@@ -165,7 +170,6 @@ solver::StaticResult identify_regularised(const fem::CorotationalModel& model, c
         }
         last_alpha = alpha;
         last_ratio = ratio;
-        report.met = met;
         // The distance grows about in proportion to alpha: the secant in log space is a ratio.
         if (ratio > 0.0) alpha /= ratio;
         else alpha *= 10.0;

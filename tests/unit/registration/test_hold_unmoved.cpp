@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 namespace bcid::registration {
 namespace hold_unmoved_test {
@@ -105,7 +106,9 @@ TEST(HoldUnmoved, RegularisedMeetsTheCleanScenarioFloorWithRigidHolds) {
     ASSERT_TRUE(r.regularised.has_value());
     ASSERT_GT(r.regularised->passes, 0);
     ASSERT_TRUE(r.regularised->fallback.empty()) << r.regularised->fallback;
-    ASSERT_EQ(r.held_nodes.size(), truth_fixed_nodes().size());
+    std::vector<Index> held = r.held_nodes;
+    std::sort(held.begin(), held.end());
+    ASSERT_EQ(held, truth_fixed_nodes());
     EXPECT_FALSE(r.exact_rows_held);  // the sliding exact rows converged: the passes start there
     // The holds explain the target: the fit stays below the noise however loose the rows, and the
     // passes end there instead of raising alpha to their cap.
@@ -145,7 +148,12 @@ TEST(HoldUnmoved, RegularisedExactRowsTakeTheHoldsWhenTheyFailWithout) {
     ASSERT_TRUE(r.regularised.has_value());
     ASSERT_TRUE(r.regularised->fallback.empty()) << r.regularised->fallback;
     EXPECT_TRUE(r.exact_rows_held);  // the sliding exact rows failed first
-    EXPECT_EQ(r.held_nodes.size(), truth_fixed_nodes().size());
+    std::vector<Index> held = r.held_nodes;
+    std::sort(held.begin(), held.end());
+    ASSERT_EQ(held, truth_fixed_nodes());
+    double moved = 0.0;
+    for (const Index v : held) moved = std::max(moved, r.displacement.row(v).norm());
+    EXPECT_LT(moved, 1e-3 * r.regularised->noise_level);
     const VecX e = (r.von_mises.nodal - sagged.von_mises.nodal).cwiseAbs().array() / sagged.von_mises.nodal.array();
     EXPECT_LT(e.mean(), 0.05);
 }
