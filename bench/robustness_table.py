@@ -16,7 +16,7 @@ with `bcid evaluate`. Cases:
 Prints the table and writes it into bench/RESULTS.md. A case that does not converge is reported
 as such. Usage:
     bench/robustness_table.py [--bcid build/bcid] [--data ../shared/data] [--out out/robustness]
-        [--only SUBSTRING]"""
+        [--only SUBSTRING] [--hold-unmoved TOL] [--identification exact|regularised]"""
 import argparse
 import functools
 import json
