@@ -134,6 +134,8 @@ struct RegistrationOptions {
     /// where they are in all three directions, and the control points on their faces are
     /// dropped (the holds stand for them). The source and the target must share a frame (no
     /// align, no rigid start); a surface target only. 0: off (the paper's sliding rows only).
+    /// With the regularised identification the holds join its passes rigidly and outside the
+    /// force prior, after exact rows that slide them (or hold them, when sliding fails).
     double hold_unmoved = 0.0;
     /// k of the normal estimation of a point cloud without normals: 8 stays on one face of a
     /// narrow part (the paper's beam has 6 points across a face; 12 mixes in the faces beside and
