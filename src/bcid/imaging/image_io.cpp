@@ -59,7 +59,8 @@ std::string trimmed(const std::string& value) {
 // into 4096 slots, reading a key up to the next '=' across lines: a longer key or value
 // overflows it (the image_mha fuzz target found one). The header is checked here first: lines
 // of "key = value" up to ElementDataFile, keys of printable characters shorter than 255 and
-// given once, values of at most 4000 characters, NDims 2 or 3. Returns the fields and where the
+// given once, values of at most 4000 characters (arrays of numbers) or 254 (the others), NDims 2
+// or 3. Returns the fields and where the
 // data of a LOCAL ElementDataFile starts.
 struct MetaImageHeader {
     std::map<std::string, std::string> fields;  ///< key -> value, trimmed
@@ -94,6 +95,9 @@ const std::map<std::string, int> kMetaArrayFields{
     {"Position", 1},        {"Origin", 1},         {"CenterOfRotation", 1},
     {"TransformMatrix", 2}, {"Rotation", 2},       {"Orientation", 2}};
 
+// MetaIO's buffer for a field's text value (MetaObject's fixed char arrays).
+constexpr std::size_t kMetaStringValue = 255;
+
 MetaImageHeader check_metaimage_header(const fs::path& path) {
     std::ifstream in(path, std::ios::binary);
     std::string line;
@@ -127,6 +131,12 @@ MetaImageHeader check_metaimage_header(const fs::path& path) {
         if (line.size() - equals - 1 > 4000)
             fail("{}: header line {} has a value of {} characters (at most 4000)", path.string(), number,
                  line.size() - equals - 1);
+        // MetaIO copies the value of a field that is not an array of numbers (ObjectType, Name,
+        // Comment, ElementType, ...) into a 255-byte buffer with strcpy: a longer one overflows it
+        // (the image_mha fuzz target: an ObjectType of 272 bytes).
+        if (!kMetaArrayFields.contains(key) && trimmed(line.substr(equals + 1)).size() >= kMetaStringValue)
+            fail("{}: header line {}: the value of {} has {} characters (at most {})", path.string(), number, key,
+                 trimmed(line.substr(equals + 1)).size(), kMetaStringValue - 1);
         // MetaIO reads NDims values for every array field: a huge NDims hangs it.
         if (key == "NDims") {
             const std::string digits = trimmed(line.substr(equals + 1));

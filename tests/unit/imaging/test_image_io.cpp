@@ -181,8 +181,9 @@ TEST(ImageIo, BadFilesAreNamedErrors) {
 // its heap), CompressedData "Tru" (true for MetaIO, which read a corrupt stream into
 // uninitialised voxels; likewise without a CompressedDataSize), raw data shorter than declared
 // after the header, a key given twice, a data file name with '%' (MetaIO formats it as a printf
-// pattern: a crash), and a NRRD field of 1083 characters (NrrdIO's error message overflowed
-// its stack buffer): each a clear error.
+// pattern: a crash), a text value longer than MetaIO's 255-byte buffer (it overflowed it), and a
+// NRRD field of 1083 characters (NrrdIO's error message overflowed its stack buffer): each a
+// clear error.
 TEST(ImageIo, FuzzFindingsAreErrors) {
     const fs::path dir = fs::path(config::kTestDataDir) / "fuzz_findings";
     for (const auto& finding : {std::pair<const char*, const char*>{"image_nii-nonfinite-geometry.nii", "not finite"},
@@ -200,6 +201,8 @@ TEST(ImageIo, FuzzFindingsAreErrors) {
                                 {"image_mha-compressed-without-size.mha", "compressed LOCAL data without a CompressedDataSize"},
                                 {"image_mha-data-file-pattern.mha", "ElementDataFile 'Compr%sLOCAL' is a file list or pattern"},
                                 {"image_nrrd-long-field-overflow.nrrd", "header line 3 has 1083 characters"},
+                                // An ObjectType of 272 bytes: MetaIO strcpy'd it into a 255-byte buffer.
+                                {"image_mha-long-string-value.mha", "header line 1: the value of ObjectType has 272 characters"},
                                 // Little-endian header size, big-endian dim[0]: the NIfTI library swaps by dim[0]
                                 // (the check read the geometry unswapped; vnl aborted on the true values).
                                 {"image_nii-swapped-by-dim0.nii", "the NIfTI header's sform is not finite or beyond"}}) {
