@@ -145,6 +145,7 @@ nlohmann::json summary_json(const ParsedRegistration& p, const registration::Reg
     j["relative_residual"] = s.load > 0 ? s.residual / s.load : 0.0;
     j["approach"] = {{"iterations", r.approach_iterations}, {"stages", r.approach_stages},
                      {"settled", r.approach_settled}, {"stiffness_factor", r.approach_stiffness_factor},
+                     {"budget", r.approach_budget},
                      {"line_search", p.options.line_search}, {"attempts", r.attempts},
                      {"start", r.rigid_start   ? "rigid"
                                : r.from_unheld ? "unheld registration"

@@ -5,12 +5,17 @@
 
 namespace bcid::registration {
 
-AttemptPlan::AttemptPlan(size_t starts, bool continuation) {
+AttemptPlan::AttemptPlan(size_t starts, bool continuation) : m_starts(starts) {
     for (size_t s = 0; s < starts; ++s)
-        m_attempts.push_back({s, continuation ? ApproachStages::Direct : ApproachStages::Both, true, 0});
+        m_attempts.push_back({s, continuation ? ApproachStages::Direct : ApproachStages::Both, true, 0, 1});
 }
 
 std::optional<Attempt> AttemptPlan::next() {
+    if (m_next >= m_attempts.size() && !m_long_added) {
+        m_long_added = true;
+        for (size_t s = 0; s < m_starts; ++s)
+            m_attempts.push_back({s, ApproachStages::Direct, true, 0, kLongApproachBudget});
+    }
     if (m_next >= m_attempts.size()) return std::nullopt;
     return m_attempts[m_next++];
 }
@@ -19,8 +24,8 @@ bool AttemptPlan::approached(const ApproachResult& result) {
     BCID_ASSERT(m_next > 0, "an attempt is under way");
     const Attempt current = m_attempts[m_next - 1];
     if (current.stages != ApproachStages::Direct) return true;
-    if (!result.settled || result.wandering)
-        m_attempts.push_back({current.start, ApproachStages::Continuation, true, result.iterations});
+    if (current.budget_factor == 1 && (!result.settled || result.wandering))
+        m_attempts.push_back({current.start, ApproachStages::Continuation, true, result.iterations, 1});
     return result.settled;
 }
 
@@ -29,7 +34,7 @@ void AttemptPlan::exact_failed(const ApproachResult& result) {
     const Attempt current = m_attempts[m_next - 1];
     if (current.stages == ApproachStages::Both && current.accept_wandering && result.wandering)
         m_attempts.insert(m_attempts.begin() + static_cast<std::ptrdiff_t>(m_next),
-                          {current.start, ApproachStages::Both, false, 0});
+                          {current.start, ApproachStages::Both, false, 0, 1});
 }
 
 }  // namespace bcid::registration

@@ -1,5 +1,6 @@
 // The order of a registration's attempts, cheapest first: the direct approach from each start,
-// then the stiffness continuation from the starts whose direct approach did not settle.
+// then the stiffness continuation from the starts whose direct approach did not settle, and last
+// the direct approach from each start again with a longer budget.
 #pragma once
 
 #include <bcid/core/types.hpp>
@@ -17,7 +18,11 @@ struct Attempt {
     ApproachStages stages = ApproachStages::Both;  ///< what its approach runs
     bool accept_wandering = true;                  ///< see ApproachOptions::accept_wandering
     Index earlier_iterations = 0;                  ///< of this start's direct approach, tried before
+    Index budget_factor = 1;                       ///< its approach's Newton budget, in solver budgets
 };
+
+/// The last attempts' approach budget, in solver budgets (AttemptPlan).
+inline constexpr Index kLongApproachBudget = 4;
 
 /// Which attempt comes next, given what the earlier ones did. With the continuation, each start's
 /// direct approach (about a tenth of a continuation's cost) is tried before any continuation:
@@ -25,7 +30,11 @@ struct Attempt {
 /// whose direct approach did not settle, or settled with wandering nodes that the exact rows did
 /// not absorb, is tried again with the continuation, after every start's direct approach.
 /// Without it, a start whose wandering approach the exact rows did not absorb is tried again at
-/// once, settled only by a cycle of every node.
+/// once, settled only by a cycle of every node. When all of those have failed, each start's
+/// direct approach runs once more with kLongApproachBudget times the budget: an approach whose
+/// nodes must travel further than the budget's steps at the correction limit allow (a large
+/// bend seen from one side) settles only then, and a registration that has converged before
+/// never reaches these attempts, so its result is the same.
 class AttemptPlan {
 public:
     AttemptPlan(size_t starts, bool continuation);
@@ -42,7 +51,9 @@ public:
 
 private:
     std::vector<Attempt> m_attempts;
-    size_t m_next = 0;  ///< index of the attempt after the current one
+    size_t m_starts = 0;
+    size_t m_next = 0;         ///< index of the attempt after the current one
+    bool m_long_added = false;  ///< the long-budget attempts are in m_attempts
 };
 
 }  // namespace bcid::registration

@@ -315,14 +315,19 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
     const auto start_name = [&](size_t s) {
         return starts[s].second ? "the rigid start" : from ? "where it started" : "rest";
     };
+    std::optional<RegistrationResult> exact_failure;  // the last attempt whose exact rows failed
     while (const std::optional<Attempt> a = plan.next()) {
+        approach.solver.max_iterations = a->budget_factor * options.solver.max_iterations;
         if (plan.begun() > 1)
             logger.info("registration did not converge ({}); again from {}{}", out.solve.message, start_name(a->start),
-                        a->stages == ApproachStages::Continuation ? ", with the stiffness continuation"
-                        : a->accept_wandering                     ? ""
+                        a->budget_factor > 1 ? fmt::format(", the direct approach with a budget of {} iterations",
+                                                           approach.solver.max_iterations)
+                        : a->stages == ApproachStages::Continuation ? ", with the stiffness continuation"
+                        : a->accept_wandering                       ? ""
                                               : ", the approach settled only by a cycle of every node");
         approach.stages = a->stages;
         approach.accept_wandering = a->accept_wandering;
+        out.approach_budget = approach.solver.max_iterations;
         rows = std::make_unique<RowBuilder>(X, boundary.faces, boundary.nodes, target, points, row_options, logger);
         out.rigid_start = starts[a->start].second;
         out.attempts = plan.begun();
@@ -339,6 +344,14 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
         out.approach_settled = approached.settled;
         out.approach_stiffness_factor = approached.stiffness_factor;
         if (!plan.approached(approached)) {
+            // A long-budget approach that does not settle either leaves the failure of the exact
+            // rows before it, if any, as the one to report: it came closer.
+            if (a->budget_factor > 1 && exact_failure) {
+                const Index attempts = plan.begun();
+                out = *exact_failure;
+                out.attempts = attempts;
+                continue;
+            }
             out.solve = approached.solve;
             out.solve.converged = false;
             out.solve.message = fmt::format("the direct approach did not settle: {}", approached.solve.message);
@@ -359,6 +372,7 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
             approached.solve.positions);
         if (out.solve.converged) break;
         plan.exact_failed(approached);
+        exact_failure = out;
     }
 
     // The binding the solve's rows came from (the rows froze on it, or it was the last): which

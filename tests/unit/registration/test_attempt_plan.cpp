@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 namespace bcid::registration {
+namespace attempt_plan_test {
 namespace {
 
 ApproachResult approach(bool settled, bool wandering, Index iterations) {
@@ -12,6 +13,18 @@ ApproachResult approach(bool settled, bool wandering, Index iterations) {
     r.wandering = wandering;
     r.iterations = iterations;
     return r;
+}
+
+// The plan's next attempts are each start's long-budget direct approach, and each fails to settle.
+void expect_long_attempts_that_fail(AttemptPlan& plan, size_t starts) {
+    for (size_t s = 0; s < starts; ++s) {
+        const std::optional<Attempt> a = plan.next();
+        ASSERT_TRUE(a);
+        EXPECT_EQ(a->start, s);
+        EXPECT_EQ(a->stages, ApproachStages::Direct);
+        EXPECT_EQ(a->budget_factor, kLongApproachBudget);
+        EXPECT_FALSE(plan.approached(approach(false, false, 200)));
+    }
 }
 
 TEST(AttemptPlan, EveryStartsDirectApproachComesBeforeAnyContinuation) {
@@ -38,8 +51,34 @@ TEST(AttemptPlan, EveryStartsDirectApproachComesBeforeAnyContinuation) {
     EXPECT_EQ(a->earlier_iterations, 50);
     EXPECT_TRUE(plan.approached(approach(false, false, 300)));  // unsettled: its exact rows run anyway
     plan.exact_failed(approach(false, false, 300));
+    // Last, each start's direct approach with the long budget; one that does not settle gets
+    // no continuation again, and then the plan ends.
+    expect_long_attempts_that_fail(plan, 2);
     EXPECT_FALSE(plan.next());
-    EXPECT_EQ(plan.begun(), 3);
+    EXPECT_EQ(plan.begun(), 5);
+}
+
+TEST(AttemptPlan, OnlyAttemptsAfterEveryOtherHasFailedHaveTheLongBudget) {
+    AttemptPlan plan(2, true);
+    for (int k = 0; k < 2; ++k) {
+        const std::optional<Attempt> a = plan.next();
+        ASSERT_TRUE(a);
+        EXPECT_EQ(a->budget_factor, 1);
+        EXPECT_FALSE(plan.approached(approach(false, false, 50)));
+    }
+    for (int k = 0; k < 2; ++k) {  // the two continuations
+        const std::optional<Attempt> a = plan.next();
+        ASSERT_TRUE(a);
+        EXPECT_EQ(a->stages, ApproachStages::Continuation);
+        EXPECT_EQ(a->budget_factor, 1);
+        EXPECT_TRUE(plan.approached(approach(false, false, 300)));
+        plan.exact_failed(approach(false, false, 300));
+    }
+    const std::optional<Attempt> a = plan.next();
+    ASSERT_TRUE(a);
+    EXPECT_EQ(a->budget_factor, kLongApproachBudget);
+    EXPECT_EQ(a->start, 0u);
+    EXPECT_TRUE(plan.approached(approach(true, false, 189)));  // settled: its exact rows run
 }
 
 TEST(AttemptPlan, AWanderingApproachWhoseExactRowsFailGetsTheContinuation) {
@@ -50,6 +89,9 @@ TEST(AttemptPlan, AWanderingApproachWhoseExactRowsFailGetsTheContinuation) {
     const std::optional<Attempt> a = plan.next();
     ASSERT_TRUE(a);
     EXPECT_EQ(a->stages, ApproachStages::Continuation);
+    EXPECT_TRUE(plan.approached(approach(true, false, 80)));
+    plan.exact_failed(approach(true, false, 80));
+    expect_long_attempts_that_fail(plan, 1);
     EXPECT_FALSE(plan.next());
 }
 
@@ -72,9 +114,12 @@ TEST(AttemptPlan, WithoutTheContinuationAWanderingStartIsTriedAgainAtOnceWithout
     EXPECT_TRUE(a->accept_wandering);
     EXPECT_TRUE(plan.approached(approach(true, false, 10)));
     plan.exact_failed(approach(true, false, 10));  // settled by a cycle of every node: no retry
+    // Then the long-budget direct approach from each start.
+    expect_long_attempts_that_fail(plan, 2);
     EXPECT_FALSE(plan.next());
-    EXPECT_EQ(plan.begun(), 3);
+    EXPECT_EQ(plan.begun(), 5);
 }
 
 }  // namespace
+}  // namespace attempt_plan_test
 }  // namespace bcid::registration
