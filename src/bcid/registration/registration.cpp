@@ -315,7 +315,7 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
     const auto start_name = [&](size_t s) {
         return starts[s].second ? "the rigid start" : from ? "where it started" : "rest";
     };
-    std::optional<RegistrationResult> exact_failure;  // the last attempt whose exact rows failed
+    std::optional<RegistrationResult> exact_failure;  // the attempt whose exact rows came closest
     while (const std::optional<Attempt> a = plan.next()) {
         approach.solver.max_iterations = a->budget_factor * options.solver.max_iterations;
         if (plan.begun() > 1)
@@ -344,14 +344,6 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
         out.approach_settled = approached.settled;
         out.approach_stiffness_factor = approached.stiffness_factor;
         if (!plan.approached(approached)) {
-            // A long-budget approach that does not settle either leaves the failure of the exact
-            // rows before it, if any, as the one to report: it came closer.
-            if (a->budget_factor > 1 && exact_failure) {
-                const Index attempts = plan.begun();
-                out = *exact_failure;
-                out.attempts = attempts;
-                continue;
-            }
             out.solve = approached.solve;
             out.solve.converged = false;
             out.solve.message = fmt::format("the direct approach did not settle: {}", approached.solve.message);
@@ -372,7 +364,18 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
             approached.solve.positions);
         if (out.solve.converged) break;
         plan.exact_failed(approached);
-        exact_failure = out;
+        const auto relative = [](const solver::StaticResult& solved) {
+            const double q = solved.load > 0.0 ? solved.residual / solved.load : solved.residual;
+            return std::isfinite(q) ? q : std::numeric_limits<double>::infinity();
+        };
+        if (!exact_failure || relative(out.solve) < relative(exact_failure->solve)) exact_failure = out;
+    }
+    // When every attempt failed, the one reported is the one whose exact rows came closest (the
+    // smallest residual against its load scale), not the last one tried.
+    if (!out.solve.converged && exact_failure) {
+        const Index attempts = out.attempts;
+        out = std::move(*exact_failure);
+        out.attempts = attempts;
     }
 
     // The binding the solve's rows came from (the rows froze on it, or it was the last): which
