@@ -11,6 +11,7 @@
 #include <bcid/registration/rebinding.hpp>
 #include <bcid/registration/rigid_icp.hpp>
 #include <bcid/registration/row_builder.hpp>
+#include <bcid/solver/continuation.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -42,6 +43,8 @@ constexpr double kFarPointSigmas = 5.0;
 constexpr double kHeldFarFraction = 0.001;
 // A dense target's rows are met in the least-squares sense with springs this much stiffer.
 constexpr double kDenseStiffness = 1000.0;
+// The last attempts' exact rows ramp a load they do not converge under at once in this many steps.
+constexpr Index kExactLoadSteps = 4;
 
 double mean_edge_length(const MatX3& x, const MatX3i& faces) {
     double sum = 0.0;
@@ -355,14 +358,44 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
         logger.info("{} rows{} from the approach ({} iterations)", penalty ? "penalty" : "exact",
                     c > 0.0 ? fmt::format(" (compliance {:.3e} m/N)", c) : "", out.approach_iterations);
         RowBuilder& r = *rows;
-        FreezingRows exact_rows(
-            [&](const MatX3& x, const VecX&) { return reverse ? r.mesh_to_target(x, c) : r.covered(x, c); },
-            1e-9 * bounding_box_diagonal(X), 1e-3 * row_options.max_correction,
-            std::max<Index>(1, options.solver.max_iterations / 2), "exact", logger);
-        out.solve = solver::solve_static(
-            model, gravity, [&](const MatX3& x, const VecX& e) { return exact_rows(x, e); }, options.solver, logger,
-            approached.solve.positions);
+        // One solve of the exact rows under `load` from `from`, re-bound until the bindings freeze.
+        const auto solve_exact = [&](const VecX& load, const MatX3& from_positions) {
+            FreezingRows exact_rows(
+                [&](const MatX3& x, const VecX&) { return reverse ? r.mesh_to_target(x, c) : r.covered(x, c); },
+                1e-9 * bounding_box_diagonal(X), 1e-3 * row_options.max_correction,
+                std::max<Index>(1, options.solver.max_iterations / 2), "exact", logger);
+            return solver::solve_static(
+                model, load, [&](const MatX3& x, const VecX& e) { return exact_rows(x, e); }, options.solver, logger,
+                from_positions);
+        };
+        out.solve = solve_exact(gravity, approached.solve.positions);
         if (out.solve.converged) break;
+        if (a->budget_factor > 1 && gravity.squaredNorm() > 0.0 && !penalty) {
+            // The last attempts' exact rows under a load that they cannot take at once (a soft
+            // organ sagging by half its height): the load ramped from none in kExactLoadSteps
+            // equal steps, each from the last, an increment that fails halved (at most 4 times).
+            logger.info("exact rows: the load ramped in {} steps from the approach", kExactLoadSteps);
+            solver::ContinuationOptions ramp;
+            ramp.steps = kExactLoadSteps;
+            ramp.max_halvings = 4;
+            ramp.name = "exact rows' load step";
+            const solver::LoadSolve stage = [&](double t, const MatX3& stage_from, const VecX&) {
+                return solve_exact(t * gravity, stage_from);
+            };
+            const solver::ContinuationResult path =
+                solver::solve_continuation(stage, approached.solve.positions, VecX(), ramp, logger);
+            if (path.converged) {
+                // The last step's bindings froze where its state began; from its solution, bound
+                // afresh, the full load once more, so that the points lie on the surface and not
+                // only on the tangent planes of bindings that slid (kept if it converges).
+                const solver::StaticResult again = solve_exact(gravity, path.positions);
+                out.solve = again.converged ? again : path.last;
+                out.solve.iterations = path.total_iterations + again.iterations;
+                out.exact_load_ramped = true;
+                break;
+            }
+            logger.info("exact rows: the ramped load did not converge either ({})", path.message);
+        }
         plan.exact_failed(approached);
         const auto relative = [](const solver::StaticResult& solved) {
             const double q = solved.load > 0.0 ? solved.residual / solved.load : solved.residual;
@@ -519,6 +552,7 @@ RegistrationResult register_mesh(const RegistrationProblem& problem, const Regis
         // converge so (a soft body whose held side the approach cannot settle), the exact rows with
         // the holds from the start, as the exact identification takes them, and its passes from
         // there. If that fails too, the fallback below takes it up.
+        // (out.held_nodes is empty here when the holds took no part, as in a failed first try.)
         if (!out.solve.converged && options.identification == Identification::Regularised &&
             (!problem.held_nodes.empty() ||
              (options.hold_unmoved > 0.0 && !unmoved_nodes(X, boundary, target, options.hold_unmoved).empty()))) {

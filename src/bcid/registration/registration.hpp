@@ -199,6 +199,8 @@ struct RegistrationResult {
     double approach_stiffness_factor = 1.0;  ///< how much stiffer the body was at its first stage
     bool approach_settled = false;      ///< the approach converged or ended by cycling
     Index approach_budget = 0;          ///< the Newton budget of the attempt's approach (per stage)
+    /// The exact rows converged only with the load ramped (a last attempt's, attempt_plan.hpp)
+    bool exact_load_ramped = false;
     std::optional<RigidTransform> rigid_start;  ///< the rigid start of the attempt that counts, if any
     /// hold_unmoved: started from the registration without the holds, which did not converge
     /// from rest with them

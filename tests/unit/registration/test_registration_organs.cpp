@@ -6,6 +6,7 @@
 #include <bcid/mesh/extract_boundary.hpp>
 #include <bcid/mesh/io/read_mesh.hpp>
 #include <bcid/metrics/force_localisation.hpp>
+#include <bcid/registration/attempt_plan.hpp>
 #include <bcid/registration/registration.hpp>
 #include <bcid/simulation/direct_simulation.hpp>
 
@@ -47,6 +48,17 @@ struct OrganCase {
 constexpr double kMatchDistance = 0.002;  // m, as the evaluation
 constexpr double kSignificant = 0.05;     // of the largest nodal force
 
+// Registration of the scene's mesh onto the surface of its truth, as surface.stl stores it.
+RegistrationProblem problem_onto(const simulation::SimulationScene& scene, const simulation::SimulationResult& truth) {
+    RegistrationProblem p;
+    p.source = scene.mesh;
+    p.target = mesh::extract_boundary(scene.mesh.tets, scene.mesh.num_nodes()).compact(truth.solve.positions);
+    p.target.positions = p.target.positions.cast<float>().cast<double>();
+    p.material = scene.material;
+    p.gravity = scene.gravity;
+    return p;
+}
+
 class OrganRegistration : public ::testing::TestWithParam<OrganCase> {
 protected:
     void SetUp() override {
@@ -63,17 +75,6 @@ protected:
         scene.gravity = GetParam().gravity;
         scene.fixed = {simulation::HalfSpaceSelector{GetParam().fixed_point, GetParam().fixed_normal}};
         return scene;
-    }
-    // Registration onto the surface of the truth, as surface.stl stores it.
-    [[nodiscard]] RegistrationProblem problem_onto(const simulation::SimulationScene& scene,
-                                                   const simulation::SimulationResult& truth) const {
-        RegistrationProblem p;
-        p.source = m_mesh;
-        p.target = mesh::extract_boundary(m_mesh.tets, m_mesh.num_nodes()).compact(truth.solve.positions);
-        p.target.positions = p.target.positions.cast<float>().cast<double>();
-        p.material = scene.material;
-        p.gravity = scene.gravity;
-        return p;
     }
     mesh::TetMesh m_mesh;
 };
@@ -182,6 +183,30 @@ TEST_P(OrganRegistration, AlignmentAtItsCapWarnsAndProceeds) {
     EXPECT_NE(warnings.front().find("rigid alignment at its cap: RMS distance"), std::string::npos) << warnings.front();
     EXPECT_NE(warnings.front().find("(warning above 3.00 %)"), std::string::npos) << warnings.front();
     EXPECT_TRUE(r.solve.converged) << r.solve.message;  // the search alone came close enough
+}
+
+// Issue 11's case b: liver2 at E = 100 Pa sags by 7.6 mm on 13 mm under its weight, held on its
+// lower side. Every attempt with the full load at once fails (the approach from rest and from the
+// rigid start, their continuations, the long direct approaches); the last attempts' exact rows
+// converge with the load ramped in steps, and the forces carry the weight.
+TEST(SoftLiverRegistration, AtAHundredPascalsTheLastAttemptsRampTheLoad) {
+    const fs::path path = sofa_dir() / "liver2.msh";
+    if (!fs::exists(path)) GTEST_SKIP() << "shared SOFA data not found: " << path;
+    if (!BCID_WITH_GMSH) GTEST_SKIP() << "built without Gmsh";
+    simulation::SimulationScene scene;
+    scene.mesh = mesh::io::read_mesh(path, LengthUnit::Centimetre);
+    scene.material.young_modulus = 100.0;
+    scene.gravity = Vec3(0, 0, -9.81);
+    scene.fixed = {simulation::HalfSpaceSelector{Vec3(0, 0, 0.003), Vec3(0, 0, -1)}};
+    const simulation::SimulationResult truth = simulation::run_simulation(scene);
+    ASSERT_TRUE(truth.solve.converged) << truth.solve.message;
+
+    const RegistrationOptions options;
+    const RegistrationResult r = register_mesh(problem_onto(scene, truth), options);
+    ASSERT_TRUE(r.solve.converged) << r.solve.message;
+    EXPECT_TRUE(r.exact_load_ramped);
+    EXPECT_EQ(r.approach_budget, kLongApproachBudget * options.solver.max_iterations);
+    EXPECT_LT((r.resultant - Vec3(0, 0, truth.total_weight)).norm(), 1e-6 * truth.total_weight);
 }
 
 INSTANTIATE_TEST_SUITE_P(
