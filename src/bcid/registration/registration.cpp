@@ -319,6 +319,7 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
         return starts[s].second ? "the rigid start" : from ? "where it started" : "rest";
     };
     std::optional<RegistrationResult> exact_failure;  // the attempt whose exact rows came closest
+    std::unique_ptr<RowBuilder> exact_failure_rows;   // and its rows
     while (const std::optional<Attempt> a = plan.next()) {
         approach.solver.max_iterations = a->budget_factor * options.solver.max_iterations;
         if (plan.begun() > 1)
@@ -370,6 +371,7 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
         };
         out.solve = solve_exact(gravity, approached.solve.positions);
         if (out.solve.converged) break;
+        const Index first_exact_iterations = out.solve.iterations;
         if (a->budget_factor > 1 && gravity.squaredNorm() > 0.0 && !penalty) {
             // The last attempts' exact rows under a load that they cannot take at once (a soft
             // organ sagging by half its height): the load ramped from none in kExactLoadSteps
@@ -387,21 +389,30 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
             if (path.converged) {
                 // The last step's bindings froze where its state began; from its solution, bound
                 // afresh, the full load once more, so that the points lie on the surface and not
-                // only on the tangent planes of bindings that slid (kept if it converges).
-                const solver::StaticResult again = solve_exact(gravity, path.positions);
-                out.solve = again.converged ? again : path.last;
-                out.solve.iterations = path.total_iterations + again.iterations;
-                out.exact_load_ramped = true;
-                break;
+                // only on the tangent planes of bindings that slid. Only that solve counts: its
+                // binding is the one the rows hold afterwards, which the forces are read on.
+                solver::StaticResult again = solve_exact(gravity, path.positions);
+                if (again.converged) {
+                    again.iterations += first_exact_iterations + path.total_iterations;
+                    out.solve = std::move(again);
+                    out.exact_load_ramped = true;
+                    break;
+                }
+                logger.info("exact rows: the ramped load converged, but not the full load bound afresh from there "
+                            "({})", again.message);
+            } else {
+                logger.info("exact rows: the ramped load did not converge either ({})", path.message);
             }
-            logger.info("exact rows: the ramped load did not converge either ({})", path.message);
         }
         plan.exact_failed(approached);
         const auto relative = [](const solver::StaticResult& solved) {
             const double q = solved.load > 0.0 ? solved.residual / solved.load : solved.residual;
             return std::isfinite(q) ? q : std::numeric_limits<double>::infinity();
         };
-        if (!exact_failure || relative(out.solve) < relative(exact_failure->solve)) exact_failure = out;
+        if (!exact_failure || relative(out.solve) < relative(exact_failure->solve)) {
+            exact_failure = out;
+            exact_failure_rows = std::move(rows);  // the next attempt builds its own
+        }
     }
     // When every attempt failed, the one reported is the one whose exact rows came closest (the
     // smallest residual against its load scale), not the last one tried.
@@ -409,6 +420,7 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
         const Index attempts = out.attempts;
         out = std::move(*exact_failure);
         out.attempts = attempts;
+        rows = std::move(exact_failure_rows);
     }
 
     // The binding the solve's rows came from (the rows froze on it, or it was the last): which
