@@ -215,6 +215,46 @@ TEST(SoftLiverRegistration, AtAHundredPascalsTheLastAttemptsRampTheLoad) {
     EXPECT_GE(scores.precision, 0.4);
 }
 
+// The coarse liver at E = 300 Pa sags by 39 mm, 80 % of its height, under its weight: no attempt
+// converges (the approach finds no binding for a shape this far from the rest shape). What is
+// reported is the attempt whose exact rows came closest, the smallest residual against its load
+// scale among every attempt's exact rows, not the last attempt (whose approach did not settle).
+TEST(SoftLiverRegistration, WhenNoAttemptConvergesTheClosestIsReported) {
+    const fs::path path = sofa_dir() / "liver.msh";
+    if (!fs::exists(path)) GTEST_SKIP() << "shared SOFA data not found: " << path;
+    if (!BCID_WITH_GMSH) GTEST_SKIP() << "built without Gmsh";
+    simulation::SimulationScene scene;
+    scene.mesh = mesh::io::read_mesh(path, LengthUnit::Centimetre);
+    scene.material.young_modulus = 300.0;
+    scene.gravity = Vec3(0, -9.81, 0);
+    scene.fixed = {simulation::HalfSpaceSelector{Vec3(0, 0.046, 0), Vec3(0, -1, 0)}};
+    const simulation::SimulationResult truth = simulation::run_simulation(scene);
+    ASSERT_TRUE(truth.solve.converged) << truth.solve.message;
+
+    // Each failed attempt is logged with what ended it before the next begins; the exact rows'
+    // failures are Newton's (the approach's read "the direct approach did not settle").
+    std::vector<std::string> failures;
+    const Logger logger([&](LogLevel, std::string_view message) {
+        constexpr std::string_view kFailed = "registration did not converge (Newton ";
+        if (message.starts_with(kFailed)) failures.emplace_back(message.substr(kFailed.size() - 7));
+    });
+    const RegistrationResult r = register_mesh(problem_onto(scene, truth), RegistrationOptions{}, logger);
+    ASSERT_FALSE(r.solve.converged);
+    ASSERT_GE(failures.size(), 2u) << "the case no longer fails in several attempts' exact rows";
+    EXPECT_GT(r.attempts, static_cast<Index>(failures.size()));
+    // The ratio as the messages print it: "... N = 3.57e-02 of the load".
+    const auto ratio = [](const std::string& message) {
+        const size_t at = message.find(" N = ");
+        EXPECT_NE(at, std::string::npos) << message;
+        return std::stod(message.substr(at + 5));
+    };
+    ASSERT_GT(r.solve.load, 0.0);
+    const double reported = r.solve.residual / r.solve.load;
+    EXPECT_TRUE(r.solve.message.starts_with("Newton")) << r.solve.message;
+    for (const std::string& f : failures) EXPECT_LE(reported, ratio(f) * (1.0 + 1e-2)) << f;
+    EXPECT_NEAR(reported, ratio(r.solve.message), 1e-2 * reported) << r.solve.message;
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Sofa, OrganRegistration,
     ::testing::Values(OrganCase{"liver.msh", 3000.0, Vec3(0, -9.81, 0), Vec3(0, 0.046, 0), Vec3(0, -1, 0)},
