@@ -11,5 +11,6 @@ target_sources(bcid PRIVATE
     regularised.cpp
     row_builder.cpp
     approach.cpp
+    exact_rows.cpp
     attempt_plan.cpp
     registration.cpp)

@@ -8,10 +8,9 @@
 #include <bcid/mesh/extract_boundary.hpp>
 #include <bcid/registration/approach.hpp>
 #include <bcid/registration/attempt_plan.hpp>
-#include <bcid/registration/rebinding.hpp>
+#include <bcid/registration/exact_rows.hpp>
 #include <bcid/registration/rigid_icp.hpp>
 #include <bcid/registration/row_builder.hpp>
-#include <bcid/solver/continuation.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -358,52 +357,19 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
         // compliance asked for), or the penalty springs; re-bound until the bindings come to rest.
         logger.info("{} rows{} from the approach ({} iterations)", penalty ? "penalty" : "exact",
                     c > 0.0 ? fmt::format(" (compliance {:.3e} m/N)", c) : "", out.approach_iterations);
-        RowBuilder& r = *rows;
-        // One solve of the exact rows under `load` from `from`, re-bound until the bindings freeze.
-        const auto solve_exact = [&](const VecX& load, const MatX3& from_positions) {
-            FreezingRows exact_rows(
-                [&](const MatX3& x, const VecX&) { return reverse ? r.mesh_to_target(x, c) : r.covered(x, c); },
-                1e-9 * bounding_box_diagonal(X), 1e-3 * row_options.max_correction,
-                std::max<Index>(1, options.solver.max_iterations / 2), "exact", logger);
-            return solver::solve_static(
-                model, load, [&](const MatX3& x, const VecX& e) { return exact_rows(x, e); }, options.solver, logger,
-                from_positions);
-        };
-        out.solve = solve_exact(gravity, approached.solve.positions);
+        ExactRowsOptions exact;
+        exact.compliance = c;
+        exact.mesh_to_target = reverse;
+        exact.settled = 1e-9 * bounding_box_diagonal(X);
+        exact.creep = 1e-3 * row_options.max_correction;
+        exact.rebinding_budget = std::max<Index>(1, options.solver.max_iterations / 2);
+        exact.solver = options.solver;
+        // The last attempts' exact rows under gravity ramp a load they cannot take at once.
+        exact.load_steps = a->budget_factor > 1 && gravity.squaredNorm() > 0.0 && !penalty ? kExactLoadSteps : 0;
+        ExactRowsResult exact_result = solve_exact_rows(model, gravity, *rows, approached.solve.positions, exact, logger);
+        out.solve = std::move(exact_result.solve);
+        out.exact_load_ramped = exact_result.load_ramped;
         if (out.solve.converged) break;
-        const Index first_exact_iterations = out.solve.iterations;
-        if (a->budget_factor > 1 && gravity.squaredNorm() > 0.0 && !penalty) {
-            // The last attempts' exact rows under a load that they cannot take at once (a soft
-            // organ sagging by half its height): the load ramped from none in kExactLoadSteps
-            // equal steps, each from the last, an increment that fails halved (at most 4 times).
-            logger.info("exact rows: the load ramped in {} steps from the approach", kExactLoadSteps);
-            solver::ContinuationOptions ramp;
-            ramp.steps = kExactLoadSteps;
-            ramp.max_halvings = 4;
-            ramp.name = "exact rows' load step";
-            const solver::LoadSolve stage = [&](double t, const MatX3& stage_from, const VecX&) {
-                return solve_exact(t * gravity, stage_from);
-            };
-            const solver::ContinuationResult path =
-                solver::solve_continuation(stage, approached.solve.positions, VecX(), ramp, logger);
-            if (path.converged) {
-                // The last step's bindings froze where its state began; from its solution, bound
-                // afresh, the full load once more, so that the points lie on the surface and not
-                // only on the tangent planes of bindings that slid. Only that solve counts: its
-                // binding is the one the rows hold afterwards, which the forces are read on.
-                solver::StaticResult again = solve_exact(gravity, path.positions);
-                if (again.converged) {
-                    again.iterations += first_exact_iterations + path.total_iterations;
-                    out.solve = std::move(again);
-                    out.exact_load_ramped = true;
-                    break;
-                }
-                logger.info("exact rows: the ramped load converged, but not the full load bound afresh from there "
-                            "({})", again.message);
-            } else {
-                logger.info("exact rows: the ramped load did not converge either ({})", path.message);
-            }
-        }
         plan.exact_failed(approached);
         const auto relative = [](const solver::StaticResult& solved) {
             const double q = solved.load > 0.0 ? solved.residual / solved.load : solved.residual;
