@@ -394,16 +394,17 @@ class Register(unittest.TestCase):
                 self.assertFalse(os.path.exists(os.path.join(d, "bad", "registered.vtu")))
 
     def test_far_points_are_reported(self):
-        # The coarse SOFA liver held on its lower part and indented by 30 % of its thickness turns
-        # about the held patch; with hold_unmoved (no rigid start) it converges folded, two points
-        # about 2 mm off: a warning says so, the registration runs again without the holds (which
-        # fits, as the run without the option does), and then with the holds again from there,
-        # which converges unfolded and is the result.
+        # The coarse SOFA liver held on its lower part and indented by about 23 % of its thickness
+        # turns about the held patch; with hold_unmoved (no rigid start) it converges folded, a
+        # point 0.2 mm off (over 1e-3 of the size): the log says so, the registration runs again
+        # without the holds (which fits, as the run without the option does), and then with the
+        # holds again from there, which converges unfolded and is the result. (At 30 % it folded
+        # too until the target's corners bound to the FE corners from half an edge away.)
         with tempfile.TemporaryDirectory() as d:
             mesh = simulated_sofa_liver(self, d, gravity=[0, 0, 0],
                                         fixed=[{"half_space": {"point": [0, 0.95878, 0], "normal": [0, 1, 0]}}],
                                         obstacles=[{"sphere": {"center": [-4.1433, 4.31846, 1.18107], "radius": 0.64826},
-                                                    "motion": {"translation": [0, -0.90481, 0]}}])
+                                                    "motion": {"translation": [0, -0.7, 0]}}])
             common = ["--source", mesh, "--source-length-unit", "cm", "--target", os.path.join(d, "truth", "surface.stl"),
                       "--young-modulus", 3000, "--poisson-ratio", 0.45, "--density", 1000, "--gravity", 0, 0, 0]
             for extra, held in (([], False), (["--hold-unmoved", 1e-6], True)):
@@ -411,7 +412,7 @@ class Register(unittest.TestCase):
                 r = run("register", *common, *extra, "--out", out)
                 self.assertEqual(r.returncode, 0, r.stderr)
                 s = read_json(os.path.join(out, "summary.json"))
-                self.assertEqual("may have folded" in r.stderr, held)
+                self.assertEqual("converged folded" in r.stderr, held)
                 self.assertEqual("the holds again, from the registration without them" in r.stderr, held)
                 self.assertFalse(any("without the holds" in w for w in s["warnings"]), s["warnings"])
                 self.assertFalse(any("may have folded" in w for w in s["warnings"]), s["warnings"])

@@ -6,6 +6,15 @@
 namespace bcid::registration {
 
 namespace {
+// A point on a target feature binds to the nearest FE feature (corner or crease point) within
+// this many sharp_distance. At twice it (half the mean edge, with the registration's
+// sharp_distance of a quarter edge) the nearest FE feature is the point's own: any other
+// feature node lies about an edge away. A gate of one sharp_distance missed the FE corner
+// that the approach had left slid along a face by a little more than that, and the point
+// then pinned whatever material point lay under it (the paper's scenario 1, its target's
+// vertices moved by 2e-8 m: 18 of 30 registrations off its optimum, and none with this gate).
+constexpr double kCornerReach = 2.0;
+
 // True when the closest point cp on target lies where the target's data ends: on an open edge
 // or on a vertex of the rim.
 bool outside_data(const geometry::PnSurface& target, const geometry::ClosestPoint& cp, const std::vector<char>& rim) {
@@ -85,7 +94,7 @@ Binding bind_control_points(const geometry::PnSurface& surface, const ControlPoi
             }
             Vec3 p = Vec3::Zero();
             for (const auto& [node, w] : nodes) p += w * Vec3(x.row(node));
-            if (!nodes.empty() && (q - p).norm() <= sharp_distance) {
+            if (!nodes.empty() && (q - p).norm() <= (dirs.size() >= 3 ? kCornerReach : 1.0) * sharp_distance) {
                 for (const Vec3& n : dirs) {
                     entries.clear();
                     for (const auto& [node, w] : nodes)

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <iostream>
 #include <map>
+#include <random>
 
 namespace bcid::registration {
 namespace registration_scenarios_test {
@@ -249,6 +250,41 @@ TEST_F(RegistrationScenario, OneMeetsTheTargetAndBalancesTheWeight) {
 TEST_F(RegistrationScenario, OneVonMisesErrors) {
     EXPECT_LE(s_one->errors.mean(), kS1MeanError);
     EXPECT_LE(s_one->errors.maxCoeff(), kS1MaxErrorReached);
+}
+
+// The optimum does not hang on the target's last digits: its vertices moved by 2e-8 m (about a
+// float's rounding at the beam's size, what a truth computed with other rounding gives), ten
+// draws, and each registration should land where the unmoved target does. Before the target's
+// corners bound to the FE corners from half an edge away, 12 of 30 such draws did (the others
+// at 1.05-2.1 % mean and 38-94 % max: a corner point pinned a material point that the approach
+// had left slid along a face); with it 26-27 of 30 (the remaining ones at 1.4-1.7 % / 55-59 %).
+TEST_F(RegistrationScenario, OneKeepsItsOptimumWhenTheTargetsLastDigitsChange) {
+    const simulation::SimulationScene s = scene(false);
+    const ScenarioRun& unmoved = *s_one;
+    RegistrationProblem p;
+    p.source = s.mesh;
+    p.material = s.material;
+    p.gravity = s.gravity;
+    const mesh::SurfaceMesh target =
+        mesh::extract_boundary(s.mesh.tets, s.mesh.num_nodes()).compact(unmoved.truth.solve.positions);
+    std::mt19937 random(2026);
+    std::normal_distribution<double> noise(0.0, 2e-8);
+    constexpr int kDraws = 10;
+    int kept = 0;
+    for (int draw = 0; draw < kDraws; ++draw) {
+        p.target = target;
+        for (Index i = 0; i < p.target.positions.size(); ++i) p.target.positions.data()[i] += noise(random);
+        p.target.positions = p.target.positions.cast<float>().cast<double>();
+        const RegistrationResult r = register_mesh(p, RegistrationOptions{});
+        ASSERT_TRUE(r.solve.converged) << r.solve.message;
+        const VecX& st = unmoved.truth.von_mises.nodal;
+        const VecX errors = ((r.von_mises.nodal - st).cwiseAbs().array() / st.array()).matrix();
+        const bool same = errors.maxCoeff() <= kS1MaxErrorReached && errors.mean() <= 1.01 * kS1MeanError;
+        std::cout << "scenario 1, target moved by 2e-8 m, draw " << draw << ": von Mises error mean "
+                  << 100 * errors.mean() << " %, max " << 100 * errors.maxCoeff() << " %\n";
+        kept += same ? 1 : 0;
+    }
+    EXPECT_GE(kept, 8) << "of " << kDraws << " draws";
 }
 
 // Issue 5 asks for a max of at most 14.6 % (the paper's figure); this version reaches 15.2 %
