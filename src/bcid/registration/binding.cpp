@@ -6,13 +6,14 @@
 namespace bcid::registration {
 
 namespace {
-// A point on a target feature binds to the nearest FE feature (corner or crease point) within
-// this many sharp_distance. At twice it (half the mean edge, with the registration's
-// sharp_distance of a quarter edge) the nearest FE feature is the point's own: any other
-// feature node lies about an edge away. A gate of one sharp_distance missed the FE corner
-// that the approach had left slid along a face by a little more than that, and the point
-// then pinned whatever material point lay under it (the paper's scenario 1, its target's
-// vertices moved by 2e-8 m: 18 of 30 registrations off its optimum, and none with this gate).
+// A point on a target corner binds to the nearest FE corner within this many sharp_distance. At
+// twice it (half the mean edge, with the registration's sharp_distance of a quarter edge) the
+// nearest FE corner is the point's own: any other node lies about an edge away. A reach of one
+// sharp_distance missed the FE corner that the approach had left slid along a face by a little
+// more than that, and the point then pinned whatever material point lay under it (the paper's
+// scenario 1 with its target's vertices moved by 2e-8 m: 18 of 30 registrations off its
+// optimum; 3-4 with this reach). Points on target edges keep one sharp_distance: the same reach
+// for them bound cloud points and soft organs' creases to the wrong FE creases.
 constexpr double kCornerReach = 2.0;
 
 // True when the closest point cp on target lies where the target's data ends: on an open edge

@@ -55,7 +55,7 @@ struct Binding {
 /// along the binding normal, like a smooth point. With the FE surface's own sharp features, a
 /// point on a target corner (three or more directions) binds to the nearest FE corner node, and
 /// one on a target edge (two) to the nearest point of the FE sharp edges, feature to feature,
-/// when that feature lies within twice sharp_distance.
+/// when that feature lies within sharp_distance (a corner: twice that).
 Binding bind_control_points(const geometry::PnSurface& surface, const ControlPoints& points,
                             Index num_dofs, ConstraintMode mode, double compliance = 0.0,
                             double min_normal_cosine = -1.0,
