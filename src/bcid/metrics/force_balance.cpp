@@ -12,7 +12,7 @@ namespace bcid::metrics {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kBalanceNaN = std::numeric_limits<double>::quiet_NaN();
 
 void check_rows(const MatX3& truth_forces, const MatX3& identified_forces, Index num_nodes) {
     if (truth_forces.rows() != num_nodes || identified_forces.rows() != num_nodes)
@@ -86,16 +86,16 @@ RegionBalances region_balance(const MatX3& positions, const std::vector<Constrai
     for (const RegionBalance& b : balances) largest = std::max(largest, b.truth_resultant.norm());
     for (RegionBalance& b : balances) {
         const double truth = b.truth_resultant.norm();
-        b.share = largest > 0.0 ? truth / largest : kNaN;
+        b.share = largest > 0.0 ? truth / largest : kBalanceNaN;
         b.rel_error =
-            truth > 0.0 ? (b.identified_resultant - b.truth_resultant).norm() / truth : kNaN;
+            truth > 0.0 ? (b.identified_resultant - b.truth_resultant).norm() / truth : kBalanceNaN;
     }
     // A stable sort keeps the input order (constraint_regions: by smallest node) among ties.
     std::stable_sort(balances.begin(), balances.end(),
                      [](const RegionBalance& a, const RegionBalance& b) {
                          return a.truth_resultant.norm() > b.truth_resultant.norm();
                      });
-    out.worst_rel_error = kNaN;
+    out.worst_rel_error = kBalanceNaN;
     for (size_t r = 0; r < balances.size(); ++r) {
         const RegionBalance& b = balances[r];
         if (!(b.share >= significant_share)) continue;

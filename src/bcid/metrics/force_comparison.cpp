@@ -11,10 +11,10 @@ namespace bcid::metrics {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kComparisonNaN = std::numeric_limits<double>::quiet_NaN();
 
 double relative(double error, double reference) {
-    return reference > 0.0 ? error / reference : kNaN;
+    return reference > 0.0 ? error / reference : kComparisonNaN;
 }
 
 }  // namespace
