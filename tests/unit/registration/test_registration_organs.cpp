@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <iostream>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -59,6 +60,23 @@ RegistrationProblem problem_onto(const simulation::SimulationScene& scene, const
     return p;
 }
 
+// The organ of `c` held on one side under gravity.
+simulation::SimulationScene held_scene(const mesh::TetMesh& mesh, const OrganCase& c) {
+    simulation::SimulationScene scene;
+    scene.mesh = mesh;
+    scene.material.young_modulus = c.young_modulus;
+    scene.gravity = c.gravity;
+    scene.fixed = {simulation::HalfSpaceSelector{c.fixed_point, c.fixed_normal}};
+    return scene;
+}
+
+// The SOFA mesh `file` in cm, or none when the shared data or Gmsh is missing (the test skips).
+std::optional<mesh::TetMesh> sofa_mesh(const char* file) {
+    const fs::path path = sofa_dir() / file;
+    if (!fs::exists(path) || !BCID_WITH_GMSH) return std::nullopt;
+    return mesh::io::read_mesh(path, LengthUnit::Centimetre);
+}
+
 class OrganRegistration : public ::testing::TestWithParam<OrganCase> {
 protected:
     void SetUp() override {
@@ -68,14 +86,7 @@ protected:
         m_mesh = mesh::io::read_mesh(path, LengthUnit::Centimetre);
     }
     // The organ held on one side under gravity.
-    [[nodiscard]] simulation::SimulationScene held_scene() const {
-        simulation::SimulationScene scene;
-        scene.mesh = m_mesh;
-        scene.material.young_modulus = GetParam().young_modulus;
-        scene.gravity = GetParam().gravity;
-        scene.fixed = {simulation::HalfSpaceSelector{GetParam().fixed_point, GetParam().fixed_normal}};
-        return scene;
-    }
+    [[nodiscard]] simulation::SimulationScene held_scene() const { return registration_organs_test::held_scene(m_mesh, GetParam()); }
     mesh::TetMesh m_mesh;
 };
 
@@ -190,14 +201,10 @@ TEST_P(OrganRegistration, AlignmentAtItsCapWarnsAndProceeds) {
 // rigid start, their continuations, the long direct approaches); the last attempts' exact rows
 // converge with the load ramped in steps, and the forces lie at the support.
 TEST(SoftLiverRegistration, AtAHundredPascalsTheLastAttemptsRampTheLoad) {
-    const fs::path path = sofa_dir() / "liver2.msh";
-    if (!fs::exists(path)) GTEST_SKIP() << "shared SOFA data not found: " << path;
-    if (!BCID_WITH_GMSH) GTEST_SKIP() << "built without Gmsh";
-    simulation::SimulationScene scene;
-    scene.mesh = mesh::io::read_mesh(path, LengthUnit::Centimetre);
-    scene.material.young_modulus = 100.0;
-    scene.gravity = Vec3(0, 0, -9.81);
-    scene.fixed = {simulation::HalfSpaceSelector{Vec3(0, 0, 0.003), Vec3(0, 0, -1)}};
+    const std::optional<mesh::TetMesh> liver2 = sofa_mesh("liver2.msh");
+    if (!liver2) GTEST_SKIP() << "shared SOFA data or Gmsh not found";
+    const simulation::SimulationScene scene =
+        held_scene(*liver2, {"liver2.msh", 100.0, Vec3(0, 0, -9.81), Vec3(0, 0, 0.003), Vec3(0, 0, -1)});
     const simulation::SimulationResult truth = simulation::run_simulation(scene);
     ASSERT_TRUE(truth.solve.converged) << truth.solve.message;
 
@@ -220,14 +227,10 @@ TEST(SoftLiverRegistration, AtAHundredPascalsTheLastAttemptsRampTheLoad) {
 // reported is the attempt whose exact rows came closest, the smallest residual against its load
 // scale among every attempt's exact rows, not the last attempt (whose approach did not settle).
 TEST(SoftLiverRegistration, WhenNoAttemptConvergesTheClosestIsReported) {
-    const fs::path path = sofa_dir() / "liver.msh";
-    if (!fs::exists(path)) GTEST_SKIP() << "shared SOFA data not found: " << path;
-    if (!BCID_WITH_GMSH) GTEST_SKIP() << "built without Gmsh";
-    simulation::SimulationScene scene;
-    scene.mesh = mesh::io::read_mesh(path, LengthUnit::Centimetre);
-    scene.material.young_modulus = 300.0;
-    scene.gravity = Vec3(0, -9.81, 0);
-    scene.fixed = {simulation::HalfSpaceSelector{Vec3(0, 0.046, 0), Vec3(0, -1, 0)}};
+    const std::optional<mesh::TetMesh> liver = sofa_mesh("liver.msh");
+    if (!liver) GTEST_SKIP() << "shared SOFA data or Gmsh not found";
+    const simulation::SimulationScene scene =
+        held_scene(*liver, {"liver.msh", 300.0, Vec3(0, -9.81, 0), Vec3(0, 0.046, 0), Vec3(0, -1, 0)});
     const simulation::SimulationResult truth = simulation::run_simulation(scene);
     ASSERT_TRUE(truth.solve.converged) << truth.solve.message;
 
@@ -235,8 +238,9 @@ TEST(SoftLiverRegistration, WhenNoAttemptConvergesTheClosestIsReported) {
     // failures are Newton's (the approach's read "the direct approach did not settle").
     std::vector<std::string> failures;
     const Logger logger([&](LogLevel, std::string_view message) {
-        constexpr std::string_view kFailed = "registration did not converge (Newton ";
-        if (message.starts_with(kFailed)) failures.emplace_back(message.substr(kFailed.size() - 7));
+        constexpr std::string_view kFailed = "registration did not converge (";
+        if (message.starts_with(kFailed) && message.substr(kFailed.size()).starts_with("Newton"))
+            failures.emplace_back(message.substr(kFailed.size()));
     });
     const RegistrationResult r = register_mesh(problem_onto(scene, truth), RegistrationOptions{}, logger);
     ASSERT_FALSE(r.solve.converged);

@@ -97,6 +97,11 @@ mesh::SurfaceMesh coarser(const mesh::TetMesh& fine, const MatX3& displacement, 
     return out;
 }
 
+// Nodal von Mises relative errors of a registration against its truth.
+VecX von_mises_errors(const VecX& truth, const VecX& registered) {
+    return ((registered - truth).cwiseAbs().array() / truth.array()).matrix();
+}
+
 struct ScenarioRun {
     simulation::SimulationResult truth;
     RegistrationResult registered;
@@ -121,9 +126,7 @@ ScenarioRun run(bool scenario_two, Target kind = Target::Same, const std::array<
     p.material = s.material;
     p.gravity = s.gravity;
     r.registered = register_mesh(p, options);
-    const VecX& st = r.truth.von_mises.nodal;
-    const VecX& sr = r.registered.von_mises.nodal;
-    r.errors = ((sr - st).cwiseAbs().array() / st.array()).matrix();
+    r.errors = von_mises_errors(r.truth.von_mises.nodal, r.registered.von_mises.nodal);
     std::cout << (scenario_two ? "scenario 2" : "scenario 1")
               << (kind == Target::Finer     ? " (target split 1-to-4)"
                   : kind == Target::Coarser ? fmt::format(" (target on a {}x{}x{} beam's surface{})", coarse[0], coarse[1],
@@ -277,8 +280,7 @@ TEST_F(RegistrationScenario, OneKeepsItsOptimumWhenTheTargetsLastDigitsChange) {
         p.target.positions = p.target.positions.cast<float>().cast<double>();
         const RegistrationResult r = register_mesh(p, RegistrationOptions{});
         ASSERT_TRUE(r.solve.converged) << r.solve.message;
-        const VecX& st = unmoved.truth.von_mises.nodal;
-        const VecX errors = ((r.von_mises.nodal - st).cwiseAbs().array() / st.array()).matrix();
+        const VecX errors = von_mises_errors(unmoved.truth.von_mises.nodal, r.von_mises.nodal);
         const bool same = errors.maxCoeff() <= kS1MaxErrorReached && errors.mean() <= 1.01 * kS1MeanError;
         std::cout << "scenario 1, target moved by 2e-8 m, draw " << draw << ": von Mises error mean "
                   << 100 * errors.mean() << " %, max " << 100 * errors.maxCoeff() << " %\n";
