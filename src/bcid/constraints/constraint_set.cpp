@@ -87,11 +87,13 @@ ConstraintSet ConstraintSetBuilder::build() const {
 
 ConstraintSet select_rows(const ConstraintSet& set, const std::vector<char>& keep) {
     BCID_ASSERT(static_cast<Index>(keep.size()) == set.size(), "one keep flag per row");
-    BCID_ASSERT(!set.has_friction(), "select_rows takes no friction rows");
     std::vector<Index> new_index(keep.size(), -1);
     Index m = 0;
     for (size_t i = 0; i < keep.size(); ++i)
         if (keep[i]) new_index[i] = m++;
+    for (size_t i = 0; set.has_friction() && i < keep.size(); ++i)
+        BCID_ASSERT(!keep[i] || set.friction_normal[i] < 0 || keep[static_cast<size_t>(set.friction_normal[i])],
+                    "a friction row kept without its contact's normal row");
     ConstraintSet out;
     out.jacobian.resize(m, set.jacobian.cols());
     std::vector<Triplet> triplets;
@@ -109,6 +111,14 @@ ConstraintSet select_rows(const ConstraintSet& set, const std::vector<char>& kee
         out.violation[k] = set.violation[static_cast<Index>(i)];
         out.compliance[k] = set.compliance_of(static_cast<Index>(i));
         out.kinds.push_back(set.kinds[i]);
+        if (!set.has_friction()) continue;
+        const Index normal = set.friction_normal[i];
+        out.friction_normal.push_back(normal < 0 ? -1 : new_index[static_cast<size_t>(normal)]);
+    }
+    if (set.has_friction()) {
+        out.friction = VecX::Zero(m);
+        for (size_t i = 0; i < keep.size(); ++i)
+            if (keep[i] && set.friction.size() > 0) out.friction[new_index[i]] = set.friction[static_cast<Index>(i)];
     }
     for (RowCurvature c : set.curvature)
         if (keep[static_cast<size_t>(c.row)]) {

@@ -99,8 +99,8 @@ private:
 /// Concatenates the rows of a and b (same dof count).
 ConstraintSet concatenate(const ConstraintSet& a, const ConstraintSet& b);
 
-/// The rows of `set` with keep[i] != 0 (#rows), in order, with their kinds, compliances and
-/// curvatures; a set without friction rows.
+/// The rows of `set` with keep[i] != 0 (#rows), in order, with their kinds, compliances,
+/// curvatures and friction groups (a friction row is kept only with its contact's normal row).
 ConstraintSet select_rows(const ConstraintSet& set, const std::vector<char>& keep);
 
 /// The Coulomb residual of one friction group (m): with lambda_t its tangential multipliers (N),

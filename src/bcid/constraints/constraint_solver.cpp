@@ -93,6 +93,138 @@ CgResult conjugate_gradient_on_w(const linalg::SparseSolver& solver, const Spars
     return out;
 }
 
+// K x = r by conjugate gradients preconditioned with the solver's last factorisation (of a
+// nearby K): x when |K x - r| <= tolerance |r| within max_iterations, else empty.
+VecX solve_with_last_factor(const SparseMatrix& K, const VecX& r, const linalg::SparseSolver& solver,
+                            double tolerance, Index max_iterations, Index& iterations) {
+    const double target = tolerance * r.norm();
+    VecX x = solver.solve(r);
+    VecX res = r - K * x;
+    iterations = 1;
+    if (res.norm() <= target) return x;
+    VecX z = solver.solve(res);
+    VecX p = z;
+    double rz = res.dot(z);
+    for (; iterations <= max_iterations; ++iterations) {
+        const VecX q = K * p;
+        const double pq = p.dot(q);
+        if (!(pq > 0.0)) break;
+        const double alpha = rz / pq;
+        x += alpha * p;
+        res -= alpha * q;
+        if (res.norm() <= target) return x;
+        z = solver.solve(res);
+        const double rz_new = res.dot(z);
+        p = z + (rz_new / rz) * p;
+        rz = rz_new;
+    }
+    return {};
+}
+
+// Rows that fix one dof each (ConstraintSolverOptions::eliminate_fixed_dofs).
+struct FixedDofRows {
+    std::vector<Index> rows;
+    std::vector<Index> dofs;
+    std::vector<double> entries;
+};
+
+FixedDofRows fixed_dof_rows(const ConstraintSet& set) {
+    FixedDofRows out;
+    std::vector<int> uses(static_cast<size_t>(set.jacobian.cols()), 0);
+    for (int r = 0; r < set.jacobian.outerSize(); ++r)
+        for (SparseRowMatrix::InnerIterator it(set.jacobian, r); it; ++it) ++uses[static_cast<size_t>(it.col())];
+    for (int r = 0; r < set.jacobian.outerSize(); ++r) {
+        if (set.kinds[static_cast<size_t>(r)] != ConstraintKind::Bilateral || set.compliance_of(r) != 0.0) continue;
+        SparseRowMatrix::InnerIterator it(set.jacobian, r);
+        if (!it || it.value() == 0.0 || !std::isfinite(it.value())) continue;
+        const Index dof = it.col();
+        const double a = it.value();
+        if (++it || uses[static_cast<size_t>(dof)] != 1) continue;
+        out.rows.push_back(r);
+        out.dofs.push_back(dof);
+        out.entries.push_back(a);
+    }
+    return out;
+}
+
+}  // namespace
+
+ConstrainedStep constrained_step(SparseMatrix& K, const VecX& r, const ConstraintSet& set,
+                                 linalg::SparseSolver& solver, const ConstraintSolverOptions& options,
+                                 const VecX& lambda_warm_start);
+
+namespace {
+
+// The step with the rows of `fixed` eliminated: K z moved to the right-hand side (z the fixed
+// dofs' motion), their rows and columns of K zeroed but for the diagonal, the rest solved by
+// constrained_step, and the fixed rows' multipliers from K_orig dx = r + J^T lambda at their dof.
+ConstrainedStep step_with_fixed_dofs(SparseMatrix& K, const VecX& r, const ConstraintSet& set,
+                                     const FixedDofRows& fixed, linalg::SparseSolver& solver,
+                                     ConstraintSolverOptions options, const VecX& lambda_warm_start) {
+    const Index n = K.rows();
+    const Index m = set.size();
+    VecX z = VecX::Zero(n);
+    std::vector<char> is_fixed(static_cast<size_t>(n), 0);
+    for (size_t k = 0; k < fixed.rows.size(); ++k) {
+        z[fixed.dofs[k]] = -set.violation[fixed.rows[k]] / fixed.entries[k];
+        is_fixed[static_cast<size_t>(fixed.dofs[k])] = 1;
+    }
+    VecX r_rest = r - K * z;
+    // (K_orig dx)_d for the fixed dofs, kept from their rows before they are zeroed.
+    VecX fixed_row_product = VecX::Zero(n);
+    VecX diagonal = VecX::Zero(n);
+    const double scale = K.diagonal().mean();
+    std::vector<std::pair<Index, double>> fixed_row_entries;  // (dof, K(dof, c)) per column c
+    std::vector<Index> fixed_row_columns;
+    for (int c = 0; c < K.outerSize(); ++c)
+        for (SparseMatrix::InnerIterator it(K, c); it; ++it) {
+            const Index i = it.row();
+            const bool row_fixed = is_fixed[static_cast<size_t>(i)] != 0;
+            if (!row_fixed && !is_fixed[static_cast<size_t>(c)]) continue;
+            if (i == c) {
+                diagonal[i] = it.value();
+                if (!(it.value() > 0.0)) it.valueRef() = scale;
+                continue;
+            }
+            if (row_fixed) {
+                fixed_row_entries.emplace_back(i, it.value());
+                fixed_row_columns.push_back(c);
+            }
+            it.valueRef() = 0.0;
+        }
+    for (const Index d : fixed.dofs) r_rest[d] = K.coeff(d, d) * z[d];
+
+    std::vector<char> keep(static_cast<size_t>(m), 1);
+    for (const Index row : fixed.rows) keep[static_cast<size_t>(row)] = 0;
+    const ConstraintSet rest = select_rows(set, keep);
+    VecX warm;
+    if (lambda_warm_start.size() == m) {
+        warm.resize(rest.size());
+        for (Index i = 0, k = 0; i < m; ++i)
+            if (keep[static_cast<size_t>(i)]) warm[k++] = lambda_warm_start[i];
+    }
+    options.eliminate_fixed_dofs = false;
+    ConstrainedStep sub = constrained_step(K, r_rest, rest, solver, options, warm);
+    if (!sub.factor.success) return sub;
+    ConstrainedStep step;
+    step.factor = sub.factor;
+    step.report = sub.report;
+    step.matrix_free = sub.matrix_free;
+    step.reused_factor_iterations = sub.reused_factor_iterations;
+    step.dx = std::move(sub.dx);
+    for (const Index d : fixed.dofs) step.dx[d] = z[d];
+    for (size_t k = 0; k < fixed_row_entries.size(); ++k)
+        fixed_row_product[fixed_row_entries[k].first] += fixed_row_entries[k].second * step.dx[fixed_row_columns[k]];
+    step.lambda = VecX::Zero(m);
+    for (Index i = 0, k = 0; i < m; ++i)
+        if (keep[static_cast<size_t>(i)]) step.lambda[i] = sub.lambda[k++];
+    for (size_t k = 0; k < fixed.rows.size(); ++k) {
+        const Index d = fixed.dofs[k];
+        step.lambda[fixed.rows[k]] = (fixed_row_product[d] + diagonal[d] * step.dx[d] - r[d]) / fixed.entries[k];
+    }
+    return step;
+}
+
 }  // namespace
 
 ConstrainedStep constrained_step(SparseMatrix& K, const VecX& r, const ConstraintSet& set,
@@ -133,6 +265,10 @@ ConstrainedStep constrained_step(SparseMatrix& K, const VecX& r, const Constrain
         step.report.converged = true;
         return step;
     }
+    if (options.eliminate_fixed_dofs && m > 0) {
+        const FixedDofRows fixed = fixed_dof_rows(set);
+        if (!fixed.rows.empty()) return step_with_fixed_dofs(K, r, set, fixed, solver, options, lambda_warm_start);
+    }
     for (Index i = 0; i < m; ++i) {
         const double c = set.compliance_of(i);
         if (set.kinds[static_cast<size_t>(i)] == ConstraintKind::Bilateral) {
@@ -144,6 +280,18 @@ ConstrainedStep constrained_step(SparseMatrix& K, const VecX& r, const Constrain
             rho[i] = options.unilateral_augmentation * scale;
         }
         compliance[i] = c > 0.0 ? c / (1.0 - rho[i] * c) : 0.0;
+    }
+    if (m == 0 && options.reuse_factor_tolerance > 0.0 && solver.factorized_with_pattern_of(K)) {
+        Index iterations = 0;
+        VecX dx = solve_with_last_factor(K, r, solver, options.reuse_factor_tolerance,
+                                         options.reuse_factor_iterations, iterations);
+        if (dx.size() == r.size() && dx.allFinite()) {
+            step.dx = std::move(dx);
+            step.factor.success = true;
+            step.reused_factor_iterations = iterations;
+            step.report.converged = true;
+            return step;
+        }
     }
     VecX r_aug = r;
     if (m > 0 && rho.maxCoeff() > 0.0) {

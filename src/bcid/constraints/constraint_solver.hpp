@@ -41,6 +41,20 @@ struct ConstraintSolverOptions {
     /// From this many rows, all on single nodes, W comes from the trailing block of a factor
     /// (delassus_operator_node_rows) rather than from one solve per row.
     Index trailing_block_rows = 1000;
+    /// Rows that fix one dof each (rigid bilateral rows of a single entry a on a dof that no
+    /// other row touches: fixed nodes, held nodes) are eliminated rather than solved for: their
+    /// dof moves by dx = -g / a, its row and column of K are zeroed but for the diagonal (the
+    /// pattern, and so the factorisation's analysis, stays the same), and their multipliers are
+    /// read from the dof's equilibrium. The other rows are solved on the rest as before. The
+    /// solution is the same as with the rows solved for (up to rounding); off, every row goes to
+    /// the constraint solver.
+    bool eliminate_fixed_dofs = true;
+    /// A step left with no rows (none, or only eliminated ones) is first solved by conjugate
+    /// gradients on K preconditioned with the solver's last factorisation (a nearby K of the
+    /// same pattern), to |K dx - r| <= reuse_factor_tolerance |r| within reuse_factor_iterations;
+    /// only if that fails is K factorised. 0: K is factorised every step.
+    double reuse_factor_tolerance = 0.0;
+    Index reuse_factor_iterations = 12;
 };
 
 /// Result of one constrained step.
@@ -50,6 +64,9 @@ struct ConstrainedStep {
     ConstraintSolveReport report;
     linalg::FactorReport factor;
     bool matrix_free = false;
+    /// Solved with the last factorisation as a preconditioner (reuse_factor_tolerance), in this
+    /// many conjugate-gradient iterations; 0: K was factorised.
+    Index reused_factor_iterations = 0;
 };
 
 /// Solves K dx = r + J^T lambda with g + J dx (+ C lambda) = 0 on bilateral rows and

@@ -163,6 +163,10 @@ MatX SparseSolver::solve(const MatX& B) const {
     return m_impl->ldlt->solve(B);
 }
 
+bool SparseSolver::factorized_with_pattern_of(const SparseMatrix& A) const {
+    return m_impl->factorized && m_impl->same_pattern(A);
+}
+
 Index SparseSolver::rows() const { return m_impl->rows; }
 
 VecX solve_spd(const SparseMatrix& A, const VecX& b, SparseBackend backend) {

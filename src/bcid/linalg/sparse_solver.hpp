@@ -45,6 +45,9 @@ public:
     [[nodiscard]] VecX solve(const VecX& b) const;
     /// X = A^-1 B for many right-hand sides at once (one call into the back-end).
     [[nodiscard]] MatX solve(const MatX& B) const;
+    /// True when a factorisation succeeded last, of a matrix with A's pattern (so that it can
+    /// precondition a solve with A, as a factorisation of a nearby matrix).
+    [[nodiscard]] bool factorized_with_pattern_of(const SparseMatrix& A) const;
     /// Rows of the factorised matrix.
     [[nodiscard]] Index rows() const;
     /// The back-end in use.

@@ -124,6 +124,7 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
     SparseMatrix K_all;
     VecX k_extra = extra.proximal_stiffness;
     VecX previous_step;
+    double first_step = 0.0;  // |dx|_inf of the first step (m)
     for (Index k = 0;; ++k) {
         const constraints::ConstraintSet set = constraint_rows(X + u, e);
         BCID_ASSERT(set.size() == 0 || set.jacobian.cols() == n + ne, "constraint dof count");
@@ -216,6 +217,11 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
             add_curvature(K_all);
             return constraints::constrained_step(K_all, r, set, solver, csolver, lambda);
         };
+        // Near convergence the tangent changes little: the last factorisation preconditions it.
+        csolver.reuse_factor_tolerance = 0.0;
+        if (options.reuse_factor_below > 0.0 && first_step > 0.0 && previous_step.size() > 0 &&
+            previous_step.cwiseAbs().maxCoeff() <= options.reuse_factor_below * first_step && result.load > 0.0)
+            csolver.reuse_factor_tolerance = std::min(1e-2, result.residual / result.load);
         constraints::ConstrainedStep step = take_step();
         if (!step.factor.success && options.tangent == fem::Tangent::Consistent) {
             // The consistent tangent can be indefinite far from equilibrium (compressed
@@ -240,7 +246,9 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
             break;
         }
         record.step = step.dx.cwiseAbs().maxCoeff();
+        if (first_step == 0.0) first_step = record.step;
         record.constraint_iterations = step.report.iterations;
+        record.reused_factor_iterations = step.reused_factor_iterations;
         result.constraint_report = step.report;
         result.history.push_back(record);
         if (record.step > kDivergedStep * diagonal) {
@@ -256,11 +264,14 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
                          result.load > 0 ? result.residual / result.load : 0.0, result.violation,
                          false});
         logger.info("newton {:3d}/{}: residual {:.3e} N ({:.2e} of load), violation {:.2e} m, step "
-                    "{:.2e} m, constraint solver {} it{}",
+                    "{:.2e} m, constraint solver {} it{}{}",
                     k, options.max_iterations, result.residual,
                     result.load > 0 ? result.residual / result.load : 0.0,
                     result.violation, record.step, step.report.iterations,
-                    record.fell_back_to_rkr ? options.fallback_tangent == fem::Tangent::Projected ? " (projected tangent)" : " (R K R^T tangent)" : "");
+                    record.fell_back_to_rkr ? options.fallback_tangent == fem::Tangent::Projected ? " (projected tangent)" : " (R K R^T tangent)" : "",
+                    step.reused_factor_iterations > 0
+                        ? fmt::format(", last factorisation reused ({} CG it)", step.reused_factor_iterations)
+                        : "");
         double alpha = 1.0;
         if (options.constraint_merit) {
             // Backtracking on the merit: the step is halved until the merit decreases.

@@ -52,6 +52,12 @@ struct StaticOptions {
     /// iteration makes it, lands between them instead. The direct simulation sets it; off, the
     /// iterates are those of plain Newton.
     bool halve_reversing_steps = false;
+    /// Once the last step is below this fraction of the first, a step left without rows (fixed
+    /// nodes only, eliminated) is solved by conjugate gradients preconditioned with the last
+    /// factorisation, to a relative residual of min(1e-2, residual / load) (the Newton residual's
+    /// own size, so that convergence stays quadratic), and K is factorised only if that does
+    /// not converge in a few iterations. 0: K is factorised every iteration.
+    double reuse_factor_below = 1e-2;
 };
 
 /// One Newton iteration's figures.
@@ -62,6 +68,9 @@ struct IterationRecord {
     double step = 0.0;           ///< |dx|_inf of the step taken (m)
     Index constraint_iterations = 0;
     bool fell_back_to_rkr = false;  ///< the consistent tangent was not positive definite
+    /// Conjugate-gradient iterations of a step solved with the last factorisation
+    /// (StaticOptions::reuse_factor_below); 0: K was factorised.
+    Index reused_factor_iterations = 0;
 };
 
 /// Outcome of solve_static.

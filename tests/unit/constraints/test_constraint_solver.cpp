@@ -108,6 +108,115 @@ TEST(ConstraintSolver, FoldedCompliantRowsMatchTheSaddlePointSolution) {
     }
 }
 
+// Fixed rows of other entries than 1 and with violations (a node moved to its target), oblique
+// rows at the other end, and a one-entry row on a dof that an oblique row shares (so it cannot
+// be eliminated): the step with the fixed rows eliminated, and without, against the
+// saddle-point system, for both strategies.
+ConstraintSet mixed_rows(const Problem& p) {
+    ConstraintSetBuilder b(p.model.num_dofs());
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    Index shared_node = -1;
+    for (Index i = 0; i < p.model.num_nodes(); ++i) {
+        const double z = p.mesh.rest_positions(i, 2);
+        if (z < 1e-12) {
+            for (int a = 0; a < 3; ++a) {
+                std::vector<std::pair<Index, double>> entry{{3 * i + a, a == 1 ? -2.0 : 0.5}};
+                b.add_row(entry, 1e-4 * unit(rng), ConstraintKind::Bilateral);
+            }
+        } else if (z > 0.039) {
+            const Vec3 d = Vec3(unit(rng), unit(rng), unit(rng)).normalized();
+            b.add_node_row(i, d, 1e-4 * unit(rng), ConstraintKind::Bilateral);
+            shared_node = i;
+        }
+    }
+    b.add_node_row(shared_node, Vec3::UnitX(), 2e-5, ConstraintKind::Bilateral);
+    return b.build();
+}
+
+TEST(ConstraintSolver, EliminatedFixedRowsMatchTheSaddlePointSolution) {
+    const Problem p;
+    const ConstraintSet c = mixed_rows(p);
+    const Index n = p.K.rows(), m = c.size();
+    const VecX ref = kkt_solution(p.K, p.f, c);
+    for (const auto strategy : {ConstraintStrategy::MatrixFree, ConstraintStrategy::Assembled})
+        for (const bool eliminate : {true, false}) {
+            SCOPED_TRACE(::testing::Message() << (strategy == ConstraintStrategy::MatrixFree ? "matrix-free" : "assembled")
+                                              << (eliminate ? ", eliminated" : ", solved for"));
+            linalg::SparseSolver solver;
+            SparseMatrix K = p.K;
+            ConstraintSolverOptions opt = exact_options(strategy);
+            opt.eliminate_fixed_dofs = eliminate;
+            const ConstrainedStep s = constrained_step(K, p.f, c, solver, opt);
+            ASSERT_TRUE(s.factor.success);
+            EXPECT_TRUE(s.report.converged);
+            EXPECT_LT((s.dx - ref.head(n)).cwiseAbs().maxCoeff(), 1e-9 * ref.head(n).cwiseAbs().maxCoeff());
+            EXPECT_LT((s.lambda - ref.tail(m)).cwiseAbs().maxCoeff(), 1e-9 * ref.tail(m).cwiseAbs().maxCoeff());
+            const VecX w = c.violation + c.jacobian * s.dx;
+            EXPECT_LT(w.cwiseAbs().maxCoeff(), 1e-12 * c.violation.cwiseAbs().maxCoeff());
+        }
+}
+
+TEST(ConstraintSolver, FixedRowsAloneNeedNoConstraintSolve) {
+    const Problem p;
+    const ConstraintSet c = p.fixed();
+    for (const bool eliminate : {true, false}) {
+        linalg::SparseSolver solver;
+        SparseMatrix K = p.K;
+        ConstraintSolverOptions opt = exact_options(ConstraintStrategy::MatrixFree);
+        opt.eliminate_fixed_dofs = eliminate;
+        const ConstrainedStep s = constrained_step(K, p.f, c, solver, opt);
+        ASSERT_TRUE(s.factor.success);
+        // Eliminated, the fixed rows leave nothing for conjugate gradients on W.
+        if (eliminate) EXPECT_EQ(s.report.iterations, 0);
+        else EXPECT_GT(s.report.iterations, 0);
+        EXPECT_NEAR((c.jacobian.transpose() * s.lambda + p.f).sum(), 0.0, 1e-12);
+        // Eliminated, each fixed dof moves by -g / a exactly.
+        if (eliminate) EXPECT_EQ((c.jacobian * s.dx).cwiseAbs().maxCoeff(), 0.0);
+        else EXPECT_LT((c.jacobian * s.dx).cwiseAbs().maxCoeff(), 1e-15);
+    }
+}
+
+// Contacts with friction beside fixed rows (projected Gauss-Seidel on the rest): the same step
+// with the fixed rows eliminated as solved for.
+TEST(ConstraintSolver, EliminatedFixedRowsBesideContactsWithFriction) {
+    const Problem p;
+    ConstraintSetBuilder b(p.model.num_dofs());
+    for (Index i = 0; i < p.model.num_nodes(); ++i) {
+        const Vec3 x = p.mesh.rest_positions.row(i);
+        if (x.z() < 1e-12) {
+            for (int a = 0; a < 3; ++a) b.add_node_row(i, Vec3::Unit(a), a == 2 ? 1e-4 : 0.0, ConstraintKind::Bilateral);
+        } else if (x.y() < 1e-12 && x.z() > 0.02) {
+            // A floor 1 mm below the lower face's far half, with friction.
+            const Index normal = b.add_node_row(i, Vec3::UnitY(), 1e-3 * (x.z() - 0.03), ConstraintKind::Unilateral);
+            b.add_friction_row({{3 * i + 0, 1.0}}, 0.0, normal, 0.3);
+            b.add_friction_row({{3 * i + 2, 1.0}}, 0.0, normal, 0.3);
+        }
+    }
+    const ConstraintSet c = b.build();
+    ASSERT_TRUE(c.has_friction());
+    const VecX load = 50.0 * p.f;
+    ConstrainedStep steps[2];
+    for (int e = 0; e < 2; ++e) {
+        linalg::SparseSolver solver;
+        SparseMatrix K = p.K;
+        ConstraintSolverOptions opt;
+        opt.strategy = ConstraintStrategy::Assembled;
+        opt.gauss_seidel.violation_tolerance = 1e-13;
+        opt.gauss_seidel.max_iterations = 20000;
+        opt.eliminate_fixed_dofs = e == 0;
+        steps[e] = constrained_step(K, load, c, solver, opt);
+        ASSERT_TRUE(steps[e].factor.success);
+        EXPECT_TRUE(steps[e].report.converged);
+    }
+    double friction_force = 0.0;
+    for (Index i = 0; i < c.size(); ++i)
+        if (c.kinds[static_cast<size_t>(i)] == ConstraintKind::Friction) friction_force += std::abs(steps[1].lambda[i]);
+    EXPECT_GT(friction_force, 0.0);  // the contacts press and hold
+    EXPECT_LT((steps[0].dx - steps[1].dx).cwiseAbs().maxCoeff(), 1e-9 * steps[1].dx.cwiseAbs().maxCoeff());
+    EXPECT_LT((steps[0].lambda - steps[1].lambda).cwiseAbs().maxCoeff(), 1e-9 * steps[1].lambda.cwiseAbs().maxCoeff());
+}
+
 TEST(ConstraintSolver, FoldedRefusesRowsWithoutCompliance) {
     const Problem p;
     ConstraintSetBuilder rigid(p.model.num_dofs());

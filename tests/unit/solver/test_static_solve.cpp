@@ -99,6 +99,33 @@ TEST(StaticSolve, ScenarioOneReactionsCarryTheWeight) {
     }
 }
 
+// Near convergence the last factorisation preconditions conjugate gradients instead of a new
+// one (StaticOptions::reuse_factor_below): the same Newton iterations, the same equilibrium and
+// reactions as factorising every step, and it is used for the last steps.
+TEST(StaticSolve, ReusedFactorisationKeepsNewtonsIterationsAndItsEquilibrium) {
+    const BeamCase c = clamped_beam({6, 6, 30}, Vec3(0.01, 0.01, 0.06), true);
+    const fem::CorotationalModel model(c.mesh, kMaterial);
+    const auto rows = [&](const MatX3& x, const VecX&) { return fixed_node_constraints(c.fixed, x); };
+    const VecX g = model.gravity_forces(Vec3(0, -9.81, 0));
+    StaticOptions every_step;
+    every_step.reuse_factor_below = 0.0;
+    const StaticResult fresh = solve_static(model, g, rows, every_step);
+    const StaticResult reused = solve_static(model, g, rows, StaticOptions{});
+    ASSERT_TRUE(fresh.converged) << fresh.message;
+    ASSERT_TRUE(reused.converged) << reused.message;
+    EXPECT_EQ(reused.iterations, fresh.iterations);
+    Index reuses = 0;
+    for (const IterationRecord& h : fresh.history) EXPECT_EQ(h.reused_factor_iterations, 0);
+    for (const IterationRecord& h : reused.history) reuses += h.reused_factor_iterations > 0 ? 1 : 0;
+    EXPECT_GE(reuses, 2);
+    ASSERT_GE(reused.history.size(), 2U);  // the last record is the converged state, without a step
+    EXPECT_GT(reused.history[reused.history.size() - 2].reused_factor_iterations, 0);  // the last step
+    const double sag = (fresh.positions - c.mesh.rest_positions).cwiseAbs().maxCoeff();
+    EXPECT_LT((reused.positions - fresh.positions).cwiseAbs().maxCoeff(), 1e-10 * sag);
+    const double weight = kMaterial.density * 6e-6 * 9.81;
+    EXPECT_LT((reused.constraint_forces - fresh.constraint_forces).cwiseAbs().maxCoeff(), 1e-9 * weight);
+}
+
 // A Newton step that moves a node by more than ten body diagonals (here asked for by rows that
 // put the fixed nodes 100 m away) stops the solve as diverged, naming the step, rather than
 // iterating on to overflow.
