@@ -8,6 +8,10 @@
 
 namespace bcid::metrics {
 
+namespace {
+constexpr int kRecoveryFixedKind = 1;  // constraint_kind of a fixed node (simulation::NodeConstraintKind)
+}  // namespace
+
 ForceRecovery force_recovery(const MatX3& truth_positions, const MatX4i& truth_tets,
                              const MatX3& truth_forces, const VecXi& truth_kinds,
                              const MatX3& identified_forces, const ForceRecoveryOptions& options,
@@ -25,7 +29,15 @@ ForceRecovery force_recovery(const MatX3& truth_positions, const MatX4i& truth_t
     ForceRecovery out;
     out.size = bounding_box_diagonal(truth_positions);
     out.near_distance = options.near_fraction * out.size;
-    std::vector<Index> truth_nodes = significant_nodes(truth_forces, 0.0);  // every F_t != 0
+    if (truth_kinds.size() != 0 && truth_kinds.size() != nv)
+        fail("force recovery: {} constraint kinds for {} nodes", truth_kinds.size(), nv);
+    // Every node with F_t != 0, and every fixed node whatever its reaction: a held node inside
+    // a clamped patch carries none (exactly none when the solver eliminates its dofs) but is
+    // part of the support all the same.
+    std::vector<Index> truth_nodes;
+    for (Index i = 0; i < nv; ++i)
+        if (truth_forces.row(i).squaredNorm() > 0.0 || (truth_kinds.size() != 0 && truth_kinds[i] == kRecoveryFixedKind))
+            truth_nodes.push_back(i);
     out.truth_nodes = static_cast<Index>(truth_nodes.size());
     if (data) {
         out.under_data = true;

@@ -23,7 +23,7 @@ struct ForceRecoveryOptions {
 struct ForceRecovery {
     double size = 0.0;            ///< bounding-box diagonal of the truth positions (m)
     double near_distance = 0.0;   ///< d = near_fraction * size (m)
-    Index truth_nodes = 0;        ///< true constraint nodes (F_t != 0)
+    Index truth_nodes = 0;        ///< true constraint nodes (F_t != 0, or fixed by truth_kinds)
     bool under_data = false;      ///< restricted to the nodes under the data
     double data_tolerance = 0.0;  ///< data_tolerance_fraction * size (m); 0 without data
     Index kept_truth_nodes = 0;   ///< true nodes kept (all of them without data)
@@ -34,7 +34,8 @@ struct ForceRecovery {
 
 /// Force recovery of identified nodal forces (#V x 3, N) against the truth's (#V x 3, N), both
 /// compared at the truth positions (#V x 3, m; the meshes share their nodes): the true
-/// constraint nodes (F_t != 0), those within data_tolerance of `data` if given (a target: its
+/// constraint nodes (F_t != 0, and every node that `truth_kinds` marks fixed, 1, whatever its
+/// reaction), those within data_tolerance of `data` if given (a target: its
 /// points, and faces unless it is a point cloud; distance_to_data), are split into regions over
 /// the edges of the truth's tetrahedra (`truth_tets`, #T x 4: interior constraint nodes of a
 /// clamped half-space are in the region of the surface nodes held with them, so that a region's

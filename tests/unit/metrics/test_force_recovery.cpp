@@ -101,6 +101,28 @@ TEST(ForceRecovery, AClampedSlabIsOneRegionOverTheTetrahedra) {
     EXPECT_NEAR(r.near.fraction, 1.0, kTolerance);
 }
 
+// A fixed node that carries no reaction (inside a clamped slab whose neighbours are all held,
+// exactly zero when the solver eliminates its dofs) is a true node all the same: with kinds it
+// counts, and the slab is one region with it; without kinds only forces say which nodes are true.
+TEST(ForceRecovery, FixedNodesWithoutReactionAreTrueNodes) {
+    const Beam b = beam();
+    VecXi kinds = VecXi::Zero(b.positions.rows());
+    for (int k : {0, 1})
+        for (int j = 0; j < kNy; ++j)
+            for (int i = 0; i < kNx; ++i) kinds[node(i, j, k)] = 1;
+    const ForceRecovery with = force_recovery(b.positions, b.tets, b.truth, kinds, b.truth);
+    EXPECT_EQ(with.truth_nodes, 3 * kLayerNodes);  // both ends, and the held layer behind the near one
+    const ForceRecovery without = force_recovery(b.positions, b.tets, b.truth, {}, b.truth);
+    EXPECT_EQ(without.truth_nodes, 2 * kLayerNodes);
+    // Identified forces on the held layer behind the near end (0.01 m in) are near a true node
+    // with kinds, and not without them (0.01 m is beyond 5 % of the size from either end).
+    MatX3 identified = MatX3::Zero(b.positions.rows(), 3);
+    load_layer(identified, 1, kNearLoad);
+    EXPECT_NEAR(force_recovery(b.positions, b.tets, b.truth, kinds, identified).near.fraction, 1.0, kTolerance);
+    EXPECT_EQ(force_recovery(b.positions, b.tets, b.truth, {}, identified).near.fraction, 0.0);
+    EXPECT_THROW(force_recovery(b.positions, b.tets, b.truth, VecXi::Zero(3), b.truth), Error);
+}
+
 TEST(ForceRecovery, KindsAreKeptPerRegion) {
     const Beam b = beam();
     VecXi kinds = VecXi::Zero(b.positions.rows());
