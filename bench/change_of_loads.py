@@ -80,6 +80,9 @@ def main():
     parser.add_argument("--out", default="out/change_of_loads")
     parser.add_argument("--young", type=float, nargs="*", default=[5000.0, 20000.0, 50000.0, 200000.0])
     args = parser.parse_args()
+    # The scenes written under --out name their files relative to themselves: an absolute --out
+    # keeps a relative one (the default) from being taken twice.
+    args.out = os.path.abspath(args.out)
     rows = [case(args.bcid, args.source, os.path.join(args.out, f"E{int(e)}"), e) for e in args.young]
     print("| E (kPa) | sag of the flank shape (mm) | forward: position error max / mean (mm) | forward: nodal force error (L1) | "
           "registered: position error max / mean (mm) | registered: nodal force error (L1) | registered: force within 2 mm of the ends | registered: balance error |")

@@ -214,6 +214,9 @@ def main():
                         help="the registrations' identification (default: bcid's, exact)")
     parser.add_argument("--hold-unmoved", type=float, default=0.0, help="the registrations' hold_unmoved (m)")
     args = parser.parse_args()
+    # The scenes written under --out name their files relative to themselves: an absolute --out
+    # keeps a relative one (the default) from being taken twice.
+    args.out = os.path.abspath(args.out)
     global HOLD_UNMOVED
     HOLD_UNMOVED = args.hold_unmoved
     rows = [case(args.bcid, args.source, os.path.join(args.out, f"{organ}-E{int(e)}"), e, organ, args.identification)
