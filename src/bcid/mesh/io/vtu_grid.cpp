@@ -48,6 +48,7 @@ void write_vtu(const std::filesystem::path& path, vtkUnstructuredGrid* grid) {
         writer->SetDataModeToAppended();
         writer->EncodeAppendedDataOff();  // raw binary, not base64
         writer->SetHeaderTypeToUInt64();  // meshio 5.0 misreads raw data with UInt32 headers
+        writer->SetCompressionLevel(1);  // zlib's fastest: 6-7 % of `bcid simulate` at VTK's default 5
         run_writer(writer.Get(), grid, temporary.string(), source, "VTK file");
     });
 }

@@ -61,6 +61,7 @@ void write_vtp(const fs::path& path, vtkPolyData* poly) {
         writer->SetDataModeToAppended();
         writer->EncodeAppendedDataOff();  // raw binary, not base64
         writer->SetHeaderTypeToUInt64();  // meshio 5.0 misreads raw data with UInt32 headers
+        writer->SetCompressionLevel(1);  // zlib's fastest: 6-7 % of `bcid simulate` at VTK's default 5
         detail::run_writer(writer.Get(), poly, temporary.string(), path.string(), "surface file");
     });
 }

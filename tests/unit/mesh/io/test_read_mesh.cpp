@@ -240,8 +240,8 @@ TEST(ReadMesh, RejectsNonFiniteCoordinateInVtu) {
 TEST(ReadMesh, RejectsTruncatedAndMalformedVtkFiles) {
     TempDir dir;
     write_mesh(dir / "grid.vtu", grid_mesh(2, 0.01));
-    write_truncated(dir / "grid.vtu", dir / "half.vtu");
-    BCID_EXPECT_IO_ERROR(read_mesh(dir / "half.vtu"), dir / "half.vtu", "cannot read");
+    write_truncated(dir / "grid.vtu", dir / "half.vtu");  // cut inside its appended data
+    BCID_EXPECT_IO_ERROR(read_mesh(dir / "half.vtu"), dir / "half.vtu", "cut short");
     write_text(dir / "header.vtu", "<VTKFile type=\"UnstructuredGrid\"><Broken");
     BCID_EXPECT_IO_ERROR(read_mesh(dir / "header.vtu"), dir / "header.vtu", "cannot read");
     write_mesh(dir / "grid.vtk", grid_mesh(2, 0.01));

@@ -175,7 +175,14 @@ TEST(XmlVtkCheck, CompressedBlocksMustInflateToTheirSize) {
     write_mesh(dir / "grid.vtu", grid_mesh(2, 0.01));
     const std::string bytes = read_text(dir / "grid.vtu");
     const size_t data = bytes.find('_', bytes.find("<AppendedData"));
-    const size_t stream = bytes.find("x\x9c", data);  // the first block's zlib header
+    // The first block's zlib header: 0x78 and a check byte that depends on the level (bcid
+    // writes level 1, 0x01; VTK's default is 0x9c).
+    size_t stream = std::string::npos;
+    for (size_t k = bytes.find('x', data); k != std::string::npos && k + 1 < bytes.size(); k = bytes.find('x', k + 1))
+        if ((0x78 * 256 + static_cast<unsigned char>(bytes[k + 1])) % 31 == 0) {
+            stream = k;
+            break;
+        }
     ASSERT_NE(stream, std::string::npos);
     std::string corrupt = bytes;
     const fs::path last = fs::path(config::kTestDataDir) / "fuzz_findings" /
