@@ -169,7 +169,9 @@ ConstrainedStep step_with_fixed_dofs(SparseMatrix& K, const VecX& r, const Const
         z[fixed.dofs[k]] = -set.violation[fixed.rows[k]] / fixed.entries[k];
         is_fixed[static_cast<size_t>(fixed.dofs[k])] = 1;
     }
-    VecX r_rest = r - K * z;
+    // The fixed dofs' motion moved to the right-hand side (none once they sit at their targets,
+    // as after a direct solve's first step).
+    VecX r_rest = z.cwiseAbs().maxCoeff() > 0.0 ? VecX(r - K * z) : r;
     // (K_orig dx)_d for the fixed dofs, kept from their rows before they are zeroed.
     VecX fixed_row_product = VecX::Zero(n);
     VecX diagonal = VecX::Zero(n);
@@ -192,7 +194,7 @@ ConstrainedStep step_with_fixed_dofs(SparseMatrix& K, const VecX& r, const Const
             }
             it.valueRef() = 0.0;
         }
-    for (const Index d : fixed.dofs) r_rest[d] = K.coeff(d, d) * z[d];
+    for (const Index d : fixed.dofs) r_rest[d] = (diagonal[d] > 0.0 ? diagonal[d] : scale) * z[d];
 
     std::vector<char> keep(static_cast<size_t>(m), 1);
     for (const Index row : fixed.rows) keep[static_cast<size_t>(row)] = 0;
