@@ -20,6 +20,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -203,6 +204,12 @@ MetaImageHeader check_metaimage_header(const fs::path& path) {
     fail("{}: no ElementDataFile line ends the MetaImage header", path.string());
 }
 
+// Where a NIfTI file's voxels start and how many bytes they take as stored.
+struct NiftiLayout {
+    Index vox_offset = kNiftiMinimumOffset;
+    Index data_bytes = 0;
+};
+
 // How an attached-header file stores its voxels, from the extension and the header's own keys
 // (read once): whether they may take fewer bytes than they declare (compressed or text), and
 // where a zlib or gzip stream of them starts (the whole file for .nii.gz, after the blank line
@@ -296,9 +303,30 @@ Index inflated_bytes(const fs::path& path, std::streamoff offset, Index* consume
 
 // Refuses a header that declares more voxel data than its file can hold: a truncated file, or
 // one whose sizes would exhaust memory before ITK noticed (ITK reads short files silently).
-void check_declared_size(const fs::path& path, const std::string& name, Index declared_bytes) {
+void check_declared_size(const fs::path& path, const std::string& name, Index declared_bytes,
+                         const std::optional<NiftiLayout>& nifti) {
     if (ends_with(name, ".nhdr") || ends_with(name, ".mhd")) return;  // data in another file
     const auto bytes = static_cast<Index>(fs::file_size(path));
+    if (nifti) {
+        // The voxels as stored (int16 with an intercept is still int16 on disk), after the
+        // header and its extensions.
+        const Index needed = nifti->vox_offset + nifti->data_bytes;
+        if (ends_with(name, ".nii")) {
+            if (needed > bytes)
+                fail("{}: declares {} bytes of voxels from byte {}, the file holds {} after it (truncated?)",
+                     path.string(), nifti->data_bytes, nifti->vox_offset,
+                     std::max<Index>(0, bytes - nifti->vox_offset));
+            return;
+        }
+        if (nifti->data_bytes / kMaxCompressionRatio > bytes)
+            fail("{}: declares {} bytes of voxels, more than {} times the file's {} bytes", path.string(),
+                 nifti->data_bytes, kMaxCompressionRatio, bytes);
+        const Index inflated = inflated_bytes(path, 0);
+        if (inflated < needed)
+            fail("{}: declares {} bytes of voxels from byte {}, its compressed data holds {} after it (truncated?)",
+                 path.string(), nifti->data_bytes, nifti->vox_offset, std::max<Index>(0, inflated - nifti->vox_offset));
+        return;
+    }
     if (const VoxelStorage storage = voxel_storage(path, name); storage.may_be_smaller) {
         if (declared_bytes / kMaxCompressionRatio > bytes)
             fail("{}: declares {} bytes of voxels, more than {} times the file's {} bytes", path.string(),
@@ -324,8 +352,9 @@ void check_declared_size(const fs::path& path, const std::string& name, Index de
 // The NIfTI header's geometry must be finite before ITK sees it: ITK 5.2 builds its direction
 // from the qform or sform with vnl's SVD, which aborts the process on a NaN or infinity.
 // NIfTI-1 (348-byte header, float fields) and NIfTI-2 (540 bytes, double fields), either byte
-// order, .nii or .nii.gz.
-void check_nifti_geometry(const fs::path& path, const std::string& name) {
+// order, .nii or .nii.gz. Returns where the voxels start and how many bytes they take as stored
+// (before scl_slope and scl_inter, which ITK applies and reports as float voxels).
+NiftiLayout check_nifti_geometry(const fs::path& path, const std::string& name) {
     std::array<unsigned char, 540> h{};
     int got = 0;
     if (ends_with(name, ".nii.gz")) {
@@ -418,6 +447,29 @@ void check_nifti_geometry(const fs::path& path, const std::string& name) {
         if (!bounded(real(srow + k * step, wide, swap), kMaxNiftiLength))
             fail("{}: the NIfTI header's sform is not finite or beyond {} mm", path.string(),
                  kMaxNiftiLength);
+    // The stored voxels: dim[1..dim[0]] of bitpix bits each, from vox_offset (a float in
+    // NIfTI-1, an integer in NIfTI-2; extensions sit between the header and it).
+    NiftiLayout layout;
+    const std::int64_t dims = std::clamp<std::int64_t>(dim0(swap), 1, 7);
+    const std::int64_t bitpix = int16(wide ? 14 : 72, swap);
+    if (bitpix <= 0 || bitpix % 8 != 0)
+        fail("{}: the NIfTI header's bitpix is {}, not a positive multiple of 8", path.string(), bitpix);
+    layout.data_bytes = bitpix / 8;
+    for (std::int64_t a = 1; a <= dims; ++a) {
+        const std::int64_t n = wide ? int64(16 + 8 * static_cast<std::size_t>(a), swap)
+                                    : int16(40 + 2 * static_cast<std::size_t>(a), swap);
+        if (n <= 0) fail("{}: the NIfTI header's dim[{}] is {}", path.string(), a, n);
+        if (layout.data_bytes > std::numeric_limits<Index>::max() / 2 / n)
+            fail("{}: the NIfTI header declares more voxels than bcid reads", path.string());
+        layout.data_bytes *= n;
+    }
+    const double offset = wide ? static_cast<double>(int64(168, swap)) : real(108, false, swap);
+    const Index minimum = wide ? 544 : kNiftiMinimumOffset;
+    // NIfTI-1 readers take a vox_offset below the header's end as the header's end.
+    layout.vox_offset = std::isfinite(offset) && offset >= static_cast<double>(minimum) && offset < 1e15
+                            ? static_cast<Index>(offset)
+                            : minimum;
+    return layout;
 }
 
 // A result of the module, freed with it.
@@ -448,7 +500,8 @@ Image3 read_image(const fs::path& path) {
     if (!fs::exists(path, ec)) fail("{}: no such file", source);
     if (!fs::is_regular_file(path, ec)) fail("{}: not a regular file", source);
     const std::string name = lower(path.filename().string());
-    if (ends_with(name, ".nii") || ends_with(name, ".nii.gz")) check_nifti_geometry(path, name);
+    std::optional<NiftiLayout> nifti;
+    if (ends_with(name, ".nii") || ends_with(name, ".nii.gz")) nifti = check_nifti_geometry(path, name);
     if (ends_with(name, ".mha") || ends_with(name, ".mhd")) (void)check_metaimage_header(path);
     if (ends_with(name, ".nrrd") || ends_with(name, ".nhdr")) check_nrrd_header(path);
     const detail::ItkModule& itk = detail::itk_module(source, "read the image");
@@ -466,7 +519,8 @@ Image3 read_image(const fs::path& path) {
         voxels *= n;
     }
     check_declared_size(path, lower(path.filename().string()),
-                        voxels * static_cast<Index>(header->components) * static_cast<Index>(header->component_bytes));
+                        voxels * static_cast<Index>(header->components) * static_cast<Index>(header->component_bytes),
+                        nifti);
     const ModuleImage read(itk.read(source.c_str()), itk.free_image);
     check_module_image(*read, source);
     Image3 image;

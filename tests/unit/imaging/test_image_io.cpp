@@ -121,6 +121,57 @@ TEST(ImageIo, NiftiRasIsReadAsLps) {
     EXPECT_EQ(image.values[5], 5.0f);
 }
 
+// A NIfTI-1 file of 2 x 2 x 2 int16 voxels v (0..7) with scl_slope and scl_inter, its voxels
+// from vox_offset (an extension of zeros between the header and them), cut to `size` bytes when
+// that is positive.
+void write_scaled_nifti(const fs::path& path, float slope, float intercept, float vox_offset, std::size_t size = 0) {
+    std::vector<char> bytes(static_cast<std::size_t>(vox_offset) + 8 * 2, 0);
+    auto put = [&](std::size_t at, auto value) { std::memcpy(&bytes[at], &value, sizeof value); };
+    put(0, std::int32_t{348});
+    const std::int16_t dims[8] = {3, 2, 2, 2, 1, 1, 1, 1};
+    std::memcpy(&bytes[40], dims, sizeof dims);
+    put(70, std::int16_t{4});  // int16
+    put(72, std::int16_t{16});
+    const float pixdim[8] = {1, 1, 1, 1, 1, 1, 1, 1};
+    std::memcpy(&bytes[76], pixdim, sizeof pixdim);
+    put(108, vox_offset);
+    put(112, slope);
+    put(116, intercept);
+    put(252, std::int16_t{1});
+    std::memcpy(&bytes[344], "n+1\0", 4);
+    if (vox_offset > 352.0f) bytes[348] = 1;  // an extension follows
+    for (int v = 0; v < 8; ++v) put(static_cast<std::size_t>(vox_offset) + 2 * static_cast<std::size_t>(v), static_cast<std::int16_t>(v));
+    if (size > 0) bytes.resize(size);
+    std::ofstream out(path, std::ios::binary);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+// CT as scanners write it: int16 on disk with an intercept of -1024 (and a slope). The voxels
+// are read scaled, and the size check counts the stored int16, not the float voxels ITK makes of
+// them (such files were refused as truncated). Voxels after an extension are found at vox_offset,
+// and a file cut short there, or whose vox_offset lies past its end, is refused (both were read
+// without an error, the first with its last voxels missing, the second as all zeros).
+TEST(ImageIo, ScaledNiftiAndVoxelOffsets) {
+    TempDir dir;
+    write_scaled_nifti(dir / "ct.nii", 2.0f, -1024.0f, 352.0f);
+    const Image3 ct = read_image(dir / "ct.nii");
+    ASSERT_EQ(ct.values.size(), 8u);
+    for (int v = 0; v < 8; ++v) EXPECT_EQ(ct.values[static_cast<std::size_t>(v)], 2.0f * static_cast<float>(v) - 1024.0f) << v;
+    write_scaled_nifti(dir / "extension.nii", 1.0f, 0.0f, 1024.0f);
+    const Image3 extension = read_image(dir / "extension.nii");
+    ASSERT_EQ(extension.values.size(), 8u);
+    EXPECT_EQ(extension.values[7], 7.0f);
+    const auto expect = [](const fs::path& path, const std::string& fragment) {
+        const std::string m = error_of([&] { (void)read_image(path); });
+        EXPECT_NE(m.find(path.filename().string()), std::string::npos) << m;
+        EXPECT_NE(m.find(fragment), std::string::npos) << m;
+    };
+    write_scaled_nifti(dir / "extension_cut.nii", 1.0f, 0.0f, 1024.0f, 1024 + 10);
+    expect(dir / "extension_cut.nii", "declares 16 bytes of voxels from byte 1024, the file holds 10 after it");
+    write_scaled_nifti(dir / "offset_beyond.nii", 1.0f, 0.0f, 1024.0f, 600);
+    expect(dir / "offset_beyond.nii", "declares 16 bytes of voxels from byte 1024, the file holds 0 after it");
+}
+
 TEST(ImageIo, BadFilesAreNamedErrors) {
     TempDir dir;
     auto expect = [](const fs::path& path, const std::string& fragment) {
