@@ -8,14 +8,6 @@
 
 namespace bcid::imaging {
 
-namespace {
-
-// A point this close (in voxels) outside the outermost centres is on them: rounding of a
-// position that lies on the edge of the grid.
-constexpr double kEdgeTolerance = 1e-9;
-
-}  // namespace
-
 GridTransform::GridTransform(const Image3& image)
     : index_to_world(image.direction * image.spacing.asDiagonal()),
       world_to_index(index_to_world.inverse()),
@@ -51,30 +43,64 @@ void check_image(const Image3& image, const std::string& what) {
             fail("{}: voxel {} is not finite", what, v);
 }
 
+namespace {
+// The world positions of a grid's eight corner voxel centres.
+std::array<Vec3, 8> corner_centres(const Image3& image) {
+    const GridTransform grid(image);
+    std::array<Vec3, 8> out;
+    for (int c = 0; c < 8; ++c) {
+        Vec3 ijk;
+        for (int a = 0; a < 3; ++a) ijk[a] = (c >> a) & 1 ? static_cast<double>(image.size[a] - 1) : 0.0;
+        out[static_cast<std::size_t>(c)] = grid.world(ijk);
+    }
+    return out;
+}
+
+// How far apart the two grids' voxel centres lie at most (m): at a corner, since the map is
+// affine. The grids must have the same size.
+double centre_distance(const Image3& a, const Image3& b) {
+    const std::array<Vec3, 8> ca = corner_centres(a), cb = corner_centres(b);
+    double d = 0.0;
+    for (std::size_t c = 0; c < 8; ++c) d = std::max(d, (ca[c] - cb[c]).norm());
+    return d;
+}
+}  // namespace
+
 bool same_grid(const Image3& a, const Image3& b, double tolerance) {
-    const double length = tolerance * std::min(a.spacing.minCoeff(), b.spacing.minCoeff());
-    return a.size == b.size && (a.origin - b.origin).cwiseAbs().maxCoeff() <= length &&
-           (a.spacing - b.spacing).cwiseAbs().maxCoeff() <= length &&
-           (a.direction - b.direction).cwiseAbs().maxCoeff() <= tolerance;
+    return a.size == b.size &&
+           centre_distance(a, b) <= tolerance * std::min(a.spacing.minCoeff(), b.spacing.minCoeff());
 }
 
 void check_same_grid(const Image3& a, const std::string& what_a, const Image3& b,
                      const std::string& what_b) {
     if (same_grid(a, b)) return;
     std::string why;
-    if (a.size != b.size)
+    if (a.size != b.size) {
         why = fmt::format("{} x {} x {} and {} x {} x {} voxels", a.size[0], a.size[1], a.size[2],
                           b.size[0], b.size[1], b.size[2]);
-    else if ((a.spacing - b.spacing).cwiseAbs().maxCoeff() > 0)
-        why = fmt::format("spacing ({:g}, {:g}, {:g}) and ({:g}, {:g}, {:g}) mm", 1e3 * a.spacing.x(),
-                          1e3 * a.spacing.y(), 1e3 * a.spacing.z(), 1e3 * b.spacing.x(),
-                          1e3 * b.spacing.y(), 1e3 * b.spacing.z());
-    else if ((a.origin - b.origin).cwiseAbs().maxCoeff() > 0)
-        why = fmt::format("origin ({:g}, {:g}, {:g}) and ({:g}, {:g}, {:g}) mm", 1e3 * a.origin.x(),
-                          1e3 * a.origin.y(), 1e3 * a.origin.z(), 1e3 * b.origin.x(),
-                          1e3 * b.origin.y(), 1e3 * b.origin.z());
-    else
-        why = "direction matrices";
+    } else {
+        // What moves the centres most: the origin, the spacing along the grid, or its axes.
+        Vec3 extent;
+        for (int k = 0; k < 3; ++k) extent[k] = static_cast<double>(a.size[k] - 1);
+        const double by_origin = (a.origin - b.origin).norm();
+        const double by_spacing = ((a.spacing - b.spacing).cwiseAbs().cwiseProduct(extent)).maxCoeff();
+        double by_direction = 0.0;
+        for (int k = 0; k < 3; ++k)
+            by_direction = std::max(by_direction, (a.direction.col(k) - b.direction.col(k)).norm() * a.spacing[k] * extent[k]);
+        std::string field;
+        if (by_origin >= by_spacing && by_origin >= by_direction)
+            field = fmt::format("origin ({:.6g}, {:.6g}, {:.6g}) and ({:.6g}, {:.6g}, {:.6g}) mm", 1e3 * a.origin.x(),
+                                1e3 * a.origin.y(), 1e3 * a.origin.z(), 1e3 * b.origin.x(), 1e3 * b.origin.y(),
+                                1e3 * b.origin.z());
+        else if (by_spacing >= by_direction)
+            field = fmt::format("spacing ({:.6g}, {:.6g}, {:.6g}) and ({:.6g}, {:.6g}, {:.6g}) mm", 1e3 * a.spacing.x(),
+                                1e3 * a.spacing.y(), 1e3 * a.spacing.z(), 1e3 * b.spacing.x(), 1e3 * b.spacing.y(),
+                                1e3 * b.spacing.z());
+        else
+            field = "direction matrices";
+        why = fmt::format("{}: voxel centres up to {:.3g} mm apart, more than {:g} of a voxel", field,
+                          1e3 * centre_distance(a, b), kSameGridVoxels);
+    }
     fail("{} and {}: the grids differ ({}); resample one onto the other first (bcid warp)", what_a,
          what_b, why);
 }
@@ -85,7 +111,7 @@ float sample_linear(const Image3& image, const Vec3& ijk, float outside) {
     std::array<Index, 3> lo{};
     for (int a = 0; a < 3; ++a) {
         const double last = static_cast<double>(image.size[a] - 1);
-        if (!(ijk[a] >= -kEdgeTolerance && ijk[a] <= last + kEdgeTolerance)) return outside;
+        if (!(ijk[a] >= -0.5 && ijk[a] <= last + 0.5)) return outside;
         const double at = std::clamp(ijk[a], 0.0, last);
         base[a] = std::min(std::floor(at), std::max(last - 1.0, 0.0));
         t[a] = image.size[a] == 1 ? 0.0 : at - base[a];

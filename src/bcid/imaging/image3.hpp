@@ -51,17 +51,23 @@ Image3 image_like(const Image3& like, float value = 0.0f);
 /// right count and finite, positive finite spacing, an invertible finite direction.
 void check_image(const Image3& image, const std::string& what);
 
-/// Whether `a` and `b` share a grid: same size, and origin, spacing and direction equal within
-/// `tolerance` times the smallest spacing (positions) or `tolerance` (direction entries).
-bool same_grid(const Image3& a, const Image3& b, double tolerance = 1e-6);
+/// Grids whose voxel centres lie within this share of a voxel of each other are one grid: a
+/// NIfTI stores its geometry in single precision, so the same grid written as NIfTI and as NRRD
+/// comes back a few micrometres apart.
+inline constexpr double kSameGridVoxels = 1e-2;
+
+/// Whether `a` and `b` share a grid: the same size, and every voxel centre of one within
+/// `tolerance` times the smallest spacing of the other's.
+bool same_grid(const Image3& a, const Image3& b, double tolerance = kSameGridVoxels);
 
 /// Throws bcid::Error "`what_a` and `what_b`: the grids differ (...)" naming what differs,
 /// unless same_grid(a, b).
 void check_same_grid(const Image3& a, const std::string& what_a, const Image3& b,
                      const std::string& what_b);
 
-/// The value at continuous index `ijk` by trilinear interpolation, `outside` beyond the
-/// outermost voxel centres.
+/// The value at continuous index `ijk` by trilinear interpolation, `outside` beyond half a voxel
+/// past the outermost voxel centres (as ITK's interpolators; within it the border voxels' values
+/// extend).
 float sample_linear(const Image3& image, const Vec3& ijk, float outside);
 
 /// The value of the voxel nearest continuous index `ijk`, `outside` beyond the grid.

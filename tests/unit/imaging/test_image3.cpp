@@ -29,8 +29,12 @@ TEST(Image3, LinearSamplingIsExactForAffineValues) {
                             [](const Vec3& x) { return static_cast<float>(1 + 2 * x.x() - x.y() + 3 * x.z()); });
     for (const Vec3& ijk : {Vec3(0.3, 1.7, 0.2), Vec3(4.0, 3.0, 2.0), Vec3(2.5, 0.0, 1.5)})
         EXPECT_NEAR(sample_linear(image, ijk, -1.0f), 1 + 2 * ijk.x() - ijk.y() + 3 * ijk.z(), 1e-5);
-    EXPECT_EQ(sample_linear(image, Vec3(4.01, 1, 1), -1.0f), -1.0f);
-    EXPECT_EQ(sample_linear(image, Vec3(-0.01, 1, 1), -1.0f), -1.0f);
+    // Within half a voxel past the outermost centres the border value extends, as with nearest.
+    EXPECT_NEAR(sample_linear(image, Vec3(4.4, 1, 1), -1.0f), 1 + 2 * 4.0 - 1 + 3, 1e-5);
+    EXPECT_NEAR(sample_linear(image, Vec3(-0.4, 1, 1), -1.0f), 1 + 0.0 - 1 + 3, 1e-5);
+    EXPECT_EQ(sample_linear(image, Vec3(4.51, 1, 1), -1.0f), -1.0f);
+    EXPECT_EQ(sample_linear(image, Vec3(-0.51, 1, 1), -1.0f), -1.0f);
+    EXPECT_EQ(sample_nearest(image, Vec3(4.4, 1, 1), -1.0f), image.at(4, 1, 1));
     EXPECT_EQ(sample_nearest(image, Vec3(1.4, 2.6, 0.5), -1.0f), image.at(1, 3, 1));
     EXPECT_EQ(sample_nearest(image, Vec3(4.6, 0, 0), -1.0f), -1.0f);
 }
@@ -43,6 +47,24 @@ TEST(Image3, SameGridAndItsErrorNameWhatDiffers) {
     b.origin.x() += 1e-4;
     EXPECT_FALSE(same_grid(a, b));
     EXPECT_NE(error_of([&] { check_same_grid(a, "a.nii", b, "b.nii"); }).find("origin"), std::string::npos);
+    // Single-precision rounding of a NIfTI's geometry (micrometres) is the same grid; a hundredth
+    // of a voxel at a corner is not, whichever field moves it.
+    b = a;
+    b.origin += Vec3(2e-6, -1e-6, 1.5e-6);
+    b.spacing.z() += 1e-9;
+    EXPECT_TRUE(same_grid(a, b));
+    b = a;
+    b.spacing.y() += 0.006 * 0.001;  // the far corner moves by 2 x 0.006 voxels
+    EXPECT_FALSE(same_grid(a, b));
+    std::string spacing = error_of([&] { check_same_grid(a, "a.nii", b, "b.nii"); });
+    EXPECT_NE(spacing.find("spacing (1, 1, 1) and (1, 1.006, 1) mm"), std::string::npos) << spacing;
+    EXPECT_NE(spacing.find("voxel centres up to 0.012 mm apart"), std::string::npos) << spacing;
+    b = a;
+    b.direction = Eigen::AngleAxisd(0.003, Vec3::UnitZ()).toRotationMatrix();  // 0.0085 voxels at (2, 2, 2)
+    EXPECT_TRUE(same_grid(a, b));
+    b.direction = Eigen::AngleAxisd(0.01, Vec3::UnitZ()).toRotationMatrix();
+    EXPECT_FALSE(same_grid(a, b));
+    EXPECT_NE(error_of([&] { check_same_grid(a, "a.nii", b, "b.nii"); }).find("direction"), std::string::npos);
     b = a;
     b.size[2] = 4;
     b.values.resize(36);

@@ -71,11 +71,13 @@ TEST(WarpImage, HonoursAnObliqueReferenceGrid) {
         const Vec3 x = g.world(Vec3(static_cast<double>(v % 25), static_cast<double>((v / 25) % 30),
                                     static_cast<double>(v / 750)));
         const Vec3 ijk = GridTransform(image).index(x);
-        if (ijk.minCoeff() < 0 || ijk.maxCoeff() > 39) {  // beyond the image: the outside value
+        if (ijk.minCoeff() < -0.5 || ijk.maxCoeff() > 39.5) {  // beyond the image: the outside value
             ASSERT_EQ(out.values[static_cast<std::size_t>(v)], 0.0f) << v;
             continue;
         }
-        ASSERT_NEAR(out.values[static_cast<std::size_t>(v)], affine(x), 2e-3) << v;
+        // Within half a voxel past the outermost centres, the border voxel's value extends.
+        const Vec3 inside = ijk.cwiseMax(0.0).cwiseMin(39.0);
+        ASSERT_NEAR(out.values[static_cast<std::size_t>(v)], affine(GridTransform(image).world(inside)), 2e-3) << v;
     }
 }
 
