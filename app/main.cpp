@@ -184,6 +184,10 @@ int main(int argc, char** argv) {
     warp_cmd->add_flag("--labels", warp.labels, "A label image: nearest-neighbour sampling, integer labels written");
     warp_cmd->add_option("--outside", warp.outside, "Value where the pulled-back point leaves the image")->capture_default_str();
     warp_cmd->add_option("--length-unit", warp.length_unit, "Unit of the source mesh")->capture_default_str()->check(units);
+    warp_cmd->add_option("--registered-length-unit", warp.registered_length_unit,
+                         "Unit of the registered mesh (bcid register writes metres)")
+        ->capture_default_str()
+        ->check(units);
     warp_cmd->add_option("--summary", warp.summary, "Also write this summary JSON");
     warp_cmd->add_flag("-q,--quiet", warp.quiet, "No progress on stderr");
 

@@ -157,6 +157,7 @@ struct WarpCommandOptions {
     bool labels = false;            ///< nearest-neighbour sampling, 16-bit labels written
     double outside = 0.0;           ///< value where the pulled-back point leaves the image
     std::string length_unit = "m";  ///< of the source mesh (registered.vtu is in m)
+    std::string registered_length_unit = "m";  ///< of the registered mesh
     std::optional<std::string> summary;
     bool quiet = false;
 };

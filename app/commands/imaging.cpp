@@ -4,6 +4,7 @@
 #include "commands/common.hpp"
 
 #include <bcid/config.hpp>
+#include <bcid/core/atomic_file.hpp>
 #include <bcid/core/error.hpp>
 #include <bcid/core/units.hpp>
 
@@ -25,6 +26,17 @@
 #include <iostream>
 
 namespace bcid::app {
+
+namespace {
+// A registered mesh this many times larger or smaller than its source is in another unit.
+constexpr double kWarpUnitRatio = 10.0;
+
+// Every file a command will write, checked before it reads or computes anything.
+[[maybe_unused]] void check_destinations(const std::string& output, const std::optional<std::string>& summary) {
+    check_destination(output);
+    if (summary) check_destination(*summary);
+}
+}  // namespace
 
 namespace {
 
@@ -80,6 +92,7 @@ int run_surface(const SurfaceFromLabelsOptions& options) {
         const auto start = Clock::now();
         const Logger logger = make_stderr_logger(options.quiet);
         const double out_unit = metres_per(parse_length_unit(options.output_unit));
+        check_destinations(options.output, options.summary);
         const imaging::Image3 labels = imaging::read_image(options.labels);
         logger.info("read {}: {} x {} x {} voxels", options.labels, labels.size[0], labels.size[1],
                     labels.size[2]);
@@ -130,6 +143,7 @@ int run_mesher(const char* command, const MeshFromInputOptions& options, Mesher&
     try {
         const auto start = Clock::now();
         const Logger logger = make_stderr_logger(options.quiet);
+        check_destinations(options.output, options.summary);
         nlohmann::json j = command_summary(command);
         imaging::MeshingReport report;
         const mesh::TetMesh m = mesh(meshing_options(options.size), logger, j, &report);
@@ -207,6 +221,7 @@ int run_voxelize(const VoxelizeOptions& options) {
 #if BCID_WITH_IMAGING
         const auto start = Clock::now();
         const Logger logger = make_stderr_logger(options.quiet);
+        check_destinations(options.output, options.summary);
         const mesh::TetMesh m = mesh::io::read_mesh(options.mesh, parse_length_unit(options.length_unit));
         const imaging::Image3 like = imaging::read_image(options.like);
         const imaging::Image3 labels = imaging::voxelize(
@@ -242,14 +257,25 @@ int run_warp(const WarpCommandOptions& options) {
 #if BCID_WITH_IMAGING
         const auto start = Clock::now();
         const Logger logger = make_stderr_logger(options.quiet);
+        check_destinations(options.output, options.summary);
         const mesh::TetMesh source =
             mesh::io::read_mesh(options.source_mesh, parse_length_unit(options.length_unit));
-        const mesh::TetMesh registered = mesh::io::read_mesh(options.registered);
+        const mesh::TetMesh registered =
+            mesh::io::read_mesh(options.registered, parse_length_unit(options.registered_length_unit));
         if (registered.num_nodes() != source.num_nodes() || registered.tets != source.tets)
             fail("{} and {}: not the same mesh ({} and {} nodes, {} and {} tetrahedra); the "
                  "registered mesh is bcid register's registered.vtu of this source",
                  options.source_mesh, options.registered, source.num_nodes(),
                  registered.num_nodes(), source.num_tets(), registered.num_tets());
+        // An organ does not change its size by a factor of ten in a registration: two meshes of
+        // such sizes are in different length units (the registered mesh read as metres when it
+        // was written in millimetres moved every voxel out of the mesh).
+        const double ratio =
+            bounding_box_diagonal(registered.rest_positions) / bounding_box_diagonal(source.rest_positions);
+        if (!(ratio < kWarpUnitRatio && ratio > 1.0 / kWarpUnitRatio))
+            fail("{} and {}: the registered mesh is {:.3g} times the size of the source: are they in different "
+                 "length units? (--length-unit for the source, --registered-length-unit for the registered mesh)",
+                 options.source_mesh, options.registered, ratio);
         const imaging::Image3 image = imaging::read_image(options.image);
         const imaging::Image3 reference = imaging::read_image(options.reference);
         imaging::WarpOptions wo;

@@ -264,6 +264,40 @@ class ImagePathBadInput(unittest.TestCase):
         self.expect_error(("surface", self.labels, "--label", 3, "-o", os.path.join(self.d, "s.xyz")),
                           "s.xyz", written=os.path.join(self.d, "s.xyz"))
 
+    def test_a_bad_summary_path_leaves_no_output(self):
+        # The summary's folder is missing: refused before the surface is made (it was written,
+        # then the run failed).
+        out = os.path.join(self.d, "organ.stl")
+        summary = os.path.join(self.d, "no", "summary.json")
+        self.expect_error(("surface", self.labels, "--label", 3, "-o", out, "--summary", summary),
+                          "summary.json: cannot write, directory", written=out)
+        vox = os.path.join(self.d, "vox.nrrd")
+        r = run("mesh", "beam", "--size", 10, 10, 10, "--length-unit", "mm", "-o", os.path.join(self.d, "cube.vtu"))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.expect_error(("voxelize", os.path.join(self.d, "cube.vtu"), "--like", self.labels, "-o", vox,
+                           "--summary", summary), "summary.json: cannot write, directory", written=vox)
+
+    def test_warp_refuses_meshes_in_different_units(self):
+        # A source and a registered mesh both in mm, the registered one read as metres (the
+        # default: registered.vtu is in metres): every voxel fell outside the mesh, exit 0.
+        import meshio
+        r = run("mesh", "beam", "--size", 10, 10, 10, "--length-unit", "mm", "-o", os.path.join(self.d, "cube.vtu"))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        cube = meshio.read(os.path.join(self.d, "cube.vtu"))
+        cube.points = 1000 * cube.points + (self.grid.centre - 1000 * cube.points.mean(axis=0))
+        mm = os.path.join(self.d, "cube_mm.vtu")
+        meshio.write(mm, cube)
+        warped = os.path.join(self.d, "warped.nrrd")
+        self.expect_error(("warp", "--source-mesh", mm, "--registered", mm, "--image", self.labels,
+                           "--reference", self.labels, "-o", warped, "--length-unit", "mm"),
+                          "the registered mesh is 1e+03 times the size of the source", "--registered-length-unit",
+                          written=warped)
+        r = run("warp", "--source-mesh", mm, "--registered", mm, "--image", self.labels, "--reference", self.labels,
+                "-o", warped, "--length-unit", "mm", "--registered-length-unit", "mm", "--labels", "-q")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        values, _ = read_nrrd(warped)
+        np.testing.assert_array_equal(values, ellipsoid(self.grid))  # the identity
+
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser()

@@ -127,12 +127,18 @@ int remove_dead_temporaries(const fs::path& path) {
     return removed;
 }
 
-void write_atomically(const fs::path& path, const std::function<void(const fs::path&)>& write) {
+void check_destination(const fs::path& path) {
     const fs::path directory = path.parent_path().empty() ? fs::path(".") : path.parent_path();
     std::error_code ec;
     if (!fs::is_directory(directory, ec))
         fail("{}: cannot write, directory '{}' does not exist", path.string(), directory.string());
     if (fs::is_directory(path, ec)) fail("{}: cannot write, it is a directory", path.string());
+}
+
+void write_atomically(const fs::path& path, const std::function<void(const fs::path&)>& write) {
+    const fs::path directory = path.parent_path().empty() ? fs::path(".") : path.parent_path();
+    std::error_code ec;
+    check_destination(path);
     remove_dead_temporaries(path);
 
     const fs::path temporary = temporary_path(path);

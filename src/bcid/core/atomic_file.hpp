@@ -20,6 +20,11 @@ bool is_temporary_of(const std::filesystem::path& file, const std::filesystem::p
 /// returns how many were removed. Temporaries of running processes are kept.
 int remove_dead_temporaries(const std::filesystem::path& path);
 
+/// Throws bcid::Error naming `path` unless a file can be written there: its directory exists
+/// and `path` is not a directory. Commands check every destination before their work, so that a
+/// bad later one (a summary into a missing folder) leaves no earlier output behind.
+void check_destination(const std::filesystem::path& path);
+
 /// Calls `write(temporary)` with a fresh temporary name beside `path`, flushes the result to
 /// disk (fsync) and renames it onto `path`, so that `path` is either absent, its old content or
 /// the complete new one. On any failure the temporary is removed and a bcid::Error naming `path`

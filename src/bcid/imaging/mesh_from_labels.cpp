@@ -356,8 +356,8 @@ std::vector<std::pair<Point, Point>> seed_segments(const LabelMask& mask, const 
 }
 
 /// Inserts the surface crossings of `segments` into the complex as surface vertices.
-void insert_seeds(Complex<LabelDomain>& c3t3, const LabelDomain& domain,
-                  const Criteria<LabelDomain>& criteria,
+template <typename Domain>
+void insert_seeds(Complex<Domain>& c3t3, const Domain& domain, const Criteria<Domain>& criteria,
                   const std::vector<std::pair<Point, Point>>& segments) {
     auto& tr = c3t3.triangulation();
     const auto weighted = tr.geom_traits().construct_weighted_point_3_object();
@@ -376,6 +376,58 @@ void insert_seeds(Complex<LabelDomain>& c3t3, const LabelDomain& domain,
 }
 
 // ---- surfaces ----------------------------------------------------------------------------
+
+/// Segments across a closed surface (CGAL's frame: x -> (x - offset) / scale), six per connected
+/// component: from just outside each of its extreme vertices (smallest and largest x, y, z) to a
+/// quarter of the component's extent inside along that axis; none for a single component. Mesh_3's
+/// own seeding shoots rays from the bounding box's centre and missed a small ball beside a large
+/// one (it was left out of the mesh, silently).
+std::vector<std::pair<Point, Point>> surface_seed_segments(const mesh::SurfaceMesh& surface, const Vec3& offset,
+                                                           double scale) {
+    const Index n = surface.positions.rows();
+    std::vector<Index> parent(static_cast<std::size_t>(n));
+    for (Index v = 0; v < n; ++v) parent[static_cast<std::size_t>(v)] = v;
+    const auto root = [&](Index v) {
+        while (parent[static_cast<std::size_t>(v)] != v)
+            v = parent[static_cast<std::size_t>(v)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(v)])];
+        return v;
+    };
+    for (Index f = 0; f < surface.faces.rows(); ++f)
+        for (int k = 1; k < 3; ++k) parent[static_cast<std::size_t>(root(surface.faces(f, k)))] = root(surface.faces(f, 0));
+    std::map<Index, std::array<Index, 6>> extremes;  // component -> extreme vertices
+    std::vector<char> used(static_cast<std::size_t>(n), 0);
+    for (Index f = 0; f < surface.faces.rows(); ++f)
+        for (int k = 0; k < 3; ++k) used[static_cast<std::size_t>(surface.faces(f, k))] = 1;
+    for (Index v = 0; v < n; ++v) {
+        if (!used[static_cast<std::size_t>(v)]) continue;
+        auto [it, fresh] = extremes.try_emplace(root(v));
+        if (fresh) it->second.fill(v);
+        for (int a = 0; a < 3; ++a) {
+            if (surface.positions(v, a) < surface.positions(it->second[static_cast<std::size_t>(2 * a)], a)) it->second[static_cast<std::size_t>(2 * a)] = v;
+            if (surface.positions(v, a) > surface.positions(it->second[static_cast<std::size_t>(2 * a + 1)], a)) it->second[static_cast<std::size_t>(2 * a + 1)] = v;
+        }
+    }
+    const auto cgal = [&](const Vec3& x) {
+        const Vec3 y = (x - offset) / scale;
+        return Point(y.x(), y.y(), y.z());
+    };
+    std::vector<std::pair<Point, Point>> segments;
+    // One component: CGAL's rays from the centre reach it (and the meshes of single closed
+    // surfaces stay as they were).
+    if (extremes.size() < 2) return segments;
+    for (const auto& [component, e] : extremes) {
+        for (int a = 0; a < 3; ++a) {
+            const double extent = surface.positions(e[static_cast<std::size_t>(2 * a + 1)], a) - surface.positions(e[static_cast<std::size_t>(2 * a)], a);
+            if (!(extent > 0.0)) continue;
+            for (int side = 0; side < 2; ++side) {
+                const Vec3 x = surface.positions.row(e[static_cast<std::size_t>(2 * a + side)]).transpose();
+                const Vec3 inward = (side == 0 ? 1.0 : -1.0) * Vec3::Unit(a);
+                segments.emplace_back(cgal(x - 0.01 * extent * inward), cgal(x + 0.25 * extent * inward));
+            }
+        }
+    }
+    return segments;
+}
 
 void check_meshable(const mesh::SurfaceMesh& surface, const std::string& what) {
     std::map<std::pair<int, int>, int> faces_of_edge;
@@ -487,10 +539,13 @@ mesh::TetMesh mesh_from_surface(const mesh::SurfaceMesh& surface, const MeshingO
 
     const CgalSurface cgal = cgal_surface(surface, frame.offset, frame.scale, what);
     const SurfaceDomain domain(cgal);
-    const auto seed = [](Complex<SurfaceDomain>& c3t3, const SurfaceDomain& d,
-                         const Criteria<SurfaceDomain>& criteria) {
-        // What make_mesh_3 does: points where random rays from the centre cross the surface.
-        CGAL::Mesh_3::internal::init_c3t3(c3t3, d, criteria, -1);
+    const auto segments = surface_seed_segments(surface, frame.offset, frame.scale);
+    const auto seed = [&](Complex<SurfaceDomain>& c3t3, const SurfaceDomain& d,
+                          const Criteria<SurfaceDomain>& criteria) {
+        if (segments.empty())
+            CGAL::Mesh_3::internal::init_c3t3(c3t3, d, criteria, -1);  // what make_mesh_3 does
+        else
+            insert_seeds(c3t3, d, criteria, segments);
     };
 
     double cell_size = options.cell_size;

@@ -332,6 +332,28 @@ TEST(MeshFromSurface, IcosphereIsValidAndKeepsItsVolume) {
     EXPECT_EQ(report.attempts, 1);
 }
 
+// Two separate closed surfaces, a 10 mm ball and a 5 mm one 30 mm beside it: CGAL's default
+// seeding (rays from the bounding box's centre) left the small ball out of the mesh without a
+// word; bcid seeds every component.
+TEST(MeshFromSurface, EveryClosedComponentIsMeshed) {
+    mesh::SurfaceMesh large = icosphere(Vec3::Zero(), 10 * kMm, 4);
+    const mesh::SurfaceMesh small = icosphere(Vec3(30 * kMm, 0, 0), 5 * kMm, 4);
+    mesh::SurfaceMesh both;
+    both.positions.resize(large.positions.rows() + small.positions.rows(), 3);
+    both.positions << large.positions, small.positions;
+    both.faces.resize(large.num_faces() + small.num_faces(), 3);
+    both.faces << large.faces, (small.faces.array() + static_cast<int>(large.positions.rows())).matrix();
+    MeshingOptions options;
+    options.cell_size = 1.5 * kMm;
+    const mesh::TetMesh m = mesh_from_surface(both, options, "two.stl");
+    expect_valid(m);
+    double in_small = 0.0;
+    for (Index t = 0; t < m.num_tets(); ++t)
+        if (m.rest_positions(m.tets(t, 0), 0) > 20 * kMm) in_small += mesh::signed_volume(m.rest_positions, m.tets, t);
+    EXPECT_NEAR(in_small / mesh::enclosed_volume(small), 1.0, 0.05);
+    EXPECT_NEAR(mesh_volume(m) / mesh::enclosed_volume(both), 1.0, 0.05);
+}
+
 TEST(MeshFromSurface, OpenSurfaceIsRefused) {
     mesh::SurfaceMesh surface = icosphere(Vec3::Zero(), 10 * kMm, 1);
     mesh::SurfaceMesh open;
