@@ -3,6 +3,7 @@
 
 #include <itkImage.h>
 #include <itkImageFileReader.h>
+#include <itkVectorImage.h>
 #include <itkImageFileWriter.h>
 #include <itkImageIOBase.h>
 #include <itkImageIOFactory.h>
@@ -22,6 +23,7 @@
 namespace {
 
 using FloatImage = itk::Image<float, 3>;
+using VectorImage = itk::VectorImage<float, 3>;
 using LabelImage = itk::Image<short, 3>;
 
 // The formats bcid reads, registered once (without ITK's global factory registration, which
@@ -160,11 +162,31 @@ const BcidItkImage* bcid_itk_read(const char* path) {
     return guarded([&](Storage* s) -> const BcidItkImage* {
         itk::ImageIOBase::Pointer io = open_io(path, s);
         if (!io) return &s->image;
-        auto reader = itk::ImageFileReader<FloatImage>::New();
-        reader->SetFileName(path);
-        reader->SetImageIO(io);
-        reader->Update();
-        s->pixels = reader->GetOutput();
+        if (io->GetNumberOfComponents() > 1) {
+            // The first component, as the README says: ITK's scalar reader would convert the
+            // pixels instead (luminance of three components, the product of two).
+            auto reader = itk::ImageFileReader<VectorImage>::New();
+            reader->SetFileName(path);
+            reader->SetImageIO(io);
+            reader->Update();
+            const VectorImage* vectors = reader->GetOutput();
+            auto first = FloatImage::New();
+            first->CopyInformation(vectors);
+            first->SetRegions(vectors->GetLargestPossibleRegion());
+            first->Allocate();
+            const std::size_t k = vectors->GetNumberOfComponentsPerPixel();
+            const std::size_t n = vectors->GetLargestPossibleRegion().GetNumberOfPixels();
+            const float* from = vectors->GetBufferPointer();
+            float* to = first->GetBufferPointer();
+            for (std::size_t v = 0; v < n; ++v) to[v] = from[v * k];
+            s->pixels = first;
+        } else {
+            auto reader = itk::ImageFileReader<FloatImage>::New();
+            reader->SetFileName(path);
+            reader->SetImageIO(io);
+            reader->Update();
+            s->pixels = reader->GetOutput();
+        }
         const auto region = s->pixels->GetLargestPossibleRegion();
         BcidItkImage& out = s->image;
         for (unsigned a = 0; a < 3; ++a) {

@@ -172,6 +172,30 @@ TEST(ImageIo, ScaledNiftiAndVoxelOffsets) {
     expect(dir / "offset_beyond.nii", "declares 16 bytes of voxels from byte 1024, the file holds 0 after it");
 }
 
+// A vector image reads as its first component (README, File formats): ITK's scalar reader
+// made the product of two components and the luminance of three.
+TEST(ImageIo, VectorImagesReadTheirFirstComponent) {
+    TempDir dir;
+    for (const int components : {2, 3}) {
+        const fs::path path = dir / ("vector" + std::to_string(components) + ".nrrd");
+        {
+            std::ofstream out(path, std::ios::binary);
+            out << "NRRD0004\ntype: float\ndimension: 4\nsizes: " << components
+                << " 2 2 2\nkinds: vector domain domain domain\nspace: left-posterior-superior\n"
+                   "space directions: none (1,0,0) (0,1,0) (0,0,1)\nspace origin: (0,0,0)\nendian: little\n"
+                   "encoding: raw\n\n";
+            for (int v = 0; v < 8; ++v)
+                for (int c = 0; c < components; ++c) {
+                    const float value = static_cast<float>(v + 1) * static_cast<float>(c + 1) * (c == 0 ? 1.0f : 10.0f);
+                    out.write(reinterpret_cast<const char*>(&value), sizeof value);
+                }
+        }
+        const Image3 image = read_image(path);
+        ASSERT_EQ(image.values.size(), 8u) << components;
+        for (int v = 0; v < 8; ++v) EXPECT_EQ(image.values[static_cast<std::size_t>(v)], static_cast<float>(v + 1)) << components;
+    }
+}
+
 TEST(ImageIo, BadFilesAreNamedErrors) {
     TempDir dir;
     auto expect = [](const fs::path& path, const std::string& fragment) {
