@@ -239,8 +239,10 @@ VoxelStorage voxel_storage(const fs::path& path, const std::string& name) {
         const auto encoding = low.find("\nencoding:");
         if (encoding == std::string::npos) return {true, -1};  // ITK refuses it below
         const std::string value = low.substr(encoding + 11, low.find('\n', encoding + 1) - encoding - 11);
-        if (value.find("raw") != std::string::npos) return {false, -1};
         const auto end = head.find("\n\n");
+        // Raw voxels after the blank line that ends the header.
+        if (value.find("raw") != std::string::npos)
+            return {false, -1, end != std::string::npos ? static_cast<std::streamoff>(end + 2) : 0};
         return {true, value.find("gz") != std::string::npos && end != std::string::npos
                           ? static_cast<std::streamoff>(end + 2)
                           : -1};
@@ -301,11 +303,89 @@ Index inflated_bytes(const fs::path& path, std::streamoff offset, Index* consume
     return total;
 }
 
+// A data file's skip (bytes before its voxels) is at most this.
+constexpr Index kMaxSkipBytes = Index{1} << 50;
+
+// The fields of a NRRD header ("key: value", keys lower case), up to the blank line that ends
+// an attached header.
+std::map<std::string, std::string> nrrd_fields(const fs::path& path) {
+    std::map<std::string, std::string> fields;
+    std::ifstream in(path, std::ios::binary);
+    std::string line;
+    for (int number = 0; std::getline(in, line) && number < 10000; ++number) {
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        if (line.empty()) break;
+        if (line.front() == '#' || line.find(":=") != std::string::npos) continue;
+        const auto colon = line.find(": ");
+        if (colon == std::string::npos) continue;
+        fields[lower(line.substr(0, colon))] = line.substr(colon + 2);
+    }
+    return fields;
+}
+
+// Checks the voxel data of a header whose voxels are in another file (a NRRD's "data file", a
+// MetaImage's ElementDataFile other than LOCAL): the file exists and holds the declared bytes
+// after its skip (inflated, when compressed). MetaIO and NrrdIO read a short data file
+// silently (a .mhd whose .raw held half its voxels gave half an organ). Returns false when the
+// voxels are in the header's own file. Lists and file-name patterns, text encodings and skips
+// counted from the end are left to ITK.
+bool check_detached_data(const fs::path& path, const std::string& name, Index declared_bytes) {
+    std::string file, encoding;
+    Index skip = 0;
+    if (ends_with(name, ".nrrd") || ends_with(name, ".nhdr")) {
+        const auto fields = nrrd_fields(path);
+        const auto find = [&](const char* a, const char* b) {
+            auto it = fields.find(a);
+            if (it == fields.end()) it = fields.find(b);
+            return it == fields.end() ? std::string() : it->second;
+        };
+        file = find("data file", "datafile");
+        if (file.empty()) return false;
+        encoding = lower(find("encoding", "encoding"));
+        const std::string bytes = find("byte skip", "byteskip");
+        if (!bytes.empty()) skip = std::strtoll(bytes.c_str(), nullptr, 10);
+        if (encoding != "raw" && encoding != "gzip" && encoding != "gz") return true;
+    } else if (ends_with(name, ".mha") || ends_with(name, ".mhd")) {
+        const MetaImageHeader meta = check_metaimage_header(path);
+        if (meta.local_data >= 0) return false;
+        const auto field = [&](const char* key) {
+            const auto f = meta.fields.find(key);
+            return f == meta.fields.end() ? std::string() : f->second;
+        };
+        file = field("ElementDataFile");
+        const auto is_true = [&](const std::string& v) { return !v.empty() && std::string("Tt1").find(v.front()) != std::string::npos; };
+        if (!is_true(field("BinaryData"))) return true;
+        encoding = is_true(field("CompressedData")) ? "gzip" : "raw";
+        if (!field("HeaderSize").empty()) skip = std::strtoll(field("HeaderSize").c_str(), nullptr, 10);
+    } else {
+        return false;
+    }
+    if (file.rfind("LIST", 0) == 0 || file.find('%') != std::string::npos || file.find(' ') != std::string::npos ||
+        skip < 0)
+        return true;
+    // A skip beyond any file (and the sum below) stays far from Index's range.
+    skip = std::min<Index>(skip, kMaxSkipBytes);
+    const fs::path data = fs::path(file).is_absolute() ? fs::path(file) : path.parent_path() / file;
+    std::error_code ec;
+    if (!fs::is_regular_file(data, ec)) fail("{}: its data file {} does not exist", path.string(), data.string());
+    if (encoding == "raw") {
+        const auto bytes = static_cast<Index>(fs::file_size(data, ec));
+        if (bytes < declared_bytes + skip)
+            fail("{}: declares {} bytes of voxels, its data file {} holds {} after a skip of {} (truncated?)",
+                 path.string(), declared_bytes, data.string(), std::max<Index>(0, bytes - skip), skip);
+    } else if (const Index inflated = inflated_bytes(data, 0); inflated < declared_bytes + skip) {
+        fail("{}: declares {} bytes of voxels, its compressed data file {} holds {} (truncated?)", path.string(),
+             declared_bytes, data.string(), inflated);
+    }
+    return true;
+}
+
 // Refuses a header that declares more voxel data than its file can hold: a truncated file, or
 // one whose sizes would exhaust memory before ITK noticed (ITK reads short files silently).
 void check_declared_size(const fs::path& path, const std::string& name, Index declared_bytes,
                          const std::optional<NiftiLayout>& nifti) {
-    if (ends_with(name, ".nhdr") || ends_with(name, ".mhd")) return;  // data in another file
+    if (check_detached_data(path, name, declared_bytes)) return;
+    if (ends_with(name, ".nhdr") || ends_with(name, ".mhd")) return;  // no data file named: ITK refuses it
     const auto bytes = static_cast<Index>(fs::file_size(path));
     if (nifti) {
         // The voxels as stored (int16 with an intercept is still int16 on disk), after the

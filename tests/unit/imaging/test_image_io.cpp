@@ -196,6 +196,42 @@ TEST(ImageIo, VectorImagesReadTheirFirstComponent) {
     }
 }
 
+// Voxels in a data file beside the header: a .mhd with a short .raw gave half an organ and an
+// .nhdr the same, without an error (MetaIO and NrrdIO read short files silently); a .nrrd whose
+// header names a data file was refused as a truncated attached file.
+TEST(ImageIo, DetachedDataFilesAreChecked) {
+    TempDir dir;
+    const auto raw = [&](const std::string& file, int floats) {
+        std::ofstream out(dir / file, std::ios::binary);
+        for (int v = 0; v < floats; ++v) {
+            const float value = static_cast<float>(v);
+            out.write(reinterpret_cast<const char*>(&value), sizeof value);
+        }
+    };
+    const std::string nrrd = "NRRD0004\ntype: float\ndimension: 3\nsizes: 2 2 2\nspace: left-posterior-superior\n"
+                             "space directions: (1,0,0) (0,1,0) (0,0,1)\nspace origin: (0,0,0)\nendian: little\n"
+                             "encoding: raw\n";
+    const std::string meta = "ObjectType = Image\nNDims = 3\nDimSize = 2 2 2\nElementType = MET_FLOAT\n"
+                             "BinaryData = True\nBinaryDataByteOrderMSB = False\n";
+    raw("full.raw", 8);
+    raw("short.raw", 5);
+    std::ofstream(dir / "full.nrrd") << nrrd << "data file: full.raw\n\n";
+    std::ofstream(dir / "full.nhdr") << nrrd << "data file: full.raw\n";
+    std::ofstream(dir / "short.nhdr") << nrrd << "data file: short.raw\n";
+    std::ofstream(dir / "full.mhd") << meta << "ElementDataFile = full.raw\n";
+    std::ofstream(dir / "short.mhd") << meta << "ElementDataFile = short.raw\n";
+    for (const char* good : {"full.nrrd", "full.nhdr", "full.mhd"}) {
+        const Image3 image = read_image(dir / good);
+        ASSERT_EQ(image.values.size(), 8u) << good;
+        EXPECT_EQ(image.values[7], 7.0f) << good;
+    }
+    for (const char* bad : {"short.nhdr", "short.mhd"}) {
+        const std::string m = error_of([&] { (void)read_image(dir / bad); });
+        EXPECT_NE(m.find(std::string(bad) + ": declares 32 bytes of voxels, its data file"), std::string::npos) << m;
+        EXPECT_NE(m.find("short.raw holds 20"), std::string::npos) << m;
+    }
+}
+
 TEST(ImageIo, BadFilesAreNamedErrors) {
     TempDir dir;
     auto expect = [](const fs::path& path, const std::string& fragment) {
