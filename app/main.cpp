@@ -197,6 +197,7 @@ int main(int argc, char** argv) {
     dice_cmd->add_option("b", dice.b, "Label image B")->required();
     dice_cmd->add_option("--label", dice.label, "Count this label only (default: every non-zero voxel)");
     dice_cmd->add_flag("--json", dice.json, "The figures as JSON on stdout");
+    dice_cmd->add_option("--summary", dice.summary, "Also write the figures as a summary JSON");
 
     ReportOptions report;
     auto* report_cmd = app.add_subcommand("report", "One self-contained HTML file of a registration (and its evaluation)");

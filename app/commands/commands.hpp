@@ -169,6 +169,7 @@ struct DiceOptions {
     std::string b;
     std::optional<int> label;
     bool json = false;  ///< the figures as JSON on stdout
+    std::optional<std::string> summary;
 };
 int run_dice(const DiceOptions& options);
 

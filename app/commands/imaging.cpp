@@ -150,6 +150,16 @@ int run_mesher(const char* command, const MeshFromInputOptions& options, Mesher&
         mesh::io::write_mesh(options.output, m);
         logger.info("wrote {}: {} nodes, {} tetrahedra, {:.4g} m^3, smallest dihedral angle {:.3g} deg",
                     options.output, report.nodes, report.tets, report.volume, report.min_dihedral_deg);
+        if (report.target_missed) {
+            const Index target = options.size.target_elements;
+            const std::string message = fmt::format(
+                "{} tetrahedra for a target of {} after {} attempts: {}", report.tets, target, report.attempts,
+                report.tets > target ? "the surface criteria (facet distance and facet size) keep more; a larger "
+                                       "--facet-distance or --facet-size lets the count go lower"
+                                     : "the cell size alone gives no more; a smaller --facet-size may");
+            logger.warn("{}: {}", options.input, message);
+            j["warnings"] = nlohmann::json::array({message});
+        }
         j["mesh"] = meshing_json(report);
         j["mesh"]["path"] = options.output;
         finish_summary(j, options.summary, start);
@@ -317,23 +327,25 @@ int run_warp(const WarpCommandOptions& options) {
 int run_dice(const DiceOptions& options) {
     try {
 #if BCID_WITH_IMAGING
+        const auto start = Clock::now();
+        if (options.summary) check_destination(*options.summary);
         const imaging::Image3 a = imaging::read_image(options.a);
         const imaging::Image3 b = imaging::read_image(options.b);
         const imaging::DiceResult r = imaging::dice(a, options.a, b, options.b, options.label);
-        if (options.json) {
-            nlohmann::json j = command_summary("dice");
-            j["a"] = options.a;
-            j["b"] = options.b;
-            j["label"] = options.label ? nlohmann::json(*options.label) : nlohmann::json(nullptr);
-            j["dice"] = r.dice;
-            j["voxels_a"] = r.a;
-            j["voxels_b"] = r.b;
-            j["voxels_both"] = r.both;
+        nlohmann::json j = command_summary("dice");
+        j["a"] = options.a;
+        j["b"] = options.b;
+        j["label"] = options.label ? nlohmann::json(*options.label) : nlohmann::json(nullptr);
+        j["dice"] = r.dice;
+        j["voxels_a"] = r.a;
+        j["voxels_b"] = r.b;
+        j["voxels_both"] = r.both;
+        if (options.json)
             std::cout << j.dump(2) << '\n';
-        } else {
-            std::cout << fmt::format("dice {:.6f} ({} voxels in A, {} in B, {} in both)\n", r.dice,
-                                     r.a, r.b, r.both);
-        }
+        else
+            std::cout << fmt::format("dice {:.6f} ({} voxels in A, {} in B, {} in both)\n", r.dice, r.a, r.b,
+                                     r.both);
+        finish_summary(j, options.summary, start);
         return kExitOk;
 #else
         (void)options;

@@ -264,6 +264,23 @@ class ImagePathBadInput(unittest.TestCase):
         self.expect_error(("surface", self.labels, "--label", 3, "-o", os.path.join(self.d, "s.xyz")),
                           "s.xyz", written=os.path.join(self.d, "s.xyz"))
 
+    def test_background_label_missed_target_and_dice_summary(self):
+        out = os.path.join(self.d, "organ.stl")
+        self.expect_error(("surface", self.labels, "--label", 0, "-o", out), "label 0 is the background", written=out)
+        mesh = os.path.join(self.d, "organ.vtu")
+        self.expect_error(("mesh", "image", self.labels, "--label", 0, "-o", mesh), "label 0 is the background",
+                          written=mesh)
+        # Far fewer tetrahedra than the surface criteria allow: met as closely as it can, and said.
+        summary = os.path.join(self.d, "mesh.json")
+        r = run("mesh", "image", self.labels, "--label", 3, "-o", mesh, "--target-elements", 20, "--summary", summary)
+        if "BCID_WITH_CGAL=OFF" not in r.stderr:
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertIn("for a target of 20 after", r.stderr)
+            self.assertIn("for a target of 20 after", load(summary)["warnings"][0])
+        r = run("dice", self.labels, self.labels, "--label", 3, "--summary", os.path.join(self.d, "dice.json"))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertEqual(load(os.path.join(self.d, "dice.json"))["dice"], 1.0)
+
     def test_a_bad_summary_path_leaves_no_output(self):
         # The summary's folder is missing: refused before the surface is made (it was written,
         # then the run failed).

@@ -4,6 +4,7 @@
 #include <bcid/core/error.hpp>
 
 #include <algorithm>
+#include <set>
 #include <cmath>
 
 namespace bcid::imaging {
@@ -103,6 +104,26 @@ void check_same_grid(const Image3& a, const std::string& what_a, const Image3& b
     }
     fail("{} and {}: the grids differ ({}); resample one onto the other first (bcid warp)", what_a,
          what_b, why);
+}
+
+std::string labels_present(const Image3& labels, int most) {
+    std::set<float> seen;
+    for (const float v : labels.values)
+        if (v != 0.0f && seen.insert(v).second && static_cast<int>(seen.size()) > most) break;
+    std::string out;
+    int n = 0;
+    for (const float v : seen) {
+        if (n++ == most) {
+            out += ", ...";
+            break;
+        }
+        out += (out.empty() ? "" : ", ") + fmt::format("{:g}", v);
+    }
+    return out.empty() ? "none but 0" : out;
+}
+
+void check_not_background(int label, const std::string& what) {
+    if (label == 0) fail("{}: label 0 is the background; give the organ's label", what);
 }
 
 float sample_linear(const Image3& image, const Vec3& ijk, float outside) {

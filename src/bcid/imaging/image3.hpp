@@ -65,6 +65,13 @@ bool same_grid(const Image3& a, const Image3& b, double tolerance = kSameGridVox
 void check_same_grid(const Image3& a, const std::string& what_a, const Image3& b,
                      const std::string& what_b);
 
+/// Up to `most` distinct non-zero label values of `labels`, ascending (for error messages).
+std::string labels_present(const Image3& labels, int most = 10);
+
+/// Throws bcid::Error naming `what` for label 0, the background by every format's convention
+/// (its "surface" would be the image's border and the organ's surface together).
+void check_not_background(int label, const std::string& what);
+
 /// The value at continuous index `ijk` by trilinear interpolation, `outside` beyond half a voxel
 /// past the outermost voxel centres (as ITK's interpolators; within it the border voxels' values
 /// extend).

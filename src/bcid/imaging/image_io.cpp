@@ -622,8 +622,7 @@ Image3 read_image(const fs::path& path) {
 void write_image(const fs::path& path, const Image3& image, PixelKind kind) {
     const std::string source = path.string();
     if (!is_image_path(path))
-        fail("{}: unknown image extension (supported: .nii, .nii.gz, .nrrd, .nhdr, .mha, .mhd)",
-             source);
+        fail("{}: unknown image extension (bcid writes .nii, .nii.gz, .nrrd, .mha)", source);
     if (lower(path.extension().string()) == ".nhdr" || lower(path.extension().string()) == ".mhd")
         fail("{}: detached headers are not written (the data file could not be renamed with "
              "it); write .nrrd or .mha",

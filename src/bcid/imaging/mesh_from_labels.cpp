@@ -215,6 +215,9 @@ mesh::TetMesh mesh_to_target(const MeshOnce& mesh_once, double cell_size, Index 
         cell_size *= std::cbrt(ratio);
     }
     fill_report(mesh, cell_size, attempts, report);
+    if (report && target > 0)
+        report->target_missed =
+            std::abs(static_cast<double>(mesh.num_tets()) / static_cast<double>(target) - 1.0) > kTargetTolerance;
     return mesh;
 }
 
@@ -233,22 +236,6 @@ struct LabelMask {
         return a + size[0] * (b + size[1] * c);
     }
 };
-
-/// Up to ten of the values present in the image, for the message naming an absent label.
-std::string labels_present(const Image3& labels) {
-    const std::set<float> values(labels.values.begin(), labels.values.end());
-    std::string list;
-    int listed = 0;
-    for (float value : values) {
-        if (listed == 10) {
-            list += fmt::format(" and {} more", values.size() - 10);
-            break;
-        }
-        list += fmt::format("{}{:g}", listed == 0 ? "" : ", ", value);
-        ++listed;
-    }
-    return list;
-}
 
 LabelMask label_mask(const Image3& labels, int label, const std::string& what) {
     const auto value = static_cast<float>(label);
@@ -474,6 +461,7 @@ mesh::TetMesh mesh_from_labels(const Image3& labels, int label, const MeshingOpt
                                const std::string& what, MeshingReport* report) {
     check_options(options, what);
     check_image(labels, what);
+    check_not_background(label, what);
     const LabelMask mask = label_mask(labels, label, what);
 
     // CGAL's frame: the mask's voxel grid scaled so that the smallest spacing is one unit.

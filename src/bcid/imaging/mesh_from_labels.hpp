@@ -28,6 +28,7 @@ struct MeshingReport {
     double min_dihedral_deg = 0.0;   ///< smallest dihedral angle of any tet
     double cell_size = 0.0;          ///< the cell size of the last attempt (m)
     int attempts = 0;                ///< meshings run (more than one with target_elements)
+    bool target_missed = false;      ///< target_elements given and not met within 10 % at the last attempt
 };
 
 /// The voxels of `labels` equal to `label` as a tetrahedral mesh in world coordinates (m),

@@ -54,26 +54,11 @@ void run(vtkAlgorithm* filter, const std::string& what, const char* step) {
 
 }  // namespace
 
-std::string labels_present(const Image3& labels, int most) {
-    std::set<float> seen;
-    for (const float v : labels.values)
-        if (v != 0.0f && seen.insert(v).second && static_cast<int>(seen.size()) > most) break;
-    std::string out;
-    int n = 0;
-    for (const float v : seen) {
-        if (n++ == most) {
-            out += ", ...";
-            break;
-        }
-        out += (out.empty() ? "" : ", ") + fmt::format("{:g}", v);
-    }
-    return out.empty() ? "none but 0" : out;
-}
-
 mesh::SurfaceMesh surface_from_labels(const Image3& labels, int label,
                                       const LabelSurfaceOptions& options, const std::string& what,
                                       LabelSurfaceReport* report) {
     check_image(labels, what);
+    check_not_background(label, what);
     if (options.smoothing_iterations < 0 || options.smoothing_iterations > 1000)
         fail("{}: smoothing iterations {} outside 0..1000", what, options.smoothing_iterations);
     if (!(options.pass_band > 0.0 && options.pass_band < 2.0))

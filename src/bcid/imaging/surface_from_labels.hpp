@@ -33,7 +33,4 @@ mesh::SurfaceMesh surface_from_labels(const Image3& labels, int label,
                                       const LabelSurfaceOptions& options, const std::string& what,
                                       LabelSurfaceReport* report = nullptr);
 
-/// Up to `most` distinct non-zero label values of `labels`, ascending (for error messages).
-std::string labels_present(const Image3& labels, int most = 10);
-
 }  // namespace bcid::imaging
