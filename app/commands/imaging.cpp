@@ -28,6 +28,11 @@
 namespace bcid::app {
 
 namespace {
+// Sizes (m, across) beyond which a surface to mesh is taken to be in another unit than the one
+// given: no organ is 3 m or 1 mm across.
+constexpr double kLargestOrgan = 3.0;
+constexpr double kSmallestOrgan = 1e-3;
+
 // A registered mesh this many times larger or smaller than its source is in another unit.
 constexpr double kWarpUnitRatio = 10.0;
 
@@ -158,7 +163,7 @@ int run_mesher(const char* command, const MeshFromInputOptions& options, Mesher&
                                        "--facet-distance or --facet-size lets the count go lower"
                                      : "the cell size alone gives no more; a smaller --facet-size may");
             logger.warn("{}: {}", options.input, message);
-            j["warnings"] = nlohmann::json::array({message});
+            j["warnings"].push_back(message);
         }
         j["mesh"] = meshing_json(report);
         j["mesh"]["path"] = options.output;
@@ -194,6 +199,16 @@ int run_mesh_surface(const MeshFromInputOptions& options) {
             fail("{}: the surface is not closed ({}); bcid mesh surface needs a closed surface",
                  options.input, mesh::describe(repaired.report));
         logger.info("read {}: {} triangles", options.input, repaired.surface.num_faces());
+        // A surface in millimetres read as metres is an organ of 100 m: meshed without a word, it
+        // was caught only by bcid register's size check much later.
+        const double across = bounding_box_diagonal(repaired.surface.positions);
+        if (across > kLargestOrgan || across < kSmallestOrgan) {
+            const std::string message = fmt::format(
+                "the surface is {:.3g} m across, read in {}; if its unit is another, give --surface-length-unit", across,
+                options.input_length_unit);
+            logger.warn("{}: {}", options.input, message);
+            j["warnings"].push_back(message);
+        }
         j["surface"] = options.input;
         j["surface_volume_m3"] = mesh::enclosed_volume(repaired.surface);
         return imaging::mesh_from_surface(repaired.surface, meshing, options.input, report);

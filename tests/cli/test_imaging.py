@@ -277,6 +277,14 @@ class ImagePathBadInput(unittest.TestCase):
             self.assertEqual(r.returncode, 0, r.stderr)
             self.assertIn("for a target of 20 after", r.stderr)
             self.assertIn("for a target of 20 after", load(summary)["warnings"][0])
+        # A surface in mm meshed as metres: said (an organ of 60 m).
+        r = run("surface", self.labels, "--label", 3, "-o", out, "--output-unit", "mm", "-q")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        r = run("mesh", "surface", out, "-o", mesh, "--summary", summary)
+        if "BCID_WITH_CGAL=OFF" not in r.stderr:
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertIn("m across, read in m; if its unit is another, give --surface-length-unit", r.stderr)
+            self.assertIn("--surface-length-unit", load(summary)["warnings"][0])
         r = run("dice", self.labels, self.labels, "--label", 3, "--summary", os.path.join(self.d, "dice.json"))
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertEqual(load(os.path.join(self.d, "dice.json"))["dice"], 1.0)
