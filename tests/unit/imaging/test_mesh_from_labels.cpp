@@ -269,7 +269,9 @@ TEST(MeshFromLabels, SmallSeparateComponentIsMeshed) {
 TEST(MeshFromLabels, AbsentLabelNamesTheLabelsPresent) {
     const Image3 image = axis_aligned_ball();
     expect_error([&] { mesh_from_labels(image, 7, {}, "segmentation.nii.gz"); },
-                 {"segmentation.nii.gz", "label 7 is absent", "labels present: 0, 1, 3"});
+                 {"segmentation.nii.gz", "label 7 is absent", "labels present: 1, 3)"});  // 0 is the background
+    expect_error([&] { mesh_from_labels(image, 0, {}, "segmentation.nii.gz"); },
+                 {"segmentation.nii.gz", "label 0 is the background"});
 }
 
 TEST(MeshFromLabels, BadOptionsAreRefused) {
