@@ -301,8 +301,13 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
         e.external_forces = t * extra.external_forces;
         return solver::solve_static(model, t * f_ext, rows, scene.solver, logger, from, e);
     };
+    // Load steps never smaller than the first one halved max_step_halvings times: a soft organ
+    // under gravity against a limit point crept on in steps halved after every success, down to
+    // 1e-13 of the load, for minutes.
+    solver::ContinuationOptions stepping{steps, scene.max_step_halvings};
+    stepping.min_increment = std::ldexp(1.0 / static_cast<double>(steps), -static_cast<int>(scene.max_step_halvings));
     const solver::ContinuationResult path = solver::solve_continuation(
-        solve_at, started ? scene.start_positions : X, extra.initial, {steps, scene.max_step_halvings}, logger,
+        solve_at, started ? scene.start_positions : X, extra.initial, stepping, logger,
         [&](double, const solver::StaticResult&) { committed_anchors = anchors; });
     out.solve = path.last;
     if (!path.converged && path.attempts.size() > 1) out.solve.message = path.message;

@@ -5,8 +5,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace bcid::solver {
+
+namespace {
+// A load factor with the significant digits its increment needs: four down to increments of
+// 1e-3, more below (an increment halved to 1e-13 named the factor aimed at and the last one
+// accepted as the same "0.8176").
+std::string factor_text(double t, double increment) {
+    const double digits = std::ceil(-std::log10(std::max(increment, 1e-17))) + 1.0;
+    return fmt::format("{:.{}g}", t, static_cast<int>(std::clamp(digits, 4.0, 17.0)));
+}
+}  // namespace
 
 ContinuationResult solve_continuation(const LoadSolve& solve, const MatX3& start_positions,
                                       const VecX& start_extra, const ContinuationOptions& options,
@@ -28,7 +39,7 @@ ContinuationResult solve_continuation(const LoadSolve& solve, const MatX3& start
         const bool last = t >= 1.0 - 1e-12 * nominal;
         const double aim = last ? 1.0 : t;
         if (options.steps > 1 || halvings > 0)
-            logger.info("{} {}: load factor {:.4g}", options.name, out.accepted_steps + 1, aim);
+            logger.info("{} {}: load factor {}", options.name, out.accepted_steps + 1, factor_text(aim, increment));
         StaticResult r = solve(aim, positions, extra);
         out.total_iterations += r.iterations;
         out.attempts.push_back({aim, r.iterations, r.converged});
@@ -47,19 +58,22 @@ ContinuationResult solve_continuation(const LoadSolve& solve, const MatX3& start
             continue;
         }
         successes = 0;
-        if (halvings >= options.max_halvings) {
+        if (halvings >= options.max_halvings || increment <= options.min_increment) {
             out.positions = positions;
             out.extra = extra;
-            out.message = fmt::format("the {} to load factor {:.4g} did not converge after {} "
-                                      "halvings of its increment (last accepted load factor {:.4g}): {}",
-                                      options.name, aim, halvings, out.load_factor, r.message);
+            const std::string why = halvings >= options.max_halvings
+                                        ? fmt::format("after {} halvings of its increment", halvings)
+                                        : fmt::format("at the smallest increment, {:.4g}", increment);
+            out.message = fmt::format("the {} to load factor {} did not converge {} (last accepted load factor {}): {}",
+                                      options.name, factor_text(aim, increment), why,
+                                      factor_text(out.load_factor, increment), r.message);
             out.last = std::move(r);
             return out;
         }
         ++halvings;
         increment *= 0.5;
-        logger.info("{} to load factor {:.4g} did not converge ({}); increment halved to {:.4g}", options.name,
-                    aim, r.message, increment);
+        logger.info("{} to load factor {} did not converge ({}); increment halved to {:.4g}", options.name,
+                    factor_text(aim, 2.0 * increment), r.message, increment);
     }
     out.converged = true;
     out.positions = positions;

@@ -19,7 +19,12 @@ struct ContinuationOptions {
     /// Start as if the nominal increment had already failed this many times (increment halved
     /// as often, counted against max_halvings): for a caller that tried it itself.
     Index start_halvings = 0;
+    /// An increment that fails at this size or below is not halved again, whatever succeeded
+    /// before it (0: no floor). Without one, an increment halved after each success may creep
+    /// towards a limit point in ever smaller steps without end.
+    double min_increment = 0.0;
     std::string name = "load step";  ///< what an increment is called in messages
+
 };
 
 /// One attempted increment.
@@ -48,8 +53,8 @@ using LoadSolve = std::function<StaticResult(double t, const MatX3& from_positio
 
 /// Runs `solve` along t = 1/steps, 2/steps, ..., 1 from (start_positions, start_extra). A solve
 /// that does not converge is retried from the last equilibrium with half the increment (at most
-/// max_halvings times in a row); after two successes in a row the increment doubles again (up to
-/// 1/steps). `accepted(t, result)` is called after each accepted increment, so that a caller can
+/// max_halvings times in a row, and not once it is min_increment or less); after two successes in
+/// a row the increment doubles again (up to 1/steps). `accepted(t, result)` is called after each accepted increment, so that a caller can
 /// commit history-dependent state (friction anchors) that a failed attempt must not change.
 ContinuationResult solve_continuation(const LoadSolve& solve, const MatX3& start_positions,
                                       const VecX& start_extra, const ContinuationOptions& options,

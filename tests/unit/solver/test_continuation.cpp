@@ -71,6 +71,39 @@ TEST(Continuation, GivesUpAfterTheHalvingsAndKeepsTheLastEquilibrium) {
     EXPECT_NE(r.message.find("too far"), std::string::npos) << r.message;
 }
 
+// Stuck against a limit point: the continuation gives up once its increment is the smallest
+// it allows (without the floor it crept on in ever smaller steps, halved after each success,
+// without end: the direct simulations of soft organs under gravity that ran for minutes; this
+// test did not end either), and the message names the
+// factor aimed at and the one accepted with the digits that tell them apart (both read "0.8176"
+// when the increment had been halved to 1e-13).
+TEST(Continuation, TinyIncrementsAreNamedWithTheirDigits) {
+    // Converges up to a wall at t = 0.8176 and never beyond.
+    const LoadSolve wall = [](double t, const MatX3& from, const VecX& extra) {
+        StaticResult r = ReachLimited{1.0}(t, from, extra);
+        r.converged = t <= 0.8176;
+        if (!r.converged) r.message = "beyond the wall";
+        return r;
+    };
+    ContinuationOptions options{1, 40};
+    options.min_increment = std::ldexp(1.0, -40);
+    const ContinuationResult r = solve_continuation(wall, MatX3::Zero(1, 3), VecX(), options);
+    EXPECT_FALSE(r.converged);
+    ASSERT_GT(r.load_factor, 0.8175);
+    const double aimed = r.attempts.back().load_factor;
+    ASSERT_LT(aimed - r.load_factor, 1e-11);
+    // It gave up at the smallest increment, 2^-40, having crept to the wall in steps of it.
+    EXPECT_NE(r.message.find("beyond the wall"), std::string::npos) << r.message;
+    EXPECT_NE(r.message.find("at the smallest increment, 9.095e-13"), std::string::npos) << r.message;
+    EXPECT_LT(r.attempts.size(), 500u);
+    const std::string a = fmt::format("to load factor {:.14g} did not", aimed);
+    const std::string b = fmt::format("(last accepted load factor {:.14g})", r.load_factor);
+    EXPECT_NE(a.substr(15, 10), b.substr(27, 10));  // they differ within the digits printed
+    EXPECT_NE(r.message.find(a.substr(0, a.size() - 9)), std::string::npos) << r.message << " / " << a;
+    const ContinuationResult coarse = solve_continuation(ReachLimited{0.01}, MatX3::Zero(1, 3), VecX(), {2, 3});
+    EXPECT_NE(coarse.message.find("to load factor 0.0625 did not"), std::string::npos) << coarse.message;  // four digits
+}
+
 // A caller that tried the full load itself starts from the halved increment: the same attempts
 // as the continuation that tried it, but the first.
 TEST(Continuation, StartingFromAHalvingSkipsTheIncrementTheCallerTried) {
