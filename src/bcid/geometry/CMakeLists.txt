@@ -11,4 +11,5 @@ target_sources(bcid PRIVATE
     point_normals.cpp
     principal_axes.cpp
     rotation_samples.cpp
-    farthest_point_sampling.cpp)
+    farthest_point_sampling.cpp
+    winding_number.cpp)

@@ -13,4 +13,5 @@ target_sources(bcid_tests PRIVATE
     test_point_normals.cpp
     test_principal_axes.cpp
     test_rotation_samples.cpp
-    test_farthest_point_sampling.cpp)
+    test_farthest_point_sampling.cpp
+    test_winding_number.cpp)
