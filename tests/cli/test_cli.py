@@ -279,6 +279,25 @@ class Simulate(unittest.TestCase):
             self.assertFalse(os.path.exists(os.path.join(out, "deformed.vtu")))
             self.assertFalse(read_json(os.path.join(out, "summary.json"))["converged"])
 
+    def test_an_obstacle_inside_the_body_is_not_converged(self):
+        # A ball inside the beam, touching none of its surface: no contact holds it, the beam
+        # sags as if it were not there. No result: exit 2 and summary.json says why.
+        with tempfile.TemporaryDirectory() as d:
+            s = read_json(os.path.join(ARGS.source, "examples", "beam-fixed-both-ends.json"))
+            s["mesh"] = os.path.join(ARGS.source, "examples", "beam.vtu")
+            s["obstacles"] = [{"sphere": {"center": [0.005, 0.005, 0.03], "radius": 0.002}}]
+            path = os.path.join(d, "scene.json")
+            with open(path, "w") as f:
+                json.dump(s, f)
+            out = os.path.join(d, "out")
+            r = run("simulate", path, "--out", out)
+            self.assertEqual(r.returncode, 2, r.stderr)
+            self.assertIn("obstacles[0] (sphere) is inside", r.stderr)
+            self.assertFalse(os.path.exists(os.path.join(out, "deformed.vtu")))
+            summary = read_json(os.path.join(out, "summary.json"))
+            self.assertFalse(summary["converged"])
+            self.assertIn("obstacles[0] (sphere) is inside", summary["message"])
+
 
 class Register(unittest.TestCase):
     def test_hold_unmoved(self):

@@ -3,6 +3,7 @@
 
 #include <bcid/geometry/closest_point.hpp>
 #include <bcid/geometry/point_feature_distance.hpp>
+#include <bcid/geometry/winding_number.hpp>
 
 #include <algorithm>
 #include <set>
@@ -193,6 +194,23 @@ double max_penetration(const ContactGeometry& geometry, const MatX3& positions,
         worst = std::max(worst, -d.distance);
     });
     return worst;
+}
+
+std::vector<ObstacleInside> obstacles_inside(const ContactGeometry& geometry, const MatX3i& faces,
+                                             const MatX3& positions, const VecX& body_centers) {
+    std::vector<ObstacleInside> out;
+    for (size_t o = 0; o < geometry.obstacles->size(); ++o) {
+        const Obstacle& obstacle = (*geometry.obstacles)[o];
+        if (std::holds_alternative<PlaneObstacle>(obstacle)) continue;
+        const Vec3 center = std::holds_alternative<SphereObstacle>(obstacle) ? std::get<SphereObstacle>(obstacle).center
+                                                                              : std::get<BoxObstacle>(obstacle).center;
+        if (geometry::inside_closed_surface(center, positions, faces)) out.push_back({static_cast<int>(o), -1, center});
+    }
+    for (size_t b = 0; b < geometry.bodies->size(); ++b) {
+        const Vec3 center = body_centers.segment<3>(3 * static_cast<Index>(b));
+        if (geometry::inside_closed_surface(center, positions, faces)) out.push_back({-1, static_cast<int>(b), center});
+    }
+    return out;
 }
 
 }  // namespace bcid::simulation

@@ -96,6 +96,20 @@ std::vector<std::pair<ContactPair, double>> penetrations(const ContactGeometry& 
 double max_penetration(const ContactGeometry& geometry, const MatX3& positions,
                        const VecX& body_centers);
 
+/// A sphere, box or rigid body whose centre lies inside the deformable body.
+struct ObstacleInside {
+    int obstacle = -1;           ///< index into the obstacles, or -1
+    int body = -1;               ///< index into the rigid bodies, or -1
+    Vec3 center = Vec3::Zero();  ///< its centre (m)
+};
+
+/// The spheres, boxes and rigid bodies (at `body_centers`, 3 per body) whose centre lies inside
+/// the closed outward surface `faces` (#F x 3 node indices) at `positions` (#V x 3, m): a rigid
+/// solid cannot be there, so the surface has slipped past it (planes, half-spaces without a
+/// centre, are not checked).
+std::vector<ObstacleInside> obstacles_inside(const ContactGeometry& geometry, const MatX3i& faces,
+                                             const MatX3& positions, const VecX& body_centers);
+
 /// The obstacle a rigid body is at centre `center`.
 BoxObstacle body_at(const RigidBox& body, const Vec3& center);
 

@@ -293,6 +293,37 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
     };
     VecX f_ext = model.gravity_forces(scene.gravity);
     if (scene.nodal_forces.rows() != 0) f_ext += flat(scene.nodal_forces);
+    // A sphere, box or rigid body whose centre ends inside the body has been passed through:
+    // Newton steps longer than the obstacle carried the surface points near it past it, and once
+    // they are past, none is near enough for a contact row, so the body relaxes around it and the
+    // solve converges to a state at rest and wrong. One inside from the start (touching no surface
+    // point, so not backed out above) is no more a solution. Either result is not converged.
+    const MatX3& start_positions = started ? scene.start_positions : X;
+    ContactGeometry at_start = geometry;
+    at_start.obstacles = &start_obstacles;
+    const std::vector<ObstacleInside> inside_at_start =
+        obstacles_inside(at_start, boundary.faces, start_positions, extra.initial);
+    const auto name_of = [&](const ObstacleInside& in) {
+        return in.obstacle >= 0
+                   ? fmt::format("obstacles[{}] ({})", in.obstacle, obstacle_kind(scene.obstacles[static_cast<size_t>(in.obstacle)]))
+                   : fmt::format("rigid body '{}'", scene.rigid_bodies[static_cast<size_t>(in.body)].name);
+    };
+    // Which obstacle, where, and whether contacts press on it (`pairs` are the solve's last rows).
+    const auto passed_through = [&](const ObstacleInside& in, const solver::StaticResult& solved) {
+        Index contacts = 0;
+        for (size_t k = 0; k < pairs.size(); ++k) {
+            const Index row = fixed_rows + static_cast<Index>(k);
+            if (pairs[k].obstacle == in.obstacle && pairs[k].body == in.body && row < solved.lambda.size() &&
+                solved.constraints.kinds[static_cast<size_t>(row)] == constraints::ConstraintKind::Unilateral &&
+                solved.lambda[row] > 0.0)
+                ++contacts;
+        }
+        return fmt::format("{} passed through the surface of {}: its centre ({:.4e}, {:.4e}, {:.4e}) m lies inside the "
+                           "deformed surface, with {}",
+                           name_of(in), scene.mesh_source, in.center.x(), in.center.y(), in.center.z(),
+                           contacts == 0 ? std::string("no contact on it")
+                                         : fmt::format("{} contacts pushing the surface out from inside", contacts));
+    };
     const solver::LoadSolve solve_at = [&](double t, const MatX3& from, const VecX& from_extra) {
         set_load(t);
         anchors = committed_anchors;  // a failed attempt leaves no anchors behind
@@ -302,7 +333,7 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
         return solver::solve_static(model, t * f_ext, rows, scene.solver, logger, from, e);
     };
     const solver::ContinuationResult path = solver::solve_continuation(
-        solve_at, started ? scene.start_positions : X, extra.initial, {steps, scene.max_step_halvings}, logger,
+        solve_at, start_positions, extra.initial, {steps, scene.max_step_halvings}, logger,
         [&](double, const solver::StaticResult&) { committed_anchors = anchors; });
     out.solve = path.last;
     if (!path.converged && path.attempts.size() > 1) out.solve.message = path.message;
@@ -312,6 +343,22 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
     set_load(path.converged ? 1.0 : path.attempts.back().load_factor);
     rows(out.solve.positions, out.solve.extra);  // the pairs of the final rows
     out.obstacles = obstacles;
+    if (out.solve.converged && !inside_at_start.empty()) {
+        // Wherever it ends (the surface can pass it on the way out too), the result is no solution.
+        const ObstacleInside& in = inside_at_start.front();
+        out.solve.converged = false;
+        out.solve.message = fmt::format("{} is inside {} from the start: its centre ({:.4e}, {:.4e}, {:.4e}) m lies "
+                                        "inside the surface, where no contact reaches it: move it out of the body",
+                                        name_of(in), scene.mesh_source, in.center.x(), in.center.y(), in.center.z());
+    } else if (out.solve.converged) {
+        // No converged result with an obstacle inside the body, whichever way it got there.
+        const std::vector<ObstacleInside> inside_at_end =
+            obstacles_inside(geometry, boundary.faces, out.solve.positions, out.solve.extra);
+        if (!inside_at_end.empty()) {
+            out.solve.converged = false;
+            out.solve.message = passed_through(inside_at_end.front(), out.solve);
+        }
+    }
 
     out.displacement = out.solve.displacements;
     out.von_mises = model.von_mises_stress(out.solve.displacements);

@@ -113,7 +113,9 @@ struct SimulationResult {
 /// Solves the scene by the quasi-static Newton method; rigid bodies take a proximal step each
 /// iteration (see ExtraDofs) and end in static equilibrium. Throws bcid::Error for an invalid
 /// mesh, material, obstacle or body, or a selector that selects no node. Non-convergence is
-/// reported in result.solve (converged false, message).
+/// reported in result.solve (converged false, message), and so is an equilibrium with the centre
+/// of a sphere, box or rigid body inside the body (the surface passed through it) or one that
+/// starts inside it: no contact reaches it there, and the state is no solution.
 SimulationResult run_simulation(const SimulationScene& scene, const Logger& logger = {});
 
 }  // namespace bcid::simulation

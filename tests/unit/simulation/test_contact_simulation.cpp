@@ -10,6 +10,8 @@
 #include <gtest/gtest.h>
 
 #include <iostream>
+#include <string>
+#include <vector>
 
 namespace bcid::simulation {
 namespace contact_simulation_test {
@@ -168,6 +170,22 @@ TEST(ContactSimulation, BodyThatNeverComesToRestIsReported) {
     const SimulationResult r = run_simulation(s);
     EXPECT_FALSE(r.solve.converged);
     EXPECT_NE(r.solve.message.find("'cube' does not come to rest"), std::string::npos) << r.solve.message;
+}
+
+TEST(ContactSimulation, AnObstacleInsideTheBodyIsNotConverged) {
+    // A sphere or a box inside the block, touching none of its surface: no contact row reaches
+    // it and the block stays at rest, which is no equilibrium with a rigid solid inside.
+    const std::vector<Obstacle> inside{SphereObstacle{Vec3(0.01, 0.005, 0.01), 0.002},
+                                       BoxObstacle{Vec3(0.01, 0.005, 0.01), Mat3::Identity(), Vec3(0.002, 0.001, 0.003)}};
+    for (const Obstacle& obstacle : inside) {
+        SimulationScene s = block_on_plane(5, 0.3);
+        s.obstacles.push_back(obstacle);
+        const SimulationResult r = run_simulation(s);
+        EXPECT_FALSE(r.solve.converged) << obstacle_kind(obstacle);
+        const std::string name = "obstacles[3] (" + obstacle_kind(obstacle) + ") is inside";
+        EXPECT_NE(r.solve.message.find(name), std::string::npos) << r.solve.message;
+        EXPECT_NE(r.solve.message.find("from the start"), std::string::npos) << r.solve.message;
+    }
 }
 
 TEST(ContactSimulation, InvalidBodyIsAnError) {

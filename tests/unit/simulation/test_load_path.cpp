@@ -1,5 +1,6 @@
-// Load paths: an indenter smaller than the surface's triangles pushed in, a sphere that starts
-// deep inside the body let out, an end turned by a quarter turn, gravity in steps.
+// Load paths: an indenter smaller than the surface's triangles pushed in (and one moved into the
+// body, which is no solution), a sphere that starts deep inside the body let out, an end turned
+// by a quarter turn, gravity in steps.
 #include <bcid/simulation/direct_simulation.hpp>
 
 #include <bcid/geometry/closest_point.hpp>
@@ -12,6 +13,8 @@
 #include <array>
 #include <limits>
 #include <numbers>
+
+#include "support/tiny_meshes.hpp"
 
 namespace bcid::simulation {
 namespace load_path_test {
@@ -31,6 +34,17 @@ SimulationScene coarse_block(const std::array<int, 3>& nodes = {4, 3, 4}) {
     s.material = fem::Material{3000.0, 0.45, 1000.0};
     s.gravity = Vec3::Zero();
     s.fixed.push_back(BoxSelector{Vec3(-1, -1, -1), Vec3(1, 0, 1)});
+    return s;
+}
+
+// test::coarse_egg on 4 x 4 x 4 nodes, 30 x 20 x 18 mm (108 surface triangles with 3.5-9 mm
+// legs), held below z = -6.2 mm, no gravity.
+SimulationScene coarse_egg() {
+    SimulationScene s;
+    s.mesh = test::coarse_egg(4, Vec3(0.015, 0.01, 0.009));
+    s.material = fem::Material{3000.0, 0.45, 1000.0};
+    s.gravity = Vec3::Zero();
+    s.fixed.push_back(BoxSelector{Vec3(-1, -1, -1), Vec3(1, 1, -0.0062)});
     return s;
 }
 
@@ -83,6 +97,24 @@ TEST(LoadPath, AnIndenterSmallerThanTheTrianglesPushesTheSurfaceIn) {
         if (set.kinds[static_cast<size_t>(k)] == constraints::ConstraintKind::Unilateral && r.solve.lambda[k] > 0.0) {
             EXPECT_LT(std::abs(set.violation[k]), kPenetrationTol) << "contact row " << k;
         }
+}
+
+TEST(LoadPath, ASphereMovedIntoTheBodyInOneStepIsNotConverged) {
+    // In one load step, without halving, the ball goes from above the egg to its middle: the
+    // surface cannot follow it there and the body stays at rest around it.
+    SimulationScene s = coarse_egg();
+    const double radius = 0.002;
+    s.obstacles.push_back(SphereObstacle{Vec3(0.001, 0.00037, 0.009 + radius), radius});
+    PrescribedMotion in;
+    in.translation = Vec3(-0.001, -0.00037, -0.009 - radius);
+    s.obstacle_motion.push_back(in);
+    s.load_steps = 1;
+    s.max_step_halvings = 0;
+    const SimulationResult r = run_simulation(s);
+    EXPECT_FALSE(r.solve.converged);
+    EXPECT_NE(r.solve.message.find("obstacles[0] (sphere) passed through the surface"), std::string::npos)
+        << r.solve.message;
+    EXPECT_NE(r.solve.message.find("with no contact on it"), std::string::npos) << r.solve.message;
 }
 
 TEST(LoadPath, HalvingTheStepsThatUndoTheLastOneReachesTheSameEquilibriumSooner) {
