@@ -296,13 +296,21 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
     // A sphere, box or rigid body whose centre ends inside the body has been passed through:
     // Newton steps longer than the obstacle carried the surface points near it past it, and once
     // they are past, none is near enough for a contact row, so the body relaxes around it and the
-    // solve converges to a state at rest and wrong. One inside from the start (touching no surface
-    // point, so not backed out above) is no more a solution. Either result is not converged.
+    // solve converges to a state at rest and wrong. Such a load step is refused, so that its
+    // increment is halved (from the last equilibrium, where the obstacle pressed the surface, a
+    // smaller increment starts Newton nearer its solution). One inside from the start (touching no
+    // surface point, so not backed out above) is no solution either; no increment helps it, so it
+    // is left to the check of the result.
     const MatX3& start_positions = started ? scene.start_positions : X;
     ContactGeometry at_start = geometry;
     at_start.obstacles = &start_obstacles;
     const std::vector<ObstacleInside> inside_at_start =
         obstacles_inside(at_start, boundary.faces, start_positions, extra.initial);
+    const auto from_start = [&](const ObstacleInside& in) {
+        return std::any_of(inside_at_start.begin(), inside_at_start.end(), [&](const ObstacleInside& s) {
+            return s.obstacle == in.obstacle && s.body == in.body;
+        });
+    };
     const auto name_of = [&](const ObstacleInside& in) {
         return in.obstacle >= 0
                    ? fmt::format("obstacles[{}] ({})", in.obstacle, obstacle_kind(scene.obstacles[static_cast<size_t>(in.obstacle)]))
@@ -330,7 +338,15 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
         solver::ExtraDofs e = extra;
         e.initial = from_extra;
         e.external_forces = t * extra.external_forces;
-        return solver::solve_static(model, t * f_ext, rows, scene.solver, logger, from, e);
+        solver::StaticResult solved = solver::solve_static(model, t * f_ext, rows, scene.solver, logger, from, e);
+        if (!solved.converged) return solved;
+        for (const ObstacleInside& in : obstacles_inside(geometry, boundary.faces, solved.positions, solved.extra))
+            if (!from_start(in)) {
+                solved.converged = false;
+                solved.message = passed_through(in, solved);
+                break;
+            }
+        return solved;
     };
     const solver::ContinuationResult path = solver::solve_continuation(
         solve_at, start_positions, extra.initial, {steps, scene.max_step_halvings}, logger,
@@ -351,7 +367,8 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
                                         "inside the surface, where no contact reaches it: move it out of the body",
                                         name_of(in), scene.mesh_source, in.center.x(), in.center.y(), in.center.z());
     } else if (out.solve.converged) {
-        // No converged result with an obstacle inside the body, whichever way it got there.
+        // solve_at has checked every accepted load step; the result is checked again so that no
+        // other way to a converged result (a later change of the load path) can skip the rule.
         const std::vector<ObstacleInside> inside_at_end =
             obstacles_inside(geometry, boundary.faces, out.solve.positions, out.solve.extra);
         if (!inside_at_end.empty()) {

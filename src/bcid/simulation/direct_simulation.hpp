@@ -52,9 +52,9 @@ struct SimulationScene {
     double body_proximal_stiffness = 0.0;
     /// Load steps: gravity, the prescribed motions and the release of nodes that start inside an
     /// obstacle are ramped linearly over this many equal steps (each halved when it does not
-    /// converge). 0: automatic, one step when nothing moves and nothing starts inside an
-    /// obstacle, otherwise enough that no prescribed point travels more than a quarter of the
-    /// mean surface edge per step.
+    /// converge or ends with an obstacle inside the body). 0: automatic, one step when nothing
+    /// moves and nothing starts inside an obstacle, otherwise enough that no prescribed point
+    /// travels more than a quarter of the mean surface edge per step.
     Index load_steps = 0;
     Index max_step_halvings = 6;  ///< see solver::ContinuationOptions
     /// Newton's options; a scene halves the steps that undo the previous one by default (contacts

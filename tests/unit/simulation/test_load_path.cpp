@@ -1,9 +1,11 @@
-// Load paths: an indenter smaller than the surface's triangles pushed in (and one moved into the
-// body, which is no solution), a sphere that starts deep inside the body let out, an end turned
-// by a quarter turn, gravity in steps.
+// Load paths: an indenter smaller than the surface's triangles pushed in (into a block, and deep
+// into a coarse egg without passing through its surface; one moved into the body in one step is
+// no solution), a sphere that starts deep inside the body let out, an end turned by a quarter
+// turn, gravity in steps.
 #include <bcid/simulation/direct_simulation.hpp>
 
 #include <bcid/geometry/closest_point.hpp>
+#include <bcid/geometry/winding_number.hpp>
 #include <bcid/mesh/beam_mesh.hpp>
 #include <bcid/mesh/extract_boundary.hpp>
 #include <bcid/simulation/paper_scenarios.hpp>
@@ -97,6 +99,36 @@ TEST(LoadPath, AnIndenterSmallerThanTheTrianglesPushesTheSurfaceIn) {
         if (set.kinds[static_cast<size_t>(k)] == constraints::ConstraintKind::Unilateral && r.solve.lambda[k] > 0.0) {
             EXPECT_LT(std::abs(set.violation[k]), kPenetrationTol) << "contact row " << k;
         }
+}
+
+TEST(LoadPath, ASpherePushedDeepIntoACoarseBodyStaysOutsideIt) {
+    // A ball of 2 mm pushed 9 mm, half the egg's height, down onto its top. Near the end of the
+    // path, Newton's steps of several mm within one load step carried the surface points near the
+    // ball past it: the ball ended inside the egg with no contact and the egg back at rest,
+    // reported converged. The load steps that let it through are refused and halved.
+    SimulationScene s = coarse_egg();
+    const double radius = 0.002, depth = 0.009;
+    s.obstacles.push_back(SphereObstacle{Vec3(0.001, 0.00037, 0.009 + radius), radius});
+    PrescribedMotion down;
+    down.translation = Vec3(0, 0, -depth);
+    s.obstacle_motion.push_back(down);
+    const SimulationResult r = run_simulation(s);
+    ASSERT_TRUE(r.solve.converged) << r.solve.message;
+    EXPECT_NEAR(r.load_factor, 1.0, 0.0);
+    const Vec3 center = std::get<SphereObstacle>(r.obstacles[0]).center;
+    const mesh::BoundarySurface boundary = mesh::extract_boundary(s.mesh.tets, s.mesh.num_nodes());
+    EXPECT_LT(geometry::winding_number(center, r.solve.positions, boundary.faces), 0.5);  // outside
+    // It presses the egg down, and the held bottom carries that force.
+    EXPECT_GT(r.contacts, 0);
+    const Vec3 push = r.obstacle_forces[0];
+    EXPECT_LT(push.z(), 0.0);
+    const Vec3 held = r.fixed_force.colwise().sum().transpose();
+    EXPECT_LT((held + push).norm(), kBalanceTol * push.norm());
+    // The surface touches the ball under it, pushed down by most of the depth.
+    const Vec3 touch = nearest_surface_point(s, r, center);
+    EXPECT_NEAR((touch - center).norm(), radius, kPenetrationTol);
+    EXPECT_LT(touch.z(), center.z() - 0.5 * radius);
+    EXPECT_LT(touch.z(), 0.009 - (1.0 - kFollowTol) * depth);
 }
 
 TEST(LoadPath, ASphereMovedIntoTheBodyInOneStepIsNotConverged) {
