@@ -52,9 +52,9 @@ struct SimulationScene {
     double body_proximal_stiffness = 0.0;
     /// Load steps: gravity, the prescribed motions and the release of nodes that start inside an
     /// obstacle are ramped linearly over this many equal steps (each halved when it does not
-    /// converge). 0: automatic, one step when nothing moves and nothing starts inside an
-    /// obstacle, otherwise enough that no prescribed point travels more than a quarter of the
-    /// mean surface edge per step.
+    /// converge or ends with an obstacle inside the body). 0: automatic, one step when nothing
+    /// moves and nothing starts inside an obstacle, otherwise enough that no prescribed point
+    /// travels more than a quarter of the mean surface edge per step.
     Index load_steps = 0;
     Index max_step_halvings = 6;  ///< see solver::ContinuationOptions
     /// Newton's options; a scene halves the steps that undo the previous one by default (contacts
@@ -113,7 +113,9 @@ struct SimulationResult {
 /// Solves the scene by the quasi-static Newton method; rigid bodies take a proximal step each
 /// iteration (see ExtraDofs) and end in static equilibrium. Throws bcid::Error for an invalid
 /// mesh, material, obstacle or body, or a selector that selects no node. Non-convergence is
-/// reported in result.solve (converged false, message).
+/// reported in result.solve (converged false, message), and so is an equilibrium with the centre
+/// of a sphere, box or rigid body inside the body (the surface passed through it) or one that
+/// starts inside it: no contact reaches it there, and the state is no solution.
 SimulationResult run_simulation(const SimulationScene& scene, const Logger& logger = {});
 
 }  // namespace bcid::simulation

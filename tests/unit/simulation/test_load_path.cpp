@@ -1,8 +1,11 @@
-// Load paths: an indenter smaller than the surface's triangles pushed in, a sphere that starts
-// deep inside the body let out, an end turned by a quarter turn, gravity in steps.
+// Load paths: an indenter smaller than the surface's triangles pushed in (into a block, and deep
+// into a coarse egg without passing through its surface; one moved into the body in one step is
+// no solution), a sphere that starts deep inside the body let out, an end turned by a quarter
+// turn, gravity in steps.
 #include <bcid/simulation/direct_simulation.hpp>
 
 #include <bcid/geometry/closest_point.hpp>
+#include <bcid/geometry/winding_number.hpp>
 #include <bcid/mesh/beam_mesh.hpp>
 #include <bcid/mesh/extract_boundary.hpp>
 #include <bcid/simulation/paper_scenarios.hpp>
@@ -12,6 +15,8 @@
 #include <array>
 #include <limits>
 #include <numbers>
+
+#include "support/tiny_meshes.hpp"
 
 namespace bcid::simulation {
 namespace load_path_test {
@@ -31,6 +36,17 @@ SimulationScene coarse_block(const std::array<int, 3>& nodes = {4, 3, 4}) {
     s.material = fem::Material{3000.0, 0.45, 1000.0};
     s.gravity = Vec3::Zero();
     s.fixed.push_back(BoxSelector{Vec3(-1, -1, -1), Vec3(1, 0, 1)});
+    return s;
+}
+
+// test::coarse_egg on 4 x 4 x 4 nodes, 30 x 20 x 18 mm (108 surface triangles with 3.5-9 mm
+// legs), held below z = -6.2 mm, no gravity.
+SimulationScene coarse_egg() {
+    SimulationScene s;
+    s.mesh = test::coarse_egg(4, Vec3(0.015, 0.01, 0.009));
+    s.material = fem::Material{3000.0, 0.45, 1000.0};
+    s.gravity = Vec3::Zero();
+    s.fixed.push_back(BoxSelector{Vec3(-1, -1, -1), Vec3(1, 1, -0.0062)});
     return s;
 }
 
@@ -83,6 +99,54 @@ TEST(LoadPath, AnIndenterSmallerThanTheTrianglesPushesTheSurfaceIn) {
         if (set.kinds[static_cast<size_t>(k)] == constraints::ConstraintKind::Unilateral && r.solve.lambda[k] > 0.0) {
             EXPECT_LT(std::abs(set.violation[k]), kPenetrationTol) << "contact row " << k;
         }
+}
+
+TEST(LoadPath, ASpherePushedDeepIntoACoarseBodyStaysOutsideIt) {
+    // A ball of 2 mm pushed 9 mm, half the egg's height, down onto its top. Near the end of the
+    // path, Newton's steps of several mm within one load step carried the surface points near the
+    // ball past it: the ball ended inside the egg with no contact and the egg back at rest,
+    // reported converged. The load steps that let it through are refused and halved.
+    SimulationScene s = coarse_egg();
+    const double radius = 0.002, depth = 0.009;
+    s.obstacles.push_back(SphereObstacle{Vec3(0.001, 0.00037, 0.009 + radius), radius});
+    PrescribedMotion down;
+    down.translation = Vec3(0, 0, -depth);
+    s.obstacle_motion.push_back(down);
+    const SimulationResult r = run_simulation(s);
+    ASSERT_TRUE(r.solve.converged) << r.solve.message;
+    EXPECT_NEAR(r.load_factor, 1.0, 0.0);
+    const Vec3 center = std::get<SphereObstacle>(r.obstacles[0]).center;
+    const mesh::BoundarySurface boundary = mesh::extract_boundary(s.mesh.tets, s.mesh.num_nodes());
+    EXPECT_LT(geometry::winding_number(center, r.solve.positions, boundary.faces), 0.5);  // outside
+    // It presses the egg down, and the held bottom carries that force.
+    EXPECT_GT(r.contacts, 0);
+    const Vec3 push = r.obstacle_forces[0];
+    EXPECT_LT(push.z(), 0.0);
+    const Vec3 held = r.fixed_force.colwise().sum().transpose();
+    EXPECT_LT((held + push).norm(), kBalanceTol * push.norm());
+    // The surface touches the ball under it, pushed down by most of the depth.
+    const Vec3 touch = nearest_surface_point(s, r, center);
+    EXPECT_NEAR((touch - center).norm(), radius, kPenetrationTol);
+    EXPECT_LT(touch.z(), center.z() - 0.5 * radius);
+    EXPECT_LT(touch.z(), 0.009 - (1.0 - kFollowTol) * depth);
+}
+
+TEST(LoadPath, ASphereMovedIntoTheBodyInOneStepIsNotConverged) {
+    // In one load step, without halving, the ball goes from above the egg to its middle: the
+    // surface cannot follow it there and the body stays at rest around it.
+    SimulationScene s = coarse_egg();
+    const double radius = 0.002;
+    s.obstacles.push_back(SphereObstacle{Vec3(0.001, 0.00037, 0.009 + radius), radius});
+    PrescribedMotion in;
+    in.translation = Vec3(-0.001, -0.00037, -0.009 - radius);
+    s.obstacle_motion.push_back(in);
+    s.load_steps = 1;
+    s.max_step_halvings = 0;
+    const SimulationResult r = run_simulation(s);
+    EXPECT_FALSE(r.solve.converged);
+    EXPECT_NE(r.solve.message.find("obstacles[0] (sphere) passed through the surface"), std::string::npos)
+        << r.solve.message;
+    EXPECT_NE(r.solve.message.find("with no contact on it"), std::string::npos) << r.solve.message;
 }
 
 TEST(LoadPath, HalvingTheStepsThatUndoTheLastOneReachesTheSameEquilibriumSooner) {
