@@ -268,20 +268,21 @@ class ImagePathBadInput(unittest.TestCase):
         out = os.path.join(self.d, "organ.stl")
         self.expect_error(("surface", self.labels, "--label", 0, "-o", out), "label 0 is the background", written=out)
         mesh = os.path.join(self.d, "organ.vtu")
-        self.expect_error(("mesh", "image", self.labels, "--label", 0, "-o", mesh), "label 0 is the background",
-                          written=mesh)
-        # Far fewer tetrahedra than the surface criteria allow: met as closely as it can, and said.
         summary = os.path.join(self.d, "mesh.json")
-        r = run("mesh", "image", self.labels, "--label", 3, "-o", mesh, "--target-elements", 20, "--summary", summary)
-        if "BCID_WITH_CGAL=OFF" not in r.stderr:
+        # The mesher is CGAL's (GPL): a permissive build refuses the mesh commands whatever the input.
+        probe = run("mesh", "image", self.labels, "--label", 3, "-o", os.path.join(self.d, "probe.vtu"), "-q")
+        if "BCID_WITH_CGAL=OFF" not in probe.stderr:
+            self.expect_error(("mesh", "image", self.labels, "--label", 0, "-o", mesh), "label 0 is the background",
+                              written=mesh)
+            # Far fewer tetrahedra than the surface criteria allow: met as closely as it can, and said.
+            r = run("mesh", "image", self.labels, "--label", 3, "-o", mesh, "--target-elements", 20, "--summary", summary)
             self.assertEqual(r.returncode, 0, r.stderr)
             self.assertIn("for a target of 20 after", r.stderr)
             self.assertIn("for a target of 20 after", load(summary)["warnings"][0])
-        # A surface in mm meshed as metres: said (an organ of 60 m).
-        r = run("surface", self.labels, "--label", 3, "-o", out, "--output-unit", "mm", "-q")
-        self.assertEqual(r.returncode, 0, r.stderr)
-        r = run("mesh", "surface", out, "-o", mesh, "--summary", summary)
-        if "BCID_WITH_CGAL=OFF" not in r.stderr:
+            # A surface in mm meshed as metres: said (an organ of 60 m).
+            r = run("surface", self.labels, "--label", 3, "-o", out, "--output-unit", "mm", "-q")
+            self.assertEqual(r.returncode, 0, r.stderr)
+            r = run("mesh", "surface", out, "-o", mesh, "--summary", summary)
             self.assertEqual(r.returncode, 0, r.stderr)
             self.assertIn("m across, read in m; if its unit is another, give --surface-length-unit", r.stderr)
             self.assertIn("--surface-length-unit", load(summary)["warnings"][0])
