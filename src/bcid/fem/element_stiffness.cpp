@@ -50,15 +50,32 @@ Mat12 corotated_element_stiffness(const TetShape& shape, const CorotatedStress& 
     const Mat3 N = -c * V * (R * G_inv * R.transpose());
     Eigen::Matrix<double, 3, 4> h;
     for (int a = 0; a < 4; ++a) h.col(a) = R * shape.grad.row(a).transpose();
-    // N [h_b]x for each b, then [h_a]x N [h_b]x for a <= b.
+    // N [h_b]x for each b, then [h_a]x N [h_b]x for a <= b, with the cross matrices' zeros left
+    // out: each entry of those products has two non-zero terms, which give the same sum in any
+    // order, so the entries are those of the full 3x3 products, bit for bit.
     Mat3 NX[4];
-    for (int b = 0; b < 4; ++b) NX[b] = N * linalg::cross_matrix(h.col(b));
+    for (int b = 0; b < 4; ++b) {
+        const double x = h(0, b), y = h(1, b), z = h(2, b);
+        for (int i = 0; i < 3; ++i) {
+            NX[b](i, 0) = N(i, 1) * z - N(i, 2) * y;
+            NX[b](i, 1) = N(i, 2) * x - N(i, 0) * z;
+            NX[b](i, 2) = N(i, 0) * y - N(i, 1) * x;
+        }
+    }
     Mat12 K;
     const double two_mu_V = 2.0 * lame.mu * V, lambda_V = lame.lambda * V;
     for (int a = 0; a < 4; ++a) {
-        const Mat3 Xa = linalg::cross_matrix(h.col(a));
+        const double x = h(0, a), y = h(1, a), z = h(2, a);
+        const double lx = lambda_V * x, ly = lambda_V * y, lz = lambda_V * z;
         for (int b = a; b < 4; ++b) {
-            Mat3 block = Xa * NX[b] + lambda_V * h.col(a) * h.col(b).transpose();
+            const Mat3& M = NX[b];
+            Mat3 block;
+            for (int j = 0; j < 3; ++j) {
+                const double hb = h(j, b);
+                block(0, j) = (y * M(2, j) - z * M(1, j)) + lx * hb;
+                block(1, j) = (z * M(0, j) - x * M(2, j)) + ly * hb;
+                block(2, j) = (x * M(1, j) - y * M(0, j)) + lz * hb;
+            }
             block.diagonal().array() += two_mu_V * h.col(a).dot(h.col(b));
             K.block<3, 3>(3 * a, 3 * b) = block;
             if (b != a) K.block<3, 3>(3 * b, 3 * a) = block.transpose();
