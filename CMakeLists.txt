@@ -127,9 +127,10 @@ if(BCID_BUILD_FUZZERS)
 endif()
 
 include(CMakePackageConfigHelpers)
-install(TARGETS bcid EXPORT bcidTargets
+install(TARGETS bcid bcid_serial_openmp EXPORT bcidTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        OBJECTS DESTINATION ${CMAKE_INSTALL_LIBDIR}/bcid/objects)
 install(TARGETS bcid_vtk_geometry LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/bcid)
 if(BCID_WITH_GMSH)
     install(TARGETS bcid_gmsh LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/bcid)

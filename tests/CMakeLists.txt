@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_executable(bcid_tests)
-target_link_libraries(bcid_tests PRIVATE bcid::bcid bcid::warnings GTest::gtest GTest::gtest_main TBB::tbb)
+target_link_libraries(bcid_tests PRIVATE bcid::bcid bcid::serial_openmp bcid::warnings GTest::gtest GTest::gtest_main TBB::tbb)
 target_include_directories(bcid_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated-dev)
 if(BCID_PRECOMPILED_HEADERS)
     target_precompile_headers(bcid_tests PRIVATE <gtest/gtest.h> <Eigen/Core> <Eigen/Sparse>

@@ -27,6 +27,19 @@ if(BCID_WITH_GMSH)
     target_link_libraries(bcid PRIVATE ${CMAKE_DL_LIBS})
 endif()
 
+# One-thread OpenMP regions inline (linalg/serial_openmp.hpp): an object library, so that an
+# executable that links it holds the definition its shared libraries bind to. Without CHOLMOD
+# (nothing in bcid opens OpenMP regions) an empty target of the same name.
+if(BCID_WITH_CHOLMOD)
+    add_library(bcid_serial_openmp OBJECT linalg/serial_openmp.cpp)
+    target_link_libraries(bcid_serial_openmp PUBLIC bcid::bcid ${CMAKE_DL_LIBS} PRIVATE $<BUILD_INTERFACE:bcid::warnings>)
+    set_target_properties(bcid_serial_openmp PROPERTIES POSITION_INDEPENDENT_CODE ON)
+else()
+    add_library(bcid_serial_openmp INTERFACE)
+endif()
+set_target_properties(bcid_serial_openmp PROPERTIES EXPORT_NAME serial_openmp)
+add_library(bcid::serial_openmp ALIAS bcid_serial_openmp)
+
 add_subdirectory(core)
 add_subdirectory(mesh)
 add_subdirectory(linalg)

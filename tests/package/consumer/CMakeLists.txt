@@ -9,7 +9,7 @@ else()
     find_package(bcid 0.1 REQUIRED)
 endif()
 add_executable(consumer main.cpp)
-target_link_libraries(consumer PRIVATE bcid::bcid)
+target_link_libraries(consumer PRIVATE bcid::bcid bcid::serial_openmp)  # the latter: opt-in, one-thread OpenMP regions inline
 if(IMAGING)
     add_executable(consumer_imaging imaging.cpp)
     target_link_libraries(consumer_imaging PRIVATE bcid::imaging)

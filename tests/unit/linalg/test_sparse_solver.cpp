@@ -1,5 +1,7 @@
 #include <bcid/linalg/sparse_solver.hpp>
 
+#include <bcid/linalg/serial_openmp.hpp>
+
 #include <bcid/config.hpp>
 #include <bcid/core/error.hpp>
 
@@ -8,7 +10,9 @@
 #include <Eigen/CholmodSupport>
 #endif
 
+#include <cstdlib>
 #include <random>
+#include <string>
 #include <vector>
 
 namespace bcid::linalg {
@@ -140,6 +144,26 @@ TEST(SparseSolver, CholmodOnThePermutedMatrixGivesCholmodsOwnSolutionsBitForBit)
         const SparseMatrix full = SparseMatrix(lower.selfadjointView<Eigen::Lower>());
         EXPECT_LT((full * x - B).norm(), 1e-10 * B.norm()) << n << "^3 grid";
     }
+}
+#endif
+
+#if BCID_WITH_CHOLMOD
+// The tests run with OMP_THREAD_LIMIT=1 (tests/CMakeLists.txt) and link bcid::serial_openmp:
+// CHOLMOD's supernodal factorisation opens its parallel regions, and every one runs inline,
+// none through libgomp's team set-up.
+TEST(SparseSolver, OneThreadOpenmpRegionsOfTheFactorisationRunInline) {
+    const char* limit = std::getenv("OMP_THREAD_LIMIT");
+    if (!limit || std::string(limit) != "1") GTEST_SKIP() << "run with OMP_THREAD_LIMIT=1 (ctest sets it)";
+    const SparseMatrix A = grid_matrix(16, 5u);
+    const SerialOpenmpCounts before = serial_openmp_counts();
+    SparseSolver solver(SparseBackend::Cholmod);
+    ASSERT_TRUE(solver.factorize(A).success);
+    const SerialOpenmpCounts after = serial_openmp_counts();
+    EXPECT_GT(after.inline_regions, before.inline_regions);
+    EXPECT_EQ(after.forwarded_regions, before.forwarded_regions);
+    const VecX b = VecX::Ones(A.rows());
+    const SparseMatrix lower = A.triangularView<Eigen::Lower>();
+    EXPECT_LT((SparseMatrix(lower.selfadjointView<Eigen::Lower>()) * solver.solve(b) - b).norm(), 1e-10 * b.norm());
 }
 #endif
 
