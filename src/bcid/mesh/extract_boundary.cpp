@@ -46,8 +46,25 @@ BoundarySurface extract_boundary(const MatX4i& tets, Index num_nodes) {
             r.tet = static_cast<int>(t);
             records.push_back(r);
         }
-    std::sort(records.begin(), records.end(),
-              [](const FaceRecord& a, const FaceRecord& b) { return a.key < b.key; });
+    // Sorted by key: bucketed by the key's first node (a counting sort), then each bucket, a
+    // node's few faces, by the rest of the key.
+    {
+        std::vector<size_t> start(static_cast<size_t>(num_nodes) + 1, 0);
+        for (const FaceRecord& r : records) {
+            if (r.key[0] < 0 || r.key[2] >= num_nodes)
+                fail("tet {} has a node index outside 0..{}", r.tet, num_nodes - 1);
+            ++start[static_cast<size_t>(r.key[0]) + 1];
+        }
+        for (size_t v = 0; v < static_cast<size_t>(num_nodes); ++v) start[v + 1] += start[v];
+        std::vector<FaceRecord> sorted(records.size());
+        std::vector<size_t> next(start.begin(), start.end() - 1);
+        for (const FaceRecord& r : records) sorted[next[static_cast<size_t>(r.key[0])]++] = r;
+        for (size_t v = 0; v < static_cast<size_t>(num_nodes); ++v)
+            std::sort(sorted.begin() + static_cast<std::ptrdiff_t>(start[v]),
+                      sorted.begin() + static_cast<std::ptrdiff_t>(start[v + 1]),
+                      [](const FaceRecord& a, const FaceRecord& b) { return a.key < b.key; });
+        records = std::move(sorted);
+    }
     std::vector<const FaceRecord*> boundary;
     for (size_t i = 0; i < records.size();) {
         size_t j = i;
