@@ -54,5 +54,26 @@ TEST(ExtractBoundary, TetsTouchingAtAnEdgeGiveANonManifoldError) {
     EXPECT_THROW(extract_closed_boundary(m.rest_positions, m.tets, "bad.vtu"), Error);
 }
 
+// Three tets on one face: the first such face (in the order of its sorted nodes) is named; a node
+// index beyond the node count is named too (and nothing is written past the node arrays).
+TEST(ExtractBoundary, AFaceOfThreeTetsAndANodeOutOfRangeAreNamed) {
+    MatX4i tets(4, 4);
+    tets << 5, 6, 7, 8, 0, 1, 2, 3, 0, 1, 2, 4, 0, 2, 1, 5;
+    try {
+        (void)extract_boundary(tets, 9);
+        ADD_FAILURE() << "no error";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("face (0, 1, 2) is shared by 3 tetrahedra"), std::string::npos) << e.what();
+    }
+    MatX4i beyond(1, 4);
+    beyond << 0, 1, 2, 9;
+    try {
+        (void)extract_boundary(beyond, 9);
+        ADD_FAILURE() << "no error";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("tet 0 has a node index outside 0..8"), std::string::npos) << e.what();
+    }
+}
+
 }  // namespace
 }  // namespace bcid::mesh
