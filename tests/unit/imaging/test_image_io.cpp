@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include <cstring>
 #include <optional>
 #include <string>
@@ -90,25 +92,34 @@ TEST(ImageIo, LabelsAreWrittenAsIntegers) {
     EXPECT_FALSE(fs::exists(dir / "big.nrrd"));
 }
 
+// The bytes of a NIfTI-1 file of 2 x 2 x 2 voxels of `datatype` (`bitpix` bits each), spacing
+// `pixdim` (mm), voxels from `vox_offset`, qform_code 1 (scanner), the voxels left at zero.
+std::vector<char> nifti_bytes(std::int16_t datatype, std::int16_t bitpix, const std::array<float, 3>& pixdim,
+                              float vox_offset) {
+    std::vector<char> bytes(static_cast<std::size_t>(vox_offset) + 8 * static_cast<std::size_t>(bitpix / 8), 0);
+    const auto put = [&](std::size_t at, auto value) { std::memcpy(&bytes[at], &value, sizeof value); };
+    put(0, std::int32_t{348});
+    const std::int16_t dims[8] = {3, 2, 2, 2, 1, 1, 1, 1};
+    std::memcpy(&bytes[40], dims, sizeof dims);
+    put(70, datatype);
+    put(72, bitpix);
+    const float pixdims[8] = {1, pixdim[0], pixdim[1], pixdim[2], 1, 1, 1, 1};
+    std::memcpy(&bytes[76], pixdims, sizeof pixdims);
+    put(108, vox_offset);
+    put(252, std::int16_t{1});  // qform_code: scanner
+    std::memcpy(&bytes[344], "n+1\0", 4);
+    return bytes;
+}
+
 // A NIfTI-1 file written byte by byte: qform RAS origin (10, 20, 30) mm, identity rotation,
 // 2 x 2 x 2 float voxels of 1, 2 and 3 mm. ITK, hence bcid, reads it in LPS: x and y negated.
 TEST(ImageIo, NiftiRasIsReadAsLps) {
     TempDir dir;
-    std::vector<char> bytes(352 + 8 * 4, 0);
+    std::vector<char> bytes = nifti_bytes(16, 32, {1, 2, 3}, 352.0f);  // float32
     auto put = [&](std::size_t at, auto value) { std::memcpy(&bytes[at], &value, sizeof value); };
-    put(0, std::int32_t{348});
-    const std::int16_t dims[8] = {3, 2, 2, 2, 1, 1, 1, 1};
-    std::memcpy(&bytes[40], dims, sizeof dims);
-    put(70, std::int16_t{16});  // float32
-    put(72, std::int16_t{32});
-    const float pixdim[8] = {1, 1, 2, 3, 1, 1, 1, 1};
-    std::memcpy(&bytes[76], pixdim, sizeof pixdim);
-    put(108, 352.0f);           // vox_offset
-    put(252, std::int16_t{1});  // qform_code: scanner
     put(268, 10.0f);
     put(272, 20.0f);
     put(276, 30.0f);
-    std::memcpy(&bytes[344], "n+1\0", 4);
     for (int v = 0; v < 8; ++v) put(352 + 4 * v, static_cast<float>(v));
     {
         std::ofstream out(dir / "ras.nii", std::ios::binary);
@@ -125,20 +136,10 @@ TEST(ImageIo, NiftiRasIsReadAsLps) {
 // from vox_offset (an extension of zeros between the header and them), cut to `size` bytes when
 // that is positive.
 void write_scaled_nifti(const fs::path& path, float slope, float intercept, float vox_offset, std::size_t size = 0) {
-    std::vector<char> bytes(static_cast<std::size_t>(vox_offset) + 8 * 2, 0);
+    std::vector<char> bytes = nifti_bytes(4, 16, {1, 1, 1}, vox_offset);  // int16
     auto put = [&](std::size_t at, auto value) { std::memcpy(&bytes[at], &value, sizeof value); };
-    put(0, std::int32_t{348});
-    const std::int16_t dims[8] = {3, 2, 2, 2, 1, 1, 1, 1};
-    std::memcpy(&bytes[40], dims, sizeof dims);
-    put(70, std::int16_t{4});  // int16
-    put(72, std::int16_t{16});
-    const float pixdim[8] = {1, 1, 1, 1, 1, 1, 1, 1};
-    std::memcpy(&bytes[76], pixdim, sizeof pixdim);
-    put(108, vox_offset);
     put(112, slope);
     put(116, intercept);
-    put(252, std::int16_t{1});
-    std::memcpy(&bytes[344], "n+1\0", 4);
     if (vox_offset > 352.0f) bytes[348] = 1;  // an extension follows
     for (int v = 0; v < 8; ++v) put(static_cast<std::size_t>(vox_offset) + 2 * static_cast<std::size_t>(v), static_cast<std::int16_t>(v));
     if (size > 0) bytes.resize(size);
