@@ -144,6 +144,7 @@ nlohmann::json summary_json(const ParsedRegistration& p, const registration::Reg
     j["load_scale_source"] = solver::to_string(s.load_source);
     j["relative_residual"] = s.load > 0 ? s.residual / s.load : 0.0;
     j["exact_load_ramped"] = r.exact_load_ramped;
+    j["exact_damped"] = r.exact_damped;
     j["approach"] = {{"iterations", r.approach_iterations}, {"stages", r.approach_stages},
                      {"settled", r.approach_settled}, {"stiffness_factor", r.approach_stiffness_factor},
                      {"budget", r.approach_budget},

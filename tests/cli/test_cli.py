@@ -706,9 +706,10 @@ class Register(unittest.TestCase):
                 self.assertLess(abs(s["identified_resultant_N"][1] - s["total_weight_N"]) / s["total_weight_N"], 1e-6)
                 self.assertIn(s["load_scale_source"], ("external forces", "constraint forces", "elastic forces"))
                 self.assertGreater(s["load_scale_N"], 0.0)
-                # converged in a first attempt: the normal budget, no load ramp
+                # converged in a first attempt: the normal budget, no load ramp, full steps
                 self.assertEqual(s["approach"]["budget"], 50)
                 self.assertFalse(s["exact_load_ramped"])
+                self.assertFalse(s["exact_damped"])
                 if not cloud:
                     self.assertTrue(any("flipped" in w and "duplicated" in w for w in s["warnings"]), s["warnings"])
                     self.assertIn("warning", r.stderr)

@@ -27,6 +27,20 @@ ExactRowsResult solve_exact_rows(const fem::CorotationalModel& model, const VecX
                                  const MatX3& from, const ExactRowsOptions& options, const Logger& logger) {
     ExactRowsResult out;
     out.solve = solve_once(model, load, rows, from, options, logger);
+    if (!out.solve.converged && options.damped_step_fraction > 0.0) {
+        logger.info("exact rows: again from the approach with damped steps (at most {:.3g} of the body's size "
+                    "each), after {}", options.damped_step_fraction, out.solve.message);
+        ExactRowsOptions damped = options;
+        damped.solver.max_step_fraction = options.damped_step_fraction;
+        solver::StaticResult again = solve_once(model, load, rows, from, damped, logger);
+        if (again.converged) {
+            again.iterations += out.solve.iterations;
+            out.solve = std::move(again);
+            out.damped = true;
+            return out;
+        }
+        logger.info("exact rows: the damped steps did not converge either ({})", again.message);
+    }
     if (out.solve.converged || options.load_steps <= 0) return out;
 
     // A load the rows cannot take at once (a soft organ sagging by half its height): ramped

@@ -1,6 +1,7 @@
 // Step 5 of the registration pipeline: the method's rows, from the approach's state, to full
-// convergence, re-bound until the bindings freeze; and, where a load cannot be taken at once,
-// the same rows with the load ramped from none.
+// convergence, re-bound until the bindings freeze; where full Newton steps do not converge, the
+// same with damped steps; and, where a load cannot be taken at once, the same rows with the load
+// ramped from none.
 #pragma once
 
 #include <bcid/core/log.hpp>
@@ -22,6 +23,12 @@ struct ExactRowsOptions {
     /// at most `max_halvings` times), then taken once more in full, bound afresh.
     Index load_steps = 0;
     Index max_halvings = 4;
+    /// When the full load does not converge with full Newton steps and this is positive, the
+    /// rows run again from `from` with every step shortened to this fraction of the bounding-box
+    /// diagonal (solver::StaticOptions::max_step_fraction), before any load ramp: a soft body
+    /// that slides along rows holding only its normal motion overshoots by metres with full
+    /// steps (the exact rows start where the approach settled, so long steps are that overshoot).
+    double damped_step_fraction = 0.0;
     solver::StaticOptions solver;  ///< Newton options of each solve
 };
 
@@ -31,6 +38,7 @@ struct ExactRowsResult {
     /// residual says how close the rows came.
     solver::StaticResult solve;
     bool load_ramped = false;  ///< converged through the ramp
+    bool damped = false;       ///< converged with damped steps (damped_step_fraction)
 };
 
 /// The exact rows under `load` (3#V, N) from `from` (#V x 3, m). Only the final full-load solve

@@ -44,6 +44,10 @@ constexpr double kHeldFarFraction = 0.001;
 constexpr double kDenseStiffness = 1000.0;
 // The last attempts' exact rows ramp a load they do not converge under at once in this many steps.
 constexpr Index kExactLoadSteps = 4;
+// Exact rows that do not converge with full Newton steps run again with their steps shortened to
+// this fraction of the bounding-box diagonal (case b, liver2 at 100 Pa, converges with any
+// fraction from 0.005 to 0.05, and not with 0.1 or full steps).
+constexpr double kExactStepFraction = 0.02;
 
 double mean_edge_length(const MatX3& x, const MatX3i& faces) {
     double sum = 0.0;
@@ -364,11 +368,18 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
         exact.creep = 1e-3 * row_options.max_correction;
         exact.rebinding_budget = std::max<Index>(1, options.solver.max_iterations / 2);
         exact.solver = options.solver;
+        // When full steps fail, damped steps, but not after a first direct approach: a start
+        // whose direct approach's exact rows fail gets its continuation, which reaches a better
+        // state than damped steps from there (liver2 indented 40 %: 227 % mean von Mises error
+        // from its continuation, 312 % from the damped rows of its direct approach).
+        exact.damped_step_fraction =
+            a->stages != ApproachStages::Direct || a->budget_factor > 1 ? kExactStepFraction : 0.0;
         // The last attempts' exact rows under gravity ramp a load they cannot take at once.
         exact.load_steps = a->budget_factor > 1 && gravity.squaredNorm() > 0.0 && !penalty ? kExactLoadSteps : 0;
         ExactRowsResult exact_result = solve_exact_rows(model, gravity, *rows, approached.solve.positions, exact, logger);
         out.solve = std::move(exact_result.solve);
         out.exact_load_ramped = exact_result.load_ramped;
+        out.exact_damped = exact_result.damped;
         if (out.solve.converged) break;
         plan.exact_failed(approached);
         const auto relative = [](const solver::StaticResult& solved) {

@@ -201,6 +201,8 @@ struct RegistrationResult {
     Index approach_budget = 0;          ///< the Newton budget of the attempt's approach (per stage)
     /// The exact rows converged only with the load ramped (a last attempt's, attempt_plan.hpp)
     bool exact_load_ramped = false;
+    /// The exact rows converged only with damped Newton steps (ExactRowsOptions::damped_step_fraction)
+    bool exact_damped = false;
     std::optional<RigidTransform> rigid_start;  ///< the rigid start of the attempt that counts, if any
     /// hold_unmoved: started from the registration without the holds, which did not converge
     /// from rest with them

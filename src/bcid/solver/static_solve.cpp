@@ -251,7 +251,7 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
         record.reused_factor_iterations = step.reused_factor_iterations;
         result.constraint_report = step.report;
         result.history.push_back(record);
-        if (record.step > kDivergedStep * diagonal) {
+        if (record.step > kDivergedStep * diagonal && !(options.max_step_fraction > 0.0)) {
             // No quasi-static step moves a node by ten times the body's size: Newton diverged.
             result.message = fmt::format(
                 "Newton diverged at iteration {}: a step of {:.3e} m, {:.0f} times the body's "
@@ -290,6 +290,10 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
                 ++halvings;
             }
             if (halvings > 0) logger.debug("newton {:3d}: line search took {:.3g} of the step", k, alpha);
+        }
+        if (options.max_step_fraction > 0.0 && record.step > options.max_step_fraction * diagonal) {
+            alpha = std::min(alpha, options.max_step_fraction * diagonal / record.step);
+            logger.debug("newton {:3d}: the step of {:.3e} m shortened to {:.3g} of it", k, record.step, alpha);
         }
         if (options.halve_reversing_steps && previous_step.size() == step.dx.size() && record.step > 0.0 &&
             (step.dx + previous_step).cwiseAbs().maxCoeff() < kReversingStep * record.step) {

@@ -58,6 +58,11 @@ struct StaticOptions {
     /// own size, so that convergence stays quadratic), and K is factorised only if that does
     /// not converge in a few iterations. 0: K is factorised every iteration.
     double reuse_factor_below = 1e-2;
+    /// Steps longer than this fraction of the bounding-box diagonal (|dx|_inf) are shortened to
+    /// it (damped Newton steps; the multipliers move by the same fraction), and a step of more
+    /// than ten diagonals is then shortened too rather than ending the solve as divergence (the
+    /// iteration budget bounds it). 0: full steps.
+    double max_step_fraction = 0.0;
 };
 
 /// One Newton iteration's figures.

@@ -197,10 +197,11 @@ TEST_P(OrganRegistration, AlignmentAtItsCapWarnsAndProceeds) {
 }
 
 // Issue 11's case b: liver2 at E = 100 Pa sags by 7.6 mm on 13 mm under its weight, held on its
-// lower side. Every attempt with the full load at once fails (the approach from rest and from the
-// rigid start, their continuations, the long direct approaches); the last attempts' exact rows
-// converge with the load ramped in steps, and the forces lie at the support.
-TEST(SoftLiverRegistration, AtAHundredPascalsTheLastAttemptsRampTheLoad) {
+// lower side. The direct approaches from rest and from the rigid start do not settle (the soft
+// body slides along rows that hold only its normal motion); the exact rows from the first
+// stiffness continuation converge, their Newton steps damped to 2 % of the body's size (full steps
+// overshoot to metres), and the forces lie at the support.
+TEST(SoftLiverRegistration, AtAHundredPascalsTheDampedExactRowsConverge) {
     const std::optional<mesh::TetMesh> liver2 = sofa_mesh("liver2.msh");
     if (!liver2) GTEST_SKIP() << "shared SOFA data or Gmsh not found";
     const simulation::SimulationScene scene =
@@ -211,15 +212,16 @@ TEST(SoftLiverRegistration, AtAHundredPascalsTheLastAttemptsRampTheLoad) {
     const RegistrationOptions options;
     const RegistrationResult r = register_mesh(problem_onto(scene, truth), options);
     ASSERT_TRUE(r.solve.converged) << r.solve.message;
-    EXPECT_TRUE(r.exact_load_ramped);
-    EXPECT_EQ(r.approach_budget, kLongApproachBudget * options.solver.max_iterations);
-    // The forces are found where the true support is (recall 0.97 measured), though spread
-    // (precision 0.47): the sliding optimum of a body this soft.
+    EXPECT_LE(r.attempts, 3);
+    EXPECT_TRUE(r.exact_damped);  // its full steps did not converge
+    EXPECT_FALSE(r.exact_load_ramped);
     const auto scores = metrics::localisation_scores(
         truth.solve.positions, metrics::significant_nodes(truth.constraint_force, kSignificant),
         metrics::significant_nodes(r.solve.constraint_forces, kSignificant), kMatchDistance);
-    EXPECT_GE(scores.recall, 0.9);
-    EXPECT_GE(scores.precision, 0.4);
+    // Measured: recall 1.00, precision 0.77 (0.97 / 0.47 with full steps, converged only by its
+    // last attempt's load ramp).
+    EXPECT_GE(scores.recall, 0.95);
+    EXPECT_GE(scores.precision, 0.7);
 }
 
 // The coarse liver at E = 300 Pa sags by 39 mm, 80 % of its height, under its weight: no attempt

@@ -126,6 +126,45 @@ TEST(StaticSolve, ReusedFactorisationKeepsNewtonsIterationsAndItsEquilibrium) {
     EXPECT_LT((reused.constraint_forces - fresh.constraint_forces).cwiseAbs().maxCoeff(), 1e-9 * weight);
 }
 
+// Damped steps (max_step_fraction): no node moves by more than the cap in one step, the solve
+// takes more iterations and ends at the same equilibrium as full steps; with the cap, a step of
+// many body sizes is shortened rather than called divergence (the next test's case converges).
+TEST(StaticSolve, DampedStepsReachTheSameEquilibrium) {
+    const BeamCase c = clamped_beam({4, 4, 16}, Vec3(0.01, 0.01, 0.06), true);
+    const fem::CorotationalModel model(c.mesh, kMaterial);
+    const auto rows = [&](const MatX3& x, const VecX&) { return fixed_node_constraints(c.fixed, x); };
+    const VecX g = model.gravity_forces(Vec3(0, -9.81, 0));
+    const StaticResult full = solve_static(model, g, rows, StaticOptions{});
+    ASSERT_TRUE(full.converged) << full.message;
+    StaticOptions damped_options;
+    damped_options.max_step_fraction = 0.002;  // 0.12 mm on a diagonal of 6.2 cm
+    damped_options.max_iterations = 200;
+    const StaticResult damped = solve_static(model, g, rows, damped_options);
+    ASSERT_TRUE(damped.converged) << damped.message;
+    const double cap = 0.002 * bounding_box_diagonal(c.mesh.rest_positions);
+    const double sag = (full.positions - c.mesh.rest_positions).cwiseAbs().maxCoeff();
+    ASSERT_GT(sag, 5.0 * cap);  // the cap binds
+    EXPECT_GT(damped.iterations, full.iterations);
+    // Each step's motion is the cap at most (the history records the full steps before damping).
+    Index shortened = 0;
+    for (const IterationRecord& h : damped.history) shortened += h.step > cap * (1.0 + 1e-12) ? 1 : 0;
+    EXPECT_GE(shortened, 3);
+    EXPECT_LT((damped.positions - full.positions).cwiseAbs().maxCoeff(), 1e-9 * sag);
+
+    BeamCase far = clamped_beam({3, 3, 6}, Vec3(0.01, 0.01, 0.06), false);
+    far.fixed.targets.col(0).array() += 1.0;  // 16 diagonals away
+    const fem::CorotationalModel far_model(far.mesh, kMaterial);
+    const auto far_rows = [&](const MatX3& x, const VecX&) { return fixed_node_constraints(far.fixed, x); };
+    StaticOptions capped;
+    capped.max_step_fraction = 1.0;
+    capped.max_iterations = 100;
+    const StaticResult moved = solve_static(far_model, far_model.gravity_forces(Vec3(0, -9.81, 0)), far_rows, capped);
+    EXPECT_TRUE(moved.converged) << moved.message;
+    EXPECT_EQ(solve_static(far_model, far_model.gravity_forces(Vec3(0, -9.81, 0)), far_rows, StaticOptions{})
+                  .message.find("Newton diverged"),
+              0u);
+}
+
 // A Newton step that moves a node by more than ten body diagonals (here asked for by rows that
 // put the fixed nodes 100 m away) stops the solve as diverged, naming the step, rather than
 // iterating on to overflow.
