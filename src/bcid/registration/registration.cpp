@@ -382,11 +382,7 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
         out.exact_damped = exact_result.damped;
         if (out.solve.converged) break;
         plan.exact_failed(approached);
-        const auto relative = [](const solver::StaticResult& solved) {
-            const double q = solved.load > 0.0 ? solved.residual / solved.load : solved.residual;
-            return std::isfinite(q) ? q : std::numeric_limits<double>::infinity();
-        };
-        if (!exact_failure || relative(out.solve) < relative(exact_failure->solve)) {
+        if (!exact_failure || solver::relative_residual(out.solve) < solver::relative_residual(exact_failure->solve)) {
             exact_failure = out;
             exact_failure_rows = std::move(rows);  // the next attempt builds its own
         }

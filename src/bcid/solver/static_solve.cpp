@@ -35,6 +35,11 @@ double max_violation(const constraints::ConstraintSet& set, const VecX& lambda) 
     return worst;
 }
 
+double relative_residual(const StaticResult& result) {
+    const double q = result.load > 0.0 ? result.residual / result.load : result.residual;
+    return std::isfinite(q) ? q : std::numeric_limits<double>::infinity();
+}
+
 std::string to_string(LoadScale scale) {
     switch (scale) {
         case LoadScale::External: return "external forces";

@@ -100,6 +100,10 @@ struct StaticResult {
     Index halved_reversing_steps = 0;  ///< steps halved by halve_reversing_steps
 };
 
+/// How close a solve came, to compare solves that did not converge: the residual against its load
+/// scale (the residual itself where there is no scale), infinity when it is not finite.
+double relative_residual(const StaticResult& result);
+
 /// Constraint rows over the 3#V node dofs followed by the extra dofs, as a function of the
 /// current positions (#V x 3, m) and extra values.
 using ConstraintFunction =

@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <cmath>
 #include <iostream>
 
@@ -124,6 +126,22 @@ TEST(StaticSolve, ReusedFactorisationKeepsNewtonsIterationsAndItsEquilibrium) {
     EXPECT_LT((reused.positions - fresh.positions).cwiseAbs().maxCoeff(), 1e-10 * sag);
     const double weight = kMaterial.density * 6e-6 * 9.81;
     EXPECT_LT((reused.constraint_forces - fresh.constraint_forces).cwiseAbs().maxCoeff(), 1e-9 * weight);
+}
+
+// The measure failed solves are compared by: residual over load scale, the residual where there is
+// no scale, and infinity for a residual that is not finite (a diverged solve is never the closest).
+TEST(StaticSolve, RelativeResidualComparesFailedSolves) {
+    StaticResult r;
+    r.residual = 2e-3;
+    r.load = 4.0;
+    EXPECT_DOUBLE_EQ(relative_residual(r), 5e-4);
+    r.load = 0.0;
+    EXPECT_DOUBLE_EQ(relative_residual(r), 2e-3);
+    r.residual = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_EQ(relative_residual(r), std::numeric_limits<double>::infinity());
+    r.load = 1.0;
+    r.residual = std::numeric_limits<double>::infinity();
+    EXPECT_EQ(relative_residual(r), std::numeric_limits<double>::infinity());
 }
 
 // Damped steps (max_step_fraction): no node moves by more than the cap in one step, the solve
