@@ -40,6 +40,12 @@ ExactRowsResult solve_exact_rows(const fem::CorotationalModel& model, const VecX
             return out;
         }
         logger.info("exact rows: the damped steps did not converge either ({})", again.message);
+        // The closer of the two is the one reported (and the damped one's binding is the one the
+        // rows hold now).
+        if (solver::relative_residual(again) < solver::relative_residual(out.solve)) {
+            again.iterations += out.solve.iterations;
+            out.solve = std::move(again);
+        }
     }
     if (out.solve.converged || options.load_steps <= 0) return out;
 

@@ -34,8 +34,8 @@ struct ExactRowsOptions {
 
 /// What the exact rows did.
 struct ExactRowsResult {
-    /// The solve that converged, or, when none did, the first one (the full load at once), whose
-    /// residual says how close the rows came.
+    /// The solve that converged, or, when none did, the first one (the full load at once) or
+    /// its damped repeat, whichever came closer (residual against its load scale).
     solver::StaticResult solve;
     bool load_ramped = false;  ///< converged through the ramp
     bool damped = false;       ///< converged with damped steps (damped_step_fraction)
