@@ -10,9 +10,9 @@
 // (bench/RESULTS.md, Performance). This definition of GOMP_parallel, the entry point GCC emits
 // for `#pragma omp parallel`, takes precedence over libgomp's for the shared libraries of the
 // executable it is linked into. Where the region can have one thread only (the thread limit is
-// 1), it calls the region's body on the calling thread: an
-// OpenMP region of one thread, whose worksharing constructs libgomp runs as orphaned ones (each
-// iteration once, in order, on that thread), so the arithmetic and the results are the same.
+// 1), it calls the region's body on the calling thread: an OpenMP region of one thread, whose
+// worksharing constructs libgomp runs as orphaned ones (each iteration once, in order, on that
+// thread), so the arithmetic and the results are the same.
 // Every other region goes to libgomp's GOMP_parallel unchanged.
 #include <bcid/linalg/serial_openmp.hpp>
 
