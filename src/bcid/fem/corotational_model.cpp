@@ -154,6 +154,14 @@ void CorotationalModel::evaluate_into(const MatX3& displacements, Tangent tangen
     out.inverted_elements = inverted.load();
 }
 
+Index CorotationalModel::count_inverted_elements(const MatX3& displacements) const {
+    BCID_ASSERT(displacements.rows() == num_nodes(), "displacements size");
+    Index inverted = 0;
+    for (Index t = 0; t < m_tets.rows(); ++t)
+        if (!((Mat3::Identity() + displacement_gradient(displacements, t)).determinant() > 0.0)) ++inverted;
+    return inverted;
+}
+
 VecX CorotationalModel::internal_forces(const MatX3& displacements) const {
     return evaluate(displacements, Tangent::RotatedLinear, false).internal_forces;
 }

@@ -64,6 +64,9 @@ public:
     [[nodiscard]] VonMisesField von_mises_stress(const MatX3& displacements) const;
     /// Displacement gradient H = Du Dm^-1 (F = I + H) of tet t for displacements u (#V x 3, m).
     [[nodiscard]] Mat3 displacement_gradient(const MatX3& displacements, Index t) const;
+    /// Tets with det F <= 0 (inverted or flat) for displacements u (#V x 3, m), whatever the
+    /// law: the co-rotational one gives them a finite energy and a force, a neo-Hookean one none.
+    [[nodiscard]] Index count_inverted_elements(const MatX3& displacements) const;
 
 private:
     MatX3 m_rest_positions;

@@ -61,6 +61,22 @@ constexpr double kResidualFloor = 1e-14;  // a step beyond this many body diagon
 // Default proximal stiffness of extra dofs relative to the mean diagonal of K: small, so that a
 // body held by contacts settles by a factor of about k / (k + k_contact) per Newton iteration.
 constexpr double kDefaultProximal = 1e-3;
+// Halvings of a neo-Hookean step that would invert an element (2^-30 of the step at most).
+constexpr Index kMaxInversionHalvings = 30;
+
+// What a failed solve adds when elements are inverted at its last state (nothing when none is).
+std::string inverted_note(const fem::CorotationalModel& model, const MatX3& u) {
+    const Index inverted = model.count_inverted_elements(u);
+    if (inverted == 0) return "";
+    if (model.material().law == fem::MaterialLaw::Corotational)
+        return fmt::format("; {} of {} elements are inverted (det F <= 0): the co-rotational law lets an "
+                           "element pass through zero volume at a finite energy, so a body compressed this "
+                           "far may have no equilibrium nearby; the neo-Hookean law (material.law "
+                           "\"neo_hookean\"; bcid register --law neo_hookean) resists inversion",
+                           inverted, model.tets().rows());
+    return fmt::format("; {} of {} elements are inverted (det F <= 0), where the {} law has no energy",
+                       inverted, model.tets().rows(), fem::to_string(model.material().law));
+}
 
 double load_of(const VecX& f) {
     double total = 0.0;
@@ -182,6 +198,7 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
                 options.max_iterations, result.residual,
                 result.load > 0 ? result.residual / result.load : 0.0, options.relative_tolerance,
                 result.violation);
+            result.message += inverted_note(model, u);
             if (set.has_friction() && !result.constraint_report.converged)
                 result.message += fmt::format(
                     "; the friction rows were not met either (the constraint solver stopped at "
@@ -240,14 +257,12 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
             result.message = fmt::format("Newton iteration {}: the stiffness is singular or not "
                                          "positive definite ({}); is the body held enough?",
                                          k, step.factor.message);
+            result.message += inverted_note(model, u);
             break;
         }
         if (!step.dx.allFinite()) {
             result.history.push_back(record);
-            result.message = fmt::format("Newton iteration {}: the step is not finite", k);
-            if (eval.inverted_elements > 0)
-                result.message += fmt::format(" ({} elements inverted, det F <= 0, where the {} law has no energy)",
-                                              eval.inverted_elements, fem::to_string(model.material().law));
+            result.message = fmt::format("Newton iteration {}: the step is not finite", k) + inverted_note(model, u);
             break;
         }
         record.step = step.dx.cwiseAbs().maxCoeff();
@@ -263,6 +278,7 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
                 "bounding-box diagonal (residual {:.3e} N = {:.2e} of the load)",
                 k, record.step, record.step / diagonal, result.residual,
                 result.load > 0 ? result.residual / result.load : 0.0);
+            result.message += inverted_note(model, u);
             break;
         }
         logger.progress({"newton", k, options.max_iterations, result.residual,
@@ -307,6 +323,19 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
             alpha = std::min(alpha, 0.5);
             ++result.halved_reversing_steps;
             logger.debug("newton {:3d}: the step undoes the last one: half of it taken", k);
+        }
+        if (model.material().law == fem::MaterialLaw::NeoHookean) {
+            // The neo-Hookean energy is infinite where an element inverts: a step that would
+            // invert one from a state with none is halved until it does not.
+            const Index before = model.count_inverted_elements(u);
+            Index halvings = 0;
+            while (before == 0 && halvings < kMaxInversionHalvings &&
+                   model.count_inverted_elements(u + alpha * as_rows(VecX(step.dx.head(n)))) > 0) {
+                alpha *= 0.5;
+                ++halvings;
+            }
+            if (halvings > 0)
+                logger.debug("newton {:3d}: the step halved {} times so that no element inverts", k, halvings);
         }
         previous_step = step.dx;
         result.last_step = alpha * step.dx;

@@ -312,3 +312,60 @@ TEST(StaticSolve, BeamsConvergeTowardsEulerBernoulliUnderRefinement) {
 
 }  // namespace
 }  // namespace bcid::solver
+
+namespace bcid::solver {
+namespace {
+
+// A 2 x 2 x 1 cm block held on its base, far softer than its weight (rho g h = 98 Pa against
+// E = 35 Pa). Its first Newton step (the linear solution, the same for every law at rest) takes
+// elements through zero volume, where the neo-Hookean energy is infinite: the step is halved
+// until none inverts, and the solve converges without a load ramp, with no element inverted.
+// (With full steps the second iteration's forces are not finite and the solve fails.)
+struct SoftBlock {
+    mesh::TetMesh mesh = mesh::make_beam({4, 4, 3}, Vec3(0.02, 0.02, 0.01));
+    FixedNodes base = fix_where(mesh.rest_positions, [](const Vec3& x) { return x.z() < 1e-12; });
+    fem::Material material{35.0, 0.45, 1000.0};
+    [[nodiscard]] ConstraintFunction rows() const {
+        return [this](const MatX3& x, const VecX&) { return fixed_node_constraints(base, x); };
+    }
+};
+
+TEST(StaticSolve, NeoHookeanStepsThatWouldInvertAnElementAreHalved) {
+    const SoftBlock block;
+    const fem::CorotationalModel corotational(block.mesh, block.material);
+    fem::Material nh = block.material;
+    nh.law = fem::MaterialLaw::NeoHookean;
+    const fem::CorotationalModel neo_hookean(block.mesh, nh);
+    const VecX g = corotational.gravity_forces(Vec3(0, 0, -9.81));
+    StaticOptions one;
+    one.max_iterations = 1;
+    const StaticResult linear = solve_static(corotational, g, block.rows(), one);
+    ASSERT_EQ(linear.iterations, 1);
+    EXPECT_GT(neo_hookean.count_inverted_elements(linear.displacements), 0);
+    StaticOptions opt;
+    opt.max_iterations = 100;
+    const StaticResult r = solve_static(neo_hookean, g, block.rows(), opt);
+    ASSERT_TRUE(r.converged) << r.message;
+    EXPECT_EQ(neo_hookean.count_inverted_elements(r.displacements), 0);
+    EXPECT_GT((r.positions - block.mesh.rest_positions).cwiseAbs().maxCoeff(), 0.005);  // half its height
+}
+
+// The co-rotational law has no such barrier: the same block does not converge, and the message
+// counts the inverted elements and names the law that resists inversion.
+TEST(StaticSolve, AFailedCorotationalSolveNamesItsInvertedElements) {
+    const SoftBlock block;
+    const fem::CorotationalModel model(block.mesh, block.material);
+    StaticOptions opt;
+    opt.max_iterations = 100;
+    const StaticResult r = solve_static(model, model.gravity_forces(Vec3(0, 0, -9.81)), block.rows(), opt);
+    ASSERT_FALSE(r.converged);
+    const Index inverted = model.count_inverted_elements(r.displacements);
+    ASSERT_GT(inverted, 0);
+    EXPECT_NE(r.message.find(fmt::format("; {} of {} elements are inverted", inverted, block.mesh.tets.rows())),
+              std::string::npos) << r.message;
+    EXPECT_NE(r.message.find("neo_hookean"), std::string::npos) << r.message;
+    EXPECT_EQ(model.count_inverted_elements(MatX3::Zero(block.mesh.num_nodes(), 3)), 0);
+}
+
+}  // namespace
+}  // namespace bcid::solver
