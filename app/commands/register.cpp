@@ -166,6 +166,7 @@ nlohmann::json summary_json(const ParsedRegistration& p, const registration::Reg
     for (const auto& w : p.notes) warnings.push_back(w);
     for (const auto& w : r.warnings) warnings.push_back(w);
     j["warnings"] = warnings;
+    j["inverted_elements"] = r.inverted_elements;
     j["max_constraint_violation_m"] = s.violation;
     j["mean_control_point_distance_m"] = r.mean_distance;
     j["max_control_point_distance_m"] = r.max_distance;

@@ -85,6 +85,8 @@ nlohmann::json summary_json(const ParsedScene& parsed, const simulation::Simulat
     j["total_constraint_force_N"] = vec_json(r.total_constraint_force);
     j["max_displacement_m"] = r.displacement.rowwise().norm().maxCoeff();
     j["max_von_mises_Pa"] = r.von_mises.nodal.maxCoeff();
+    j["inverted_elements"] = r.inverted_elements;
+    j["warnings"] = r.warnings;
     j["strain_energy_J"] = r.strain_energy;
     j["potential_energy_J"] = r.potential_energy;
     j["threads"] = thread_count();

@@ -145,6 +145,39 @@ class Simulate(unittest.TestCase):
             self.assertEqual(len(surf.points), 632)
             self.assertLess(surf.points[:, 1].min(), -0.004)  # it sags, in metres
 
+
+    def test_inverted_elements_are_warned_and_counted(self):
+        # A 2 x 2 x 1 cm block held on its base and softer than its weight: the co-rotational
+        # law converges with elements turned inside out (a warning, the count in summary.json),
+        # or does not converge and says how many are inverted; neo-Hookean converges with none.
+        with tempfile.TemporaryDirectory() as d:
+            block = os.path.join(d, "block.vtu")
+            r = run("mesh", "beam", "--nodes", "4", "4", "3", "--size", "0.02", "0.02", "0.01", "-o", block)
+            self.assertEqual(r.returncode, 0, r.stderr)
+
+            def simulate(name, young, law):
+                scene = os.path.join(d, name + ".json")
+                with open(scene, "w") as f:
+                    json.dump({"mesh": block, "material": {"young_modulus": young, "poisson_ratio": 0.45,
+                                                           "density": 1000.0, "law": law},
+                               "gravity": [0, 0, -9.81],
+                               "fixed": [{"half_space": {"point": [0, 0, 0], "normal": [0, 0, 1]}}]}, f)
+                out = os.path.join(d, name)
+                return run("simulate", scene, "--out", out), read_json(os.path.join(out, "summary.json"))
+
+            r, s = simulate("folded", 100.0, "corotational")
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertGreater(s["inverted_elements"], 0)
+            self.assertIn(f"converged with {s['inverted_elements']} of 108 elements inverted", s["warnings"][0])
+            self.assertIn("inverted", r.stderr)
+            r, s = simulate("failed", 35.0, "corotational")
+            self.assertEqual(r.returncode, 2, r.stderr)
+            self.assertRegex(s["message"], r"; [0-9]+ of 108 elements are inverted")
+            self.assertIn("neo_hookean", r.stderr)
+            r, s = simulate("barrier", 35.0, "neo_hookean")
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertEqual(s["inverted_elements"], 0)
+            self.assertEqual(s["warnings"], [])
     def test_material_laws(self):
         # Each law runs the paper's scenario 1 and is recorded; they sag alike but not the same.
         example = read_json(os.path.join(ARGS.source, "examples", "beam-fixed-both-ends.json"))

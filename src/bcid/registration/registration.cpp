@@ -475,6 +475,19 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
         logger.warn("{}: {}", problem.target_name, message);
         out.warnings.push_back(message);
     }
+    // Rows met by a body turned inside out somewhere are the model's answer, not an organ's.
+    out.inverted_elements = model.count_inverted_elements(out.solve.displacements);
+    if (out.inverted_elements > 0) {
+        const std::string message = fmt::format(
+            "converged with {} of {} elements inverted (det F <= 0): the registered shape folds through "
+            "zero volume there{}", out.inverted_elements, model.tets().rows(),
+            model.material().law == fem::MaterialLaw::Corotational
+                ? ", which the co-rotational law allows at a finite energy; the neo-Hookean law (--law "
+                  "neo_hookean) resists inversion"
+                : "");
+        logger.warn("{}: {}", problem.target_name, message);
+        out.warnings.push_back(message);
+    }
     return out;
 }
 

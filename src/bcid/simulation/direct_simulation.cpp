@@ -455,6 +455,17 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
         }
     out.total_weight = (model.lumped_masses().sum() * scene.gravity).norm();
     out.total_constraint_force = out.constraint_force.colwise().sum().transpose();
+    out.inverted_elements = model.count_inverted_elements(out.displacement);
+    if (out.solve.converged && out.inverted_elements > 0) {
+        // The co-rotational law has an equilibrium with elements turned inside out: the model's
+        // answer, not a body's. (A neo-Hookean solve never converges with one inverted.)
+        out.warnings.push_back(fmt::format(
+            "converged with {} of {} elements inverted (det F <= 0): the {} law gives an element "
+            "passed through zero volume a finite energy, so this equilibrium is not a physical shape; "
+            "the neo-Hookean law (material.law \"neo_hookean\") resists inversion",
+            out.inverted_elements, model.tets().rows(), fem::to_string(model.material().law)));
+        logger.warn("{}", out.warnings.back());
+    }
     out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return out;
 }

@@ -107,6 +107,8 @@ struct SimulationResult {
     double potential_energy = 0.0;      ///< strain energy - work of gravity on the mesh, f . u (J)
     double total_body_weight = 0.0;     ///< sum of the rigid bodies' weights (N)
     Vec3 total_constraint_force = Vec3::Zero();  ///< sum of constraint forces on the mesh (N)
+    Index inverted_elements = 0;        ///< tets with det F <= 0 where the solve ended
+    std::vector<std::string> warnings;  ///< what a converged result should be read with
     double wall_time_s = 0.0;
 };
 

@@ -14,6 +14,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <array>
 #include <cstdlib>
 #include <filesystem>
@@ -222,6 +223,16 @@ TEST(SoftLiverRegistration, AtAHundredPascalsTheDampedExactRowsConverge) {
     // last attempt's load ramp).
     EXPECT_GE(scores.recall, 0.95);
     EXPECT_GE(scores.precision, 0.7);
+    // Elements turned inside out by the registered shape are counted, and warned of when there
+    // are any (measured: 4 of 1493, in process and through the CLI).
+    const fem::CorotationalModel model(*liver2, scene.material);
+    const Index inverted = model.count_inverted_elements(r.solve.displacements);
+    EXPECT_EQ(r.inverted_elements, inverted);
+    const bool warned = std::any_of(r.warnings.begin(), r.warnings.end(), [&](const std::string& w) {
+        return w.find(fmt::format("converged with {} of 1493 elements inverted", inverted)) != std::string::npos;
+    });
+    EXPECT_EQ(warned, inverted > 0);
+    std::cout << "liver2 at 100 Pa: " << inverted << " elements inverted in the registered mesh\n";
 }
 
 // The coarse liver at E = 300 Pa sags by 39 mm, 80 % of its height, under its weight: no attempt

@@ -47,6 +47,26 @@ TEST(DirectSimulation, SmallLoadEnergiesObeyClapeyron) {
     EXPECT_NEAR(r.potential_energy / -r.strain_energy, 1.0, 1e-4);
 }
 
+// A co-rotational block held on its base and softer than its weight (rho g h = 98 Pa, E = 100
+// Pa) finds an equilibrium with elements turned inside out: converged, but the result counts
+// them and warns; the paper's beam has none and no warning.
+TEST(DirectSimulation, AnEquilibriumWithInvertedElementsIsCountedAndWarned) {
+    SimulationScene s;
+    s.mesh = mesh::make_beam({4, 4, 3}, Vec3(0.02, 0.02, 0.01));
+    s.material = fem::Material{100.0, 0.45, 1000.0};
+    s.gravity = Vec3(0, 0, -9.81);
+    s.fixed.push_back(HalfSpaceSelector{Vec3(0, 0, 0), Vec3(0, 0, 1)});
+    const SimulationResult r = run_simulation(s);
+    ASSERT_TRUE(r.solve.converged) << r.solve.message;
+    EXPECT_GT(r.inverted_elements, 0);
+    ASSERT_EQ(r.warnings.size(), 1u);
+    EXPECT_NE(r.warnings[0].find(fmt::format("converged with {} of 108 elements inverted", r.inverted_elements)),
+              std::string::npos) << r.warnings[0];
+    const SimulationResult beam = run_simulation(scenario_one());
+    EXPECT_EQ(beam.inverted_elements, 0);
+    EXPECT_TRUE(beam.warnings.empty());
+}
+
 TEST(DirectSimulation, SelectorThatSelectsNothingIsAnError) {
     SimulationScene s = scenario_one();
     s.fixed.push_back(BoxSelector{Vec3(5, 5, 5), Vec3(6, 6, 6)});
