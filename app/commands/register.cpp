@@ -149,6 +149,7 @@ nlohmann::json summary_json(const ParsedRegistration& p, const registration::Reg
                      {"settled", r.approach_settled}, {"stiffness_factor", r.approach_stiffness_factor},
                      {"budget", r.approach_budget},
                      {"line_search", p.options.line_search}, {"attempts", r.attempts},
+                     {"kept_from_inverting", r.kept_from_inverting},
                      {"start", r.rigid_start   ? "rigid"
                                : r.from_unheld ? "unheld registration"
                                : r.given_start ? "given"

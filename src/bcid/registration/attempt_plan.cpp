@@ -5,7 +5,7 @@
 
 namespace bcid::registration {
 
-AttemptPlan::AttemptPlan(size_t starts, bool continuation) : m_starts(starts) {
+AttemptPlan::AttemptPlan(size_t starts, bool continuation) : m_starts(starts), m_continuation(continuation) {
     for (size_t s = 0; s < starts; ++s)
         m_attempts.push_back({s, continuation ? ApproachStages::Direct : ApproachStages::Both, true, 0, 1});
 }
@@ -16,6 +16,11 @@ std::optional<Attempt> AttemptPlan::next() {
         for (size_t s = 0; s < m_starts; ++s)
             m_attempts.push_back({s, ApproachStages::Direct, true, 0, kLongApproachBudget});
     }
+    if (m_next >= m_attempts.size() && !m_guarded_added) {
+        m_guarded_added = true;
+        for (size_t s = 0; s < m_starts; ++s)
+            m_attempts.push_back({s, m_continuation ? ApproachStages::Direct : ApproachStages::Both, true, 0, 1, true});
+    }
     if (m_next >= m_attempts.size()) return std::nullopt;
     return m_attempts[m_next++];
 }
@@ -25,7 +30,8 @@ bool AttemptPlan::approached(const ApproachResult& result) {
     const Attempt current = m_attempts[m_next - 1];
     if (current.stages != ApproachStages::Direct) return true;
     if (current.budget_factor == 1 && (!result.settled || result.wandering))
-        m_attempts.push_back({current.start, ApproachStages::Continuation, true, result.iterations, 1});
+        m_attempts.push_back({current.start, ApproachStages::Continuation, true, result.iterations, 1,
+                              current.keep_from_inverting});
     return result.settled;
 }
 
@@ -34,7 +40,7 @@ void AttemptPlan::exact_failed(const ApproachResult& result) {
     const Attempt current = m_attempts[m_next - 1];
     if (current.stages == ApproachStages::Both && current.accept_wandering && result.wandering)
         m_attempts.insert(m_attempts.begin() + static_cast<std::ptrdiff_t>(m_next),
-                          {current.start, ApproachStages::Both, false, 0, 1});
+                          {current.start, ApproachStages::Both, false, 0, 1, current.keep_from_inverting});
 }
 
 }  // namespace bcid::registration

@@ -19,6 +19,7 @@ struct Attempt {
     bool accept_wandering = true;                  ///< see ApproachOptions::accept_wandering
     Index earlier_iterations = 0;                  ///< of this start's direct approach, tried before
     Index budget_factor = 1;                       ///< its approach's Newton budget, in solver budgets
+    bool keep_from_inverting = false;              ///< solver::StaticOptions::keep_from_inverting
 };
 
 /// The last attempts' approach budget, in solver budgets (AttemptPlan).
@@ -34,7 +35,11 @@ inline constexpr Index kLongApproachBudget = 4;
 /// direct approach runs once more with kLongApproachBudget times the budget: an approach whose
 /// nodes must travel further than the budget's steps at the correction limit allow (a large
 /// bend seen from one side) settles only then, and a registration that has converged before
-/// never reaches these attempts, so its result is the same.
+/// never reaches these attempts, so its result is the same. Last, when those fail too, each
+/// start's attempts again (direct approach, then the continuation where it does not settle) with
+/// Newton steps kept from inverting elements: a soft organ that folds elements through zero
+/// volume under its rows, as the co-rotational law lets it, stalls in a state that the target's
+/// shape does not have.
 class AttemptPlan {
 public:
     AttemptPlan(size_t starts, bool continuation);
@@ -54,6 +59,8 @@ private:
     size_t m_starts = 0;
     size_t m_next = 0;         ///< index of the attempt after the current one
     bool m_long_added = false;  ///< the long-budget attempts are in m_attempts
+    bool m_guarded_added = false;  ///< the attempts kept from inverting elements are in m_attempts
+    bool m_continuation = false;
 };
 
 }  // namespace bcid::registration

@@ -325,13 +325,16 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
     std::unique_ptr<RowBuilder> exact_failure_rows;   // and its rows
     while (const std::optional<Attempt> a = plan.next()) {
         approach.solver.max_iterations = a->budget_factor * options.solver.max_iterations;
+        approach.solver.keep_from_inverting = options.solver.keep_from_inverting || a->keep_from_inverting;
         if (plan.begun() > 1)
-            logger.info("registration did not converge ({}); again from {}{}", out.solve.message, start_name(a->start),
+            logger.info("registration did not converge ({}); again from {}{}{}", out.solve.message, start_name(a->start),
                         a->budget_factor > 1 ? fmt::format(", the direct approach with a budget of {} iterations",
                                                            approach.solver.max_iterations)
                         : a->stages == ApproachStages::Continuation ? ", with the stiffness continuation"
                         : a->accept_wandering                       ? ""
-                                              : ", the approach settled only by a cycle of every node");
+                                              : ", the approach settled only by a cycle of every node",
+                        a->keep_from_inverting ? ", Newton steps kept from inverting elements" : "");
+        out.kept_from_inverting = a->keep_from_inverting;
         approach.stages = a->stages;
         approach.accept_wandering = a->accept_wandering;
         out.approach_budget = approach.solver.max_iterations;
@@ -368,6 +371,7 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
         exact.creep = 1e-3 * row_options.max_correction;
         exact.rebinding_budget = std::max<Index>(1, options.solver.max_iterations / 2);
         exact.solver = options.solver;
+        exact.solver.keep_from_inverting = approach.solver.keep_from_inverting;
         // When full steps fail, damped steps, but not after a first direct approach: a start
         // whose direct approach's exact rows fail gets its continuation, which reaches a better
         // state than damped steps from there (liver2 indented 40 %: 227 % mean von Mises error
@@ -477,7 +481,7 @@ RegistrationResult register_onto(const fem::CorotationalModel& model, const mesh
     }
     // Rows met by a body turned inside out somewhere are the model's answer, not an organ's.
     out.inverted_elements = model.count_inverted_elements(out.solve.displacements);
-    if (out.inverted_elements > 0) {
+    if (out.solve.converged && out.inverted_elements > 0) {
         const std::string message = fmt::format(
             "converged with {} of {} elements inverted (det F <= 0): the registered shape folds through "
             "zero volume there{}", out.inverted_elements, model.tets().rows(),

@@ -171,6 +171,7 @@ struct RegistrationResult {
     ControlPoints control_points;       ///< the target points used (aligned when align is set)
     Binding binding;                    ///< the final binding at equilibrium
     Index inverted_elements = 0;        ///< tets with det F <= 0 in the registered mesh
+    bool kept_from_inverting = false;   ///< the attempt kept its Newton steps from inverting elements
     VecX point_lambda;                  ///< (#C) sum of the point's multipliers (N); > 0 pushes in
     MatX3 point_force;                  ///< (#C x 3) force of the point on the body (N)
     /// (#C x 3) the direction of the point's first row in the solve (its force is -lambda along

@@ -324,7 +324,7 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
             ++result.halved_reversing_steps;
             logger.debug("newton {:3d}: the step undoes the last one: half of it taken", k);
         }
-        if (model.material().law == fem::MaterialLaw::NeoHookean) {
+        if (model.material().law == fem::MaterialLaw::NeoHookean || options.keep_from_inverting) {
             // The neo-Hookean energy is infinite where an element inverts: a step that would
             // invert one from a state with none is halved until it does not.
             const Index before = model.count_inverted_elements(u);

@@ -52,6 +52,12 @@ struct StaticOptions {
     /// iteration makes it, lands between them instead. The direct simulation sets it; off, the
     /// iterates are those of plain Newton.
     bool halve_reversing_steps = false;
+    /// A step that would invert an element (det F <= 0) from a state with none is halved until
+    /// none inverts (30 halvings at most). Always so for the neo-Hookean law, whose energy is
+    /// infinite there; for the co-rotational law, which gives an inverted element a finite
+    /// energy, only when set (the registration's last attempts: a soft body folding under its
+    /// rows on the way to a shape that has no inverted element).
+    bool keep_from_inverting = false;
     /// Once the last step is below this fraction of the first, a step left without rows (fixed
     /// nodes only, eliminated) is solved by conjugate gradients preconditioned with the last
     /// factorisation, to a relative residual of min(1e-2, residual / load) (the Newton residual's

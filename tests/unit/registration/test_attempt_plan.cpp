@@ -23,7 +23,35 @@ void expect_long_attempts_that_fail(AttemptPlan& plan, size_t starts) {
         EXPECT_EQ(a->start, s);
         EXPECT_EQ(a->stages, ApproachStages::Direct);
         EXPECT_EQ(a->budget_factor, kLongApproachBudget);
+        EXPECT_FALSE(a->keep_from_inverting);
         EXPECT_FALSE(plan.approached(approach(false, false, 200)));
+    }
+}
+
+// Then each start's attempts again with steps kept from inverting elements: the direct approach
+// (the approach of both stages without the continuation), and with the continuation, where that
+// does not settle, the continuation, kept from inverting too. All fail here.
+void expect_guarded_attempts_that_fail(AttemptPlan& plan, size_t starts, bool continuation) {
+    for (size_t s = 0; s < starts; ++s) {
+        const std::optional<Attempt> a = plan.next();
+        ASSERT_TRUE(a);
+        EXPECT_EQ(a->start, s);
+        EXPECT_EQ(a->stages, continuation ? ApproachStages::Direct : ApproachStages::Both);
+        EXPECT_EQ(a->budget_factor, 1);
+        EXPECT_TRUE(a->keep_from_inverting);
+        // Without the continuation the approach of both stages runs the exact rows whatever it did.
+        EXPECT_EQ(plan.approached(approach(false, false, 50)), !continuation);
+        if (!continuation) plan.exact_failed(approach(false, false, 50));
+    }
+    for (size_t s = 0; continuation && s < starts; ++s) {
+        const std::optional<Attempt> a = plan.next();
+        ASSERT_TRUE(a);
+        EXPECT_EQ(a->start, s);
+        EXPECT_EQ(a->stages, ApproachStages::Continuation);
+        EXPECT_EQ(a->earlier_iterations, 50);
+        EXPECT_TRUE(a->keep_from_inverting);
+        EXPECT_TRUE(plan.approached(approach(false, false, 300)));
+        plan.exact_failed(approach(false, false, 300));
     }
 }
 
@@ -51,11 +79,12 @@ TEST(AttemptPlan, EveryStartsDirectApproachComesBeforeAnyContinuation) {
     EXPECT_EQ(a->earlier_iterations, 50);
     EXPECT_TRUE(plan.approached(approach(false, false, 300)));  // unsettled: its exact rows run anyway
     plan.exact_failed(approach(false, false, 300));
-    // Last, each start's direct approach with the long budget; one that does not settle gets
-    // no continuation again, and then the plan ends.
+    // Then each start's direct approach with the long budget; one that does not settle gets
+    // no continuation again. Last, the attempts kept from inverting, and then the plan ends.
     expect_long_attempts_that_fail(plan, 2);
+    expect_guarded_attempts_that_fail(plan, 2, true);
     EXPECT_FALSE(plan.next());
-    EXPECT_EQ(plan.begun(), 5);
+    EXPECT_EQ(plan.begun(), 9);
 }
 
 TEST(AttemptPlan, OnlyAttemptsAfterEveryOtherHasFailedHaveTheLongBudget) {
@@ -92,6 +121,7 @@ TEST(AttemptPlan, AWanderingApproachWhoseExactRowsFailGetsTheContinuation) {
     EXPECT_TRUE(plan.approached(approach(true, false, 80)));
     plan.exact_failed(approach(true, false, 80));
     expect_long_attempts_that_fail(plan, 1);
+    expect_guarded_attempts_that_fail(plan, 1, true);
     EXPECT_FALSE(plan.next());
 }
 
@@ -116,8 +146,9 @@ TEST(AttemptPlan, WithoutTheContinuationAWanderingStartIsTriedAgainAtOnceWithout
     plan.exact_failed(approach(true, false, 10));  // settled by a cycle of every node: no retry
     // Then the long-budget direct approach from each start.
     expect_long_attempts_that_fail(plan, 2);
+    expect_guarded_attempts_that_fail(plan, 2, false);
     EXPECT_FALSE(plan.next());
-    EXPECT_EQ(plan.begun(), 5);
+    EXPECT_EQ(plan.begun(), 7);
 }
 
 }  // namespace

@@ -367,5 +367,29 @@ TEST(StaticSolve, AFailedCorotationalSolveNamesItsInvertedElements) {
     EXPECT_EQ(model.count_inverted_elements(MatX3::Zero(block.mesh.num_nodes(), 3)), 0);
 }
 
+// Kept from inverting (StaticOptions::keep_from_inverting, the registration's last attempts), a
+// co-rotational step is halved like a neo-Hookean one: the block's first step, which inverts
+// elements at full length, leaves none inverted, and moves the block less far.
+TEST(StaticSolve, KeptFromInvertingACorotationalStepIsHalvedToo) {
+    const SoftBlock block;
+    const fem::CorotationalModel model(block.mesh, block.material);
+    const VecX g = model.gravity_forces(Vec3(0, 0, -9.81));
+    StaticOptions one;
+    one.max_iterations = 1;
+    const StaticResult full = solve_static(model, g, block.rows(), one);
+    ASSERT_EQ(full.iterations, 1);
+    ASSERT_GT(model.count_inverted_elements(full.displacements), 0);
+    one.keep_from_inverting = true;
+    const StaticResult kept = solve_static(model, g, block.rows(), one);
+    ASSERT_EQ(kept.iterations, 1);
+    EXPECT_EQ(model.count_inverted_elements(kept.displacements), 0);
+    const double full_motion = full.displacements.cwiseAbs().maxCoeff();
+    const double kept_motion = kept.displacements.cwiseAbs().maxCoeff();
+    EXPECT_GT(kept_motion, 0.0);
+    EXPECT_LE(kept_motion, 0.5 * full_motion * (1.0 + 1e-12));  // halved once at least, along the same step
+    EXPECT_LT((kept.displacements - (kept_motion / full_motion) * full.displacements).cwiseAbs().maxCoeff(),
+              1e-9 * full_motion);
+}
+
 }  // namespace
 }  // namespace bcid::solver
