@@ -328,6 +328,13 @@ struct SoftBlock {
     [[nodiscard]] ConstraintFunction rows() const {
         return [this](const MatX3& x, const VecX&) { return fixed_node_constraints(base, x); };
     }
+    /// One Newton iteration from rest under gravity (the linear step, for any law).
+    [[nodiscard]] StaticResult first_step(const fem::CorotationalModel& model, bool keep_from_inverting) const {
+        StaticOptions one;
+        one.max_iterations = 1;
+        one.keep_from_inverting = keep_from_inverting;
+        return solve_static(model, model.gravity_forces(Vec3(0, 0, -9.81)), rows(), one);
+    }
 };
 
 TEST(StaticSolve, NeoHookeanStepsThatWouldInvertAnElementAreHalved) {
@@ -337,9 +344,7 @@ TEST(StaticSolve, NeoHookeanStepsThatWouldInvertAnElementAreHalved) {
     nh.law = fem::MaterialLaw::NeoHookean;
     const fem::CorotationalModel neo_hookean(block.mesh, nh);
     const VecX g = corotational.gravity_forces(Vec3(0, 0, -9.81));
-    StaticOptions one;
-    one.max_iterations = 1;
-    const StaticResult linear = solve_static(corotational, g, block.rows(), one);
+    const StaticResult linear = block.first_step(corotational, false);
     ASSERT_EQ(linear.iterations, 1);
     EXPECT_GT(neo_hookean.count_inverted_elements(linear.displacements), 0);
     StaticOptions opt;
@@ -373,14 +378,10 @@ TEST(StaticSolve, AFailedCorotationalSolveNamesItsInvertedElements) {
 TEST(StaticSolve, KeptFromInvertingACorotationalStepIsHalvedToo) {
     const SoftBlock block;
     const fem::CorotationalModel model(block.mesh, block.material);
-    const VecX g = model.gravity_forces(Vec3(0, 0, -9.81));
-    StaticOptions one;
-    one.max_iterations = 1;
-    const StaticResult full = solve_static(model, g, block.rows(), one);
+    const StaticResult full = block.first_step(model, false);
     ASSERT_EQ(full.iterations, 1);
     ASSERT_GT(model.count_inverted_elements(full.displacements), 0);
-    one.keep_from_inverting = true;
-    const StaticResult kept = solve_static(model, g, block.rows(), one);
+    const StaticResult kept = block.first_step(model, true);
     ASSERT_EQ(kept.iterations, 1);
     EXPECT_EQ(model.count_inverted_elements(kept.displacements), 0);
     const double full_motion = full.displacements.cwiseAbs().maxCoeff();
