@@ -10,6 +10,8 @@ with `bcid evaluate`. Cases:
      indented the same way (4.5 to 7.2 cm under the sphere);
   b. liver2 under gravity at E = 100 Pa (held on one side, as in organ_table.py);
   c. the SOFA cylinder bent by 90 degrees (one end held, the other turned and moved);
+  e. a liver-like wedge 25 cm long with a thin flap (bench/wedge_liver.py, meshed by `bcid mesh
+     surface`), held on its lowest 15 % under gravity at E = 3 kPa: its flap droops by 9 cm;
   d. imperfect targets of the paper's scenarios, a liver indentation and the cylinder: holes,
      flips, duplicates and fins together; the half facing a viewer; the vertices as a point cloud
      with and without normals; rotated by 120 and 180 degrees about an oblique axis (align).
@@ -29,6 +31,7 @@ import meshio
 import numpy as np
 
 from results_block import write_block
+from wedge_liver import write_wedge_liver
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 MATERIAL = {"poisson_ratio": 0.45, "density": 1000.0}
@@ -218,6 +221,19 @@ def main():
                                        "translation": [r, 0, r - 1]}}]}
         return scene, [0, 0, 0], 5000.0, mesh, "cm", (1, 0, 1)
 
+    def wedge_sagging(base):
+        """The wedge liver (8350 tetrahedra in metres) held on its lowest PATCH_SHARE of the
+        height under gravity at 3 kPa."""
+        surface = os.path.join(base, "wedge_liver.stl")
+        points = write_wedge_liver(surface)
+        mesh = os.path.join(base, "wedge_liver.vtu")
+        must([bcid, "mesh", "surface", surface, "-o", mesh, "--target-elements", 8000, "-q"])
+        low, high = points[:, 2].min(), points[:, 2].max()
+        scene = {"mesh": mesh, "length_unit": "m", "material": {"young_modulus": 3000.0, **MATERIAL},
+                 "gravity": [0, 0, -9.81],
+                 "fixed": [{"half_space": {"point": [0, 0, low + PATCH_SHARE * (high - low)], "normal": [0, 0, 1]}}]}
+        return scene, [0, 0, -9.81], 3000.0, mesh, "m", (0, 0, 1)
+
     cases = []
     for share in (0.2, 0.3, 0.4):
         cases.append((f"a. liver indented {int(100 * share)} %", indent_truth("liver.msh", (0, 1, 0), share), "clean"))
@@ -238,6 +254,7 @@ def main():
             if kind == "clean" and not name.startswith("scenario"):
                 continue  # already in a and c
             cases.append((f"d. {name}: {kind}", make, kind))
+    cases.append(("e. wedge liver 25 cm, E 3 kPa, gravity", wedge_sagging, "clean"))
 
     lines = [
         "| case | converged | iterations (approach stages, attempts) | mean / max control distance | "
