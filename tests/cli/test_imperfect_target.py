@@ -10,36 +10,17 @@ import unittest
 import meshio
 import numpy as np
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "scripts"))
+from icosphere import icosphere as unit_icosphere  # noqa: E402
+
 ARGS = None
 RADIUS = 0.05  # m
 
 
 def icosphere(levels):
     """Icosahedron subdivided `levels` times, on the sphere of radius RADIUS, faces outward."""
-    t = (1 + 5 ** 0.5) / 2
-    v = [[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t], [0, -1, -t],
-         [0, 1, -t], [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]]
-    f = [[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4],
-         [11, 10, 2], [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8],
-         [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1]]
-    v = [np.array(p, dtype=float) / np.linalg.norm(p) for p in v]
-    for _ in range(levels):
-        midpoints = {}
-
-        def midpoint(a, b):
-            key = (min(a, b), max(a, b))
-            if key not in midpoints:
-                p = v[a] + v[b]
-                v.append(p / np.linalg.norm(p))
-                midpoints[key] = len(v) - 1
-            return midpoints[key]
-
-        refined = []
-        for a, b, c in f:
-            ab, bc, ca = midpoint(a, b), midpoint(b, c), midpoint(c, a)
-            refined += [[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]
-        f = refined
-    return RADIUS * np.array(v), np.array(f)
+    points, faces = unit_icosphere(levels)
+    return RADIUS * points, faces
 
 
 def edge_counts(faces):
