@@ -110,7 +110,8 @@ class _Result:
 
 class Simulation(_Result):
     """A direct simulation: mesh, positions, displacement, constraint_force, constraint_kind,
-    von_mises (nodal, Pa), summary (as summary.json)."""
+    von_mises (nodal, Pa), inverted_elements (tets with det F <= 0 where it ended), warnings,
+    summary (as summary.json)."""
 
     def __init__(self, run):
         super().__init__(run)
@@ -120,6 +121,8 @@ class Simulation(_Result):
         self.constraint_force = run.constraint_force
         self.constraint_kind = run.constraint_kind
         self.von_mises = run.von_mises
+        self.inverted_elements = run.inverted_elements
+        self.warnings = list(run.warnings)
 
     def surface(self):
         """The deformed boundary as a Target (what a second scan would show)."""
@@ -139,8 +142,9 @@ class Simulation(_Result):
 
 class Registration(_Result):
     """A registration: source, positions, displacement, constraint_force, force_density,
-    von_mises, control_points, control_point_force, resultant, warnings, regions (the identified
-    boundary conditions, as boundary_conditions.json), summary."""
+    von_mises, control_points, control_point_force, resultant, warnings, inverted_elements (tets
+    of the registered mesh with det F <= 0), regions (the identified boundary conditions, as
+    boundary_conditions.json), summary."""
 
     def __init__(self, run):
         super().__init__(run)
@@ -154,6 +158,7 @@ class Registration(_Result):
         self.control_point_force = run.control_point_force
         self.resultant = run.resultant
         self.warnings = list(run.warnings)
+        self.inverted_elements = run.inverted_elements
         self.boundary_conditions = _json.loads(run.boundary_conditions_json)
         self.regions = self.boundary_conditions["regions"]
 

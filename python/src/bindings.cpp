@@ -206,6 +206,8 @@ PYBIND11_MODULE(_bcid, m) {
         .def_property_readonly("constraint_kind", [](const SimulationRun& r) { return r.result.constraint_kind; })
         .def_property_readonly("von_mises", [](const SimulationRun& r) { return r.result.von_mises.nodal; })
         .def_property_readonly("von_mises_element", [](const SimulationRun& r) { return r.result.von_mises.element; })
+        .def_property_readonly("inverted_elements", [](const SimulationRun& r) { return r.result.inverted_elements; })
+        .def_property_readonly("warnings", [](const SimulationRun& r) { return r.result.warnings; })
         .def_property_readonly("summary_json", [](const SimulationRun& r) { return r.summary; });
 
     py::class_<RegistrationRun>(m, "RegistrationRun")
@@ -221,6 +223,7 @@ PYBIND11_MODULE(_bcid, m) {
         .def_property_readonly("control_point_force", [](const RegistrationRun& r) { return r.result.point_force; })
         .def_property_readonly("resultant", [](const RegistrationRun& r) { return r.result.resultant; })
         .def_property_readonly("warnings", [](const RegistrationRun& r) { return r.result.warnings; })
+        .def_property_readonly("inverted_elements", [](const RegistrationRun& r) { return r.result.inverted_elements; })
         .def_property_readonly("summary_json", [](const RegistrationRun& r) { return r.summary; })
         .def_property_readonly("boundary_conditions_json",
                                [](const RegistrationRun& r) { return r.boundary_conditions; });

@@ -46,6 +46,22 @@ def test_simulate_balances_the_weight(truth):
     assert truth.positions.shape == (1080, 3)
     assert np.allclose(truth.positions - truth.mesh.points, truth.displacement)
     assert truth.summary["converged"] and truth.summary["material"]["young_modulus_Pa"] == 5000.0
+    assert truth.inverted_elements == 0 and truth.warnings == []
+
+
+def test_inverted_elements_are_counted_and_warned(source):
+    # A 2 x 2 x 1 cm block held on its base, softer than its weight: the co-rotational
+    # equilibrium turns elements inside out, which the result counts and warns of.
+    block = bcid.read_mesh(os.path.join(source, "examples", "beam.vtu"))
+    block = meshio.Mesh(block.points * np.array([2.0, 2.0, 1.0 / 6.0]), [("tetra", block.tets)])
+    scene = {"material": {"young_modulus": 100.0, "poisson_ratio": 0.45, "density": 1000.0},
+             "gravity": [0, 0, -9.81], "fixed": [{"half_space": {"point": [0, 0, 0], "normal": [0, 0, 1]}}]}
+    run = bcid.simulate(scene, mesh=block)
+    assert run.converged
+    assert run.inverted_elements > 0
+    assert run.summary["inverted_elements"] == run.inverted_elements
+    assert run.warnings == run.summary["warnings"]
+    assert f"converged with {run.inverted_elements} of 4350 elements inverted" in run.warnings[0]
 
 
 def test_simulate_takes_a_meshio_mesh_and_a_scene_file(source, beam_scene, truth, tmp_path):
