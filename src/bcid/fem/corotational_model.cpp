@@ -154,12 +154,16 @@ void CorotationalModel::evaluate_into(const MatX3& displacements, Tangent tangen
     out.inverted_elements = inverted.load();
 }
 
-Index CorotationalModel::count_inverted_elements(const MatX3& displacements) const {
+VecX CorotationalModel::volume_ratios(const MatX3& displacements) const {
     BCID_ASSERT(displacements.rows() == num_nodes(), "displacements size");
-    Index inverted = 0;
+    VecX J(m_tets.rows());
     for (Index t = 0; t < m_tets.rows(); ++t)
-        if (!((Mat3::Identity() + displacement_gradient(displacements, t)).determinant() > 0.0)) ++inverted;
-    return inverted;
+        J[t] = (Mat3::Identity() + displacement_gradient(displacements, t)).determinant();
+    return J;
+}
+
+Index CorotationalModel::count_inverted_elements(const MatX3& displacements) const {
+    return static_cast<Index>((volume_ratios(displacements).array() <= 0.0).count());
 }
 
 VecX CorotationalModel::internal_forces(const MatX3& displacements) const {

@@ -67,6 +67,8 @@ public:
     /// Tets with det F <= 0 (inverted or flat) for displacements u (#V x 3, m), whatever the
     /// law: the co-rotational one gives them a finite energy and a force, a neo-Hookean one none.
     [[nodiscard]] Index count_inverted_elements(const MatX3& displacements) const;
+    /// det F of every tet (its volume over its rest volume) for displacements u (#V x 3, m).
+    [[nodiscard]] VecX volume_ratios(const MatX3& displacements) const;
 
 private:
     MatX3 m_rest_positions;

@@ -63,6 +63,8 @@ constexpr double kResidualFloor = 1e-14;  // a step beyond this many body diagon
 constexpr double kDefaultProximal = 1e-3;
 // Halvings of a neo-Hookean step that would invert an element (2^-30 of the step at most).
 constexpr Index kMaxInversionHalvings = 30;
+// The smallest share of its volume an element may keep after one such step.
+constexpr double kMinVolumeFraction = 0.1;
 
 // What a failed solve adds when elements are inverted at its last state (nothing when none is).
 std::string inverted_note(const fem::CorotationalModel& model, const MatX3& u) {
@@ -326,11 +328,19 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
         }
         if (model.material().law == fem::MaterialLaw::NeoHookean || options.keep_from_inverting) {
             // The neo-Hookean energy is infinite where an element inverts: a step that would
-            // invert one from a state with none is halved until it does not.
-            const Index before = model.count_inverted_elements(u);
+            // invert one from a state with none is halved until it does not (StaticOptions::
+            // keep_from_inverting).
+            const VecX J = model.volume_ratios(u);
+            const bool none_inverted = (J.array() > 0.0).all();
+            // The step may shrink no element below a tenth of its volume at once: its energy
+            // and stiffness blow up as J -> 0 (fraction to the boundary).
+            const auto too_far = [&](double a) {
+                const VecX Jt = model.volume_ratios(u + a * as_rows(VecX(step.dx.head(n))));
+                return ((Jt.array() <= kMinVolumeFraction * J.array()) && (Jt.array() < J.array())).any() ||
+                       !(Jt.array() > 0.0).all();
+            };
             Index halvings = 0;
-            while (before == 0 && halvings < kMaxInversionHalvings &&
-                   model.count_inverted_elements(u + alpha * as_rows(VecX(step.dx.head(n)))) > 0) {
+            while (none_inverted && halvings < kMaxInversionHalvings && too_far(alpha)) {
                 alpha *= 0.5;
                 ++halvings;
             }

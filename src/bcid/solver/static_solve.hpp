@@ -52,11 +52,12 @@ struct StaticOptions {
     /// iteration makes it, lands between them instead. The direct simulation sets it; off, the
     /// iterates are those of plain Newton.
     bool halve_reversing_steps = false;
-    /// A step that would invert an element (det F <= 0) from a state with none is halved until
-    /// none inverts (30 halvings at most). Always so for the neo-Hookean law, whose energy is
-    /// infinite there; for the co-rotational law, which gives an inverted element a finite
-    /// energy, only when set (the registration's last attempts: a soft body folding under its
-    /// rows on the way to a shape that has no inverted element).
+    /// A step that would invert an element (det F <= 0) from a state with none, or shrink one to
+    /// a tenth of its volume or less at once, is halved until it does not (30 halvings at most;
+    /// a fraction-to-the-boundary rule). Always so for the neo-Hookean law, whose energy and
+    /// stiffness blow up as det F -> 0; for the co-rotational law, which gives an inverted
+    /// element a finite energy, only when set (the registration's last attempts: a soft body
+    /// folding under its rows on the way to a shape that has no inverted element).
     bool keep_from_inverting = false;
     /// Once the last step is below this fraction of the first, a step left without rows (fixed
     /// nodes only, eliminated) is solved by conjugate gradients preconditioned with the last

@@ -355,6 +355,20 @@ TEST(StaticSolve, NeoHookeanStepsThatWouldInvertAnElementAreHalved) {
     EXPECT_GT((r.positions - block.mesh.rest_positions).cwiseAbs().maxCoeff(), 0.005);  // half its height
 }
 
+// Nor may a neo-Hookean step shrink an element below a tenth of its volume at once (its energy
+// and stiffness blow up as det F -> 0, and the next step is not finite): the first step of the
+// block at 20 Pa, whose length without this rule would leave an element at 8 % of its volume
+// (measured), leaves each at a tenth of its rest volume or more.
+TEST(StaticSolve, NeoHookeanStepsKeepATenthOfEachElementsVolume) {
+    SoftBlock block;
+    block.material.young_modulus = 20.0;
+    block.material.law = fem::MaterialLaw::NeoHookean;
+    const fem::CorotationalModel model(block.mesh, block.material);
+    const StaticResult first = block.first_step(model, false);
+    ASSERT_EQ(first.iterations, 1);
+    EXPECT_GE(model.volume_ratios(first.displacements).minCoeff(), 0.1);
+}
+
 // The co-rotational law has no such barrier: the same block does not converge, and the message
 // counts the inverted elements and names the law that resists inversion.
 TEST(StaticSolve, AFailedCorotationalSolveNamesItsInvertedElements) {
