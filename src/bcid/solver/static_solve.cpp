@@ -264,7 +264,16 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
         }
         if (!step.dx.allFinite()) {
             result.history.push_back(record);
-            result.message = fmt::format("Newton iteration {}: the step is not finite", k) + inverted_note(model, u);
+            // Where the non-finite value came from: the forces, the rows, the stiffness, the
+            // rows' multipliers (the constraint solver) or the linear solve.
+            const Eigen::Map<const VecX> jacobian(set.jacobian.valuePtr(), set.jacobian.nonZeros());
+            const char* origin = "the linear solve";
+            if (!r.allFinite()) origin = "the forces";
+            else if (!set.violation.allFinite() || !jacobian.allFinite()) origin = "the rows";
+            else if (!eval.stiffness.coeffs().allFinite()) origin = "the stiffness";
+            else if (!step.lambda.allFinite()) origin = "the rows' multipliers";
+            result.message = fmt::format("Newton iteration {}: the step is not finite (from {})", k, origin) +
+                             inverted_note(model, u);
             break;
         }
         record.step = step.dx.cwiseAbs().maxCoeff();

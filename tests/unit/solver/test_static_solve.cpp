@@ -355,6 +355,26 @@ TEST(StaticSolve, NeoHookeanStepsThatWouldInvertAnElementAreHalved) {
     EXPECT_GT((r.positions - block.mesh.rest_positions).cwiseAbs().maxCoeff(), 0.005);  // half its height
 }
 
+// A neo-Hookean solve started from a state with an element inverted has no forces there: the
+// message says where the non-finite step came from and counts the inverted elements.
+TEST(StaticSolve, ANonFiniteStepSaysWhereItCameFrom) {
+    SoftBlock block;
+    block.material.law = fem::MaterialLaw::NeoHookean;
+    const fem::CorotationalModel model(block.mesh, block.material);
+    MatX3 start = block.mesh.rest_positions;
+    const Index top = block.mesh.tets(0, 3);  // a node of the first tet, moved through the others
+    start.row(top) = (start.row(block.mesh.tets(0, 0)) + start.row(block.mesh.tets(0, 1)) +
+                      start.row(block.mesh.tets(0, 2))) / 3.0 -
+                     0.5 * (start.row(top) - start.row(block.mesh.tets(0, 0)));
+    const Index inverted = model.count_inverted_elements(start - block.mesh.rest_positions);
+    ASSERT_GT(inverted, 0);
+    const StaticResult r = solve_static(model, model.gravity_forces(Vec3(0, 0, -9.81)), block.rows(), {}, {}, start);
+    ASSERT_FALSE(r.converged);
+    EXPECT_NE(r.message.find("Newton iteration 0: the step is not finite (from the forces)"), std::string::npos)
+        << r.message;
+    EXPECT_NE(r.message.find(fmt::format("{} of 108 elements are inverted", inverted)), std::string::npos) << r.message;
+}
+
 // Nor may a neo-Hookean step shrink an element below a tenth of its volume at once (its energy
 // and stiffness blow up as det F -> 0, and the next step is not finite): the first step of the
 // block at 20 Pa, whose length without this rule would leave an element at 8 % of its volume
