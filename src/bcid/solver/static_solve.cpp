@@ -61,7 +61,7 @@ constexpr double kResidualFloor = 1e-14;  // a step beyond this many body diagon
 // Default proximal stiffness of extra dofs relative to the mean diagonal of K: small, so that a
 // body held by contacts settles by a factor of about k / (k + k_contact) per Newton iteration.
 constexpr double kDefaultProximal = 1e-3;
-// Halvings of a neo-Hookean step that would invert an element (2^-30 of the step at most).
+// Halvings of a step kept from inverting elements (2^-30 of the step at most).
 constexpr Index kMaxInversionHalvings = 30;
 // The smallest share of its volume an element may keep after one such step.
 constexpr double kMinVolumeFraction = 0.1;
@@ -343,10 +343,10 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
             const bool none_inverted = (J.array() > 0.0).all();
             // The step may shrink no element below a tenth of its volume at once: its energy
             // and stiffness blow up as J -> 0 (fraction to the boundary).
+            // (With every J > 0 this refuses inversion too.)
             const auto too_far = [&](double a) {
                 const VecX Jt = model.volume_ratios(u + a * as_rows(VecX(step.dx.head(n))));
-                return ((Jt.array() <= kMinVolumeFraction * J.array()) && (Jt.array() < J.array())).any() ||
-                       !(Jt.array() > 0.0).all();
+                return (Jt.array() <= kMinVolumeFraction * J.array()).any();
             };
             Index halvings = 0;
             while (none_inverted && halvings < kMaxInversionHalvings && too_far(alpha)) {
@@ -354,7 +354,8 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
                 ++halvings;
             }
             if (halvings > 0)
-                logger.debug("newton {:3d}: the step halved {} times so that no element inverts", k, halvings);
+                logger.debug("newton {:3d}: the step halved {} times so that no element inverts or keeps less "
+                             "than {:.0f} % of its volume", k, halvings, 100.0 * kMinVolumeFraction);
         }
         previous_step = step.dx;
         result.last_step = alpha * step.dx;
