@@ -250,7 +250,7 @@ nlohmann::json register_configurations(const RegisterOptions& options, const nlo
             arrays.point_arrays.push_back({"held", held, true});
             mesh::io::write_mesh(out.path("rest.vtu"), a.rest, source.tets, arrays);
             outputs.push_back("rest.vtu");
-            const Vec3 fs = a.source_forces.colwise().sum().transpose();
+            const Vec3 fs = sum_of_rows(a.source_forces);
             summary["absolute"] = {{"rest_converged", a.rest_converged},
                                    {"rest_iterations", a.rest_iterations},
                                    {"rest_residual_m", a.rest_residual},

@@ -317,7 +317,7 @@ int run_export(const ExportOptions& options) {
         j["nodes"] = id.source.num_nodes();
         j["loaded_nodes"] = loaded_nodes(id).size();
         j["held_nodes"] = {id.held[0], id.held[1], id.held[2]};
-        const Vec3 total = id.force.colwise().sum().transpose();
+        const Vec3 total = sum_of_rows(id.force);
         j["identified_resultant_N"] = {total.x(), total.y(), total.z()};
         j["gravity_m_s2"] = {id.gravity.x(), id.gravity.y(), id.gravity.z()};
         finish_summary(j, options.summary, start);

@@ -78,7 +78,7 @@ nlohmann::json summary_json(const ParsedScene& parsed, const simulation::Simulat
     j["total_weight_N"] = r.total_weight;
     const auto& scene = parsed.scene;
     if (scene.nodal_forces.rows() != 0) {
-        const Vec3 f = scene.nodal_forces.colwise().sum().transpose();
+        const Vec3 f = sum_of_rows(scene.nodal_forces);
         j["nodal_force_resultant_N"] = {f.x(), f.y(), f.z()};
     }
     j["start"] = scene.start_positions.rows() != 0 ? "given" : "rest";

@@ -46,6 +46,16 @@ inline Eigen::Map<MatX3> as_rows(VecX& v) { return {v.data(), v.size() / 3, 3}; 
 /// Const row-major (#V x 3) view of a 3#V vector.
 inline Eigen::Map<const MatX3> as_rows(const VecX& v) { return {v.data(), v.size() / 3, 3}; }
 
+/// Sum of the rows of a (#V x 3) matrix, taken in row order: the same double wherever the result
+/// lies in memory (Eigen's colwise().sum() into a Vec3 mixes packet and scalar reductions by the
+/// destination's alignment, so a total of forces moved in its last bits with a struct's layout).
+inline Vec3 sum_of_rows(const MatX3& m) {
+    Vec3 total = Vec3::Zero();
+    for (Index i = 0; i < m.rows(); ++i)
+        for (int a = 0; a < 3; ++a) total[a] += m(i, a);
+    return total;
+}
+
 /// Length of the diagonal of the axis-aligned box around the points (0 for none): a body's size.
 inline double bounding_box_diagonal(const MatX3& points) {
     if (points.rows() == 0) return 0.0;

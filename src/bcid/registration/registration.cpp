@@ -208,7 +208,7 @@ void read_forces(const fem::CorotationalModel& model, const VecX& gravity, const
     out.potential_energy = out.strain_energy - gravity.dot(flat(out.solve.displacements));
     out.forces = surface_forces(out.solve.positions, out.boundary_faces, out.solve.constraint_forces);
     out.regions = identify_regions(out.forces, out.solve.positions, out.boundary_faces, options.regions);
-    out.resultant = out.solve.constraint_forces.colwise().sum().transpose();
+    out.resultant = sum_of_rows(out.solve.constraint_forces);
     out.weight = (model.lumped_masses().sum() * problem.load_gravity()).norm();
 }
 

@@ -454,7 +454,7 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
                     state.name, free_unbalanced.norm(), state.weight, state.last_step.norm());
         }
     out.total_weight = (model.lumped_masses().sum() * scene.gravity).norm();
-    out.total_constraint_force = out.constraint_force.colwise().sum().transpose();
+    out.total_constraint_force = sum_of_rows(out.constraint_force);
     out.inverted_elements = model.count_inverted_elements(out.displacement);
     if (out.solve.converged && out.inverted_elements > 0) {
         // The co-rotational law has an equilibrium with elements turned inside out: the model's
