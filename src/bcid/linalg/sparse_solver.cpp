@@ -70,7 +70,10 @@ public:
         c.zrelax[0] = 0.8; c.zrelax[1] = 0.1; c.zrelax[2] = 0.05;
         c.nmethods = 0;
         c.postorder = 1;
-        c.supernodal = CHOLMOD_SUPERNODAL;
+        // This pass wants the ordering, its postorder and the flop count, which CHOLMOD finds
+        // from the column counts before any supernodal analysis: a simplicial pass gives the same
+        // three without the supernodal symbolic factorisation that the second pass makes anyway.
+        c.supernodal = CHOLMOD_SIMPLICIAL;
         c.final_asis = 1;
         if (m_factor) cholmod_free_factor(&m_factor, &c);
         cholmod_sparse view = Eigen::viewAsCholmod(A.selfadjointView<Eigen::Lower>());
@@ -98,6 +101,7 @@ public:
             build_permuted(A);
             c.method[0].ordering = CHOLMOD_NATURAL;
             c.postorder = 0;  // the ordering above is postordered already
+            c.supernodal = CHOLMOD_SUPERNODAL;
             if (flops < kRelaxedFlops) {
                 c.nrelax[0] = 8; c.nrelax[1] = 32; c.nrelax[2] = 128;
                 c.zrelax[0] = 0.95; c.zrelax[1] = 0.5; c.zrelax[2] = 0.2;

@@ -384,7 +384,7 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
 
     out.displacement = out.solve.displacements;
     out.von_mises = model.von_mises_stress(out.solve.displacements);
-    out.strain_energy = model.evaluate(out.solve.displacements, fem::Tangent::Consistent, false).strain_energy;
+    out.strain_energy = out.solve.strain_energy;
     out.potential_energy = out.strain_energy - f_ext.dot(flat(out.solve.displacements));
     out.fixed_force = MatX3::Zero(model.num_nodes(), 3);
     out.contact_force = MatX3::Zero(model.num_nodes(), 3);

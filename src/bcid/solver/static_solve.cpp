@@ -153,6 +153,7 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
         BCID_ASSERT(set.size() == 0 || set.jacobian.cols() == n + ne, "constraint dof count");
         if (lambda.size() != set.size()) lambda = VecX::Zero(set.size());
         model.evaluate_into(u, options.tangent, true, eval);
+        result.strain_energy = eval.strain_energy;  // every exit below leaves u as it is here
         VecX r(n + ne);
         r << eval.internal_forces + external_forces, extra.external_forces;
         const VecX constraint_force = set.size() ? VecX(set.jacobian.transpose() * lambda) : VecX::Zero(n + ne);

@@ -96,6 +96,7 @@ struct StaticResult {
     double violation = 0.0;       ///< final max constraint violation (m)
     MatX3 positions;              ///< (#V x 3) equilibrium positions (m)
     MatX3 displacements;          ///< (#V x 3) positions - rest positions (m)
+    double strain_energy = 0.0;   ///< the model's strain energy at `displacements` (J)
     VecX lambda;                  ///< multipliers of the final constraint rows
     constraints::ConstraintSet constraints;  ///< the final constraint rows
     MatX3 constraint_forces;      ///< (#V x 3) J^T lambda on the nodes (N)

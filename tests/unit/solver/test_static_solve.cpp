@@ -209,6 +209,40 @@ TEST(StaticSolve, InitialPositionsOfAnotherShapeAreRefused) {
     EXPECT_TRUE(solve_static(model, g, rows, {}, {}, X).converged);  // the rest positions given
 }
 
+// The result's strain energy is the model's at the displacements it returns, to the bit, whether
+// the solve converged or stopped (a direct simulation reports it without evaluating the model again).
+TEST(StaticSolve, ResultsStrainEnergyIsTheModelsAtItsDisplacements) {
+    const BeamCase c = clamped_beam({3, 3, 6}, Vec3(0.01, 0.01, 0.06), false);
+    const fem::CorotationalModel model(c.mesh, kMaterial);
+    const auto rows = [&](const MatX3& x, const VecX&) { return fixed_node_constraints(c.fixed, x); };
+    const VecX g = model.gravity_forces(Vec3(0, -9.81, 0));
+    StaticOptions stopped;
+    Index calls = 0;
+    stopped.stop = [&]() { return ++calls == 2; };
+    for (const StaticOptions& opt : {StaticOptions{}, stopped}) {
+        const StaticResult r = solve_static(model, g, rows, opt);
+        const double energy = model.evaluate(r.displacements, fem::Tangent::Consistent, false).strain_energy;
+        EXPECT_GT(energy, 0.0);
+        EXPECT_EQ(r.strain_energy, energy) << (r.converged ? "converged" : r.message);
+    }
+}
+
+// The sum of a matrix's rows is taken in row order, the same double wherever it is stored: a Vec3
+// at an 8-byte offset from a 16-byte boundary gets what an aligned one gets.
+TEST(SumOfRows, IsTheRowOrderSumWhereverTheResultLies) {
+    MatX3 m(1001, 3);
+    for (Index i = 0; i < m.rows(); ++i)
+        for (int a = 0; a < 3; ++a) m(i, a) = std::sin(1.7 * static_cast<double>(i) + a) * std::pow(10.0, (i % 7) - 3);
+    Vec3 expected = Vec3::Zero();
+    for (Index i = 0; i < m.rows(); ++i) expected += m.row(i).transpose();
+    alignas(16) double storage[7];
+    for (const int offset : {0, 1}) {
+        Eigen::Map<Vec3> total(storage + offset);
+        total = sum_of_rows(m);
+        for (int a = 0; a < 3; ++a) EXPECT_EQ(total[a], expected[a]) << "offset " << offset << ", axis " << a;
+    }
+}
+
 // A caller's stopping rule ends the solve where it says, unconverged, with the message "stopped".
 TEST(StaticSolve, StopRuleEndsTheSolveWhereItSays) {
     const BeamCase c = clamped_beam({3, 3, 6}, Vec3(0.01, 0.01, 0.06), false);
