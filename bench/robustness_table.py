@@ -11,7 +11,8 @@ with `bcid evaluate`. Cases:
   b. liver2 under gravity at E = 100 Pa (held on one side, as in organ_table.py);
   c. the SOFA cylinder bent by 90 degrees (one end held, the other turned and moved);
   e. a liver-like wedge 25 cm long with a thin flap (bench/wedge_liver.py, meshed by `bcid mesh
-     surface`), held on its lowest 15 % under gravity at E = 3 kPa: its flap droops by 9 cm;
+     surface`), held on its lowest 15 % under gravity at E = 3 kPa: its flap droops by 9 cm; also
+     rotated by 120 and 180 degrees (align: its least-squares pose is upside down);
   d. imperfect targets of the paper's scenarios, a liver indentation and the cylinder: holes,
      flips, duplicates and fins together; the half facing a viewer; the vertices as a point cloud
      with and without normals; rotated by 120 and 180 degrees about an oblique axis (align).
@@ -255,6 +256,8 @@ def main():
                 continue  # already in a and c
             cases.append((f"d. {name}: {kind}", make, kind))
     cases.append(("e. wedge liver 25 cm, E 3 kPa, gravity", wedge_sagging, "clean"))
+    for kind in ("rotated 120", "rotated 180"):
+        cases.append((f"e. wedge liver 25 cm, E 3 kPa, gravity: {kind}", wedge_sagging, kind))
 
     lines = [
         "| case | converged | iterations (approach stages, attempts) | mean / max control distance | "
@@ -266,7 +269,7 @@ def main():
     for name, make, kind in cases:
         if args.only and args.only not in name:
             continue
-        truth_name = name.split(": ")[0][3:] if name.startswith("d. ") else name[3:]
+        truth_name = name.split(": ")[0][3:]
         base = os.path.join(args.out, "".join(ch if ch.isalnum() else "_" for ch in truth_name))
         os.makedirs(base, exist_ok=True)
         if truth_name not in truths:

@@ -53,6 +53,10 @@ nlohmann::json alignment_json(const registration::AlignmentResult& a, const regi
             {"converged", a.converged},
             {"warn_rms_fraction", o.warn_rms_fraction},
             {"far", a.far},
+            {"deformed", a.deformed},
+            {"deformed_keep_fraction", o.deformed_keep_fraction},
+            {"least_squares_trimmed_rms_m", a.least_squares_trimmed_rms},
+            {"deformed_trimmed_rms_m", a.deformed_trimmed_rms},
             {"warning", a.far || !a.converged}};
 }
 

@@ -122,6 +122,7 @@ ParsedRegistration parse_registration_json(const nlohmann::json* config, const s
             o.alignment.max_iterations = a.integer("max_iterations", o.alignment.max_iterations);
             o.alignment.warn_rms_fraction = a.number("warn_rms_fraction", o.alignment.warn_rms_fraction);
             o.alignment.keep_fraction = a.number("keep_fraction", o.alignment.keep_fraction);
+            o.alignment.deformed_keep_fraction = a.number("deformed_keep_fraction", o.alignment.deformed_keep_fraction);
             o.tied_poses_by_energy = a.boolean("tied_poses_by_energy", o.tied_poses_by_energy);
             a.reject_unknown_keys();
         }

@@ -621,6 +621,9 @@ class Register(unittest.TestCase):
             self.assertEqual(al["tied_poses"], 8)
             self.assertTrue(al["converged"])
             self.assertFalse(al["far"])
+            self.assertFalse(al["deformed"])  # not far: no trimmed stage ran
+            self.assertEqual(al["least_squares_trimmed_rms_m"], 0.0)
+            self.assertEqual(al["deformed_keep_fraction"], 0.5)
             self.assertFalse(al["warning"])
             self.assertEqual(al["warn_rms_fraction"], 0.03)
             self.assertLess(al["rms_after_m"], 0.03 * al["source_size_m"])

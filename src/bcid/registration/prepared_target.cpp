@@ -279,7 +279,16 @@ PreparedTarget prepare_target(const mesh::SurfaceMesh& target, const MatX3& targ
         if (given_normals.rows()) given_normals = given_normals * a.transform.rotation.transpose();
         logger.info("rigid alignment: RMS distance {:.3e} m -> {:.3e} m, rotation {:.1f} deg, best of {} starts, "
                     "{} ICP iterations", a.initial_rms_distance, a.rms_distance, a.angle_deg, a.starts, a.iterations);
-        if (a.far || !a.converged)
+        if (a.deformed && a.converged)
+            warn(fmt::format("rigid alignment far from the target as a whole: RMS distance {:.3e} m is {:.2f} % of the "
+                             "source's size {:.3e} m (warning above {:.2f} %), so the pose that fits the closest "
+                             "{:.0f} % of the points was taken ({:.3e} m RMS there, {:.3e} m at the least-squares "
+                             "pose): a deformed target, whose part that did not move now lies on the source; check "
+                             "the target's frame if it is not",
+                             a.rms_distance, 100.0 * a.rms_distance / a.size, a.size,
+                             100.0 * options.alignment.warn_rms_fraction, 100.0 * options.alignment.deformed_keep_fraction,
+                             a.deformed_trimmed_rms, a.least_squares_trimmed_rms));
+        else if (a.far || !a.converged)
             warn(fmt::format("rigid alignment {}: RMS distance {:.3e} m is {:.2f} % of the source's size {:.3e} m "
                              "(warning above {:.2f} %); check the target's frame",
                              a.converged ? "far from the target" : "at its cap", a.rms_distance,

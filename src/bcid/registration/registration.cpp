@@ -503,8 +503,8 @@ AlignmentResult with_pose(const AlignmentResult& a, Index k, double warn_rms_fra
     out.axis = c.transform.axis();
     out.angle_deg = c.transform.angle_deg();
     out.start = c.start;
-    out.rms_distance = c.rms;
-    out.far = c.rms > warn_rms_fraction * a.size;
+    out.rms_distance = c.full_rms;
+    out.far = c.full_rms > warn_rms_fraction * a.size;
     return out;
 }
 

@@ -40,6 +40,15 @@ constexpr double kViewShift = 0.6;
 // too, up to kMostRefinedPoses poses: enough for the eight poses of a square-section beam.
 constexpr double kSearchTiedFraction = 0.1;
 constexpr Index kMostRefinedPoses = 12;
+// A far alignment's trimmed pose replaces the least-squares one when the RMS distance of its
+// closest points is at most this fraction of the least-squares pose's (AlignmentOptions::
+// deformed_keep_fraction).
+constexpr double kDeformedGain = 0.5;
+// Its search runs this many times the closest-point passes from each start: half the points
+// trimmed, a rough pose moves less per pass, and a rigid part of the target that holds 40 % of
+// it (a folded flap) fits nearly as closely as the 60 % that did not move, so both must be
+// reached (the folded bar of the tests: 6 passes found the flap's pose, 12 and more the body's).
+constexpr Index kDeformedSearchFactor = 3;
 
 // The starts: every pairing rotation between the two principal frames, each with the centroids
 // matched and with the target shifted either way along its thinnest axis.
@@ -72,6 +81,14 @@ std::vector<IcpResult> refine_all(const MatX3& points, const geometry::PnSurface
     return out;
 }
 
+// One pass of the search and refinement: its chosen pose, where it started, its distinct poses.
+struct Stage {
+    IcpResult best;
+    Index start = 0;
+    Index tied_poses = 0;
+    std::vector<AlignmentCandidate> candidates;
+};
+
 // Indices of `results` ordered by score (RMS), then by index.
 std::vector<size_t> by_score(const std::vector<IcpResult>& results) {
     std::vector<size_t> order(results.size());
@@ -92,7 +109,8 @@ void check_options(const AlignmentOptions& o) {
     at_least("search_iterations", o.search_iterations, 1);
     at_least("refined_poses", o.refined_poses, 1);
     for (const auto& [name, value] : {std::pair{"keep_fraction", o.keep_fraction},
-                                      std::pair{"search_keep_fraction", o.search_keep_fraction}})
+                                      std::pair{"search_keep_fraction", o.search_keep_fraction},
+                                      std::pair{"deformed_keep_fraction", o.deformed_keep_fraction}})
         if (!(value > 0.0 && value <= 1.0))
             fail("rigid alignment: {} must be in (0, 1], got {}", name, value);
     if (!(o.warn_rms_fraction > 0.0))
@@ -127,63 +145,93 @@ AlignmentResult align_rigidly(const MatX3& target, const mesh::SurfaceMesh& sour
         geometry::principal_axes(sample), geometry::principal_axes(source.positions, source.faces),
         options.uniform_starts);
     out.starts = static_cast<Index>(starts.size());
-    IcpOptions search;
-    search.max_iterations = options.search_iterations;
-    search.keep_fraction = options.search_keep_fraction;
-    const std::vector<IcpResult> searched = refine_all(sample, surface, starts, out.size, search);
-
     const Vec3 centroid = target.colwise().mean().transpose();
     const auto same_pose = [&](const RigidTransform& a, const RigidTransform& b) {
         return rotation_distance_deg(a.rotation, b.rotation) < kSameAngleDeg &&
                (a.apply(centroid) - b.apply(centroid)).norm() < kSamePlace * out.size;
     };
-    // The best distinct poses of the search, and all those about tied with the best one (a
-    // symmetric shape's copies, among which the final choice takes the smallest rotation).
-    std::vector<RigidTransform> best;
-    std::vector<Index> best_start;
-    const std::vector<size_t> search_order = by_score(searched);
-    const double search_tie =
-        searched[search_order.front()].rms * (1.0 + kSearchTiedFraction) + 1e-9 * out.size;
-    for (const size_t k : search_order) {
-        const auto n = static_cast<Index>(best.size());
-        if (n >= options.refined_poses && (searched[k].rms > search_tie || n >= kMostRefinedPoses))
-            break;
-        const RigidTransform& t = searched[k].transform;
-        if (std::none_of(best.begin(), best.end(),
-                         [&](const RigidTransform& b) { return same_pose(t, b); })) {
-            best.push_back(t);
-            best_start.push_back(static_cast<Index>(k));
+    // The search from every start and the refinement of its best distinct poses, each scoring
+    // the closest `keep` of the points (the search at most its own share).
+    const auto search_and_refine = [&](double keep, Index search_iterations) {
+        Stage stage;
+        IcpOptions search;
+        search.max_iterations = search_iterations;
+        search.keep_fraction = std::min(options.search_keep_fraction, keep);
+        const std::vector<IcpResult> searched = refine_all(sample, surface, starts, out.size, search);
+        // The best distinct poses of the search, and all those about tied with the best one (a
+        // symmetric shape's copies, among which the final choice takes the smallest rotation).
+        std::vector<RigidTransform> best;
+        std::vector<Index> best_start;
+        const std::vector<size_t> search_order = by_score(searched);
+        const double search_tie =
+            searched[search_order.front()].rms * (1.0 + kSearchTiedFraction) + 1e-9 * out.size;
+        for (const size_t k : search_order) {
+            const auto n = static_cast<Index>(best.size());
+            if (n >= options.refined_poses && (searched[k].rms > search_tie || n >= kMostRefinedPoses))
+                break;
+            const RigidTransform& t = searched[k].transform;
+            if (std::none_of(best.begin(), best.end(),
+                             [&](const RigidTransform& b) { return same_pose(t, b); })) {
+                best.push_back(t);
+                best_start.push_back(static_cast<Index>(k));
+            }
+        }
+        IcpOptions refine;
+        refine.max_iterations = options.max_iterations;
+        refine.keep_fraction = keep;
+        const std::vector<IcpResult> refined = refine_all(target, surface, best, out.size, refine);
+
+        // Distinct refined poses, best first; among those tied with the best, the smallest
+        // rotation, so that a target given in about the source's frame stays there (a box-like
+        // beam has eight poses of equal score).
+        const std::vector<size_t> order = by_score(refined);
+        const double tie = refined[order.front()].rms * (1.0 + kTiedFraction) + 1e-9 * out.size;
+        size_t chosen = order.front();
+        for (const size_t k : order) {
+            const bool repeated = std::any_of(stage.candidates.begin(), stage.candidates.end(),
+                                              [&](const AlignmentCandidate& c) {
+                                                  return same_pose(refined[k].transform, c.transform);
+                                              });
+            if (repeated) continue;
+            stage.candidates.push_back(
+                {refined[k].transform, refined[k].rms,
+                 keep < 1.0 ? trimmed_rms_distance(refined[k].transform.apply(target), surface, 1.0) : refined[k].rms,
+                 best_start[k]});
+            if (refined[k].rms > tie) continue;
+            ++stage.tied_poses;
+            if (refined[k].transform.angle_deg() < refined[chosen].transform.angle_deg()) chosen = k;
+        }
+        stage.best = refined[chosen];
+        stage.start = best_start[chosen];
+        return stage;
+    };
+    Stage stage = search_and_refine(options.keep_fraction, options.search_iterations);
+    out.rms_distance = trimmed_rms_distance(stage.best.transform.apply(target), surface, 1.0);
+    if (out.rms_distance > options.warn_rms_fraction * out.size && options.deformed_keep_fraction < options.keep_fraction) {
+        // Far: the target may be deformed rather than misplaced. The pose that lays the part of
+        // the organ that did not move onto the source fits the closest points closely, where a
+        // least-squares pose spreads the misfit over all of them and can turn the organ over
+        // (a liver whose flap droops 9 cm fits best upside down). The trimmed pose is taken when
+        // it is another pose and the RMS distance of its closest points is at most kDeformedGain
+        // of that of the least-squares pose's closest ones.
+        Stage trimmed =
+            search_and_refine(options.deformed_keep_fraction, kDeformedSearchFactor * options.search_iterations);
+        out.least_squares_trimmed_rms =
+            trimmed_rms_distance(stage.best.transform.apply(target), surface, options.deformed_keep_fraction);
+        out.deformed_trimmed_rms = trimmed.best.rms;
+        if (!same_pose(trimmed.best.transform, stage.best.transform) &&
+            trimmed.best.rms <= kDeformedGain * out.least_squares_trimmed_rms) {
+            stage = std::move(trimmed);
+            out.deformed = true;
         }
     }
-    IcpOptions refine;
-    refine.max_iterations = options.max_iterations;
-    refine.keep_fraction = options.keep_fraction;
-    const std::vector<IcpResult> refined = refine_all(target, surface, best, out.size, refine);
-
-    // Distinct refined poses, best first; among those tied with the best, the smallest
-    // rotation, so that a target given in about the source's frame stays there (a box-like
-    // beam has eight poses of equal score).
-    const std::vector<size_t> order = by_score(refined);
-    const double tie = refined[order.front()].rms * (1.0 + kTiedFraction) + 1e-9 * out.size;
-    size_t chosen = order.front();
-    out.tied_poses = 0;
-    for (const size_t k : order) {
-        const bool repeated = std::any_of(out.candidates.begin(), out.candidates.end(),
-                                          [&](const AlignmentCandidate& c) {
-                                              return same_pose(refined[k].transform, c.transform);
-                                          });
-        if (repeated) continue;
-        out.candidates.push_back({refined[k].transform, refined[k].rms, best_start[k]});
-        if (refined[k].rms > tie) continue;
-        ++out.tied_poses;
-        if (refined[k].transform.angle_deg() < refined[chosen].transform.angle_deg()) chosen = k;
-    }
-
-    const IcpResult& r = refined[chosen];
+    out.candidates = std::move(stage.candidates);
+    out.tied_poses = stage.tied_poses;
+    const IcpResult& r = stage.best;
     out.transform = r.transform;
     out.axis = r.transform.axis();
     out.angle_deg = r.transform.angle_deg();
-    out.start = best_start[chosen];
+    out.start = stage.start;
     out.iterations = r.iterations;
     out.converged = r.converged;
     out.initial_rms_distance = trimmed_rms_distance(target, surface, 1.0);

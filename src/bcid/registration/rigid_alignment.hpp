@@ -35,6 +35,14 @@ struct AlignmentOptions {
     double keep_fraction = 1.0;
     /// The same for the search from the starts, where a rough pose leaves some points far off.
     double search_keep_fraction = 0.9;
+    /// When the least-squares pose is far (warn_rms_fraction), the search and refinement run
+    /// again scoring this share of the points, closest first: a strongly deformed target (a
+    /// flap drooping by a third of the organ's size) fits best as a whole in a wrong pose, often
+    /// turned over, while the right pose lays the part that did not move onto the source. That
+    /// trimmed pose is taken if it is another pose and the RMS distance of its closest points is
+    /// at most half that of the least-squares pose's closest points (AlignmentResult::deformed).
+    /// 1: off.
+    double deformed_keep_fraction = 0.5;
     /// Uniformly spread rotations tried besides the 24 principal-axes pairings.
     Index uniform_starts = 24;
     /// Target points (farthest-point subset) in the search from the starts.
@@ -50,6 +58,7 @@ struct AlignmentOptions {
 struct AlignmentCandidate {
     RigidTransform transform;  ///< moves the target onto the source
     double rms = 0.0;          ///< RMS distance (m) of the kept target points there (the score)
+    double full_rms = 0.0;     ///< RMS distance (m) of all target points there
     Index start = 0;           ///< the start it came from (see AlignmentResult::start)
 };
 
@@ -69,6 +78,13 @@ struct AlignmentResult {
     Index iterations = 0;               ///< closest-point passes of the final refinement
     bool converged = false;             ///< the final refinement met its tolerance before its cap
     bool far = false;                   ///< rms_distance > warn_rms_fraction size
+    /// The pose is the trimmed one of a far alignment (AlignmentOptions::deformed_keep_fraction):
+    /// it fits the closest share of the points, and the rest lies off (a deformed target).
+    bool deformed = false;
+    /// For a far alignment: the RMS distance (m) of the closest deformed_keep_fraction of the
+    /// points at the least-squares pose, and at the trimmed pose (0 when not far).
+    double least_squares_trimmed_rms = 0.0;
+    double deformed_trimmed_rms = 0.0;
     /// Distinct refined poses tied with the best (kTiedFraction), the chosen one included: more
     /// than one for a shape with a symmetry (a box-like beam), whose poses no geometric
     /// criterion tells apart; the one of smallest rotation angle is taken.
@@ -79,7 +95,8 @@ struct AlignmentResult {
 /// Rigid motion moving the target points (#P x 3, m: a surface's vertices, a point cloud or a
 /// partial view, which need not cover the source) onto the closed source surface: trimmed ICP
 /// on a farthest-point subset from each start, the best distinct poses refined on all points
-/// (point-to-plane, rigid_icp), the lowest RMS kept (ties: the smallest rotation).
+/// (point-to-plane, rigid_icp), the lowest RMS kept (ties: the smallest rotation); when that
+/// pose is far, the same with a trimmed score may replace it (deformed_keep_fraction).
 /// Deterministic, whatever the thread count. Throws bcid::Error for fewer than 3 target
 /// points, a non-finite one, an invalid source surface or an option out of range.
 AlignmentResult align_rigidly(const MatX3& target, const mesh::SurfaceMesh& source,

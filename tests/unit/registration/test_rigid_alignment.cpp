@@ -313,6 +313,54 @@ TEST(RigidAlignmentBeam, DeformedTargetTakesTheTruePoseNotTheFlippedOne) {
     }
 }
 
+// A bar 10 cm long, tapered and curved so that no rotation maps it onto itself, whose last 40 %
+// is folded by 90 degrees at a hinge (a flap that droops): as a whole it fits best in a pose
+// turned away from the true one, which lays the 60 % that did not move onto the source. A far
+// alignment finds that pose by its closest half (AlignmentOptions::deformed_keep_fraction).
+MatX3 tapered_bar(const MatX3& box) {
+    MatX3 out = box;
+    for (Index i = 0; i < box.rows(); ++i) {
+        const double u = box(i, 2) / 0.1;
+        out(i, 0) = box(i, 0) * (1.0 + u) + 0.02 * u * u;
+        out(i, 1) = box(i, 1) * (1.0 + 0.5 * u);
+    }
+    return out;
+}
+
+TEST(RigidAlignmentDeformed, AFoldedFlapTakesThePoseOfThePartThatDidNotMove) {
+    const mesh::TetMesh m = mesh::make_beam({5, 5, 26}, Vec3(0.02, 0.03, 0.1));
+    const mesh::SurfaceMesh box = mesh::extract_boundary(m.tets, m.num_nodes()).compact(m.rest_positions);
+    mesh::SurfaceMesh source = box;
+    source.positions = tapered_bar(box.positions);
+    // The fold: points beyond z = 6 cm turn by 90 degrees about the hinge line (parallel to y
+    // through the bar's axis there).
+    MatX3 folded = source.positions;
+    const double hinge = 0.06;
+    const Vec3 pivot(0.02 * 0.36, 0.0, hinge);
+    const Mat3 fold = Eigen::AngleAxisd(std::numbers::pi / 2, Vec3::UnitY()).toRotationMatrix();
+    for (Index i = 0; i < folded.rows(); ++i)
+        if (box.positions(i, 2) > hinge + 1e-9)
+            folded.row(i) = (fold * (Vec3(folded.row(i).transpose()) - pivot) + pivot).transpose();
+    for (const double angle : {0.0, 150.0}) {
+        const RigidTransform motion = motion_of(folded, angle, Vec3(1, 2, 3));
+        const MatX3 target = motion.apply(folded);
+        const AlignmentResult r = align_rigidly(target, source);
+        EXPECT_TRUE(r.far) << angle;
+        EXPECT_TRUE(r.deformed) << angle;
+        EXPECT_LE(r.deformed_trimmed_rms, 0.5 * r.least_squares_trimmed_rms) << angle;
+        const PoseError e = pose_error(r.transform, motion.inverse(), source);
+        EXPECT_LT(e.rotation_deg, kApproximateRotationDeg) << angle;
+        EXPECT_LT(e.translation, kApproximateTranslation) << angle;
+        // Least squares alone (the trimmed stage off) takes a pose turned far from the true one.
+        AlignmentOptions least_squares;
+        least_squares.deformed_keep_fraction = 1.0;
+        const AlignmentResult ls = align_rigidly(target, source, least_squares);
+        EXPECT_FALSE(ls.deformed);
+        EXPECT_GT(pose_error(ls.transform, motion.inverse(), source).rotation_deg, 10.0) << angle;
+        EXPECT_LT(ls.rms_distance, r.rms_distance) << "least squares fits all points better, in the wrong pose";
+    }
+}
+
 // On the straight beam the sagged target has tied poses; the smallest rotation is taken, so a
 // target given in the source's frame stays in it.
 TEST(RigidAlignmentBeam, TiedPosesKeepTheSmallestRotation) {
