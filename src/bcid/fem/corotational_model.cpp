@@ -144,14 +144,75 @@ void CorotationalModel::evaluate_into(const MatX3& displacements, Tangent tangen
         }
         for (int a = 0; a < 4; ++a) out.internal_forces.segment<3>(3 * m_tets(t, a)) += fe.segment<3>(3 * a);
     };
+    out.element_states.clear();
+    for_each_element(element);
+    for (Index t = 0; t < m_tets.rows(); ++t) out.strain_energy += out.element_energy[t];
+    out.tangent_fallbacks = fallbacks.load();
+    out.inverted_elements = inverted.load();
+}
+
+template <class Element>
+void CorotationalModel::for_each_element(const Element& element) const {
     for (const std::vector<Index>& colour : m_colours)
         tbb::parallel_for(tbb::blocked_range<size_t>(0, colour.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
             for (size_t k = r.begin(); k != r.end(); ++k)
                 for (Index t = colour[k] * kBlock, last = std::min(m_tets.rows(), t + kBlock); t < last; ++t) element(t);
         });
+}
+
+void CorotationalModel::evaluate_forces_into(const MatX3& displacements, ModelEvaluation& out) const {
+    BCID_ASSERT(displacements.rows() == num_nodes(), "displacements size");
+    BCID_ASSERT(m_material.law == MaterialLaw::Corotational, "forces with kept states: the co-rotational law");
+    out.internal_forces.setZero(num_dofs());
+    out.strain_energy = 0.0;
+    out.tangent_fallbacks = 0;
+    out.inverted_elements = 0;
+    out.element_energy.resize(m_tets.rows());
+    out.element_states.resize(static_cast<size_t>(m_tets.rows()));
+    for_each_element([&](Index t) {
+        const TetShape& shape = m_shapes[static_cast<size_t>(t)];
+        CorotatedStress& s = out.element_states[static_cast<size_t>(t)];
+        s = corotated_stress_from_gradient(displacement_gradient(displacements, t), m_lame);
+        out.element_energy[t] = shape.rest_volume * s.energy_density;
+        const Vec12 fe = element_force(shape, s.first_piola);
+        for (int a = 0; a < 4; ++a) out.internal_forces.segment<3>(3 * m_tets(t, a)) += fe.segment<3>(3 * a);
+    });
     for (Index t = 0; t < m_tets.rows(); ++t) out.strain_energy += out.element_energy[t];
+}
+
+void CorotationalModel::assemble_stiffness_into(Tangent tangent, ModelEvaluation& out) const {
+    BCID_ASSERT(static_cast<Index>(out.element_states.size()) == m_tets.rows(),
+                "the stiffness from kept states: evaluate_forces_into first");
+    if (out.stiffness.rows() == num_dofs() && out.stiffness.isCompressed() &&
+        out.stiffness.nonZeros() == m_pattern.nonzeros())
+        std::fill_n(out.stiffness.valuePtr(), out.stiffness.nonZeros(), 0.0);
+    else
+        out.stiffness = m_pattern.zero_matrix();
+    std::atomic<Index> fallbacks{0};
+    for_each_element([&](Index t) {
+        bool fell_back = false;
+        const Mat12 Ke = corotated_element_stiffness(m_shapes[static_cast<size_t>(t)],
+                                                     out.element_states[static_cast<size_t>(t)], m_lame, tangent, &fell_back);
+        if (fell_back) fallbacks.fetch_add(1, std::memory_order_relaxed);
+        m_pattern.scatter_add(t, Ke, out.stiffness);
+    });
     out.tangent_fallbacks = fallbacks.load();
-    out.inverted_elements = inverted.load();
+}
+
+VecX CorotationalModel::element_von_mises(const ModelEvaluation& evaluation) const {
+    BCID_ASSERT(static_cast<Index>(evaluation.element_states.size()) == m_tets.rows(),
+                "stresses from kept states: evaluate_forces_into first");
+    VecX out(m_tets.rows());
+    for (Index t = 0; t < m_tets.rows(); ++t) out[t] = von_mises(evaluation.element_states[static_cast<size_t>(t)].stress);
+    return out;
+}
+
+VonMisesField CorotationalModel::von_mises_field(VecX element) const {
+    BCID_ASSERT(element.size() == m_tets.rows(), "one stress per tet");
+    VonMisesField field;
+    field.nodal = volume_weighted_nodal_mean(m_tets, m_rest_volumes, element, num_nodes());
+    field.element = std::move(element);
+    return field;
 }
 
 VecX CorotationalModel::volume_ratios(const MatX3& displacements) const {
@@ -178,16 +239,14 @@ SparseMatrix CorotationalModel::linear_stiffness() const {
 }
 
 VonMisesField CorotationalModel::von_mises_stress(const MatX3& displacements) const {
-    VonMisesField field;
-    field.element.resize(m_tets.rows());
+    VecX element(m_tets.rows());
     for (Index t = 0; t < m_tets.rows(); ++t) {
         const Mat3 H = displacement_gradient(displacements, t);
-        field.element[t] = m_material.law == MaterialLaw::Corotational
-                               ? von_mises(corotated_stress_from_gradient(H, m_lame).stress)
-                               : von_mises(hyperelastic_stress(m_material.law, H, m_lame).cauchy);
+        element[t] = m_material.law == MaterialLaw::Corotational
+                         ? von_mises(corotated_stress_from_gradient(H, m_lame).stress)
+                         : von_mises(hyperelastic_stress(m_material.law, H, m_lame).cauchy);
     }
-    field.nodal = volume_weighted_nodal_mean(m_tets, m_rest_volumes, field.element, num_nodes());
-    return field;
+    return von_mises_field(std::move(element));
 }
 
 }  // namespace bcid::fem

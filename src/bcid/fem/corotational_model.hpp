@@ -23,6 +23,9 @@ struct ModelEvaluation {
     Index tangent_fallbacks = 0;  ///< elements where the consistent tangent fell back to R K R^T
     Index inverted_elements = 0;  ///< elements with det F <= 0 (a neo-Hookean one has no energy there)
     VecX element_energy;       ///< (#T) strain energy of each tet (J), summed in tet order
+    /// (#T) each tet's co-rotated state (rotation, strain, stress), kept by evaluate_forces_into
+    /// for assemble_stiffness_into and element_von_mises (empty after evaluate_into).
+    std::vector<CorotatedStress> element_states;
 };
 
 /// Owns the rest-state data of a mesh (shapes, volumes, sparsity pattern); evaluations are pure.
@@ -56,6 +59,19 @@ public:
     /// As evaluate(), into `out`, reusing its storage (no allocation when called again).
     void evaluate_into(const MatX3& displacements, Tangent tangent, bool with_stiffness,
                        ModelEvaluation& out) const;
+    /// The co-rotational law's forces and energies as evaluate_into(..., false, out) gives them,
+    /// keeping each tet's state in out.element_states, so that the stiffness is assembled later
+    /// only if it is wanted (a Newton iteration that converges needs none) and the stresses read
+    /// without another polar decomposition. The stiffness in `out` is left as it was.
+    void evaluate_forces_into(const MatX3& displacements, ModelEvaluation& out) const;
+    /// The stiffness from the states evaluate_forces_into kept, the same matrix, to the bit, as
+    /// evaluate_into with the stiffness at those displacements (the same elements in the same order).
+    void assemble_stiffness_into(Tangent tangent, ModelEvaluation& out) const;
+    /// Element von Mises stresses (Pa) from the states evaluate_forces_into kept: von_mises_stress's
+    /// element values at those displacements, to the bit.
+    [[nodiscard]] VecX element_von_mises(const ModelEvaluation& evaluation) const;
+    /// Element von Mises stresses (#T, Pa) with their volume-weighted nodal means.
+    [[nodiscard]] VonMisesField von_mises_field(VecX element) const;
     /// Internal forces f_int(X + u) (3#V, N) for displacements u (#V x 3, m).
     [[nodiscard]] VecX internal_forces(const MatX3& displacements) const;
     /// Linear small-strain stiffness at the rest state (N/m).
@@ -78,6 +94,9 @@ private:
     std::vector<TetShape> m_shapes;
     VecX m_rest_volumes;
     linalg::AssemblyPattern m_pattern;
+    // Calls element(t) for every tet, colour after colour, the blocks of a colour in parallel.
+    template <class Element>
+    void for_each_element(const Element& element) const;
     std::vector<std::vector<Index>> m_colours;  ///< blocks by colour (no two of a colour share a node)
 };
 

@@ -383,7 +383,9 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
     }
 
     out.displacement = out.solve.displacements;
-    out.von_mises = model.von_mises_stress(out.solve.displacements);
+    out.von_mises = out.solve.element_von_mises.size() == model.tets().rows()
+                        ? model.von_mises_field(out.solve.element_von_mises)
+                        : model.von_mises_stress(out.solve.displacements);
     out.strain_energy = out.solve.strain_energy;
     out.potential_energy = out.strain_energy - f_ext.dot(flat(out.solve.displacements));
     out.fixed_force = MatX3::Zero(model.num_nodes(), 3);

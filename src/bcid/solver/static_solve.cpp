@@ -144,6 +144,7 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
     const double external_load = load_of(f_all);
     VecX lambda;
     fem::ModelEvaluation eval;  // reused across iterations: no reallocation of K
+    const bool deferred_stiffness = model.material().law == fem::MaterialLaw::Corotational;
     SparseMatrix K_all;
     VecX k_extra = extra.proximal_stiffness;
     VecX previous_step;
@@ -152,7 +153,10 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
         const constraints::ConstraintSet set = constraint_rows(X + u, e);
         BCID_ASSERT(set.size() == 0 || set.jacobian.cols() == n + ne, "constraint dof count");
         if (lambda.size() != set.size()) lambda = VecX::Zero(set.size());
-        model.evaluate_into(u, options.tangent, true, eval);
+        // The co-rotational law's stiffness is assembled only once the iteration is known to
+        // step (from the states the forces' pass kept): the converged one needs none.
+        if (deferred_stiffness) model.evaluate_forces_into(u, eval);
+        else model.evaluate_into(u, options.tangent, true, eval);
         result.strain_energy = eval.strain_energy;  // every exit below leaves u as it is here
         VecX r(n + ne);
         r << eval.internal_forces + external_forces, extra.external_forces;
@@ -177,6 +181,7 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
         const bool force_ok = result.residual <= std::max(options.relative_tolerance * result.load, floor);
         if (force_ok && result.violation <= violation_tol) {
             result.converged = true;
+            if (deferred_stiffness) result.element_von_mises = model.element_von_mises(eval);
             result.history.push_back(record);
             logger.info("newton {:3d}/{}: residual {:.3e} N ({:.2e} of load), violation {:.2e} m: converged "
                         "(load scale {:.3e} N, {})",
@@ -209,6 +214,7 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
                     "slides)", result.constraint_report.violation);
             break;
         }
+        if (deferred_stiffness) model.assemble_stiffness_into(options.tangent, eval);
         // The rows' curvature, with the multipliers of the last step when the rows are the same:
         // K - lambda H (a contact pressed on a convex obstacle softens tangentially).
         const auto add_curvature = [&](SparseMatrix& K) {
@@ -252,7 +258,8 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
             // The consistent tangent can be indefinite far from equilibrium (compressed
             // elements); the R K R^T tangent is positive semi-definite.
             record.fell_back_to_rkr = true;
-            model.evaluate_into(u, options.fallback_tangent, true, eval);
+            if (deferred_stiffness) model.assemble_stiffness_into(options.fallback_tangent, eval);
+            else model.evaluate_into(u, options.fallback_tangent, true, eval);
             step = take_step();
         }
         if (!step.factor.success) {

@@ -97,6 +97,9 @@ struct StaticResult {
     MatX3 positions;              ///< (#V x 3) equilibrium positions (m)
     MatX3 displacements;          ///< (#V x 3) positions - rest positions (m)
     double strain_energy = 0.0;   ///< the model's strain energy at `displacements` (J)
+    /// Converged under the co-rotational law: each tet's von Mises stress there (Pa), as
+    /// CorotationalModel::von_mises_stress gives it (else empty).
+    VecX element_von_mises;
     VecX lambda;                  ///< multipliers of the final constraint rows
     constraints::ConstraintSet constraints;  ///< the final constraint rows
     MatX3 constraint_forces;      ///< (#V x 3) J^T lambda on the nodes (N)

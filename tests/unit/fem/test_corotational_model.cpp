@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include <tbb/global_control.h>
 
 #include <numbers>
@@ -130,6 +132,43 @@ TEST(CorotationalModel, ParallelAssemblyIsBitIdenticalForOneAndTwoThreads) {
     EXPECT_LT((one.internal_forces - f).norm(), 1e-12 * f.norm());
     EXPECT_NEAR(one.strain_energy, energy, 1e-12 * energy);
     EXPECT_EQ(one.element_energy.size(), m.num_tets());
+}
+
+// The forces' pass that keeps each tet's state, then the stiffness and the stresses from those
+// states, give evaluate_into's forces, energy and stiffness and von_mises_stress's element values
+// bit for bit, for every tangent, on a state rotated and stretched well beyond small strain.
+TEST(CorotationalModel, StiffnessAndStressFromKeptStatesAreBitIdentical) {
+    const mesh::TetMesh m = mesh::make_paper_beam();
+    const CorotationalModel model(m, kMaterial);
+    std::mt19937 rng{7};
+    std::uniform_real_distribution<double> u(-2e-3, 2e-3);
+    const Mat3 turn = Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+    MatX3 d(m.num_nodes(), 3);
+    for (Index i = 0; i < m.num_nodes(); ++i) {
+        const Vec3 x = m.rest_positions.row(i).transpose();
+        d.row(i) = (turn * x - x + Vec3(u(rng), u(rng), u(rng))).transpose();
+    }
+    ModelEvaluation kept;
+    model.evaluate_forces_into(d, kept);
+    for (const Tangent tangent : {Tangent::Consistent, Tangent::RotatedLinear, Tangent::Projected}) {
+        const ModelEvaluation full = model.evaluate(d, tangent, true);
+        EXPECT_TRUE(kept.internal_forces == full.internal_forces);
+        EXPECT_EQ(kept.strain_energy, full.strain_energy);
+        model.assemble_stiffness_into(tangent, kept);
+        ASSERT_EQ(kept.stiffness.nonZeros(), full.stiffness.nonZeros());
+        EXPECT_TRUE(std::equal(kept.stiffness.valuePtr(), kept.stiffness.valuePtr() + kept.stiffness.nonZeros(),
+                               full.stiffness.valuePtr()))
+            << static_cast<int>(tangent);
+        EXPECT_EQ(kept.tangent_fallbacks, full.tangent_fallbacks);
+    }
+    const VonMisesField reference = model.von_mises_stress(d);
+    const VonMisesField from_states = model.von_mises_field(model.element_von_mises(kept));
+    EXPECT_TRUE(from_states.element == reference.element);
+    EXPECT_TRUE(from_states.nodal == reference.nodal);
+    EXPECT_GT(reference.element.maxCoeff(), 0.0);
+    // A later full evaluation drops the kept states, so no stale state can be assembled.
+    model.evaluate_into(d, Tangent::Consistent, false, kept);
+    EXPECT_TRUE(kept.element_states.empty());
 }
 
 }  // namespace

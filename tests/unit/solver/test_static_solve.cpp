@@ -210,8 +210,9 @@ TEST(StaticSolve, InitialPositionsOfAnotherShapeAreRefused) {
 }
 
 // The result's strain energy is the model's at the displacements it returns, to the bit, whether
-// the solve converged or stopped (a direct simulation reports it without evaluating the model again).
-TEST(StaticSolve, ResultsStrainEnergyIsTheModelsAtItsDisplacements) {
+// the solve converged or stopped, and so are its element stresses when it converged (a direct
+// simulation reports both without evaluating the model again).
+TEST(StaticSolve, ResultsEnergyAndStressesAreTheModelsAtItsDisplacements) {
     const BeamCase c = clamped_beam({3, 3, 6}, Vec3(0.01, 0.01, 0.06), false);
     const fem::CorotationalModel model(c.mesh, kMaterial);
     const auto rows = [&](const MatX3& x, const VecX&) { return fixed_node_constraints(c.fixed, x); };
@@ -224,6 +225,9 @@ TEST(StaticSolve, ResultsStrainEnergyIsTheModelsAtItsDisplacements) {
         const double energy = model.evaluate(r.displacements, fem::Tangent::Consistent, false).strain_energy;
         EXPECT_GT(energy, 0.0);
         EXPECT_EQ(r.strain_energy, energy) << (r.converged ? "converged" : r.message);
+        // Converged, the element stresses come from the last forces' pass, unconverged none.
+        if (r.converged) EXPECT_TRUE(r.element_von_mises == model.von_mises_stress(r.displacements).element);
+        else EXPECT_EQ(r.element_von_mises.size(), 0);
     }
 }
 
