@@ -19,9 +19,24 @@ CorotatedStress corotated_stress_from_gradient(const Mat3& H, const Lame& lame) 
     s.polar = linalg::polar_decomposition_near_identity(H);
     s.strain = 0.5 * (s.polar.strain + s.polar.strain.transpose());
     const double tr = s.strain.trace();
-    s.stress = 2.0 * lame.mu * s.strain + lame.lambda * tr * Mat3::Identity();
+    s.stress = corotated_stress_of_strain(s.strain, lame);
     s.first_piola = s.polar.rotation * s.stress;
     s.energy_density = lame.mu * s.strain.squaredNorm() + 0.5 * lame.lambda * tr * tr;
+    return s;
+}
+
+Mat3 corotated_stress_of_strain(const Mat3& strain, const Lame& lame) {
+    return 2.0 * lame.mu * strain + lame.lambda * strain.trace() * Mat3::Identity();
+}
+
+CorotatedStress corotated_stress_from_state(const CorotatedState& kept, const Lame& lame) {
+    CorotatedStress s;
+    s.polar.rotation = kept.rotation;
+    s.polar.strain = kept.strain;
+    s.polar.stretch = Mat3::Identity() + kept.strain;
+    s.strain = kept.strain;
+    s.stress = corotated_stress_of_strain(kept.strain, lame);
+    s.first_piola = kept.rotation * s.stress;
     return s;
 }
 

@@ -27,6 +27,20 @@ struct CorotatedStress {
     double energy_density = 0.0;  ///< psi = mu |S - I|^2 + lambda/2 tr(S - I)^2 (J/m^3)
 };
 
+/// The rotated-frame stress sigma = 2 mu e + lambda tr(e) I of the co-rotational strain e.
+Mat3 corotated_stress_of_strain(const Mat3& strain, const Lame& lame);
+
+/// What an element's stiffness and stress need of its state: the rotation and the strain.
+struct CorotatedState {
+    Mat3 rotation;
+    Mat3 strain;
+};
+
+/// The state `kept` as corotated_stress_from_gradient gave it: rotation, strain, stretch and
+/// stress the same doubles (the stress by the same expression), first Piola stress R sigma.
+/// Its energy density is left zero.
+CorotatedStress corotated_stress_from_state(const CorotatedState& kept, const Lame& lame);
+
 /// Co-rotated strain, stress and energy density at F = I + H, from the displacement gradient H
 /// (polar decomposition near the identity, so that small strains keep their digits).
 CorotatedStress corotated_stress_from_gradient(const Mat3& H, const Lame& lame);

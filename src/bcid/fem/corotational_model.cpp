@@ -171,8 +171,8 @@ void CorotationalModel::evaluate_forces_into(const MatX3& displacements, ModelEv
     out.element_states.resize(static_cast<size_t>(m_tets.rows()));
     for_each_element([&](Index t) {
         const TetShape& shape = m_shapes[static_cast<size_t>(t)];
-        CorotatedStress& s = out.element_states[static_cast<size_t>(t)];
-        s = corotated_stress_from_gradient(displacement_gradient(displacements, t), m_lame);
+        const CorotatedStress s = corotated_stress_from_gradient(displacement_gradient(displacements, t), m_lame);
+        out.element_states[static_cast<size_t>(t)] = {s.polar.rotation, s.strain};
         out.element_energy[t] = shape.rest_volume * s.energy_density;
         const Vec12 fe = element_force(shape, s.first_piola);
         for (int a = 0; a < 4; ++a) out.internal_forces.segment<3>(3 * m_tets(t, a)) += fe.segment<3>(3 * a);
@@ -191,8 +191,8 @@ void CorotationalModel::assemble_stiffness_into(Tangent tangent, ModelEvaluation
     std::atomic<Index> fallbacks{0};
     for_each_element([&](Index t) {
         bool fell_back = false;
-        const Mat12 Ke = corotated_element_stiffness(m_shapes[static_cast<size_t>(t)],
-                                                     out.element_states[static_cast<size_t>(t)], m_lame, tangent, &fell_back);
+        const CorotatedStress s = corotated_stress_from_state(out.element_states[static_cast<size_t>(t)], m_lame);
+        const Mat12 Ke = corotated_element_stiffness(m_shapes[static_cast<size_t>(t)], s, m_lame, tangent, &fell_back);
         if (fell_back) fallbacks.fetch_add(1, std::memory_order_relaxed);
         m_pattern.scatter_add(t, Ke, out.stiffness);
     });
@@ -203,7 +203,8 @@ VecX CorotationalModel::element_von_mises(const ModelEvaluation& evaluation) con
     BCID_ASSERT(static_cast<Index>(evaluation.element_states.size()) == m_tets.rows(),
                 "stresses from kept states: evaluate_forces_into first");
     VecX out(m_tets.rows());
-    for (Index t = 0; t < m_tets.rows(); ++t) out[t] = von_mises(evaluation.element_states[static_cast<size_t>(t)].stress);
+    for (Index t = 0; t < m_tets.rows(); ++t)
+        out[t] = von_mises(corotated_stress_of_strain(evaluation.element_states[static_cast<size_t>(t)].strain, m_lame));
     return out;
 }
 

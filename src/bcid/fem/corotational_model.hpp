@@ -23,9 +23,9 @@ struct ModelEvaluation {
     Index tangent_fallbacks = 0;  ///< elements where the consistent tangent fell back to R K R^T
     Index inverted_elements = 0;  ///< elements with det F <= 0 (a neo-Hookean one has no energy there)
     VecX element_energy;       ///< (#T) strain energy of each tet (J), summed in tet order
-    /// (#T) each tet's co-rotated state (rotation, strain, stress), kept by evaluate_forces_into
-    /// for assemble_stiffness_into and element_von_mises (empty after evaluate_into).
-    std::vector<CorotatedStress> element_states;
+    /// (#T) each tet's rotation and strain, kept by evaluate_forces_into for
+    /// assemble_stiffness_into and element_von_mises (empty after evaluate_into); 144 bytes a tet.
+    std::vector<CorotatedState> element_states;
 };
 
 /// Owns the rest-state data of a mesh (shapes, volumes, sparsity pattern); evaluations are pure.
