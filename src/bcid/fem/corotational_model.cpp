@@ -102,53 +102,45 @@ ModelEvaluation CorotationalModel::evaluate(const MatX3& displacements, Tangent 
 
 void CorotationalModel::evaluate_into(const MatX3& displacements, Tangent tangent,
                                       bool with_stiffness, ModelEvaluation& out) const {
+    if (m_material.law == MaterialLaw::Corotational) {
+        // The forces' pass keeps each tet's rotation and strain; the stiffness is a second pass
+        // over them, so that a caller can stop after the first (evaluate_forces_into).
+        evaluate_forces_into(displacements, out);
+        if (with_stiffness) assemble_stiffness_into(tangent, out);
+        return;
+    }
     BCID_ASSERT(displacements.rows() == num_nodes(), "displacements size");
     out.internal_forces.setZero(num_dofs());
     out.strain_energy = 0.0;
     out.tangent_fallbacks = 0;
     out.inverted_elements = 0;
-    if (with_stiffness) {
-        if (out.stiffness.rows() == num_dofs() && out.stiffness.isCompressed() &&
-            out.stiffness.nonZeros() == m_pattern.nonzeros())
-            std::fill_n(out.stiffness.valuePtr(), out.stiffness.nonZeros(), 0.0);
-        else
-            out.stiffness = m_pattern.zero_matrix();
-    }
+    out.element_states.clear();
+    if (with_stiffness) zero_stiffness(out.stiffness);
     const MaterialLaw law = m_material.law;
     out.element_energy.resize(m_tets.rows());
-    std::atomic<Index> fallbacks{0}, inverted{0};
+    std::atomic<Index> inverted{0};
     // One tet: its energy, its nodal forces and stiffness added in place (no other tet of its
     // colour touches its nodes).
-    const auto element = [&](Index t) {
+    for_each_element([&](Index t) {
         const TetShape& shape = m_shapes[static_cast<size_t>(t)];
-        const Mat3 H = displacement_gradient(displacements, t);
-        Vec12 fe;
-        if (law == MaterialLaw::Corotational) {
-            const CorotatedStress s = corotated_stress_from_gradient(H, m_lame);
-            out.element_energy[t] = shape.rest_volume * s.energy_density;
-            fe = element_force(shape, s.first_piola);
-            if (with_stiffness) {
-                bool fell_back = false;
-                const Mat12 Ke = corotated_element_stiffness(shape, s, m_lame, tangent, &fell_back);
-                if (fell_back) fallbacks.fetch_add(1, std::memory_order_relaxed);
-                m_pattern.scatter_add(t, Ke, out.stiffness);
-            }
-        } else {
-            const HyperelasticStress s = hyperelastic_stress(law, H, m_lame);
-            if (!(s.J > 0.0)) inverted.fetch_add(1, std::memory_order_relaxed);
-            out.element_energy[t] = shape.rest_volume * s.energy_density;
-            fe = element_force(shape, s.first_piola);
-            if (with_stiffness)
-                m_pattern.scatter_add(t, element_stiffness(shape, hyperelastic_tangent(law, s, m_lame, tangent)),
-                                      out.stiffness);
-        }
+        const HyperelasticStress s = hyperelastic_stress(law, displacement_gradient(displacements, t), m_lame);
+        if (!(s.J > 0.0)) inverted.fetch_add(1, std::memory_order_relaxed);
+        out.element_energy[t] = shape.rest_volume * s.energy_density;
+        const Vec12 fe = element_force(shape, s.first_piola);
+        if (with_stiffness)
+            m_pattern.scatter_add(t, element_stiffness(shape, hyperelastic_tangent(law, s, m_lame, tangent)),
+                                  out.stiffness);
         for (int a = 0; a < 4; ++a) out.internal_forces.segment<3>(3 * m_tets(t, a)) += fe.segment<3>(3 * a);
-    };
-    out.element_states.clear();
-    for_each_element(element);
+    });
     for (Index t = 0; t < m_tets.rows(); ++t) out.strain_energy += out.element_energy[t];
-    out.tangent_fallbacks = fallbacks.load();
     out.inverted_elements = inverted.load();
+}
+
+void CorotationalModel::zero_stiffness(SparseMatrix& K) const {
+    if (K.rows() == num_dofs() && K.isCompressed() && K.nonZeros() == m_pattern.nonzeros())
+        std::fill_n(K.valuePtr(), K.nonZeros(), 0.0);
+    else
+        K = m_pattern.zero_matrix();
 }
 
 template <class Element>
@@ -183,11 +175,7 @@ void CorotationalModel::evaluate_forces_into(const MatX3& displacements, ModelEv
 void CorotationalModel::assemble_stiffness_into(Tangent tangent, ModelEvaluation& out) const {
     BCID_ASSERT(static_cast<Index>(out.element_states.size()) == m_tets.rows(),
                 "the stiffness from kept states: evaluate_forces_into first");
-    if (out.stiffness.rows() == num_dofs() && out.stiffness.isCompressed() &&
-        out.stiffness.nonZeros() == m_pattern.nonzeros())
-        std::fill_n(out.stiffness.valuePtr(), out.stiffness.nonZeros(), 0.0);
-    else
-        out.stiffness = m_pattern.zero_matrix();
+    zero_stiffness(out.stiffness);
     std::atomic<Index> fallbacks{0};
     for_each_element([&](Index t) {
         bool fell_back = false;

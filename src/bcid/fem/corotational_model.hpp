@@ -23,8 +23,9 @@ struct ModelEvaluation {
     Index tangent_fallbacks = 0;  ///< elements where the consistent tangent fell back to R K R^T
     Index inverted_elements = 0;  ///< elements with det F <= 0 (a neo-Hookean one has no energy there)
     VecX element_energy;       ///< (#T) strain energy of each tet (J), summed in tet order
-    /// (#T) each tet's rotation and strain, kept by evaluate_forces_into for
-    /// assemble_stiffness_into and element_von_mises (empty after evaluate_into); 144 bytes a tet.
+    /// (#T) each tet's rotation and strain under the co-rotational law (empty under another),
+    /// kept by evaluate_forces_into and evaluate_into for assemble_stiffness_into and
+    /// element_von_mises; 144 bytes a tet.
     std::vector<CorotatedState> element_states;
 };
 
@@ -59,13 +60,13 @@ public:
     /// As evaluate(), into `out`, reusing its storage (no allocation when called again).
     void evaluate_into(const MatX3& displacements, Tangent tangent, bool with_stiffness,
                        ModelEvaluation& out) const;
-    /// The co-rotational law's forces and energies as evaluate_into(..., false, out) gives them,
-    /// keeping each tet's state in out.element_states, so that the stiffness is assembled later
-    /// only if it is wanted (a Newton iteration that converges needs none) and the stresses read
-    /// without another polar decomposition. The stiffness in `out` is left as it was.
+    /// The co-rotational law's forces and energies, evaluate_into's first pass: each tet's state
+    /// is kept in out.element_states, so that the stiffness is assembled later only if it is
+    /// wanted (a Newton iteration that converges needs none) and the stresses read without
+    /// another polar decomposition. The stiffness in `out` is left as it was.
     void evaluate_forces_into(const MatX3& displacements, ModelEvaluation& out) const;
-    /// The stiffness from the states evaluate_forces_into kept, the same matrix, to the bit, as
-    /// evaluate_into with the stiffness at those displacements (the same elements in the same order).
+    /// The co-rotational stiffness from the states evaluate_forces_into kept: evaluate_into's
+    /// second pass.
     void assemble_stiffness_into(Tangent tangent, ModelEvaluation& out) const;
     /// Element von Mises stresses (Pa) from the states evaluate_forces_into kept: von_mises_stress's
     /// element values at those displacements, to the bit.
@@ -94,6 +95,8 @@ private:
     std::vector<TetShape> m_shapes;
     VecX m_rest_volumes;
     linalg::AssemblyPattern m_pattern;
+    // K's values set to zero on the model's pattern (allocated with it if K has another).
+    void zero_stiffness(SparseMatrix& K) const;
     // Calls element(t) for every tet, colour after colour, the blocks of a colour in parallel.
     template <class Element>
     void for_each_element(const Element& element) const;

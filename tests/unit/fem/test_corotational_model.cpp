@@ -134,10 +134,11 @@ TEST(CorotationalModel, ParallelAssemblyIsBitIdenticalForOneAndTwoThreads) {
     EXPECT_EQ(one.element_energy.size(), m.num_tets());
 }
 
-// The forces' pass that keeps each tet's state, then the stiffness and the stresses from those
-// states, give evaluate_into's forces, energy and stiffness and von_mises_stress's element values
-// bit for bit, for every tangent, on a state rotated and stretched well beyond small strain.
-TEST(CorotationalModel, StiffnessAndStressFromKeptStatesAreBitIdentical) {
+// The stiffness assembled from the kept states (the second pass) is the stiffness of the tets'
+// own states: against a reference made tet by tet in order, from each tet's gradient, for every
+// tangent, on a state turned by 40 degrees and strained; the stresses from the kept states are
+// von_mises_stress's (its own polar decompositions) to the bit.
+TEST(CorotationalModel, StiffnessAndStressFromKeptStatesAreTheTetsOwn) {
     const mesh::TetMesh m = mesh::make_paper_beam();
     const CorotationalModel model(m, kMaterial);
     std::mt19937 rng{7};
@@ -148,27 +149,33 @@ TEST(CorotationalModel, StiffnessAndStressFromKeptStatesAreBitIdentical) {
         const Vec3 x = m.rest_positions.row(i).transpose();
         d.row(i) = (turn * x - x + Vec3(u(rng), u(rng), u(rng))).transpose();
     }
+    const Lame lame = lame_parameters(kMaterial);
+    const linalg::AssemblyPattern pattern(m.tets, m.num_nodes());
     ModelEvaluation kept;
     model.evaluate_forces_into(d, kept);
+    ASSERT_EQ(static_cast<Index>(kept.element_states.size()), m.num_tets());
     for (const Tangent tangent : {Tangent::Consistent, Tangent::RotatedLinear, Tangent::Projected}) {
-        const ModelEvaluation full = model.evaluate(d, tangent, true);
-        EXPECT_TRUE(kept.internal_forces == full.internal_forces);
-        EXPECT_EQ(kept.strain_energy, full.strain_energy);
+        SparseMatrix reference = pattern.zero_matrix();
+        for (Index t = 0; t < m.num_tets(); ++t) {
+            const TetShape shape = tet_shape(m.rest_positions.row(m.tets(t, 0)).transpose(),
+                                             m.rest_positions.row(m.tets(t, 1)).transpose(),
+                                             m.rest_positions.row(m.tets(t, 2)).transpose(),
+                                             m.rest_positions.row(m.tets(t, 3)).transpose());
+            const CorotatedStress s = corotated_stress_from_gradient(model.displacement_gradient(d, t), lame);
+            pattern.scatter_add(t, corotated_element_stiffness(shape, s, lame, tangent), reference);
+        }
         model.assemble_stiffness_into(tangent, kept);
-        ASSERT_EQ(kept.stiffness.nonZeros(), full.stiffness.nonZeros());
-        EXPECT_TRUE(std::equal(kept.stiffness.valuePtr(), kept.stiffness.valuePtr() + kept.stiffness.nonZeros(),
-                               full.stiffness.valuePtr()))
+        ASSERT_EQ(kept.stiffness.nonZeros(), reference.nonZeros());
+        const double scale = reference.coeffs().cwiseAbs().maxCoeff();
+        const SparseMatrix difference = kept.stiffness - reference;
+        EXPECT_LT(difference.coeffs().cwiseAbs().maxCoeff(), 1e-12 * scale)
             << static_cast<int>(tangent);
-        EXPECT_EQ(kept.tangent_fallbacks, full.tangent_fallbacks);
     }
     const VonMisesField reference = model.von_mises_stress(d);
     const VonMisesField from_states = model.von_mises_field(model.element_von_mises(kept));
     EXPECT_TRUE(from_states.element == reference.element);
     EXPECT_TRUE(from_states.nodal == reference.nodal);
     EXPECT_GT(reference.element.maxCoeff(), 0.0);
-    // A later full evaluation drops the kept states, so no stale state can be assembled.
-    model.evaluate_into(d, Tangent::Consistent, false, kept);
-    EXPECT_TRUE(kept.element_states.empty());
 }
 
 }  // namespace
