@@ -223,6 +223,7 @@ AlignmentResult align_rigidly(const MatX3& target, const mesh::SurfaceMesh& sour
             trimmed.best.rms <= kDeformedGain * out.least_squares_trimmed_rms) {
             stage = std::move(trimmed);
             out.deformed = true;
+            out.rms_distance = trimmed_rms_distance(stage.best.transform.apply(target), surface, 1.0);
         }
     }
     out.candidates = std::move(stage.candidates);
@@ -235,7 +236,6 @@ AlignmentResult align_rigidly(const MatX3& target, const mesh::SurfaceMesh& sour
     out.iterations = r.iterations;
     out.converged = r.converged;
     out.initial_rms_distance = trimmed_rms_distance(target, surface, 1.0);
-    out.rms_distance = trimmed_rms_distance(r.transform.apply(target), surface, 1.0);
     out.far = out.rms_distance > options.warn_rms_fraction * out.size;
     return out;
 }
