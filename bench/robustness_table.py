@@ -13,7 +13,7 @@ with `bcid evaluate`. Cases:
   e. a liver-like wedge 25 cm long with a thin flap (bench/wedge_liver.py, meshed by `bcid mesh
      surface`), held on its lowest 15 % under gravity at E = 3 kPa: its flap droops by 9 cm; also
      rotated by 120 and 180 degrees (align: its least-squares pose is upside down);
-  d. imperfect targets of the paper's scenarios, a liver indentation and the cylinder: holes,
+  d. imperfect targets of the paper's scenarios, the livers' indentations, case b and the cylinder: holes,
      flips, duplicates and fins together; the half facing a viewer; the vertices as a point cloud
      with and without normals; rotated by 120 and 180 degrees about an oblique axis (align).
 Prints the table and writes it into bench/RESULTS.md. A case that does not converge is reported
@@ -249,6 +249,7 @@ def main():
                  ("liver indented 30 %", indent_truth("liver.msh", (0, 1, 0), 0.3)),
                  ("liver2 indented 30 %", indent_truth("liver2.msh", (0, 0, 1), 0.3)),
                  ("liver 18 cm indented 30 %", indent_truth(fine_liver, (0, 1, 0), 0.3, "m")),
+                 ("liver2, E 100 Pa, gravity", liver2_soft),
                  ("cylinder bent 90 deg", cylinder_bent)]
     for name, make in imperfect:
         for kind in ("clean", "all", "partial", "cloud", "cloud-normals", "rotated 120", "rotated 180"):
