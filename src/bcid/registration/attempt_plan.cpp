@@ -5,7 +5,8 @@
 
 namespace bcid::registration {
 
-AttemptPlan::AttemptPlan(size_t starts, bool continuation) : m_starts(starts), m_continuation(continuation) {
+AttemptPlan::AttemptPlan(size_t starts, bool continuation)
+    : m_starts(starts), m_continuation(continuation), m_settled_first(starts, 0) {
     for (size_t s = 0; s < starts; ++s)
         m_attempts.push_back({s, continuation ? ApproachStages::Direct : ApproachStages::Both, true, 0, 1});
 }
@@ -18,8 +19,14 @@ std::optional<Attempt> AttemptPlan::next() {
     }
     if (m_next >= m_attempts.size() && !m_guarded_added) {
         m_guarded_added = true;
-        for (size_t s = 0; s < m_starts; ++s)
-            m_attempts.push_back({s, m_continuation ? ApproachStages::Direct : ApproachStages::Both, true, 0, 1, true});
+        // The starts whose first direct approach settled first: the case that needs these
+        // attempts (the wedge liver) converges from such a start, and the continuation of one
+        // whose direct approach did not settle costs most (34 of its 80 s there).
+        for (const bool settled : {true, false})
+            for (size_t s = 0; s < m_starts; ++s)
+                if ((m_settled_first[s] != 0) == settled)
+                    m_attempts.push_back(
+                        {s, m_continuation ? ApproachStages::Direct : ApproachStages::Both, true, 0, 1, true});
     }
     if (m_next >= m_attempts.size()) return std::nullopt;
     return m_attempts[m_next++];
@@ -28,6 +35,9 @@ std::optional<Attempt> AttemptPlan::next() {
 bool AttemptPlan::approached(const ApproachResult& result) {
     BCID_ASSERT(m_next > 0, "an attempt is under way");
     const Attempt current = m_attempts[m_next - 1];
+    const bool first = current.budget_factor == 1 && !current.keep_from_inverting &&
+                       current.stages != ApproachStages::Continuation && current.accept_wandering;
+    if (first && result.settled) m_settled_first[current.start] = 1;
     if (current.stages != ApproachStages::Direct) return true;
     if (current.budget_factor == 1 && (!result.settled || result.wandering))
         m_attempts.push_back({current.start, ApproachStages::Continuation, true, result.iterations, 1,

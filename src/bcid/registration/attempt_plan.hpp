@@ -39,7 +39,8 @@ inline constexpr Index kLongApproachBudget = 4;
 /// start's attempts again (direct approach, then the continuation where it does not settle) with
 /// Newton steps kept from inverting elements: a soft organ that folds elements through zero
 /// volume under its rows, as the co-rotational law lets it, stalls in a state that the target's
-/// shape does not have.
+/// shape does not have. Those last attempts take first the starts whose first attempt's approach
+/// settled (the others keep their order).
 class AttemptPlan {
 public:
     AttemptPlan(size_t starts, bool continuation);
@@ -61,6 +62,7 @@ private:
     bool m_long_added = false;  ///< the long-budget attempts are in m_attempts
     bool m_guarded_added = false;  ///< the attempts kept from inverting elements are in m_attempts
     bool m_continuation = false;
+    std::vector<char> m_settled_first;  ///< per start: its first attempt's approach settled
 };
 
 }  // namespace bcid::registration

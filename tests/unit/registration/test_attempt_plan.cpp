@@ -28,11 +28,12 @@ void expect_long_attempts_that_fail(AttemptPlan& plan, size_t starts) {
     }
 }
 
-// Then each start's attempts again with steps kept from inverting elements: the direct approach
-// (the approach of both stages without the continuation), and with the continuation, where that
-// does not settle, the continuation, kept from inverting too. All fail here.
-void expect_guarded_attempts_that_fail(AttemptPlan& plan, size_t starts, bool continuation) {
-    for (size_t s = 0; s < starts; ++s) {
+// Then each start's attempts again with steps kept from inverting elements, in `order`: the
+// direct approach (the approach of both stages without the continuation), and with the
+// continuation, where that does not settle, the continuation, kept from inverting too. All fail
+// here.
+void expect_guarded_attempts_that_fail(AttemptPlan& plan, const std::vector<size_t>& order, bool continuation) {
+    for (const size_t s : order) {
         const std::optional<Attempt> a = plan.next();
         ASSERT_TRUE(a);
         EXPECT_EQ(a->start, s);
@@ -43,7 +44,8 @@ void expect_guarded_attempts_that_fail(AttemptPlan& plan, size_t starts, bool co
         EXPECT_EQ(plan.approached(approach(false, false, 50)), !continuation);
         if (!continuation) plan.exact_failed(approach(false, false, 50));
     }
-    for (size_t s = 0; continuation && s < starts; ++s) {
+    for (size_t k = 0; continuation && k < order.size(); ++k) {
+        const size_t s = order[k];
         const std::optional<Attempt> a = plan.next();
         ASSERT_TRUE(a);
         EXPECT_EQ(a->start, s);
@@ -80,9 +82,10 @@ TEST(AttemptPlan, EveryStartsDirectApproachComesBeforeAnyContinuation) {
     EXPECT_TRUE(plan.approached(approach(false, false, 300)));  // unsettled: its exact rows run anyway
     plan.exact_failed(approach(false, false, 300));
     // Then each start's direct approach with the long budget; one that does not settle gets
-    // no continuation again. Last, the attempts kept from inverting, and then the plan ends.
+    // no continuation again. Last, the attempts kept from inverting, start 1 first (its first
+    // approach settled), and then the plan ends.
     expect_long_attempts_that_fail(plan, 2);
-    expect_guarded_attempts_that_fail(plan, 2, true);
+    expect_guarded_attempts_that_fail(plan, {1, 0}, true);
     EXPECT_FALSE(plan.next());
     EXPECT_EQ(plan.begun(), 9);
 }
@@ -121,7 +124,7 @@ TEST(AttemptPlan, AWanderingApproachWhoseExactRowsFailGetsTheContinuation) {
     EXPECT_TRUE(plan.approached(approach(true, false, 80)));
     plan.exact_failed(approach(true, false, 80));
     expect_long_attempts_that_fail(plan, 1);
-    expect_guarded_attempts_that_fail(plan, 1, true);
+    expect_guarded_attempts_that_fail(plan, {0}, true);
     EXPECT_FALSE(plan.next());
 }
 
@@ -145,10 +148,37 @@ TEST(AttemptPlan, WithoutTheContinuationAWanderingStartIsTriedAgainAtOnceWithout
     EXPECT_TRUE(plan.approached(approach(true, false, 10)));
     plan.exact_failed(approach(true, false, 10));  // settled by a cycle of every node: no retry
     // Then the long-budget direct approach from each start.
+    // Start 0's first approach settled (wandering), start 1's too: their order stays.
     expect_long_attempts_that_fail(plan, 2);
-    expect_guarded_attempts_that_fail(plan, 2, false);
+    expect_guarded_attempts_that_fail(plan, {0, 1}, false);
     EXPECT_FALSE(plan.next());
     EXPECT_EQ(plan.begun(), 7);
+}
+
+TEST(AttemptPlan, TheLastAttemptsTakeTheStartsWhoseFirstApproachSettledFirst) {
+    AttemptPlan plan(3, true);
+    // Only start 2's first (direct) approach settles; its exact rows fail.
+    for (size_t s = 0; s < 3; ++s) {
+        const std::optional<Attempt> a = plan.next();
+        ASSERT_TRUE(a);
+        EXPECT_EQ(a->start, s);
+        const bool settled = s == 2;
+        EXPECT_EQ(plan.approached(approach(settled, false, 50)), settled);
+        if (settled) plan.exact_failed(approach(true, false, 50));
+    }
+    // The continuations of starts 0 and 1 settle only in the later sense (unsettled, exact rows
+    // run anyway): they do not make those starts count as settled.
+    for (size_t s = 0; s < 2; ++s) {
+        const std::optional<Attempt> a = plan.next();
+        ASSERT_TRUE(a);
+        EXPECT_EQ(a->stages, ApproachStages::Continuation);
+        EXPECT_EQ(a->start, s);
+        EXPECT_TRUE(plan.approached(approach(true, false, 300)));
+        plan.exact_failed(approach(true, false, 300));
+    }
+    expect_long_attempts_that_fail(plan, 3);
+    expect_guarded_attempts_that_fail(plan, {2, 0, 1}, true);
+    EXPECT_FALSE(plan.next());
 }
 
 }  // namespace
