@@ -12,10 +12,13 @@ AttemptPlan::AttemptPlan(size_t starts, bool continuation)
 }
 
 std::optional<Attempt> AttemptPlan::next() {
+    // The long budget for the starts whose first approach spent its budget; one that settled
+    // within it would repeat that approach bit for bit, and its attempt differs only by its
+    // exact rows' damped steps and load ramp: it comes last.
     if (m_next >= m_attempts.size() && !m_long_added) {
         m_long_added = true;
         for (size_t s = 0; s < m_starts; ++s)
-            m_attempts.push_back({s, ApproachStages::Direct, true, 0, kLongApproachBudget});
+            if (!m_settled_first[s]) m_attempts.push_back({s, ApproachStages::Direct, true, 0, kLongApproachBudget});
     }
     if (m_next >= m_attempts.size() && !m_guarded_added) {
         m_guarded_added = true;
@@ -28,6 +31,11 @@ std::optional<Attempt> AttemptPlan::next() {
                     m_attempts.push_back(
                         {s, m_continuation ? ApproachStages::Direct : ApproachStages::Both, true, 0, 1, true});
     }
+    if (m_next >= m_attempts.size() && !m_late_long_added) {
+        m_late_long_added = true;
+        for (size_t s = 0; s < m_starts; ++s)
+            if (m_settled_first[s]) m_attempts.push_back({s, ApproachStages::Direct, true, 0, kLongApproachBudget});
+    }
     if (m_next >= m_attempts.size()) return std::nullopt;
     return m_attempts[m_next++];
 }
@@ -37,7 +45,7 @@ bool AttemptPlan::approached(const ApproachResult& result) {
     const Attempt current = m_attempts[m_next - 1];
     const bool first = current.budget_factor == 1 && !current.keep_from_inverting &&
                        current.stages != ApproachStages::Continuation && current.accept_wandering;
-    if (first && result.settled) m_settled_first[current.start] = 1;
+    if (first && result.settled && !result.wandering) m_settled_first[current.start] = 1;
     if (current.stages != ApproachStages::Direct) return true;
     if (current.budget_factor == 1 && (!result.settled || result.wandering))
         m_attempts.push_back({current.start, ApproachStages::Continuation, true, result.iterations, 1,

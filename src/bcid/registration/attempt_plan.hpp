@@ -40,7 +40,8 @@ inline constexpr Index kLongApproachBudget = 4;
 /// Newton steps kept from inverting elements: a soft organ that folds elements through zero
 /// volume under its rows, as the co-rotational law lets it, stalls in a state that the target's
 /// shape does not have. Those last attempts take first the starts whose first attempt's approach
-/// settled (the others keep their order).
+/// settled within its budget (the others keep their order); such a start's long-budget attempt,
+/// whose approach would repeat that one, comes after them, last.
 class AttemptPlan {
 public:
     AttemptPlan(size_t starts, bool continuation);
@@ -61,8 +62,9 @@ private:
     size_t m_next = 0;         ///< index of the attempt after the current one
     bool m_long_added = false;  ///< the long-budget attempts are in m_attempts
     bool m_guarded_added = false;  ///< the attempts kept from inverting elements are in m_attempts
+    bool m_late_long_added = false;  ///< the long-budget attempts of m_settled_first starts are in m_attempts
     bool m_continuation = false;
-    std::vector<char> m_settled_first;  ///< per start: its first attempt's approach settled
+    std::vector<char> m_settled_first;  ///< per start: its first attempt's approach settled within its budget
 };
 
 }  // namespace bcid::registration

@@ -15,9 +15,10 @@ ApproachResult approach(bool settled, bool wandering, Index iterations) {
     return r;
 }
 
-// The plan's next attempts are each start's long-budget direct approach, and each fails to settle.
-void expect_long_attempts_that_fail(AttemptPlan& plan, size_t starts) {
-    for (size_t s = 0; s < starts; ++s) {
+// The plan's next attempts are the long-budget direct approaches of the starts in `order`, and
+// each fails to settle.
+void expect_long_attempts_that_fail(AttemptPlan& plan, const std::vector<size_t>& order) {
+    for (const size_t s : order) {
         const std::optional<Attempt> a = plan.next();
         ASSERT_TRUE(a);
         EXPECT_EQ(a->start, s);
@@ -81,11 +82,13 @@ TEST(AttemptPlan, EveryStartsDirectApproachComesBeforeAnyContinuation) {
     EXPECT_EQ(a->earlier_iterations, 50);
     EXPECT_TRUE(plan.approached(approach(false, false, 300)));  // unsettled: its exact rows run anyway
     plan.exact_failed(approach(false, false, 300));
-    // Then each start's direct approach with the long budget; one that does not settle gets
-    // no continuation again. Last, the attempts kept from inverting, start 1 first (its first
-    // approach settled), and then the plan ends.
-    expect_long_attempts_that_fail(plan, 2);
+    // Then start 0's direct approach with the long budget (start 1's first approach settled
+    // within its budget: a longer one would repeat it); one that does not settle gets no
+    // continuation again. Then the attempts kept from inverting, start 1 first, and last start
+    // 1's long-budget attempt, and then the plan ends.
+    expect_long_attempts_that_fail(plan, {0});
     expect_guarded_attempts_that_fail(plan, {1, 0}, true);
+    expect_long_attempts_that_fail(plan, {1});
     EXPECT_FALSE(plan.next());
     EXPECT_EQ(plan.begun(), 9);
 }
@@ -123,7 +126,8 @@ TEST(AttemptPlan, AWanderingApproachWhoseExactRowsFailGetsTheContinuation) {
     EXPECT_EQ(a->stages, ApproachStages::Continuation);
     EXPECT_TRUE(plan.approached(approach(true, false, 80)));
     plan.exact_failed(approach(true, false, 80));
-    expect_long_attempts_that_fail(plan, 1);
+    // Its first approach settled by wandering (it spent its budget): the long budget comes first.
+    expect_long_attempts_that_fail(plan, {0});
     expect_guarded_attempts_that_fail(plan, {0}, true);
     EXPECT_FALSE(plan.next());
 }
@@ -148,14 +152,17 @@ TEST(AttemptPlan, WithoutTheContinuationAWanderingStartIsTriedAgainAtOnceWithout
     EXPECT_TRUE(plan.approached(approach(true, false, 10)));
     plan.exact_failed(approach(true, false, 10));  // settled by a cycle of every node: no retry
     // Then the long-budget direct approach from each start.
-    // Start 0's first approach settled (wandering), start 1's too: their order stays.
-    expect_long_attempts_that_fail(plan, 2);
-    expect_guarded_attempts_that_fail(plan, {0, 1}, false);
+    // Start 0's first approach settled by wandering, start 1's within its budget: the long
+    // budget for start 0, the attempts kept from inverting with start 1 first, and start 1's
+    // long budget last.
+    expect_long_attempts_that_fail(plan, {0});
+    expect_guarded_attempts_that_fail(plan, {1, 0}, false);
+    expect_long_attempts_that_fail(plan, {1});
     EXPECT_FALSE(plan.next());
     EXPECT_EQ(plan.begun(), 7);
 }
 
-TEST(AttemptPlan, TheLastAttemptsTakeTheStartsWhoseFirstApproachSettledFirst) {
+TEST(AttemptPlan, TheLastAttemptsTakeTheStartsWhoseFirstApproachSettledFirstAndTheirLongBudgetLast) {
     AttemptPlan plan(3, true);
     // Only start 2's first (direct) approach settles; its exact rows fail.
     for (size_t s = 0; s < 3; ++s) {
@@ -176,8 +183,9 @@ TEST(AttemptPlan, TheLastAttemptsTakeTheStartsWhoseFirstApproachSettledFirst) {
         EXPECT_TRUE(plan.approached(approach(true, false, 300)));
         plan.exact_failed(approach(true, false, 300));
     }
-    expect_long_attempts_that_fail(plan, 3);
+    expect_long_attempts_that_fail(plan, {0, 1});
     expect_guarded_attempts_that_fail(plan, {2, 0, 1}, true);
+    expect_long_attempts_that_fail(plan, {2});
     EXPECT_FALSE(plan.next());
 }
 
