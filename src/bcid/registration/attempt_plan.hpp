@@ -1,6 +1,7 @@
 // The order of a registration's attempts, cheapest first: the direct approach from each start,
-// then the stiffness continuation from the starts whose direct approach did not settle, and last
-// the direct approach from each start again with a longer budget.
+// then the stiffness continuation from the starts whose direct approach did not settle, the
+// direct approach again with a longer budget from the starts whose first one spent its budget,
+// every start's attempts kept from inverting elements, and last the longer budget for the others.
 #pragma once
 
 #include <bcid/core/types.hpp>
