@@ -47,9 +47,16 @@ bool AttemptPlan::approached(const ApproachResult& result) {
                        current.stages != ApproachStages::Continuation && current.accept_wandering;
     if (first && result.settled && !result.wandering) m_settled_first[current.start] = 1;
     if (current.stages != ApproachStages::Direct) return true;
-    if (current.budget_factor == 1 && (!result.settled || result.wandering))
-        m_attempts.push_back({current.start, ApproachStages::Continuation, true, result.iterations, 1,
-                              current.keep_from_inverting});
+    if (current.budget_factor == 1 && (!result.settled || result.wandering)) {
+        const Attempt continuation{current.start, ApproachStages::Continuation, true, result.iterations, 1,
+                                   current.keep_from_inverting};
+        // Kept from inverting, a start whose first approach settled gets its continuation at
+        // once, before the other starts' attempts (case e converges there).
+        if (current.keep_from_inverting && m_settled_first[current.start])
+            m_attempts.insert(m_attempts.begin() + static_cast<std::ptrdiff_t>(m_next), continuation);
+        else
+            m_attempts.push_back(continuation);
+    }
     return result.settled;
 }
 

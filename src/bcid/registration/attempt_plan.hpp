@@ -41,8 +41,9 @@ inline constexpr Index kLongApproachBudget = 4;
 /// Newton steps kept from inverting elements: a soft organ that folds elements through zero
 /// volume under its rows, as the co-rotational law lets it, stalls in a state that the target's
 /// shape does not have. Those last attempts take first the starts whose first attempt's approach
-/// settled within its budget (the others keep their order); such a start's long-budget attempt,
-/// whose approach would repeat that one, comes after them, last.
+/// settled within its budget (the others keep their order), each with its continuation at once
+/// when its direct approach does not settle; such a start's long-budget attempt, whose approach
+/// would repeat that one, comes after them, last.
 class AttemptPlan {
 public:
     AttemptPlan(size_t starts, bool continuation);

@@ -29,12 +29,28 @@ void expect_long_attempts_that_fail(AttemptPlan& plan, const std::vector<size_t>
     }
 }
 
+// The continuation of start s kept from inverting, after a direct approach of 50 iterations; it
+// fails.
+void expect_guarded_continuation_that_fails(AttemptPlan& plan, size_t s) {
+    const std::optional<Attempt> a = plan.next();
+    ASSERT_TRUE(a);
+    EXPECT_EQ(a->start, s);
+    EXPECT_EQ(a->stages, ApproachStages::Continuation);
+    EXPECT_EQ(a->earlier_iterations, 50);
+    EXPECT_TRUE(a->keep_from_inverting);
+    EXPECT_TRUE(plan.approached(approach(false, false, 300)));
+    plan.exact_failed(approach(false, false, 300));
+}
+
 // Then each start's attempts again with steps kept from inverting elements, in `order`: the
 // direct approach (the approach of both stages without the continuation), and with the
-// continuation, where that does not settle, the continuation, kept from inverting too. All fail
-// here.
-void expect_guarded_attempts_that_fail(AttemptPlan& plan, const std::vector<size_t>& order, bool continuation) {
-    for (const size_t s : order) {
+// continuation, where that does not settle, the continuation, kept from inverting too: at once
+// for the first `settled` starts of `order` (their first approach settled), after every direct
+// approach for the others. All fail here.
+void expect_guarded_attempts_that_fail(AttemptPlan& plan, const std::vector<size_t>& order, bool continuation,
+                                       size_t settled = 0) {
+    for (size_t k = 0; k < order.size(); ++k) {
+        const size_t s = order[k];
         const std::optional<Attempt> a = plan.next();
         ASSERT_TRUE(a);
         EXPECT_EQ(a->start, s);
@@ -44,18 +60,9 @@ void expect_guarded_attempts_that_fail(AttemptPlan& plan, const std::vector<size
         // Without the continuation the approach of both stages runs the exact rows whatever it did.
         EXPECT_EQ(plan.approached(approach(false, false, 50)), !continuation);
         if (!continuation) plan.exact_failed(approach(false, false, 50));
+        if (continuation && k < settled) expect_guarded_continuation_that_fails(plan, s);
     }
-    for (size_t k = 0; continuation && k < order.size(); ++k) {
-        const size_t s = order[k];
-        const std::optional<Attempt> a = plan.next();
-        ASSERT_TRUE(a);
-        EXPECT_EQ(a->start, s);
-        EXPECT_EQ(a->stages, ApproachStages::Continuation);
-        EXPECT_EQ(a->earlier_iterations, 50);
-        EXPECT_TRUE(a->keep_from_inverting);
-        EXPECT_TRUE(plan.approached(approach(false, false, 300)));
-        plan.exact_failed(approach(false, false, 300));
-    }
+    for (size_t k = settled; continuation && k < order.size(); ++k) expect_guarded_continuation_that_fails(plan, order[k]);
 }
 
 TEST(AttemptPlan, EveryStartsDirectApproachComesBeforeAnyContinuation) {
@@ -87,7 +94,7 @@ TEST(AttemptPlan, EveryStartsDirectApproachComesBeforeAnyContinuation) {
     // continuation again. Then the attempts kept from inverting, start 1 first, and last start
     // 1's long-budget attempt, and then the plan ends.
     expect_long_attempts_that_fail(plan, {0});
-    expect_guarded_attempts_that_fail(plan, {1, 0}, true);
+    expect_guarded_attempts_that_fail(plan, {1, 0}, true, 1);
     expect_long_attempts_that_fail(plan, {1});
     EXPECT_FALSE(plan.next());
     EXPECT_EQ(plan.begun(), 9);
@@ -184,7 +191,7 @@ TEST(AttemptPlan, TheLastAttemptsTakeTheStartsWhoseFirstApproachSettledFirstAndT
         plan.exact_failed(approach(true, false, 300));
     }
     expect_long_attempts_that_fail(plan, {0, 1});
-    expect_guarded_attempts_that_fail(plan, {2, 0, 1}, true);
+    expect_guarded_attempts_that_fail(plan, {2, 0, 1}, true, 1);
     expect_long_attempts_that_fail(plan, {2});
     EXPECT_FALSE(plan.next());
 }
