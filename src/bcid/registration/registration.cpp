@@ -203,8 +203,12 @@ void read_forces(const fem::CorotationalModel& model, const VecX& gravity, const
     out.max_distance = nc ? out.point_distance.maxCoeff() : 0.0;
 
     out.displacement = out.solve.displacements;
-    out.von_mises = model.von_mises_stress(out.solve.displacements);
-    out.strain_energy = model.evaluate(out.solve.displacements, fem::Tangent::Consistent, false).strain_energy;
+    // The solve's last evaluation has both at its displacements (the same doubles as evaluating
+    // again there).
+    out.von_mises = out.solve.element_von_mises.size() == model.tets().rows()
+                        ? model.von_mises_field(out.solve.element_von_mises)
+                        : model.von_mises_stress(out.solve.displacements);
+    out.strain_energy = out.solve.strain_energy;
     out.potential_energy = out.strain_energy - gravity.dot(flat(out.solve.displacements));
     out.forces = surface_forces(out.solve.positions, out.boundary_faces, out.solve.constraint_forces);
     out.regions = identify_regions(out.forces, out.solve.positions, out.boundary_faces, options.regions);
