@@ -127,7 +127,7 @@ if(BCID_BUILD_FUZZERS)
 endif()
 
 include(CMakePackageConfigHelpers)
-install(TARGETS bcid bcid_serial_openmp EXPORT bcidTargets
+install(TARGETS bcid bcid_serial_openmp bcid_parallel_blas EXPORT bcidTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         OBJECTS DESTINATION ${CMAKE_INSTALL_LIBDIR}/bcid/objects)

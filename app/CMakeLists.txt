@@ -31,7 +31,7 @@ endif()
 # tool's libraries load (see launcher.cpp).
 add_executable(bcid_run main.cpp)
 set_target_properties(bcid_run PROPERTIES OUTPUT_NAME bcid-run RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-target_link_libraries(bcid_run PRIVATE bcid_app_lib bcid::serial_openmp bcid::warnings)
+target_link_libraries(bcid_run PRIVATE bcid_app_lib bcid::serial_openmp bcid::parallel_blas bcid::warnings)
 
 add_executable(bcid_cli launcher.cpp)
 set_target_properties(bcid_cli PROPERTIES OUTPUT_NAME bcid RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -6,6 +6,8 @@
 // when it is loaded, before main(). This launcher has no dependencies, so it starts in a
 // millisecond, sets the limit (unless the user chose one) and executes the real tool.
 //
+// It sets OPENBLAS_NUM_THREADS to 1 as well (unless set): bcid's threads are its own.
+//
 // It also sets glibc's malloc tunables (unless GLIBC_TUNABLES is set): page faults cost about
 // 5 us each on the VMs measured, and a Newton loop that allocates and frees a factorisation's
 // worth of memory per iteration pays them again each time glibc returns the memory to the
@@ -22,6 +24,9 @@
 
 int main(int, char** argv) {
     if (!std::getenv("OMP_THREAD_LIMIT")) setenv("OMP_THREAD_LIMIT", "1", 1);
+    // OpenBLAS's pthreads build starts a pool of its own threads when it is loaded; bcid keeps
+    // it at one (linalg/blas_threads.hpp), so the pool would only wait.
+    if (!std::getenv("OPENBLAS_NUM_THREADS")) setenv("OPENBLAS_NUM_THREADS", "1", 1);
     if (!std::getenv("GLIBC_TUNABLES"))
         setenv("GLIBC_TUNABLES",
                "glibc.malloc.hugetlb=1:glibc.malloc.trim_threshold=1073741824:glibc.malloc.mmap_threshold=33554432",

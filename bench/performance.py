@@ -4,8 +4,9 @@ on one and on two threads. Writes the table into bench/RESULTS.md between its ma
 Usage:
     bench/performance.py [--build build] [--skip-100k]
 
-In-process: build/bench/bcid_benchmarks with BCID_THREADS=1 or 2 (the TBB loops; OpenBLAS is the
-serial build and CHOLMOD's OpenMP loop is capped at one thread, as the `bcid` launcher does) and
+In-process: build/bench/bcid_benchmarks with BCID_THREADS=1 or 2 (the TBB loops and the
+factorisation's BLAS-3 calls, linalg/parallel_blas.hpp; OpenBLAS's own threads and CHOLMOD's OpenMP
+loop are capped at one thread, as the `bcid` launcher does) and
 the launcher's malloc tunables (again with glibc's defaults on one thread), the wall time of one
 registration or solve (the benchmark's target is made before the clock starts).
 End to end: `bcid simulate` and `bcid register` on files, reading and writing included, timed
@@ -39,7 +40,7 @@ TUNABLES = "glibc.malloc.hugetlb=1:glibc.malloc.trim_threshold=1073741824:glibc.
 
 
 def in_process(binary, regex, threads, tunables=True):
-    env = dict(os.environ, BCID_THREADS=str(threads), OMP_THREAD_LIMIT="1")
+    env = dict(os.environ, BCID_THREADS=str(threads), OMP_THREAD_LIMIT="1", OPENBLAS_NUM_THREADS="1")
     if tunables:
         env["GLIBC_TUNABLES"] = TUNABLES
     else:

@@ -8,7 +8,8 @@ packages=(
   build-essential cmake ninja-build git pkg-config
   libeigen3-dev            # linear algebra (MPL2)
   libsuitesparse-dev liblapack-dev  # CHOLMOD sparse Cholesky (BCID_WITH_CHOLMOD; GPL supernodal module), LAPACK
-  libopenblas0-serial      # optimised single-threaded BLAS for CHOLMOD's supernodal factorisation
+  libopenblas0-pthread     # optimised BLAS for CHOLMOD's supernodal factorisation: its pthreads build can be
+                           # called from several threads at once (bcid's parallel BLAS-3 calls; its own threads kept at one)
   libtbb-dev               # threads for batch queries
   libnanoflann-dev         # header-only k-d tree: nearest neighbours of point-cloud targets (BSD)
   libfmt-dev libspdlog-dev # formatting and logging

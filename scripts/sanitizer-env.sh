@@ -5,3 +5,4 @@ export ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:abort_on_error=1:detect_stac
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$here/lsan.supp:print_suppressions=0"
 export OMP_THREAD_LIMIT=1
+export OPENBLAS_NUM_THREADS=1

@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_executable(bcid_tests)
-target_link_libraries(bcid_tests PRIVATE bcid::bcid bcid::serial_openmp bcid::warnings GTest::gtest GTest::gtest_main TBB::tbb)
+target_link_libraries(bcid_tests PRIVATE bcid::bcid bcid::serial_openmp bcid::parallel_blas bcid::warnings GTest::gtest GTest::gtest_main TBB::tbb)
 target_include_directories(bcid_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated-dev)
 if(BCID_PRECOMPILED_HEADERS)
     target_precompile_headers(bcid_tests PRIVATE <gtest/gtest.h> <Eigen/Core> <Eigen/Sparse>
@@ -25,9 +25,10 @@ if(BCID_WITH_IMAGING)
     add_subdirectory(unit/imaging)
 endif()
 
-# OMP_THREAD_LIMIT=1: see app/launcher.cpp (CHOLMOD starts 4 OpenMP threads for a trivial loop).
+# OMP_THREAD_LIMIT=1: see app/launcher.cpp (CHOLMOD starts 4 OpenMP threads for a trivial loop);
+# OPENBLAS_NUM_THREADS=1 as the launcher sets it too.
 gtest_discover_tests(bcid_tests DISCOVERY_TIMEOUT 60
-                     PROPERTIES TIMEOUT 600 ENVIRONMENT "OMP_THREAD_LIMIT=1")
+                     PROPERTIES TIMEOUT 600 ENVIRONMENT "OMP_THREAD_LIMIT=1;OPENBLAS_NUM_THREADS=1")
 
 # End-to-end checks of the command-line tool (exit codes, outputs, meshio as a client).
 if(BCID_BUILD_APP)

@@ -13,7 +13,8 @@ target_include_directories(bcid PUBLIC
 target_link_libraries(bcid
     PUBLIC Eigen3::Eigen fmt::fmt
     PRIVATE $<BUILD_INTERFACE:bcid::warnings> TBB::tbb ${_bcid_vtk_targets} ZLIB::ZLIB
-            $<BUILD_INTERFACE:nanoflann::nanoflann>)  # header-only: nothing to export
+            $<BUILD_INTERFACE:nanoflann::nanoflann>  # header-only: nothing to export
+            ${CMAKE_DL_LIBS})  # linalg/blas_threads.cpp finds OpenBLAS's entry points
 if(BCID_PRECOMPILED_HEADERS)
     target_precompile_headers(bcid PRIVATE <Eigen/Core> <Eigen/Sparse> <fmt/format.h> <vector>
                               <string> <algorithm>)
@@ -27,18 +28,28 @@ if(BCID_WITH_GMSH)
     target_link_libraries(bcid PRIVATE ${CMAKE_DL_LIBS})
 endif()
 
-# One-thread OpenMP regions inline (linalg/serial_openmp.hpp): an object library, so that an
-# executable that links it holds the definition its shared libraries bind to. Without CHOLMOD
-# (nothing in bcid opens OpenMP regions) an empty target of the same name.
-if(BCID_WITH_CHOLMOD)
-    add_library(bcid_serial_openmp OBJECT linalg/serial_openmp.cpp)
-    target_link_libraries(bcid_serial_openmp PUBLIC bcid::bcid ${CMAKE_DL_LIBS} PRIVATE $<BUILD_INTERFACE:bcid::warnings>)
-    set_target_properties(bcid_serial_openmp PROPERTIES POSITION_INDEPENDENT_CODE ON)
-else()
-    add_library(bcid_serial_openmp INTERFACE)
-endif()
-set_target_properties(bcid_serial_openmp PROPERTIES EXPORT_NAME serial_openmp)
-add_library(bcid::serial_openmp ALIAS bcid_serial_openmp)
+# Object libraries whose definitions take precedence over a shared library's for the
+# executable that links them (so it must hold them, not a static library): bcid::NAME from
+# linalg/NAME.cpp. Without CHOLMOD (neither libgomp's regions nor the BLAS are used) empty
+# targets of the same names.
+#  - serial_openmp: one-thread OpenMP regions inline (linalg/serial_openmp.hpp);
+#  - parallel_blas: the factorisation's BLAS-3 calls in a fixed partition on bcid's threads
+#    (linalg/parallel_blas.hpp).
+function(bcid_interposer name)
+    set(target bcid_${name})
+    if(BCID_WITH_CHOLMOD)
+        add_library(${target} OBJECT linalg/${name}.cpp)
+        target_link_libraries(${target} PUBLIC bcid::bcid ${ARGN} ${CMAKE_DL_LIBS}
+                              PRIVATE $<BUILD_INTERFACE:bcid::warnings>)
+        set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    else()
+        add_library(${target} INTERFACE)
+    endif()
+    set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
+    add_library(bcid::${name} ALIAS ${target})
+endfunction()
+bcid_interposer(serial_openmp)
+bcid_interposer(parallel_blas TBB::tbb)
 
 add_subdirectory(core)
 add_subdirectory(mesh)

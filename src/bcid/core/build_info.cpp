@@ -2,6 +2,7 @@
 #include "build_info.hpp"
 
 #include <bcid/config.hpp>
+#include <bcid/linalg/blas_threads.hpp>
 
 #include <fmt/format.h>
 #include <oneapi/tbb/version.h>
@@ -27,8 +28,15 @@ BuildInfo make_build_info() {
                  fmt::format("{}.{}.{}", CHOLMOD_MAIN_VERSION, CHOLMOD_SUB_VERSION,
                              CHOLMOD_SUBSUB_VERSION),
                  "GPL-2.0-or-later", true});
-    b.push_back({"dense kernels of CHOLMOD", "BLAS and LAPACK (the system's libblas.so.3)", "",
-                 "BSD-3-Clause", false});
+    {
+        // Which BLAS the loader gave this process (Debian's alternatives pick the flavour).
+        const linalg::BlasInfo& blas = linalg::blas_info_with_one_blas_thread();
+        const auto word = blas.config.find(' ');
+        const std::string version =
+            word == std::string::npos ? "" : blas.config.substr(word + 1, blas.config.find(' ', word + 1) - word - 1);
+        b.push_back({"dense kernels of CHOLMOD", fmt::format("BLAS and LAPACK: {}", linalg::describe(blas)), version,
+                     "BSD-3-Clause", false});
+    }
 #else
     b.push_back({"sparse Cholesky", "Eigen SimplicialLDLT",
                  fmt::format("{}.{}.{}", EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION,

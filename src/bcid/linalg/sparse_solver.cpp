@@ -1,6 +1,8 @@
 // Sparse SPD solver facade; the back-ends stay behind the private implementation.
 #include <bcid/linalg/sparse_solver.hpp>
 
+#include <bcid/linalg/blas_threads.hpp>
+
 #include <bcid/config.hpp>
 #include <bcid/core/error.hpp>
 
@@ -45,6 +47,7 @@ namespace {
 class PermutedCholmod {
 public:
     PermutedCholmod() {
+        blas_info_with_one_blas_thread();  // OpenBLAS's own threads would change the rounding
         cholmod_start(&m_common);
         m_common.print = 0;  // the library never prints
     }

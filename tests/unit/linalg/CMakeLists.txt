@@ -1,6 +1,7 @@
 target_sources(bcid_tests PRIVATE
     test_polar_decomposition.cpp
     test_sparse_solver.cpp
+    test_parallel_blas.cpp
     test_assembly_pattern.cpp)
 if(BCID_WITH_CHOLMOD)
     # test_sparse_solver.cpp compares with CHOLMOD called through Eigen's wrapper.
