@@ -28,8 +28,10 @@ BlasInfo find_and_pin() {
     using SetThreads = void (*)(int);
     const auto get_parallel = reinterpret_cast<GetInt>(openblas_symbol("openblas_get_parallel"));
     const auto get_config = reinterpret_cast<GetConfig>(openblas_symbol("openblas_get_config"));
+    const auto get_core = reinterpret_cast<GetConfig>(openblas_symbol("openblas_get_corename"));
     if (!get_parallel) return info;
     if (get_config) info.config = get_config();
+    if (get_core) info.core = get_core();
     switch (get_parallel()) {
     case 0: info.threading = BlasThreading::Sequential; break;
     case 2: info.threading = BlasThreading::Openmp; break;

@@ -17,7 +17,8 @@ enum class BlasThreading {
 
 struct BlasInfo {
     BlasThreading threading = BlasThreading::NotOpenblas;
-    std::string config;  ///< openblas_get_config(), e.g. "OpenBLAS 0.3.21 DYNAMIC_ARCH ... Haswell MAX_THREADS=64"
+    std::string config;  ///< openblas_get_config(), e.g. "OpenBLAS 0.3.21 NO_LAPACKE DYNAMIC_ARCH NO_AFFINITY Haswell MAX_THREADS=64"
+    std::string core;    ///< openblas_get_corename(): the kernels it loaded, e.g. "Haswell"
 };
 
 /// The first call finds OpenBLAS (where the process's dgemm_ comes from, or libopenblas.so.0

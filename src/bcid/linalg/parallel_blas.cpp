@@ -13,11 +13,14 @@
 // after another.
 //
 // A part computes each of its output elements with the same operands, the same inner dimension
-// and the same blocking of it as the whole call: OpenBLAS's kernels sum over the inner dimension
-// in the same blocks whatever the outer sizes, so on OpenBLAS a part is the corresponding block
-// of the whole call, bit for bit (tests/unit/linalg/test_parallel_blas.cpp). dsyrk's parts are a
-// dsyrk of a diagonal block and a dgemm below it; OpenBLAS's dsyrk blocks its inner dimension as
-// its dgemm does up to k = 256 only, so dsyrk is split up to there.
+// and the same blocking of it as the whole call: OpenBLAS's AVX2 and older kernels (Haswell, Zen,
+// Sandybridge, Nehalem, Core2, Prescott, measured) sum over the inner dimension in the same
+// blocks whatever the outer sizes, so there a part is the corresponding block of the whole call,
+// bit for bit (tests/unit/linalg/test_parallel_blas.cpp); its AVX-512 kernels (SkylakeX,
+// Cooperlake) round a part differently in a third of random shapes, so there the results differ
+// from the serial build's in their last digits (and are still the same for any thread count).
+// dsyrk's parts are a dsyrk of a diagonal block and a dgemm below it; OpenBLAS's dsyrk blocks its
+// inner dimension as its dgemm does up to k = 256 only, so dsyrk is split up to there.
 //
 // Only a BLAS that can be called from several threads at once is split: OpenBLAS's pthreads
 // build. Its serial build (Debian's libopenblas0-serial, 0.3.21) cannot: two threads calling its

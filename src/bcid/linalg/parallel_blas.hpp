@@ -4,7 +4,8 @@
 // factorisation): a large call is cut into parts whose boundaries follow its sizes only, each
 // part one call of the library's own function on a block of the output, run on the threads of
 // bcid's parallel loops (--threads, BCID_THREADS). The outputs are the same to the bit for any
-// thread count; on OpenBLAS they are the whole call's, bit for bit (parallel_blas.cpp). Only a
+// thread count; on OpenBLAS's AVX2 and older kernels they are the whole call's, bit for bit
+// (parallel_blas.cpp; not on its AVX-512 kernels). Only a
 // BLAS that can be called from several threads at once is split (OpenBLAS's pthreads build;
 // Debian's libopenblas0-pthread): with another every call goes through whole. The bcid tool, the
 // tests and the benchmarks link it; a program of your own may.

@@ -1,7 +1,7 @@
 // The factorisation's BLAS-3 calls split into a fixed partition (linalg/parallel_blas.hpp): every
 // shape and variant of dgemm_, dsyrk_ and dtrsm_ the partition cuts is correct against a direct
-// sum, the same to the bit on one and on two threads, and (on OpenBLAS) the whole call's bit for
-// bit; and a CHOLMOD factorisation that goes through it gives the same solution on any thread
+// sum, the same to the bit on one and on two threads, and (on the OpenBLAS kernels measured) the
+// whole call's bit for bit; and a CHOLMOD factorisation that goes through it gives the same solution on any thread
 // count.
 #include <bcid/linalg/blas_threads.hpp>
 #include <bcid/linalg/parallel_blas.hpp>
@@ -13,6 +13,7 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <string>
 #include <cstring>
 #include <random>
 #include <vector>
@@ -49,6 +50,16 @@ std::vector<double> random_values(size_t n, unsigned seed) {
     std::vector<double> v(n);
     for (double& x : v) x = u(rng);
     return v;
+}
+
+// On these OpenBLAS kernels a part was measured to be the whole call's block bit for bit (3000
+// random shapes each); the AVX-512 kernels (SkylakeX, Cooperlake) round a block of rows or
+// columns of dgemm differently from the whole call in a third of the shapes, so there the parts
+// are only the same on any thread count (bench/RESULTS.md, Performance).
+bool parts_are_the_whole_calls() {
+    const std::string& core = blas_info_with_one_blas_thread().core;
+    return parallel_blas_splits() && (core == "Haswell" || core == "Zen" || core == "Sandybridge" ||
+                                      core == "Nehalem" || core == "Core2" || core == "Prescott");
 }
 
 bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
@@ -96,7 +107,9 @@ TEST(ParallelBlas, GemmPartsAreRightAndTheSameOnAnyThreadCount) {
             if (2.0 * c.m * c.n * c.k >= 2.0 * kBlasPartFlops) {
                 EXPECT_GE(parallel_blas_counts().split_calls, before.split_calls + 2) << "a call this large is split";
             }
-            EXPECT_TRUE(same_bits(one, on_threads(1, c0, call(library<Gemm>("dgemm_"))))) << "the whole call's bits";
+            if (parts_are_the_whole_calls()) {
+                EXPECT_TRUE(same_bits(one, on_threads(1, c0, call(library<Gemm>("dgemm_"))))) << "the whole call's bits";
+            }
         }
         double worst = 0.0;
         for (int j = 0; j < c.n; ++j)
@@ -124,7 +137,7 @@ TEST(ParallelBlas, SyrkPartsAreRightAndTheSameOnAnyThreadCount) {
         };
         const std::vector<double> one = on_threads(1, c0, call(&dsyrk_));
         EXPECT_TRUE(same_bits(one, on_threads(2, c0, call(&dsyrk_)))) << n << "x" << k;
-        if (parallel_blas_splits()) {
+        if (parts_are_the_whole_calls()) {
             EXPECT_TRUE(same_bits(one, on_threads(1, c0, call(library<Syrk>("dsyrk_"))))) << "the whole call's bits";
         }
         double worst = 0.0;
@@ -162,7 +175,7 @@ TEST(ParallelBlas, TrsmPartsAreRightAndTheSameOnAnyThreadCount) {
         };
         const std::vector<double> one = on_threads(1, b0, call(&dtrsm_));
         EXPECT_TRUE(same_bits(one, on_threads(2, b0, call(&dtrsm_)))) << c.side << c.uplo << c.trans;
-        if (parallel_blas_splits()) {
+        if (parts_are_the_whole_calls()) {
             EXPECT_TRUE(same_bits(one, on_threads(1, b0, call(library<Trsm>("dtrsm_"))))) << "the whole call's bits";
         }
         // op(A) X = alpha B or X op(A) = alpha B, with op(A) the triangle (transposed).
