@@ -51,11 +51,12 @@ const BlasInfo& blas_info_with_one_blas_thread() {
 }
 
 std::string describe(const BlasInfo& info) {
+    const std::string kernels = info.core.empty() ? "" : ", " + info.core + " kernels";
     switch (info.threading) {
     case BlasThreading::NotOpenblas: return "the system's libblas.so.3";
-    case BlasThreading::Sequential: return "OpenBLAS, serial build";
-    case BlasThreading::Pthreads: return "OpenBLAS, pthreads build (its own threads set to one)";
-    case BlasThreading::Openmp: return "OpenBLAS, OpenMP build (its own threads set to one)";
+    case BlasThreading::Sequential: return "OpenBLAS, serial build" + kernels;
+    case BlasThreading::Pthreads: return "OpenBLAS, pthreads build" + kernels + " (its own threads set to one)";
+    case BlasThreading::Openmp: return "OpenBLAS, OpenMP build" + kernels + " (its own threads set to one)";
     }
     return "";
 }

@@ -27,7 +27,8 @@ struct BlasInfo {
 /// before its first use of the BLAS. Thread-safe.
 const BlasInfo& blas_info_with_one_blas_thread();
 
-/// "OpenBLAS, pthreads build (its own threads set to one)" and the like, for --version.
+/// "OpenBLAS, pthreads build, Haswell kernels (its own threads set to one)" and the like, for
+/// --version and summary.json (the kernels set the rounding: README, Determinism and threads).
 std::string describe(const BlasInfo& info);
 
 }  // namespace bcid::linalg
