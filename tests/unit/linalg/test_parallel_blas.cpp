@@ -128,7 +128,8 @@ TEST(ParallelBlas, GemmPartsAreRightAndTheSameOnAnyThreadCount) {
 TEST(ParallelBlas, SyrkPartsAreRightAndTheSameOnAnyThreadCount) {
     const double alpha = 1.0, beta = 0.0;
     // k up to 256 is split, above it the call goes whole; both must be right.
-    for (const auto& [n, k] : {std::pair{700, 200}, std::pair{517, 256}, std::pair{400, 300}}) {
+    for (const auto& shape : {std::pair{700, 200}, std::pair{517, 256}, std::pair{400, 300}}) {
+        const int n = shape.first, k = shape.second;  // not bindings: clang 14 cannot capture those
         const int lda = n + 5, ldc = n + 2;
         const std::vector<double> a = random_values(static_cast<size_t>(lda) * k, 4);
         const std::vector<double> c0 = random_values(static_cast<size_t>(ldc) * n, 5);
