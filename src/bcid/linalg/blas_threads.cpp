@@ -32,10 +32,13 @@ BlasInfo find_and_pin() {
     if (!get_parallel) return info;
     if (get_config) info.config = get_config();
     if (get_core) info.core = get_core();
+    // 0: no threads, 1: its own pthreads pool; 2: OpenMP, and anything newer is taken as that
+    // (kept at one thread, but not split: only the pthreads build was measured to be safe to call
+    // from several threads, parallel_blas.cpp).
     switch (get_parallel()) {
     case 0: info.threading = BlasThreading::Sequential; break;
-    case 2: info.threading = BlasThreading::Openmp; break;
-    default: info.threading = BlasThreading::Pthreads; break;
+    case 1: info.threading = BlasThreading::Pthreads; break;
+    default: info.threading = BlasThreading::Openmp; break;
     }
     if (info.threading != BlasThreading::Sequential)
         if (const auto set_threads = reinterpret_cast<SetThreads>(openblas_symbol("openblas_set_num_threads")))
