@@ -24,7 +24,7 @@
 //
 // Only a BLAS that can be called from several threads at once is split: OpenBLAS's pthreads
 // build. Its serial build (Debian's libopenblas0-serial, 0.3.21) cannot: two threads calling its
-// dgemm at once got wrong results (differences of 37 in entries of order 1) in a third of the
+// dgemm or dsyrk at once got wrong entries (off by up to 39 in entries of order 1) in 7 of 18
 // runs, so with it, or with any other BLAS, every call goes through whole.
 //
 // These definitions take precedence over the BLAS library's for the executable's shared
@@ -114,17 +114,23 @@ bool splitting() {
     return on;
 }
 
-template <typename Part>
-void run_parts(const std::vector<int>& b, const Part& part) {
-    const int n = static_cast<int>(b.size()) - 1;
-    if (n <= 1 || !splitting()) {
+// `part(lo, hi)` over [0, extent) in `parts` pieces balanced by `weight`, or whole. Most calls
+// (most of a factorisation's, all of a small one's) are whole, and go to the BLAS at once.
+template <typename Weight, typename Part>
+void run_parts(int extent, int parts, const Weight& weight, const Part& part) {
+    if (parts <= 1 || !splitting()) {
         g_whole_calls.fetch_add(1, std::memory_order_relaxed);
-        part(b.front(), b.back());
+        part(0, extent);
         return;
     }
-    g_split_calls.fetch_add(1, std::memory_order_relaxed);
+    const std::vector<int> b = boundaries(extent, parts, weight);
+    const int n = static_cast<int>(b.size()) - 1;
+    g_split_calls.fetch_add(n > 1 ? 1 : 0, std::memory_order_relaxed);
+    g_whole_calls.fetch_add(n > 1 ? 0 : 1, std::memory_order_relaxed);
     tbb::parallel_for(0, n, [&](int i) { part(b[static_cast<size_t>(i)], b[static_cast<size_t>(i) + 1]); });
 }
+
+double linear(int j) { return static_cast<double>(j); }
 
 }  // namespace
 
@@ -136,10 +142,8 @@ void dgemm_(const char* transa, const char* transb, const int* m, const int* n, 
     const double flops = 2.0 * *m * static_cast<double>(*n) * *k;
     const bool rows = *m >= *n;  // split the longer side of C
     const int extent = rows ? *m : *n;
-    const int parts = part_count(flops, extent);
-    const std::vector<int> cuts = boundaries(extent, parts, [](int j) { return static_cast<double>(j); });
     const bool a_n = is(transa, 'N'), b_n = is(transb, 'N');
-    run_parts(cuts, [&](int lo, int hi) {
+    run_parts(extent, part_count(flops, extent), linear, [&](int lo, int hi) {
         const int len = hi - lo;
         if (rows)
             blas_gemm()(transa, transb, &len, n, k, alpha, a_n ? a + lo : a + static_cast<long>(lo) * *lda, lda, b, ldb,
@@ -159,10 +163,9 @@ void dsyrk_(const char* uplo, const char* trans, const int* n, const int* k, con
     }
     const double nn = *n;
     const double flops = nn * nn * *k;
-    const int parts = part_count(flops, *n);
     // Columns [0, j) of the lower triangle hold j n - j^2 / 2 entries.
-    const std::vector<int> cuts = boundaries(*n, parts, [nn](int j) { return j * nn - 0.5 * j * static_cast<double>(j); });
-    run_parts(cuts, [&](int lo, int hi) {
+    const auto columns = [nn](int j) { return j * nn - 0.5 * j * static_cast<double>(j); };
+    run_parts(*n, part_count(flops, *n), columns, [&](int lo, int hi) {
         const int width = hi - lo, below = *n - hi;
         blas_syrk()(uplo, trans, &width, k, alpha, a + lo, lda, beta, c + lo + static_cast<long>(lo) * *ldc, ldc);
         if (below > 0)
@@ -177,9 +180,7 @@ void dtrsm_(const char* side, const char* uplo, const char* transa, const char* 
     const bool left = is(side, 'L');
     const int order = left ? *m : *n, extent = left ? *n : *m;
     const double flops = static_cast<double>(order) * order * extent;
-    const int parts = part_count(flops, extent);
-    const std::vector<int> cuts = boundaries(extent, parts, [](int j) { return static_cast<double>(j); });
-    run_parts(cuts, [&](int lo, int hi) {
+    run_parts(extent, part_count(flops, extent), linear, [&](int lo, int hi) {
         const int len = hi - lo;
         if (left)
             blas_trsm()(side, uplo, transa, diag, m, &len, alpha, a, lda, b + static_cast<long>(lo) * *ldb, ldb);
