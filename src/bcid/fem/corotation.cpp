@@ -15,8 +15,12 @@ CorotatedStress corotated_stress(const Mat3& F, const Lame& lame) {
 }
 
 CorotatedStress corotated_stress_from_gradient(const Mat3& H, const Lame& lame) {
+    return corotated_stress_from_polar(linalg::polar_decomposition_near_identity(H), lame);
+}
+
+CorotatedStress corotated_stress_from_polar(const linalg::PolarDecomposition& polar, const Lame& lame) {
     CorotatedStress s;
-    s.polar = linalg::polar_decomposition_near_identity(H);
+    s.polar = polar;
     s.strain = 0.5 * (s.polar.strain + s.polar.strain.transpose());
     const double tr = s.strain.trace();
     s.stress = corotated_stress_of_strain(s.strain, lame);

@@ -45,6 +45,10 @@ CorotatedStress corotated_stress_from_state(const CorotatedState& kept, const La
 /// (polar decomposition near the identity, so that small strains keep their digits).
 CorotatedStress corotated_stress_from_gradient(const Mat3& H, const Lame& lame);
 
+/// The same from the polar decomposition of F = I + H already made
+/// (linalg::polar_decomposition_near_identity(H) or the batch of them): the same doubles.
+CorotatedStress corotated_stress_from_polar(const linalg::PolarDecomposition& polar, const Lame& lame);
+
 /// Co-rotated strain, stress and energy density at F (corotated_stress_from_gradient(F - I)).
 CorotatedStress corotated_stress(const Mat3& F, const Lame& lame);
 

@@ -9,6 +9,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cstdint>
 
@@ -152,6 +153,17 @@ void CorotationalModel::for_each_element(const Element& element) const {
         });
 }
 
+template <class Block>
+void CorotationalModel::for_each_block(const Block& block) const {
+    for (const std::vector<Index>& colour : m_colours)
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, colour.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+            for (size_t k = r.begin(); k != r.end(); ++k) {
+                const Index first = colour[k] * kBlock;
+                block(first, std::min(m_tets.rows(), first + kBlock));
+            }
+        });
+}
+
 void CorotationalModel::evaluate_forces_into(const MatX3& displacements, ModelEvaluation& out) const {
     BCID_ASSERT(displacements.rows() == num_nodes(), "displacements size");
     BCID_ASSERT(m_material.law == MaterialLaw::Corotational, "forces with kept states: the co-rotational law");
@@ -161,13 +173,23 @@ void CorotationalModel::evaluate_forces_into(const MatX3& displacements, ModelEv
     out.inverted_elements = 0;
     out.element_energy.resize(m_tets.rows());
     out.element_states.resize(static_cast<size_t>(m_tets.rows()));
-    for_each_element([&](Index t) {
-        const TetShape& shape = m_shapes[static_cast<size_t>(t)];
-        const CorotatedStress s = corotated_stress_from_gradient(displacement_gradient(displacements, t), m_lame);
-        out.element_states[static_cast<size_t>(t)] = {s.polar.rotation, s.strain};
-        out.element_energy[t] = shape.rest_volume * s.energy_density;
-        const Vec12 fe = element_force(shape, s.first_piola);
-        for (int a = 0; a < 4; ++a) out.internal_forces.segment<3>(3 * m_tets(t, a)) += fe.segment<3>(3 * a);
+    // A block's polar decompositions first, as one batch (four side by side where the CPU has
+    // AVX; the same doubles as one by one), then its tets' stresses and forces in order.
+    for_each_block([&](Index first, Index last) {
+        const Index count = last - first;
+        std::array<Mat3, kBlock> gradients;
+        std::array<linalg::PolarDecomposition, kBlock> polar;
+        for (Index i = 0; i < count; ++i) gradients[static_cast<size_t>(i)] = displacement_gradient(displacements, first + i);
+        for (Index i = count; i < kBlock; ++i) gradients[static_cast<size_t>(i)].setZero();  // never read
+        linalg::polar_decompositions_near_identity(gradients.data(), polar.data(), count);
+        for (Index t = first; t < last; ++t) {
+            const TetShape& shape = m_shapes[static_cast<size_t>(t)];
+            const CorotatedStress s = corotated_stress_from_polar(polar[static_cast<size_t>(t - first)], m_lame);
+            out.element_states[static_cast<size_t>(t)] = {s.polar.rotation, s.strain};
+            out.element_energy[t] = shape.rest_volume * s.energy_density;
+            const Vec12 fe = element_force(shape, s.first_piola);
+            for (int a = 0; a < 4; ++a) out.internal_forces.segment<3>(3 * m_tets(t, a)) += fe.segment<3>(3 * a);
+        }
     });
     for (Index t = 0; t < m_tets.rows(); ++t) out.strain_energy += out.element_energy[t];
 }

@@ -100,6 +100,10 @@ private:
     // Calls element(t) for every tet, colour after colour, the blocks of a colour in parallel.
     template <class Element>
     void for_each_element(const Element& element) const;
+    // Calls block(first, last) for every block of consecutive tets [first, last), in the same
+    // order as for_each_element visits them.
+    template <class Block>
+    void for_each_block(const Block& block) const;
     std::vector<std::vector<Index>> m_colours;  ///< blocks by colour (no two of a colour share a node)
 };
 

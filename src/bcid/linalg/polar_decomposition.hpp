@@ -14,7 +14,8 @@ struct PolarDecomposition {
 };
 
 /// Polar decomposition of F by SVD (F = U diag(s) V^T, signs fixed so that det U = det V = 1,
-/// R = U V^T, S = V diag(s) V^T); accurate to rounding for any F, including inverted ones.
+/// R = U V^T, S = V diag(s) V^T); accurate to rounding for any finite F, including inverted ones.
+/// A non-finite F gives NaN throughout.
 PolarDecomposition polar_decomposition(const Mat3& F);
 
 /// Polar decomposition of F = I + H from the displacement gradient H. For det F > 0 it runs
@@ -22,6 +23,10 @@ PolarDecomposition polar_decomposition(const Mat3& F);
 /// their relative accuracy when H is small (SVD of F would lose the digits of a 1e-8 strain);
 /// otherwise, or if the iteration stalls, it is polar_decomposition(I + H).
 PolarDecomposition polar_decomposition_near_identity(const Mat3& H);
+
+/// out[i] = polar_decomposition_near_identity(H[i]) for i < count, the same doubles bit for bit;
+/// on CPUs with AVX four gradients' iterations run side by side.
+void polar_decompositions_near_identity(const Mat3* H, PolarDecomposition* out, Index count);
 
 /// Directional derivative dR of the polar rotation at F = R S along dF (3x3, same frame):
 /// dR = R [w]x with (tr(S) I - S) w = axial(R^T dF - dF^T R). Requires tr(S) I - S to be

@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstring>
+#include <limits>
 #include <random>
+#include <vector>
 
 #include "support/tiny_meshes.hpp"
 
@@ -84,6 +88,82 @@ TEST(PolarDecomposition, AxialInvertsCrossMatrix) {
     const Vec3 w(0.3, -1.2, 2.5);
     EXPECT_LT((axial(cross_matrix(w)) - w).norm(), kTol);
     EXPECT_LT((cross_matrix(w) * Vec3(1, 2, 3) - w.cross(Vec3(1, 2, 3))).norm(), kTol);
+}
+
+// The same doubles to the last bit; a NaN matches any NaN (the SVD of a matrix with a NaN, which
+// both take, gives NaNs whose payloads are not part of its result).
+bool same_bits(const Mat3& a, const Mat3& b) {
+    for (int e = 0; e < 9; ++e) {
+        const double x = a.data()[e], y = b.data()[e];
+        if (std::isnan(x) && std::isnan(y)) continue;
+        if (std::memcmp(&x, &y, sizeof(double)) != 0) return false;
+    }
+    return true;
+}
+
+// Gradients of every kind an element meets: rotations of small to large strains (1e-9 to 0.5),
+// pure strains, zero, inverted and flat elements, NaN, in counts that leave remainders of the
+// groups of four.
+std::vector<Mat3> gradients(std::mt19937& rng, int count) {
+    std::vector<Mat3> out;
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    for (int i = 0; i < count; ++i) {
+        const double noise = std::pow(10.0, -9.0 + 8.7 * unit(rng));
+        const int kind = i % 23;
+        Mat3 F = kind == 5 ? Mat3::Identity() + (random_matrix(rng, noise) - Mat3::Identity()) : random_matrix(rng, noise);
+        if (kind == 7) F = Mat3::Identity();
+        if (kind == 11) F.col(2) *= -1.0;                                        // inverted
+        if (kind == 13) F.col(1) = F.col(0);                                     // flat
+        if (kind == 17) F(1, 2) = std::numeric_limits<double>::quiet_NaN();      // not finite
+        if (kind == 19) F = 3.0 * test::random_rotation(rng);                    // far from a rotation
+        out.push_back(F - Mat3::Identity());
+    }
+    return out;
+}
+
+TEST(PolarDecomposition, BatchGivesTheScalarFunctionsDoublesBitForBit) {
+    // polar_decompositions_near_identity runs four gradients' iterations side by side (AVX);
+    // each must give the scalar function's rotation, strain and stretch to the last bit, since the
+    // element loop uses the batch and the scalar function is the reference everywhere else.
+    std::mt19937 rng{7};
+    for (const int count : {100003, 1, 2, 3, 5}) {
+        const std::vector<Mat3> H = gradients(rng, count);
+        std::vector<PolarDecomposition> batch(H.size());
+        polar_decompositions_near_identity(H.data(), batch.data(), static_cast<Index>(H.size()));
+        Index differing = 0;
+        for (size_t i = 0; i < H.size(); ++i) {
+            const PolarDecomposition scalar = polar_decomposition_near_identity(H[i]);
+            const bool same = same_bits(scalar.rotation, batch[i].rotation) && same_bits(scalar.strain, batch[i].strain) &&
+                              same_bits(scalar.stretch, batch[i].stretch);
+            if (!same && differing++ < 3) ADD_FAILURE() << "gradient " << i << " of " << count << ":\n" << H[i];
+        }
+        EXPECT_EQ(differing, 0) << count << " gradients";
+    }
+}
+
+TEST(PolarDecomposition, NonFiniteMatrixGivesNaNThroughout) {
+    // Eigen's SVD of a matrix with a NaN left finite numbers (a zero rotation, a strain of -I),
+    // which made finite forces from a NaN gradient.
+    for (const double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+        Mat3 H = 0.1 * Mat3::Identity();
+        H(1, 2) = bad;
+        for (const PolarDecomposition& p : {polar_decomposition(Mat3::Identity() + H), polar_decomposition_near_identity(H)})
+            for (const Mat3* m : {&p.rotation, &p.strain, &p.stretch}) EXPECT_TRUE(m->array().isNaN().all()) << *m;
+    }
+}
+
+TEST(PolarDecomposition, BatchOfRotatedSmallStrainsIsAccurate) {
+    // Independent of the bit comparison: the batch's R is a rotation and R S reproduces F.
+    std::mt19937 rng{3};
+    std::vector<Mat3> H;
+    for (int i = 0; i < 101; ++i) H.push_back(random_matrix(rng, 0.2) - Mat3::Identity());
+    std::vector<PolarDecomposition> p(H.size());
+    polar_decompositions_near_identity(H.data(), p.data(), static_cast<Index>(H.size()));
+    for (size_t i = 0; i < H.size(); ++i) {
+        EXPECT_LT((p[i].rotation * p[i].stretch - (Mat3::Identity() + H[i])).norm(), kTol);
+        EXPECT_LT((p[i].rotation.transpose() * p[i].rotation - Mat3::Identity()).norm(), kTol);
+        EXPECT_LT((p[i].stretch - p[i].stretch.transpose()).norm(), kTol);
+    }
 }
 
 }  // namespace
