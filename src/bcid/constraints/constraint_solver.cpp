@@ -6,6 +6,7 @@
 #include <bcid/linalg/inverse_block.hpp>
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <vector>
 
@@ -155,6 +156,27 @@ ConstrainedStep constrained_step(SparseMatrix& K, const VecX& r, const Constrain
 
 namespace {
 
+// An entry of K in a fixed dof's row or column: its place in K's values, row and column.
+struct FixedEntry {
+    Index value;
+    Index row;
+    Index column;
+    bool row_fixed;
+};
+
+// The entries of the last scan of this thread, for the pattern of the solver's analysis `analysis`
+// (0: none) and the fixed dofs `dofs`.
+struct FixedEntries {
+    std::uint64_t analysis = 0;
+    std::vector<Index> dofs;
+    std::vector<FixedEntry> entries;
+};
+
+FixedEntries& fixed_entries_cache() {
+    thread_local FixedEntries cache;
+    return cache;
+}
+
 // The step with the rows of `fixed` eliminated: K z moved to the right-hand side (z the fixed
 // dofs' motion), their rows and columns of K zeroed but for the diagonal, the rest solved by
 // constrained_step, and the fixed rows' multipliers from K_orig dx = r + J^T lambda at their dof.
@@ -178,22 +200,37 @@ ConstrainedStep step_with_fixed_dofs(SparseMatrix& K, const VecX& r, const Const
     const double scale = K.diagonal().mean();
     std::vector<std::pair<Index, double>> fixed_row_entries;  // (dof, K(dof, c)) per column c
     std::vector<Index> fixed_row_columns;
-    for (int c = 0; c < K.outerSize(); ++c)
-        for (SparseMatrix::InnerIterator it(K, c); it; ++it) {
-            const Index i = it.row();
-            const bool row_fixed = is_fixed[static_cast<size_t>(i)] != 0;
-            if (!row_fixed && !is_fixed[static_cast<size_t>(c)]) continue;
-            if (i == c) {
-                diagonal[i] = it.value();
-                if (!(it.value() > 0.0)) it.valueRef() = scale;
-                continue;
+    // K's entries in a fixed row or column, in K's order: found by a scan of every entry, or
+    // taken from the last scan while the solver's analysis and K's pattern are that scan's.
+    FixedEntries& cache = fixed_entries_cache();
+    const bool cached = cache.analysis != 0 && cache.analysis == solver.analysis_id() && cache.dofs == fixed.dofs &&
+                        solver.analysed_pattern_of(K);
+    if (!cached) {
+        cache.analysis = 0;
+        cache.dofs = fixed.dofs;
+        cache.entries.clear();
+        for (int c = 0; c < K.outerSize(); ++c)
+            for (SparseMatrix::InnerIterator it(K, c); it; ++it) {
+                const Index i = it.row();
+                const bool row_fixed = is_fixed[static_cast<size_t>(i)] != 0;
+                if (!row_fixed && !is_fixed[static_cast<size_t>(c)]) continue;
+                cache.entries.push_back({static_cast<Index>(&it.valueRef() - K.valuePtr()), i, c, row_fixed});
             }
-            if (row_fixed) {
-                fixed_row_entries.emplace_back(i, it.value());
-                fixed_row_columns.push_back(c);
-            }
-            it.valueRef() = 0.0;
+    }
+    double* values = K.valuePtr();
+    for (const FixedEntry& e : cache.entries) {
+        double& v = values[e.value];
+        if (e.row == e.column) {
+            diagonal[e.row] = v;
+            if (!(v > 0.0)) v = scale;
+            continue;
         }
+        if (e.row_fixed) {
+            fixed_row_entries.emplace_back(e.row, v);
+            fixed_row_columns.push_back(e.column);
+        }
+        v = 0.0;
+    }
     for (const Index d : fixed.dofs) r_rest[d] = (diagonal[d] > 0.0 ? diagonal[d] : scale) * z[d];
 
     std::vector<char> keep(static_cast<size_t>(m), 1);
@@ -207,6 +244,8 @@ ConstrainedStep step_with_fixed_dofs(SparseMatrix& K, const VecX& r, const Const
     }
     options.eliminate_fixed_dofs = false;
     ConstrainedStep sub = constrained_step(K, r_rest, rest, solver, options, warm);
+    // The scan holds for the analysis the step made (K's pattern unchanged by its values).
+    if (!cached && solver.analysed_pattern_of(K)) cache.analysis = solver.analysis_id();
     if (!sub.factor.success) return sub;
     ConstrainedStep step;
     step.factor = sub.factor;

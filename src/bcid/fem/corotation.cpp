@@ -45,9 +45,13 @@ CorotatedStress corotated_stress_from_state(const CorotatedState& kept, const La
 }
 
 std::optional<Mat3> rotation_variation_inverse(const CorotatedStress& s) {
+    return rotation_variation_inverse_of_strain(s.strain);
+}
+
+std::optional<Mat3> rotation_variation_inverse_of_strain(const Mat3& strain) {
     // G's eigenvalues are the sums of pairs of signed singular values of F; it is (nearly)
     // singular only for badly inverted elements.
-    const Mat3 S = s.strain + Mat3::Identity();
+    const Mat3 S = strain + Mat3::Identity();
     const Mat3 G = S.trace() * Mat3::Identity() - S;
     const double det = G.determinant();
     const double scale = G.norm() / std::sqrt(3.0);

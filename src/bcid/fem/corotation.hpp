@@ -56,6 +56,8 @@ CorotatedStress corotated_stress(const Mat3& F, const Lame& lame);
 /// consistent tangent (R^T dR = [w]x with w = G^-1 2 axial(R^T dF)), or nothing where G is
 /// (nearly) singular: an element inverted so that two signed singular values of F cancel.
 std::optional<Mat3> rotation_variation_inverse(const CorotatedStress& s);
+/// The same from the co-rotational strain S - I alone.
+std::optional<Mat3> rotation_variation_inverse_of_strain(const Mat3& strain);
 
 /// Tangent dP/dF (9x9, vec column-major) at the state `s`. For Tangent::Consistent it is the
 /// exact Hessian of psi (Projected: its projection onto the positive semi-definite matrices);

@@ -201,8 +201,8 @@ void CorotationalModel::assemble_stiffness_into(Tangent tangent, ModelEvaluation
     std::atomic<Index> fallbacks{0};
     for_each_element([&](Index t) {
         bool fell_back = false;
-        const CorotatedStress s = corotated_stress_from_state(out.element_states[static_cast<size_t>(t)], m_lame);
-        const Mat12 Ke = corotated_element_stiffness(m_shapes[static_cast<size_t>(t)], s, m_lame, tangent, &fell_back);
+        const Mat12 Ke = corotated_element_stiffness(m_shapes[static_cast<size_t>(t)],
+                                                     out.element_states[static_cast<size_t>(t)], m_lame, tangent, &fell_back);
         if (fell_back) fallbacks.fetch_add(1, std::memory_order_relaxed);
         m_pattern.scatter_add(t, Ke, out.stiffness);
     });

@@ -33,15 +33,22 @@ Mat12 element_stiffness(const TetShape& shape, const Mat9& dP_dF) {
 Mat12 corotated_element_stiffness(const TetShape& shape, const CorotatedStress& s, const Lame& lame,
                                   Tangent tangent, bool* fell_back) {
     if (tangent == Tangent::Projected) return element_stiffness(shape, corotated_tangent(s, lame, tangent, fell_back));
+    return corotated_element_stiffness(shape, CorotatedState{s.polar.rotation, s.strain}, lame, tangent, fell_back);
+}
+
+Mat12 corotated_element_stiffness(const TetShape& shape, const CorotatedState& kept, const Lame& lame,
+                                  Tangent tangent, bool* fell_back) {
+    if (tangent == Tangent::Projected)
+        return element_stiffness(shape, corotated_tangent(corotated_stress_from_state(kept, lame), lame, tangent, fell_back));
     // dP = R [2 mu A + lambda tr(A) I + Omega (sigma - 2 mu S)] with A = R^T dF, Omega = [w]x,
     // w = G^-1 2 axial(A), and sigma - 2 mu S = (lambda tr(S - I) - 2 mu) I = c I.
-    const Mat3& R = s.polar.rotation;
+    const Mat3& R = kept.rotation;
     Mat3 G_inv = 0.5 * Mat3::Identity();
     double c = -2.0 * lame.mu;
     if (tangent == Tangent::Consistent) {
-        if (const std::optional<Mat3> inverse = rotation_variation_inverse(s)) {
+        if (const std::optional<Mat3> inverse = rotation_variation_inverse_of_strain(kept.strain)) {
             G_inv = *inverse;
-            c = lame.lambda * s.strain.trace() - 2.0 * lame.mu;
+            c = lame.lambda * kept.strain.trace() - 2.0 * lame.mu;
         } else if (fell_back) {
             *fell_back = true;
         }

@@ -23,6 +23,11 @@ Mat12 element_stiffness(const TetShape& shape, const Mat9& dP_dF);
 Mat12 corotated_element_stiffness(const TetShape& shape, const CorotatedStress& s, const Lame& lame,
                                   Tangent tangent, bool* fell_back = nullptr);
 
+/// The same from the element's kept rotation and strain (CorotatedState) alone, without the
+/// stresses that the stiffness does not read (Projected builds them): the same doubles.
+Mat12 corotated_element_stiffness(const TetShape& shape, const CorotatedState& kept, const Lame& lame,
+                                  Tangent tangent, bool* fell_back = nullptr);
+
 /// Linear (small-strain) 12x12 stiffness of the rest tet: the tangent at F = I (N/m).
 Mat12 linear_element_stiffness(const TetShape& shape, const Lame& lame);
 

@@ -12,6 +12,7 @@
 #endif
 
 #include <algorithm>
+#include <atomic>
 #include <optional>
 #include <vector>
 
@@ -242,6 +243,7 @@ struct SparseSolver::Impl {
 #endif
     bool analyzed = false;
     bool factorized = false;
+    std::uint64_t analysis_id = 0;
     Index rows = 0;
     std::vector<int> outer;  // analysed pattern, compared before each factorisation
     std::vector<int> inner;
@@ -279,6 +281,8 @@ void SparseSolver::analyze(const SparseMatrix& A) {
     m_impl->analyzed = true;
     m_impl->factorized = false;
     m_impl->rows = A.rows();
+    static std::atomic<std::uint64_t> analyses{0};
+    m_impl->analysis_id = ++analyses;
     m_impl->outer.assign(A.outerIndexPtr(), A.outerIndexPtr() + A.outerSize() + 1);
     m_impl->inner.assign(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros());
 }
@@ -334,6 +338,12 @@ MatX SparseSolver::solve(const MatX& B) const {
 bool SparseSolver::factorized_with_pattern_of(const SparseMatrix& A) const {
     return m_impl->factorized && m_impl->same_pattern(A);
 }
+
+bool SparseSolver::analysed_pattern_of(const SparseMatrix& A) const {
+    return m_impl->analyzed && m_impl->same_pattern(A);
+}
+
+std::uint64_t SparseSolver::analysis_id() const { return m_impl->analyzed ? m_impl->analysis_id : 0; }
 
 Index SparseSolver::rows() const { return m_impl->rows; }
 

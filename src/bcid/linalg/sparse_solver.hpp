@@ -3,6 +3,7 @@
 
 #include <bcid/core/types.hpp>
 
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -48,6 +49,11 @@ public:
     /// True when a factorisation succeeded last, of a matrix with A's pattern (so that it can
     /// precondition a solve with A, as a factorisation of a nearby matrix).
     [[nodiscard]] bool factorized_with_pattern_of(const SparseMatrix& A) const;
+    /// True when A's pattern is the analysed one (compared exactly).
+    [[nodiscard]] bool analysed_pattern_of(const SparseMatrix& A) const;
+    /// An id of the current analysis, unique in the process (0 before the first): data a caller
+    /// derives from the analysed pattern stays valid while the id and the pattern are the same.
+    [[nodiscard]] std::uint64_t analysis_id() const;
     /// Rows of the factorised matrix.
     [[nodiscard]] Index rows() const;
     /// The back-end in use.
