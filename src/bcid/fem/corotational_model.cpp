@@ -199,12 +199,32 @@ void CorotationalModel::assemble_stiffness_into(Tangent tangent, ModelEvaluation
                 "the stiffness from kept states: evaluate_forces_into first");
     zero_stiffness(out.stiffness);
     std::atomic<Index> fallbacks{0};
-    for_each_element([&](Index t) {
-        bool fell_back = false;
-        const Mat12 Ke = corotated_element_stiffness(m_shapes[static_cast<size_t>(t)],
-                                                     out.element_states[static_cast<size_t>(t)], m_lame, tangent, &fell_back);
-        if (fell_back) fallbacks.fetch_add(1, std::memory_order_relaxed);
-        m_pattern.scatter_add(t, Ke, out.stiffness);
+    // Four tets' matrices at once where the CPU allows (the same doubles), scattered in the tets'
+    // order, so that every entry of K takes the same additions in the same order.
+    for_each_block([&](Index first, Index last) {
+        Index t = first;
+        StiffnessLanes lanes;
+        for (; t + 4 <= last; t += 4) {
+            const TetShape* const shapes[4] = {&m_shapes[static_cast<size_t>(t)], &m_shapes[static_cast<size_t>(t + 1)],
+                                               &m_shapes[static_cast<size_t>(t + 2)], &m_shapes[static_cast<size_t>(t + 3)]};
+            const CorotatedState* const kept[4] = {
+                &out.element_states[static_cast<size_t>(t)], &out.element_states[static_cast<size_t>(t + 1)],
+                &out.element_states[static_cast<size_t>(t + 2)], &out.element_states[static_cast<size_t>(t + 3)]};
+            bool fell_back[4] = {false, false, false, false};
+            if (!corotated_element_stiffness_four(shapes, kept, m_lame, tangent, lanes, fell_back)) break;
+            for (int l = 0; l < 4; ++l) {
+                if (fell_back[l]) fallbacks.fetch_add(1, std::memory_order_relaxed);
+                m_pattern.scatter_add(t + l, lanes.entry, l, out.stiffness);
+            }
+        }
+        for (; t < last; ++t) {
+            bool fell_back = false;
+            const Mat12 Ke = corotated_element_stiffness(m_shapes[static_cast<size_t>(t)],
+                                                         out.element_states[static_cast<size_t>(t)], m_lame, tangent,
+                                                         &fell_back);
+            if (fell_back) fallbacks.fetch_add(1, std::memory_order_relaxed);
+            m_pattern.scatter_add(t, Ke, out.stiffness);
+        }
     });
     out.tangent_fallbacks = fallbacks.load();
 }

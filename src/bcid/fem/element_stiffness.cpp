@@ -3,6 +3,11 @@
 
 #include <optional>
 
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define BCID_STIFFNESS_AVX 1
+#endif
+
 namespace bcid::fem {
 
 Vec12 element_force(const TetShape& shape, const Mat3& first_piola) {
@@ -89,6 +94,122 @@ Mat12 corotated_element_stiffness(const TetShape& shape, const CorotatedState& k
         }
     }
     return K;
+}
+
+#if BCID_STIFFNESS_AVX
+namespace {
+
+// GCC's and clang's vector arithmetic on __m256d: one IEEE operation per lane, no FMA (the
+// target is AVX alone), so that each lane rounds as the scalar code does.
+using Lanes = __m256d;
+
+// A 3x3 product's entries in Eigen's order for these fixed sizes (a column-major left side is
+// read by packets of two rows): rows 0 and 1 (x0 + x1) + x2, row 2 x0 + (x1 + x2). Found by
+// comparing candidate orders with Eigen's results on random matrices; the test
+// `ElementStiffness.FourLanesGiveTheFunctionsDoublesBitForBit` holds the kernel to them.
+__attribute__((target("avx"))) inline Lanes product_entry(int i, Lanes x0, Lanes x1, Lanes x2) {
+    return i < 2 ? (x0 + x1) + x2 : x0 + (x1 + x2);
+}
+
+__attribute__((target("avx"))) void stiffness_four(const TetShape* const (&shapes)[4],
+                                                   const CorotatedState* const (&kept)[4],
+                                                   const Mat3 (&G_inv)[4], const double (&scale)[4],
+                                                   const double (&two_mu_V)[4], const double (&lambda_V)[4],
+                                                   StiffnessLanes& out) {
+    Lanes R[3][3], G[3][3], grad[4][3];
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+            R[i][j] = _mm256_setr_pd(kept[0]->rotation(i, j), kept[1]->rotation(i, j), kept[2]->rotation(i, j),
+                                     kept[3]->rotation(i, j));
+            G[i][j] = _mm256_setr_pd(G_inv[0](i, j), G_inv[1](i, j), G_inv[2](i, j), G_inv[3](i, j));
+        }
+    for (int a = 0; a < 4; ++a)
+        for (int j = 0; j < 3; ++j)
+            grad[a][j] = _mm256_setr_pd(shapes[0]->grad(a, j), shapes[1]->grad(a, j), shapes[2]->grad(a, j),
+                                        shapes[3]->grad(a, j));
+    const Lanes s = _mm256_loadu_pd(scale);
+    const Lanes tmv = _mm256_loadu_pd(two_mu_V);
+    const Lanes lv = _mm256_loadu_pd(lambda_V);
+    // N = s (R G^-1 R^T), s = -c V, which Eigen evaluates as ((s R) G^-1) R^T (it moves a
+    // scalar factor of a product onto the product's left side).
+    Lanes sR[3][3], T[3][3], N[3][3];
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) sR[i][j] = s * R[i][j];
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) T[i][j] = product_entry(i, sR[i][0] * G[0][j], sR[i][1] * G[1][j], sR[i][2] * G[2][j]);
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) N[i][j] = product_entry(i, T[i][0] * R[j][0], T[i][1] * R[j][1], T[i][2] * R[j][2]);
+    // h_a = R grad_a.
+    Lanes h[3][4];
+    for (int a = 0; a < 4; ++a)
+        for (int i = 0; i < 3; ++i) h[i][a] = product_entry(i, R[i][0] * grad[a][0], R[i][1] * grad[a][1], R[i][2] * grad[a][2]);
+    Lanes NX[4][3][3];
+    for (int b = 0; b < 4; ++b) {
+        const Lanes x = h[0][b], y = h[1][b], z = h[2][b];
+        for (int i = 0; i < 3; ++i) {
+            NX[b][i][0] = N[i][1] * z - N[i][2] * y;
+            NX[b][i][1] = N[i][2] * x - N[i][0] * z;
+            NX[b][i][2] = N[i][0] * y - N[i][1] * x;
+        }
+    }
+    for (int a = 0; a < 4; ++a) {
+        const Lanes x = h[0][a], y = h[1][a], z = h[2][a];
+        const Lanes lx = lv * x, ly = lv * y, lz = lv * z;
+        for (int b = a; b < 4; ++b) {
+            const Lanes(&M)[3][3] = NX[b];
+            Lanes block[3][3];
+            for (int j = 0; j < 3; ++j) {
+                const Lanes hb = h[j][b];
+                block[0][j] = (y * M[2][j] - z * M[1][j]) + lx * hb;
+                block[1][j] = (z * M[0][j] - x * M[2][j]) + ly * hb;
+                block[2][j] = (x * M[1][j] - y * M[0][j]) + lz * hb;
+            }
+            // h_a . h_b in Eigen's order for a 3-vector's dot product: (y0 + y1) + y2.
+            const Lanes d = tmv * ((h[0][a] * h[0][b] + h[1][a] * h[1][b]) + h[2][a] * h[2][b]);
+            for (int i = 0; i < 3; ++i) block[i][i] = block[i][i] + d;
+            for (int i = 0; i < 3; ++i)
+                for (int j = 0; j < 3; ++j) {
+                    _mm256_store_pd(out.entry[3 * a + i + 12 * (3 * b + j)], block[i][j]);
+                    if (b != a) _mm256_store_pd(out.entry[3 * b + j + 12 * (3 * a + i)], block[i][j]);
+                }
+        }
+    }
+}
+
+}  // namespace
+#endif
+
+bool corotated_element_stiffness_four(const TetShape* const (&shapes)[4], const CorotatedState* const (&kept)[4],
+                                      const Lame& lame, Tangent tangent, StiffnessLanes& out, bool (&fell_back)[4]) {
+#if BCID_STIFFNESS_AVX
+    static const bool avx = __builtin_cpu_supports("avx");
+    if (!avx || tangent == Tangent::Projected) return false;
+    // Per element as corotated_element_stiffness: G^-1 and c, with the same fallback.
+    Mat3 G_inv[4];
+    double scale[4], two_mu_V[4], lambda_V[4];
+    for (int l = 0; l < 4; ++l) {
+        fell_back[l] = false;
+        G_inv[l] = 0.5 * Mat3::Identity();
+        double c = -2.0 * lame.mu;
+        if (tangent == Tangent::Consistent) {
+            if (const std::optional<Mat3> inverse = rotation_variation_inverse_of_strain(kept[l]->strain)) {
+                G_inv[l] = *inverse;
+                c = lame.lambda * kept[l]->strain.trace() - 2.0 * lame.mu;
+            } else {
+                fell_back[l] = true;
+            }
+        }
+        const double V = shapes[l]->rest_volume;
+        scale[l] = -c * V;
+        two_mu_V[l] = 2.0 * lame.mu * V;
+        lambda_V[l] = lame.lambda * V;
+    }
+    stiffness_four(shapes, kept, G_inv, scale, two_mu_V, lambda_V, out);
+    return true;
+#else
+    (void)shapes, (void)kept, (void)lame, (void)tangent, (void)out, (void)fell_back;
+    return false;
+#endif
 }
 
 Mat12 linear_element_stiffness(const TetShape& shape, const Lame& lame) {

@@ -28,6 +28,19 @@ Mat12 corotated_element_stiffness(const TetShape& shape, const CorotatedStress& 
 Mat12 corotated_element_stiffness(const TetShape& shape, const CorotatedState& kept, const Lame& lame,
                                   Tangent tangent, bool* fell_back = nullptr);
 
+/// Four elements' stiffnesses side by side: entry e (column-major, e = row + 12 col) of element
+/// l's matrix in lanes[e][l].
+struct StiffnessLanes {
+    alignas(32) double entry[144][4];
+};
+
+/// corotated_element_stiffness of four elements at once, for the Consistent and RotatedLinear
+/// tangents, the same doubles bit for bit (four lanes of AVX registers; each lane does the
+/// function's arithmetic in its order). fell_back[l] as the function's. Returns false, and
+/// computes nothing, where the CPU has no AVX or the tangent is Projected: use the function.
+bool corotated_element_stiffness_four(const TetShape* const (&shapes)[4], const CorotatedState* const (&kept)[4],
+                                      const Lame& lame, Tangent tangent, StiffnessLanes& out, bool (&fell_back)[4]);
+
 /// Linear (small-strain) 12x12 stiffness of the rest tet: the tangent at F = I (N/m).
 Mat12 linear_element_stiffness(const TetShape& shape, const Lame& lame);
 

@@ -75,18 +75,27 @@ AssemblyPattern::AssemblyPattern(const MatX4i& tets, Index num_nodes) {
 
 SparseMatrix AssemblyPattern::zero_matrix() const { return m_pattern; }
 
-void AssemblyPattern::scatter_add(Index t, const Mat12& Ke, SparseMatrix& matrix) const {
+template <class Entry>
+void AssemblyPattern::scatter(Index t, const Entry& entry, SparseMatrix& matrix) const {
     double* values = matrix.valuePtr();
     for (int a = 0; a < 4; ++a)
         for (int c = 0; c < 3; ++c) {
             const int col = 3 * a + c;
             for (int b = 0; b < 4; ++b) {
                 double* dst = values + offset(t, a, b, c);
-                dst[0] += Ke(3 * b, col);
-                dst[1] += Ke(3 * b + 1, col);
-                dst[2] += Ke(3 * b + 2, col);
+                dst[0] += entry(3 * b, col);
+                dst[1] += entry(3 * b + 1, col);
+                dst[2] += entry(3 * b + 2, col);
             }
         }
+}
+
+void AssemblyPattern::scatter_add(Index t, const Mat12& Ke, SparseMatrix& matrix) const {
+    scatter(t, [&](int r, int c) { return Ke(r, c); }, matrix);
+}
+
+void AssemblyPattern::scatter_add(Index t, const double (*entries)[4], int lane, SparseMatrix& matrix) const {
+    scatter(t, [&](int r, int c) { return entries[r + 12 * c][lane]; }, matrix);
 }
 
 }  // namespace bcid::linalg

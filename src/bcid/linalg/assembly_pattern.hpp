@@ -27,10 +27,16 @@ public:
 
     /// Adds the 12x12 element matrix Ke of element t into `matrix` (which has this pattern).
     void scatter_add(Index t, const Mat12& Ke, SparseMatrix& matrix) const;
+    /// The same for the element matrix whose entry (r, c) is entries[r + 12 c][lane] (four
+    /// elements' matrices side by side): the same additions in the same order.
+    void scatter_add(Index t, const double (*entries)[4], int lane, SparseMatrix& matrix) const;
 
 private:
     SparseMatrix m_pattern;
     std::vector<int> m_offsets;
+    // Adds entry(r, c) (r, c < 12) of tet t's matrix into `matrix`.
+    template <class Entry>
+    void scatter(Index t, const Entry& entry, SparseMatrix& matrix) const;
 };
 
 }  // namespace bcid::linalg

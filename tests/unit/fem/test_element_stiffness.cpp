@@ -4,7 +4,9 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <cstring>
 #include <random>
+#include <vector>
 
 #include "support/finite_difference.hpp"
 #include "support/tiny_meshes.hpp"
@@ -136,6 +138,67 @@ TEST(ElementStiffness, ClosedFormFallsBackWhereTheTangentDoes) {
     EXPECT_TRUE(fb_new);
     EXPECT_EQ(fb_old, fb_new);
     EXPECT_LT((closed - reference).norm(), 1e-13 * reference.norm());
+}
+
+TEST(ElementStiffness, FourLanesGiveTheFunctionsDoublesBitForBit) {
+    // The element loop assembles four tets' stiffnesses at once (corotated_element_stiffness_four);
+    // each must be corotated_element_stiffness's matrix to the last bit, for tets of different
+    // shapes and sizes, rest to strongly strained and rotated states, and folded tets that fall
+    // back to the R K R^T tangent, mixed within a group.
+    std::mt19937 rng{11};
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const Vec3 folded_scales(1.0, 0.5, -0.5);
+    Index compared = 0, fallbacks = 0;
+    bool computed = false;
+    for (int group = 0; group < 3000; ++group) {
+        TetShape shapes[4];
+        CorotatedState kept[4];
+        for (int l = 0; l < 4; ++l) {
+            const double size = std::pow(10.0, -3.0 + 2.0 * (u(rng) + 1.0) / 2.0);
+            Vec3 X[4];
+            X[0] = Vec3::Zero();
+            for (int a = 1; a < 4; ++a) X[a] = size * (Vec3::Unit(a - 1) + 0.3 * Vec3(u(rng), u(rng), u(rng)));
+            shapes[l] = tet_shape(X[0], X[1], X[2], X[3]);
+            const Mat3 turn = test::random_rotation(rng);
+            const double amount = std::pow(10.0, -8.0 + 7.5 * (u(rng) + 1.0) / 2.0);
+            Mat3 H;
+            for (int e = 0; e < 9; ++e) H.data()[e] = amount * u(rng);
+            Mat3 F = turn * (Mat3::Identity() + H);
+            if ((group + l) % 17 == 0) F = turn * Mat3(folded_scales.asDiagonal());  // falls back
+            if ((group + l) % 29 == 0) F = Mat3::Identity();
+            const CorotatedStress s = corotated_stress(F, kLame);
+            kept[l] = {s.polar.rotation, s.strain};
+        }
+        const TetShape* const shape_of[4] = {&shapes[0], &shapes[1], &shapes[2], &shapes[3]};
+        const CorotatedState* const kept_of[4] = {&kept[0], &kept[1], &kept[2], &kept[3]};
+        for (const Tangent tangent : {Tangent::Consistent, Tangent::RotatedLinear}) {
+            StiffnessLanes lanes;
+            bool fell_back[4];
+            if (!corotated_element_stiffness_four(shape_of, kept_of, kLame, tangent, lanes, fell_back)) continue;
+            computed = true;
+            for (int l = 0; l < 4; ++l) {
+                bool fb = false;
+                const Mat12 K = corotated_element_stiffness(shapes[l], kept[l], kLame, tangent, &fb);
+                EXPECT_EQ(fell_back[l], fb);
+                fallbacks += fb;
+                Index differing = 0;
+                for (int e = 0; e < 144; ++e) differing += std::memcmp(&lanes.entry[e][l], K.data() + e, sizeof(double)) != 0;
+                EXPECT_EQ(differing, 0) << "group " << group << " lane " << l << " tangent " << static_cast<int>(tangent);
+                ++compared;
+            }
+        }
+    }
+    if (!computed) GTEST_SKIP() << "no AVX on this CPU: the element loop uses the one-element function";
+    EXPECT_EQ(compared, 3000 * 4 * 2);
+    EXPECT_GT(fallbacks, 100);
+    // Projected goes through the 9x9 tangent: not taken.
+    StiffnessLanes lanes;
+    bool fell_back[4];
+    TetShape shape = tet_shape(Vec3::Zero(), Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ());
+    CorotatedState rest{Mat3::Identity(), Mat3::Zero()};
+    const TetShape* const shape_of[4] = {&shape, &shape, &shape, &shape};
+    const CorotatedState* const kept_of[4] = {&rest, &rest, &rest, &rest};
+    EXPECT_FALSE(corotated_element_stiffness_four(shape_of, kept_of, kLame, Tangent::Projected, lanes, fell_back));
 }
 
 }  // namespace
