@@ -117,7 +117,9 @@ struct RegistrationOptions {
     /// mean edge length of the source surface. Converged states are not affected.
     double max_correction = 0.0;
     /// FE surface nodes that no control point binds near (none on their incident faces), as a
-    /// target coarser than the FE surface leaves them, slide onto the target surface too.
+    /// target coarser than the FE surface leaves them, slide onto the target surface too (a
+    /// surface target only: a point cloud's every point is a control point, and the nodes none
+    /// binds near are free).
     bool fill_uncovered_nodes = true;
     /// Start from the source moved rigidly onto the target (ICP of the source surface onto the
     /// target's points): the rigid part of a large motion costs no strain, so the rows start

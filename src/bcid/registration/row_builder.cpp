@@ -250,7 +250,13 @@ constraints::ConstraintSet RowBuilder::covered(const MatX3& x, double compliance
     if (!m_cloud_directions_done) cloud_directions_from_fe(x);
     constraints::ConstraintSet set = target_to_mesh(x, compliance);
     m_fill_rows = 0;
-    if (!m_options.fill_uncovered_nodes) return set;
+    // Not for a point cloud: each of its points is a control point already, so a node no point
+    // binds near is unobserved (free), and a row sliding it onto its nearest point would use
+    // that point a second time, in a row that contradicts the point's own wherever the point is
+    // bound away from the node (the SOFA liver indented 30 %, its vertices as the target: the
+    // indented node's point bound 5.7 mm off and the node filled onto another point kept the
+    // rows from meeting by 0.6 mm; liver2 at 100 Pa as a cloud did not converge).
+    if (!m_options.fill_uncovered_nodes || m_target.point_cloud) return set;
     if (!m_uncovered) {
         // A target coarser than the FE surface leaves FE surface nodes that no control point
         // binds near (none on their incident faces): free to slip, they slide onto the target
