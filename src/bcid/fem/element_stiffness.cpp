@@ -1,6 +1,7 @@
 // Element force and stiffness of the constant-strain tet from the material kernel.
 #include <bcid/fem/element_stiffness.hpp>
 
+#include <cmath>
 #include <optional>
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
@@ -176,6 +177,52 @@ __attribute__((target("avx"))) void stiffness_four(const TetShape* const (&shape
     }
 }
 
+// Eigen's term g0a (g1b g2c - g1c g2b) of a 3x3 determinant.
+__attribute__((target("avx"))) inline Lanes determinant_term(const Lanes (&G)[3][3], int a, int b, int c) {
+    return G[0][a] * (G[1][b] * G[2][c] - G[1][c] * G[2][b]);
+}
+
+// rotation_variation_inverse_of_strain of four elements: G^-1 in G_inv[l] where lane l's G passes
+// the function's test (bit l of the result), in Eigen's orders: tr(S) = s00 + (s11 + s22), the
+// determinant (h012 - h102) + h201 with h_abc = g0a (g1b g2c - g1c g2b), the norm and the
+// inverse as in the polar decompositions (linalg/polar_decomposition.cpp).
+__attribute__((target("avx"))) unsigned rotation_variation_inverse_four(const CorotatedState* const (&kept)[4],
+                                                                        Mat3 (&G_inv)[4]) {
+    const Lanes one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
+    Lanes S[3][3], G[3][3];
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+            S[i][j] = _mm256_setr_pd(kept[0]->strain(i, j), kept[1]->strain(i, j), kept[2]->strain(i, j),
+                                     kept[3]->strain(i, j)) +
+                      (i == j ? one : zero);
+    const Lanes trace = S[0][0] + (S[1][1] + S[2][2]);
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) G[i][j] = trace * (i == j ? one : zero) - S[i][j];
+    const Lanes det = (determinant_term(G, 0, 1, 2) - determinant_term(G, 1, 0, 2)) + determinant_term(G, 2, 0, 1);
+    Lanes q[9];  // G's entries in storage (column-major) order
+    for (int e = 0; e < 9; ++e) q[e] = G[e % 3][e / 3] * G[e % 3][e / 3];
+    const Lanes squared = (((q[0] + q[2]) + (q[4] + q[6])) + ((q[1] + q[3]) + (q[5] + q[7]))) + q[8];
+    const Lanes scale = _mm256_sqrt_pd(squared) / _mm256_set1_pd(std::sqrt(3.0));
+    const Lanes threshold = ((_mm256_set1_pd(1e-9) * scale) * scale) * scale;
+    const Lanes magnitude = _mm256_andnot_pd(_mm256_set1_pd(-0.0), det);
+    const unsigned invertible = static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(magnitude, threshold, _CMP_GT_OQ)));
+    // G^-1: cofactors, the determinant from the first column's, inv(i, j) = cof(j, i) / det.
+    Lanes cof[3][3];
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+            const int i1 = (i + 1) % 3, i2 = (i + 2) % 3, j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+            cof[i][j] = G[i1][j1] * G[i2][j2] - G[i1][j2] * G[i2][j1];
+        }
+    const Lanes invdet = one / ((cof[0][0] * G[0][0] + cof[1][0] * G[1][0]) + cof[2][0] * G[2][0]);
+    alignas(32) double out[3][3][4];
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) _mm256_store_pd(out[i][j], cof[j][i] * invdet);
+    for (int l = 0; l < 4; ++l)
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) G_inv[l](i, j) = out[i][j][l];
+    return invertible;
+}
+
 }  // namespace
 #endif
 
@@ -186,18 +233,16 @@ bool corotated_element_stiffness_four(const TetShape* const (&shapes)[4], const 
     if (!avx || tangent == Tangent::Projected) return false;
     // Per element as corotated_element_stiffness: G^-1 and c, with the same fallback.
     Mat3 G_inv[4];
+    const unsigned invertible = tangent == Tangent::Consistent ? rotation_variation_inverse_four(kept, G_inv) : 0u;
     double scale[4], two_mu_V[4], lambda_V[4];
     for (int l = 0; l < 4; ++l) {
         fell_back[l] = false;
-        G_inv[l] = 0.5 * Mat3::Identity();
         double c = -2.0 * lame.mu;
-        if (tangent == Tangent::Consistent) {
-            if (const std::optional<Mat3> inverse = rotation_variation_inverse_of_strain(kept[l]->strain)) {
-                G_inv[l] = *inverse;
-                c = lame.lambda * kept[l]->strain.trace() - 2.0 * lame.mu;
-            } else {
-                fell_back[l] = true;
-            }
+        if (tangent == Tangent::Consistent && ((invertible >> l) & 1u) != 0) {
+            c = lame.lambda * kept[l]->strain.trace() - 2.0 * lame.mu;
+        } else {
+            G_inv[l] = 0.5 * Mat3::Identity();
+            fell_back[l] = tangent == Tangent::Consistent;
         }
         const double V = shapes[l]->rest_volume;
         scale[l] = -c * V;
