@@ -4,10 +4,7 @@
 #include <cmath>
 #include <optional>
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#include <immintrin.h>
-#define BCID_STIFFNESS_AVX 1
-#endif
+#include <bcid/linalg/avx_lanes.inl>
 
 namespace bcid::fem {
 
@@ -97,12 +94,10 @@ Mat12 corotated_element_stiffness(const TetShape& shape, const CorotatedState& k
     return K;
 }
 
-#if BCID_STIFFNESS_AVX
+#if BCID_AVX_LANES
 namespace {
 
-// GCC's and clang's vector arithmetic on __m256d: one IEEE operation per lane, no FMA (the
-// target is AVX alone), so that each lane rounds as the scalar code does.
-using Lanes = __m256d;
+using linalg::avx::Lanes;
 
 // A 3x3 product's entries in Eigen's order for these fixed sizes (a column-major left side is
 // read by packets of two rows): rows 0 and 1 (x0 + x1) + x2, row 2 x0 + (x1 + x2). Found by
@@ -185,7 +180,7 @@ __attribute__((target("avx"))) inline Lanes determinant_term(const Lanes (&G)[3]
 // rotation_variation_inverse_of_strain of four elements: G^-1 in G_inv[l] where lane l's G passes
 // the function's test (bit l of the result), in Eigen's orders: tr(S) = s00 + (s11 + s22), the
 // determinant (h012 - h102) + h201 with h_abc = g0a (g1b g2c - g1c g2b), the norm and the
-// inverse as in the polar decompositions (linalg/polar_decomposition.cpp).
+// inverse of avx_lanes.inl.
 __attribute__((target("avx"))) unsigned rotation_variation_inverse_four(const CorotatedState* const (&kept)[4],
                                                                         Mat3 (&G_inv)[4]) {
     const Lanes one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd();
@@ -199,24 +194,15 @@ __attribute__((target("avx"))) unsigned rotation_variation_inverse_four(const Co
     for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) G[i][j] = trace * (i == j ? one : zero) - S[i][j];
     const Lanes det = (determinant_term(G, 0, 1, 2) - determinant_term(G, 1, 0, 2)) + determinant_term(G, 2, 0, 1);
-    Lanes q[9];  // G's entries in storage (column-major) order
-    for (int e = 0; e < 9; ++e) q[e] = G[e % 3][e / 3] * G[e % 3][e / 3];
-    const Lanes squared = (((q[0] + q[2]) + (q[4] + q[6])) + ((q[1] + q[3]) + (q[5] + q[7]))) + q[8];
-    const Lanes scale = _mm256_sqrt_pd(squared) / _mm256_set1_pd(std::sqrt(3.0));
+    const Lanes scale = _mm256_sqrt_pd(linalg::avx::squared_norm(G)) / _mm256_set1_pd(std::sqrt(3.0));
     const Lanes threshold = ((_mm256_set1_pd(1e-9) * scale) * scale) * scale;
     const Lanes magnitude = _mm256_andnot_pd(_mm256_set1_pd(-0.0), det);
     const unsigned invertible = static_cast<unsigned>(_mm256_movemask_pd(_mm256_cmp_pd(magnitude, threshold, _CMP_GT_OQ)));
-    // G^-1: cofactors, the determinant from the first column's, inv(i, j) = cof(j, i) / det.
-    Lanes cof[3][3];
-    for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) {
-            const int i1 = (i + 1) % 3, i2 = (i + 2) % 3, j1 = (j + 1) % 3, j2 = (j + 2) % 3;
-            cof[i][j] = G[i1][j1] * G[i2][j2] - G[i1][j2] * G[i2][j1];
-        }
-    const Lanes invdet = one / ((cof[0][0] * G[0][0] + cof[1][0] * G[1][0]) + cof[2][0] * G[2][0]);
+    Lanes inv[3][3];
+    linalg::avx::inverse(G, inv);
     alignas(32) double out[3][3][4];
     for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) _mm256_store_pd(out[i][j], cof[j][i] * invdet);
+        for (int j = 0; j < 3; ++j) _mm256_store_pd(out[i][j], inv[i][j]);
     for (int l = 0; l < 4; ++l)
         for (int i = 0; i < 3; ++i)
             for (int j = 0; j < 3; ++j) G_inv[l](i, j) = out[i][j][l];
@@ -228,9 +214,8 @@ __attribute__((target("avx"))) unsigned rotation_variation_inverse_four(const Co
 
 bool corotated_element_stiffness_four(const TetShape* const (&shapes)[4], const CorotatedState* const (&kept)[4],
                                       const Lame& lame, Tangent tangent, StiffnessLanes& out, bool (&fell_back)[4]) {
-#if BCID_STIFFNESS_AVX
-    static const bool avx = __builtin_cpu_supports("avx");
-    if (!avx || tangent == Tangent::Projected) return false;
+#if BCID_AVX_LANES
+    if (!linalg::avx::cpu_has_avx() || tangent == Tangent::Projected) return false;
     // Per element as corotated_element_stiffness: G^-1 and c, with the same fallback.
     Mat3 G_inv[4];
     const unsigned invertible = tangent == Tangent::Consistent ? rotation_variation_inverse_four(kept, G_inv) : 0u;

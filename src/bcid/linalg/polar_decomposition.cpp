@@ -8,10 +8,7 @@
 #include <cstdint>
 #include <limits>
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#include <immintrin.h>
-#define BCID_POLAR_AVX 1
-#endif
+#include <bcid/linalg/avx_lanes.inl>
 
 namespace bcid::linalg {
 
@@ -75,88 +72,57 @@ PolarDecomposition polar_decomposition_near_identity(const Mat3& H) {
     return polar_from_iterate(H, Y);
 }
 
-#if BCID_POLAR_AVX
+#if BCID_AVX_LANES
 namespace {
 
-// Four gradients' Higham iterations side by side, one per lane of an AVX register: each lane
-// does the scalar iteration's arithmetic (polar_decomposition_near_identity) in its order, so
-// that every lane's doubles are the scalar function's, bit for bit. AVX without FMA: a product
-// and a sum stay two roundings, as in the scalar build. The order of each sum is Eigen's for
-// these fixed sizes: a determinant (c0 a0 + c1 a1) + c2 a2, a 3x3 product's entry
-// x0 + (x1 + x2), a squared norm over the nine stored entries
-// ((q0 + q2) + (q4 + q6)) + ((q1 + q3) + (q5 + q7)) + q8 (test `PolarDecomposition.*Batch*`).
-__attribute__((target("avx"))) inline __m256d squared_norm(const __m256d (&q)[9]) {
-    const __m256d a = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(q[0], q[0]), _mm256_mul_pd(q[2], q[2])),
-                                    _mm256_add_pd(_mm256_mul_pd(q[4], q[4]), _mm256_mul_pd(q[6], q[6])));
-    const __m256d b = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(q[1], q[1]), _mm256_mul_pd(q[3], q[3])),
-                                    _mm256_add_pd(_mm256_mul_pd(q[5], q[5]), _mm256_mul_pd(q[7], q[7])));
-    return _mm256_add_pd(_mm256_add_pd(a, b), _mm256_mul_pd(q[8], q[8]));
-}
+using avx::Lanes;
 
-// Converged lanes' iterates in Y (column-major, lane l = gradient l); returns the lanes that
-// converged within the scalar function's 40 iterations (bit l).
+// Four gradients' Higham iterations side by side, one per lane (avx_lanes.inl): each lane does
+// polar_decomposition_near_identity's arithmetic in its order, bit for bit. The product
+// inv^T Y^T of transposed operands sums x0 + (x1 + x2) in every entry.
+// Converged lanes' iterates in Y_out; returns the lanes (bit l) that converged within the scalar
+// function's 40 iterations.
 __attribute__((target("avx"))) unsigned iterate_four(const Mat3* const (&H)[4], unsigned lanes, Mat3 (&Y_out)[4]) {
-    alignas(32) double in[9][4];
-    for (int l = 0; l < 4; ++l)
-        for (int e = 0; e < 9; ++e) in[e][l] = (lanes >> l) & 1u ? H[l]->data()[e] : 0.0;
-    __m256d Y[9];
-    for (int e = 0; e < 9; ++e) Y[e] = _mm256_load_pd(in[e]);
-    const __m256d one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd(), half = _mm256_set1_pd(0.5);
-    const __m256d tolerance = _mm256_set1_pd(1e-15);
-    const auto at = [](int i, int j) { return i + 3 * j; };
-    __m256d active = _mm256_castsi256_pd(_mm256_set_epi64x(-static_cast<std::int64_t>((lanes >> 3) & 1u),
-                                                           -static_cast<std::int64_t>((lanes >> 2) & 1u),
-                                                           -static_cast<std::int64_t>((lanes >> 1) & 1u),
-                                                           -static_cast<std::int64_t>(lanes & 1u)));
+    const auto lane_of = [&](int l, int i, int j) { return (lanes >> l) & 1u ? (*H[l])(i, j) : 0.0; };
+    Lanes Y[3][3];
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+            Y[i][j] = _mm256_setr_pd(lane_of(0, i, j), lane_of(1, i, j), lane_of(2, i, j), lane_of(3, i, j));
+    const Lanes one = _mm256_set1_pd(1.0), zero = _mm256_setzero_pd(), half = _mm256_set1_pd(0.5);
+    const Lanes tolerance = _mm256_set1_pd(1e-15);
+    Lanes active = _mm256_castsi256_pd(_mm256_set_epi64x(-static_cast<std::int64_t>((lanes >> 3) & 1u),
+                                                         -static_cast<std::int64_t>((lanes >> 2) & 1u),
+                                                         -static_cast<std::int64_t>((lanes >> 1) & 1u),
+                                                         -static_cast<std::int64_t>(lanes & 1u)));
     unsigned converged = 0;
     for (int k = 0; k < 40 && _mm256_movemask_pd(active) != 0; ++k) {
-        __m256d A[9];
-        for (int j = 0; j < 3; ++j)
-            for (int i = 0; i < 3; ++i) A[at(i, j)] = _mm256_add_pd(i == j ? one : zero, Y[at(i, j)]);
-        // cof(i, j) = A(i1, j1) A(i2, j2) - A(i1, j2) A(i2, j1), i1 = i + 1, i2 = i + 2 (mod 3).
-        __m256d cof[9];
-        for (int j = 0; j < 3; ++j)
-            for (int i = 0; i < 3; ++i) {
-                const int i1 = (i + 1) % 3, i2 = (i + 2) % 3, j1 = (j + 1) % 3, j2 = (j + 2) % 3;
-                cof[at(i, j)] = _mm256_sub_pd(_mm256_mul_pd(A[at(i1, j1)], A[at(i2, j2)]),
-                                              _mm256_mul_pd(A[at(i1, j2)], A[at(i2, j1)]));
+        // next = (Y - (I + Y)^-T Y^T) / 2; ((I + Y)^-T Y^T)(i, j) = sum_k inv(k, i) Y(j, k).
+        Lanes A[3][3], inv[3][3], next[3][3], diff[3][3];
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) A[i][j] = (i == j ? one : zero) + Y[i][j];
+        avx::inverse(A, inv);
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) {
+                const Lanes m = inv[0][i] * Y[j][0] + (inv[1][i] * Y[j][1] + inv[2][i] * Y[j][2]);
+                next[i][j] = half * (Y[i][j] - m);
+                diff[i][j] = next[i][j] - Y[i][j];
             }
-        const __m256d det = _mm256_add_pd(
-            _mm256_add_pd(_mm256_mul_pd(cof[at(0, 0)], A[at(0, 0)]), _mm256_mul_pd(cof[at(1, 0)], A[at(1, 0)])),
-            _mm256_mul_pd(cof[at(2, 0)], A[at(2, 0)]));
-        const __m256d invdet = _mm256_div_pd(one, det);
-        __m256d inv[9];  // inv(i, j) = cof(j, i) / det
-        for (int j = 0; j < 3; ++j)
-            for (int i = 0; i < 3; ++i) inv[at(i, j)] = _mm256_mul_pd(cof[at(j, i)], invdet);
-        // next = (Y - inv^T Y^T) / 2; (inv^T Y^T)(i, j) = sum_k inv(k, i) Y(j, k).
-        __m256d next[9], diff[9];
-        for (int j = 0; j < 3; ++j)
-            for (int i = 0; i < 3; ++i) {
-                const __m256d x0 = _mm256_mul_pd(inv[at(0, i)], Y[at(j, 0)]);
-                const __m256d x1 = _mm256_mul_pd(inv[at(1, i)], Y[at(j, 1)]);
-                const __m256d x2 = _mm256_mul_pd(inv[at(2, i)], Y[at(j, 2)]);
-                const __m256d m = _mm256_add_pd(x0, _mm256_add_pd(x1, x2));
-                next[at(i, j)] = _mm256_mul_pd(half, _mm256_sub_pd(Y[at(i, j)], m));
-            }
-        for (int e = 0; e < 9; ++e) diff[e] = _mm256_sub_pd(next[e], Y[e]);
-        const __m256d change = _mm256_sqrt_pd(squared_norm(diff));
-        const __m256d size = _mm256_sqrt_pd(squared_norm(next));
-        for (int e = 0; e < 9; ++e) Y[e] = _mm256_blendv_pd(Y[e], next[e], active);
-        const __m256d done = _mm256_or_pd(_mm256_cmp_pd(change, _mm256_mul_pd(tolerance, size), _CMP_LE_OQ),
-                                          _mm256_cmp_pd(change, zero, _CMP_EQ_OQ));
+        const Lanes change = _mm256_sqrt_pd(avx::squared_norm(diff));
+        const Lanes size = _mm256_sqrt_pd(avx::squared_norm(next));
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) Y[i][j] = _mm256_blendv_pd(Y[i][j], next[i][j], active);
+        const Lanes done = _mm256_or_pd(_mm256_cmp_pd(change, tolerance * size, _CMP_LE_OQ),
+                                        _mm256_cmp_pd(change, zero, _CMP_EQ_OQ));
         converged |= static_cast<unsigned>(_mm256_movemask_pd(_mm256_and_pd(active, done)));
         active = _mm256_andnot_pd(done, active);
     }
-    alignas(32) double out[9][4];
-    for (int e = 0; e < 9; ++e) _mm256_store_pd(out[e], Y[e]);
+    alignas(32) double out[3][3][4];
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) _mm256_store_pd(out[i][j], Y[i][j]);
     for (int l = 0; l < 4; ++l)
-        for (int e = 0; e < 9; ++e) Y_out[l].data()[e] = out[e][l];
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j) Y_out[l](i, j) = out[i][j][l];
     return converged;
-}
-
-bool has_avx() {
-    static const bool avx = __builtin_cpu_supports("avx");
-    return avx;
 }
 
 }  // namespace
@@ -164,8 +130,8 @@ bool has_avx() {
 
 void polar_decompositions_near_identity(const Mat3* H, PolarDecomposition* out, Index count) {
     Index first = 0;
-#if BCID_POLAR_AVX
-    if (has_avx()) {
+#if BCID_AVX_LANES
+    if (avx::cpu_has_avx()) {
         const Mat3 I = Mat3::Identity();
         for (; first + 4 <= count; first += 4) {
             const Mat3* const group[4] = {H + first, H + first + 1, H + first + 2, H + first + 3};

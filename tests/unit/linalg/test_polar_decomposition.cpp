@@ -1,4 +1,5 @@
 #include <bcid/linalg/polar_decomposition.hpp>
+#include <bcid/linalg/avx_lanes.inl>
 
 #include <gtest/gtest.h>
 
@@ -140,6 +141,45 @@ TEST(PolarDecomposition, BatchGivesTheScalarFunctionsDoublesBitForBit) {
         EXPECT_EQ(differing, 0) << count << " gradients";
     }
 }
+
+#if BCID_AVX_LANES
+// The lane helpers on four matrices; squared norms in sq, inverses in inv (lane l: matrix l).
+__attribute__((target("avx"))) void lane_helpers(const Mat3 (&M)[4], double (&sq)[4], Mat3 (&inv)[4]) {
+    avx::Lanes A[3][3], I[3][3];
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) A[i][j] = _mm256_setr_pd(M[0](i, j), M[1](i, j), M[2](i, j), M[3](i, j));
+    _mm256_storeu_pd(sq, avx::squared_norm(A));
+    avx::inverse(A, I);
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+            double lanes[4];
+            _mm256_storeu_pd(lanes, I[i][j]);
+            for (int l = 0; l < 4; ++l) inv[l](i, j) = lanes[l];
+        }
+}
+
+TEST(AvxLanes, SquaredNormAndInverseAreEigensBitForBit) {
+    // The batched kernels' norms only decide convergence and fallbacks, which a wrong order
+    // rarely flips: the helpers are held to Eigen's own results directly.
+    if (!avx::cpu_has_avx()) GTEST_SKIP() << "no AVX on this CPU";
+    std::mt19937 rng{5};
+    std::normal_distribution<double> n(0.0, 1.0);
+    Index differing = 0;
+    for (int group = 0; group < 20000; ++group) {
+        Mat3 M[4], inv[4];
+        double sq[4];
+        for (Mat3& m : M)
+            for (int e = 0; e < 9; ++e) m.data()[e] = n(rng) * std::exp(3.0 * n(rng));
+        lane_helpers(M, sq, inv);
+        for (int l = 0; l < 4; ++l) {
+            const double eigen_sq = M[l].squaredNorm();
+            differing += std::memcmp(&sq[l], &eigen_sq, sizeof(double)) != 0;
+            differing += !same_bits(inv[l], Mat3(M[l].inverse()));
+        }
+    }
+    EXPECT_EQ(differing, 0);
+}
+#endif
 
 TEST(PolarDecomposition, NonFiniteMatrixGivesNaNThroughout) {
     // Eigen's SVD of a matrix with a NaN left finite numbers (a zero rotation, a strain of -I),
