@@ -46,14 +46,25 @@ void check_connectivity(const TetMesh& mesh, const std::string& source) {
 
 void check_for_simulation(const TetMesh& mesh, const std::string& source) {
     check_connectivity(mesh, source);
+    Index inverted = 0, first_inverted = -1;
     for (Index t = 0; t < mesh.num_tets(); ++t) {
         const TetShapeClass c = classify_tet(mesh.rest_positions, mesh.tets, t);
-        const double v = signed_volume(mesh.rest_positions, mesh.tets, t);
         if (c == TetShapeClass::Degenerate)
-            fail("{}: tet {} is degenerate (rest volume {:.3e} m^3)", source, t, v);
-        if (c == TetShapeClass::Inverted)
-            fail("{}: tet {} is inverted (negative rest volume {:.3e} m^3)", source, t, v);
+            fail("{}: tet {} is degenerate (rest volume {:.3e} m^3)", source, t,
+                 signed_volume(mesh.rest_positions, mesh.tets, t));
+        if (c == TetShapeClass::Inverted && inverted++ == 0) first_inverted = t;
     }
+    if (inverted == 0) return;
+    const double v = signed_volume(mesh.rest_positions, mesh.tets, first_inverted);
+    if (mesh.num_tets() == 1) fail("{}: tet 0 is inverted (negative rest volume {:.3e} m^3)", source, v);
+    if (inverted == mesh.num_tets())
+        fail("{}: all {} tets are inverted (negative rest volumes; tet 0: {:.3e} m^3): the file lists each tet's nodes "
+             "in the opposite order to the one bcid takes, (x1 - x0) x (x2 - x0) . (x3 - x0) > 0; swap two nodes of "
+             "every tet (the second and the third, say)",
+             source, inverted, v);
+    fail("{}: tet {} is inverted (negative rest volume {:.3e} m^3), and {} of the {} tets in all: their node orders "
+         "are mixed, or the mesh folds over itself there",
+         source, first_inverted, v, inverted, mesh.num_tets());
 }
 
 }  // namespace bcid::mesh

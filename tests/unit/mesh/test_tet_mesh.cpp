@@ -33,6 +33,16 @@ TEST(TetMesh, ChecksNameTheProblem) {
     TetMesh inverted = test::single_tet();
     std::swap(inverted.tets(0, 0), inverted.tets(0, 1));
     expect_error_mentions(inverted, "inverted");
+    // Every tet in the other order: a convention, said as such; some of them: counted.
+    TetMesh reversed = test::cube_five_tets();
+    for (Index t = 0; t < reversed.num_tets(); ++t) std::swap(reversed.tets(t, 1), reversed.tets(t, 2));
+    expect_error_mentions(reversed, "all 5 tets are inverted");
+    expect_error_mentions(reversed, "swap two nodes of every tet");
+    TetMesh some = test::cube_five_tets();
+    std::swap(some.tets(3, 1), some.tets(3, 2));
+    std::swap(some.tets(4, 1), some.tets(4, 2));
+    expect_error_mentions(some, "tet 3 is inverted");
+    expect_error_mentions(some, "2 of the 5 tets in all");
     TetMesh flat = test::single_tet();
     flat.rest_positions(3, 2) = 0.0;
     expect_error_mentions(flat, "degenerate");
