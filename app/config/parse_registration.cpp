@@ -239,6 +239,9 @@ ParsedRegistration parse_registration_json(const nlohmann::json* config, const s
     }
     problem.target = mesh::SurfaceMesh{input.positions, input.faces};
     problem.target_normals = input.normals;
+    if (!input.ignored_columns.empty())
+        out.notes.push_back(fmt::format("{}: its columns {} are neither coordinates nor normals: left out", target,
+                                        fmt::join(input.ignored_columns, ", ")));
     if (input.zero_normals > 0)
         out.notes.push_back(fmt::format("{}: {} zero normals in the file: its normals are ignored and estimated",
                                         target, input.zero_normals));

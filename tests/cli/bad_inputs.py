@@ -194,6 +194,10 @@ def rows():
          ["material"]),
         ("point-cloud target with too few points", register({"few.xyz": xyz(TET)}, "few.xyz", *MATERIAL), 1,
          ["few.xyz", "at least 10"]),
+        ("point-cloud target of x y z r g b without a header (colours, not normals)", register(
+            {"rgb.xyz": xyz([[0.001 * i, 0.002 * (i % 3), 0.005 * (i % 5), 10 * i, 128, 255 - i] for i in range(12)])},
+            "rgb.xyz", *MATERIAL), 1,
+         ["rgb.xyz", "line 1: columns 4 to 6 are never negative and not of unit length: colours"]),
         ("point-cloud target with a NaN coordinate", register(
             {"nan.xyz": xyz([[0.001 * i, 0.002 * (i % 3), 0.005 * (i % 5)] for i in range(11)] + [[float("nan"), 0, 0]])},
             "nan.xyz", *MATERIAL), 1,

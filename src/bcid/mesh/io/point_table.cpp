@@ -6,7 +6,9 @@
 #include <bcid/core/error.hpp>
 #include <bcid/core/input_limits.hpp>
 
+#include <algorithm>
 #include <array>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <fstream>
@@ -43,6 +45,49 @@ std::optional<double> parse_number(std::string_view field) {
     return value;
 }
 
+// Lower case, without the leading '/' of CloudCompare's "//X".
+std::string column_name(std::string_view field) {
+    while (!field.empty() && field.front() == '/') field.remove_prefix(1);
+    std::string name(field);
+    for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return name;
+}
+
+// The columns of x y z and of the normals that a header names, or nothing if it names no x y z.
+struct NamedColumns {
+    std::array<size_t, 3> position{};
+    std::optional<std::array<size_t, 3>> normal;
+    std::vector<std::string> ignored;
+    size_t count = 0;
+};
+
+std::optional<NamedColumns> named_columns(const std::vector<std::string_view>& header) {
+    const auto find = [&](std::initializer_list<std::string_view> names) -> std::optional<size_t> {
+        for (size_t k = 0; k < header.size(); ++k)
+            for (const std::string_view n : names)
+                if (column_name(header[k]) == n) return k;
+        return std::nullopt;
+    };
+    const auto x = find({"x"}), y = find({"y"}), z = find({"z"});
+    if (!x || !y || !z) return std::nullopt;
+    NamedColumns out;
+    out.count = header.size();
+    out.position = {*x, *y, *z};
+    const auto nx = find({"nx", "normal_x", "normalx"}), ny = find({"ny", "normal_y", "normaly"}),
+               nz = find({"nz", "normal_z", "normalz"});
+    if (nx && ny && nz) out.normal = std::array<size_t, 3>{*nx, *ny, *nz};
+    for (size_t k = 0; k < header.size(); ++k) {
+        bool used = k == *x || k == *y || k == *z;
+        if (out.normal) used = used || k == (*out.normal)[0] || k == (*out.normal)[1] || k == (*out.normal)[2];
+        if (!used) out.ignored.emplace_back(header[k]);
+    }
+    return out;
+}
+
+// Unit within this, or zero (unknown): what a file of normals holds; a colour is neither.
+constexpr double kUnitTolerance = 0.05;
+constexpr double kZeroLength = 1e-12;
+
 }  // namespace
 
 PointTable read_point_table(const std::filesystem::path& path) {
@@ -54,11 +99,15 @@ PointTable read_point_table(const std::filesystem::path& path) {
     size_t columns = 0;  // of the first data line
     Index first_data_line = 0;
     bool first_content = true;
+    std::optional<NamedColumns> named;
+    Index first_non_unit = 0;    // line of the first normal column triple not of unit length
+    bool never_negative = true;  // no component of those columns below zero
     std::string text;
+    std::vector<double> values;
     for (Index line = 1; std::getline(in, text); ++line) {
         const std::vector<std::string_view> fields = split_fields(text);
         if (fields.empty()) continue;
-        std::array<double, 6> row{};
+        values.assign(fields.size(), 0.0);
         size_t numbers = 0;
         std::string_view bad;
         for (size_t k = 0; k < fields.size(); ++k) {
@@ -67,18 +116,27 @@ PointTable read_point_table(const std::filesystem::path& path) {
                 if (bad.empty()) bad = fields[k];
                 continue;
             }
-            if (k < row.size()) row[k] = *value;
+            values[k] = *value;
             ++numbers;
         }
         const bool header = first_content && numbers == 0;
         first_content = false;
-        if (header) continue;
+        if (header) {
+            named = named_columns(fields);
+            if (named) table.ignored_columns = named->ignored;
+            continue;
+        }
         if (!bad.empty())
             fail("{}: line {}: '{}' is not a number (expected x y z or x y z nx ny nz)", source,
                  line, bad);
-        if (fields.size() != 3 && fields.size() != 6)
-            fail("{}: line {}: {} fields, expected 3 (x y z) or 6 (x y z nx ny nz)", source, line,
-                 fields.size());
+        if (named) {
+            if (fields.size() != named->count)
+                fail("{}: line {}: {} fields, but the header names {}", source, line, fields.size(), named->count);
+        } else if (fields.size() != 3 && fields.size() != 6) {
+            fail("{}: line {}: {} fields, expected 3 (x y z) or 6 (x y z nx ny nz), or a header line naming the "
+                 "columns (x y z, nx ny nz and any others, which are left out)",
+                 source, line, fields.size());
+        }
         if (columns == 0) {
             columns = fields.size();
             first_data_line = line;
@@ -87,22 +145,42 @@ PointTable read_point_table(const std::filesystem::path& path) {
                  first_data_line, columns);
         }
         for (size_t k = 0; k < columns; ++k)
-            if (!std::isfinite(row[k]))
+            if (!std::isfinite(values[k]))
                 fail("{}: line {}: non-finite value '{}'", source, line, fields[k]);
         if (static_cast<Index>(rows.size()) >= kMaxInputPoints)
             fail("{}: line {}: more than {} points, more than bcid reads", source, line,
                  kMaxInputPoints);
+        std::array<double, 6> row{};
+        const std::array<size_t, 3> p = named ? named->position : std::array<size_t, 3>{0, 1, 2};
+        for (int k = 0; k < 3; ++k) row[static_cast<size_t>(k)] = values[p[static_cast<size_t>(k)]];
+        const bool has_normal = named ? named->normal.has_value() : columns == 6;
+        if (has_normal) {
+            const std::array<size_t, 3> q = named ? *named->normal : std::array<size_t, 3>{3, 4, 5};
+            for (int k = 0; k < 3; ++k) row[static_cast<size_t>(k + 3)] = values[q[static_cast<size_t>(k)]];
+            const double length = std::hypot(row[3], row[4], row[5]);
+            if (!named && length > kZeroLength && std::abs(length - 1.0) > kUnitTolerance && first_non_unit == 0)
+                first_non_unit = line;
+            never_negative = never_negative && row[3] >= 0.0 && row[4] >= 0.0 && row[5] >= 0.0;
+        }
         rows.push_back(row);
         table.lines.push_back(line);
     }
+    const bool normals = named ? named->normal.has_value() : columns == 6;
+    // Normals of a surface point every way; three columns never negative and not of unit length
+    // are colours or intensities.
+    if (normals && !named && never_negative && first_non_unit > 0)
+        fail("{}: line {}: columns 4 to 6 are never negative and not of unit length: colours (x y z r g b), not "
+             "normals (six columns are x y z nx ny nz); give a header line naming the columns, and those that are "
+             "not x y z or nx ny nz are left out",
+             source, first_non_unit);
     if (in.bad()) fail("{}: read error", source);
     const Index n = static_cast<Index>(rows.size());
     table.positions.resize(n, 3);
-    table.normals.resize(columns == 6 ? n : 0, 3);
+    table.normals.resize(normals ? n : 0, 3);
     for (Index i = 0; i < n; ++i)
         for (int k = 0; k < 3; ++k) {
             table.positions(i, k) = rows[static_cast<size_t>(i)][static_cast<size_t>(k)];
-            if (columns == 6)
+            if (normals)
                 table.normals(i, k) = rows[static_cast<size_t>(i)][static_cast<size_t>(k + 3)];
         }
     return table;

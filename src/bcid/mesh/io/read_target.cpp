@@ -66,6 +66,7 @@ TargetInput read_table(const fs::path& path, LengthUnit unit) {
     TargetInput target;
     target.positions = table.positions * metres_per(unit);
     target.normals = std::move(table.normals);
+    target.ignored_columns = std::move(table.ignored_columns);
     target.faces.resize(0, 3);
     normalise_normals(target, path.string(), [&table](Index i) {
         return fmt::format("line {}", table.lines[static_cast<size_t>(i)]);

@@ -6,6 +6,8 @@
 #include <bcid/core/units.hpp>
 
 #include <filesystem>
+#include <string>
+#include <vector>
 
 namespace bcid::mesh::io {
 
@@ -21,6 +23,9 @@ struct TargetInput {
     /// Zero normals found in the file: when there are any, all of the file's normals are
     /// dropped (`normals` has 0 rows, to be estimated) and the caller may warn.
     Index zero_normals = 0;
+    /// Columns of a point table that its header named and that are neither coordinates nor
+    /// normals (colours, intensity): left out, for the caller to say so.
+    std::vector<std::string> ignored_columns;
 
     /// True when the file holds points only.
     [[nodiscard]] bool is_point_cloud() const { return faces.rows() == 0; }

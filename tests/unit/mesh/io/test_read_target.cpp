@@ -105,6 +105,55 @@ TEST(ReadTarget, CsvWithHeaderCommentsBlankLinesAndMixedSeparators) {
     EXPECT_LE((target.normals - normals).cwiseAbs().maxCoeff(), 4 * kUnitTolerance);
 }
 
+// A header that names the columns says which are which, in any order among others (colours,
+// intensity), which are left out and listed; CloudCompare's "//X" is read as "x".
+TEST(ReadTarget, HeaderNamesTheColumnsInAnyOrderAndTheOthersAreLeftOut) {
+    TempDir dir;
+    const auto [points, normals] = sphere_points(15);
+    std::string text = "//R;Nz;X;G;nx;Y;B;NY;Z\n";
+    for (Index i = 0; i < points.rows(); ++i)
+        text += fmt::format("{};{:.17g};{:.17g};{};{:.17g};{:.17g};{};{:.17g};{:.17g}\n", 10 + i, normals(i, 2),
+                            points(i, 0), 200, normals(i, 0), points(i, 1), 255 - i, normals(i, 1), points(i, 2));
+    write_text(dir / "scan.csv", text);
+    const TargetInput target = read_target(dir / "scan.csv");
+    ASSERT_EQ(target.positions.rows(), 15);
+    ASSERT_EQ(target.normals.rows(), 15);
+    EXPECT_LE((target.positions - points).cwiseAbs().maxCoeff(), kExactTolerance);
+    EXPECT_LE((target.normals - normals).cwiseAbs().maxCoeff(), 4 * kUnitTolerance);
+    EXPECT_EQ(target.ignored_columns, (std::vector<std::string>{"//R", "G", "B"}));
+    // Without normal columns: no normals; a named x y z with six columns is not read as normals.
+    std::string colours = "x y z r g b\n";
+    for (Index i = 0; i < points.rows(); ++i)
+        colours += fmt::format("{:.17g} {:.17g} {:.17g} 12 34 56\n", points(i, 0), points(i, 1), points(i, 2));
+    write_text(dir / "colours.xyz", colours);
+    const TargetInput plain = read_target(dir / "colours.xyz");
+    EXPECT_EQ(plain.normals.rows(), 0);
+    EXPECT_LE((plain.positions - points).cwiseAbs().maxCoeff(), kExactTolerance);
+    EXPECT_EQ(plain.ignored_columns.size(), 3U);
+    // A line short of the header's columns is named.
+    write_text(dir / "short.xyz", colours + "0.1 0.2 0.3 1 2\n");
+    BCID_EXPECT_IO_ERROR(read_target(dir / "short.xyz"), dir / "short.xyz", "line 17: 5 fields, but the header names 6");
+}
+
+// Six columns without a header are x y z nx ny nz, but colours are not taken for normals: the
+// three last columns never negative and not of unit length are refused, naming the line.
+TEST(ReadTarget, ColoursWithoutAHeaderAreNotTakenForNormals) {
+    TempDir dir;
+    const auto [points, normals] = sphere_points(20);
+    std::string text;
+    for (Index i = 0; i < points.rows(); ++i)
+        text += fmt::format("{:.17g} {:.17g} {:.17g} {} {} {}\n", points(i, 0), points(i, 1), points(i, 2),
+                            i == 0 ? 0 : 3 * i, 128, 255 - i);
+    write_text(dir / "rgb.xyz", text);
+    BCID_EXPECT_IO_ERROR(read_target(dir / "rgb.xyz"), dir / "rgb.xyz",
+                         "line 1: columns 4 to 6 are never negative and not of unit length: colours");
+    // Normals of any sign and length are normals (made unit), as are unit ones all positive.
+    write_text(dir / "scaled.xyz", table(points, normals, " ", 3.0));
+    EXPECT_EQ(read_target(dir / "scaled.xyz").normals.rows(), 20);
+    write_text(dir / "octant.xyz", table(points, normals.cwiseAbs(), " "));
+    EXPECT_EQ(read_target(dir / "octant.xyz").normals.rows(), 20);
+}
+
 TEST(ReadTarget, ZeroNormalsDropTheFileNormals) {
     TempDir dir;
     auto [points, normals] = sphere_points(20);
