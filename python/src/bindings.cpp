@@ -179,6 +179,9 @@ PYBIND11_MODULE(_bcid, m) {
         .def_readwrite("points", &mesh::io::TargetInput::positions)
         .def_readwrite("faces", &mesh::io::TargetInput::faces)
         .def_readwrite("normals", &mesh::io::TargetInput::normals)
+        .def_readonly("ignored_columns", &mesh::io::TargetInput::ignored_columns,
+                      "Columns of a point table that its header named and that are neither x y z nor normals "
+                      "(colours, intensity): left out")
         .def("__repr__", [](const mesh::io::TargetInput& t) {
             return fmt::format("<bcid.Target: {} points, {} faces>", t.positions.rows(), t.faces.rows());
         });

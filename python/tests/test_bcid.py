@@ -115,6 +115,23 @@ def test_given_target_normals_are_checked_as_a_files_are(truth):
         bcid.register(config, source=truth.mesh, target=bcid.Target(points, np.zeros((0, 3), np.int32), normals[:5]))
 
 
+def test_read_target_leaves_out_the_columns_a_header_names_besides_x_y_z(tmp_path):
+    rng = np.random.default_rng(3)
+    points = rng.normal(size=(30, 3))
+    colours = rng.integers(0, 256, size=(30, 3))
+    path = tmp_path / "scan.csv"
+    np.savetxt(path, np.hstack([colours, points]), delimiter=",", header="r,g,b,x,y,z", comments="",
+               fmt=["%d"] * 3 + ["%.17g"] * 3)
+    target = bcid.read_target(path, "mm")
+    assert target.ignored_columns == ["r", "g", "b"]
+    assert target.normals.shape == (0, 3)
+    np.testing.assert_allclose(target.points, 1e-3 * points, rtol=1e-15)
+    # The same columns without the header are refused as colours, not read as normals.
+    np.savetxt(tmp_path / "bare.xyz", np.hstack([points, colours]), fmt=["%.17g"] * 3 + ["%d"] * 3)
+    with pytest.raises(bcid.Error, match="colours"):
+        bcid.read_target(tmp_path / "bare.xyz")
+
+
 def test_register_takes_a_point_cloud_array(truth):
     surface = truth.surface()
     reg = bcid.register({"material": MATERIAL, "gravity": [0, -9.81, 0]},
