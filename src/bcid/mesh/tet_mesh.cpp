@@ -4,6 +4,7 @@
 #include <bcid/core/error.hpp>
 #include <bcid/mesh/mesh_quality.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -39,9 +40,14 @@ void check_connectivity(const TetMesh& mesh, const std::string& source) {
             used[static_cast<size_t>(v)] = 1;
         }
     }
-    for (Index i = 0; i < nv; ++i)
-        if (!used[static_cast<size_t>(i)])
-            fail("{}: node {} is not used by any tetrahedron", source, i);
+    const auto unused = static_cast<Index>(std::count(used.begin(), used.end(), 0));
+    if (unused > 0) {
+        const auto first = static_cast<Index>(std::find(used.begin(), used.end(), 0) - used.begin());
+        // A node no tet holds has no stiffness: the solve would be singular there.
+        fail("{}: node {} is not used by any tetrahedron ({} of the {} nodes are not): it would move freely; remove "
+             "the unused nodes and number the tets' nodes anew",
+             source, first, unused, nv);
+    }
 }
 
 void check_for_simulation(const TetMesh& mesh, const std::string& source) {

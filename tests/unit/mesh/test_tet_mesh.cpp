@@ -55,7 +55,10 @@ TEST(TetMesh, ChecksNameTheProblem) {
     TetMesh unused = test::single_tet();
     unused.rest_positions.conservativeResize(5, 3);
     unused.rest_positions.row(4) = Vec3(3, 3, 3);
-    expect_error_mentions(unused, "not used");
+    expect_error_mentions(unused, "node 4 is not used");
+    unused.rest_positions.conservativeResize(7, 3);
+    unused.rest_positions.bottomRows(2).setOnes();
+    expect_error_mentions(unused, "(3 of the 7 nodes are not)");
 }
 
 }  // namespace
