@@ -2,6 +2,7 @@
 (meshio, json) sees them."""
 import argparse
 import json
+import re
 import math
 import os
 import subprocess
@@ -178,6 +179,41 @@ class Simulate(unittest.TestCase):
             self.assertEqual(r.returncode, 0, r.stderr)
             self.assertEqual(s["inverted_elements"], 0)
             self.assertEqual(s["warnings"], [])
+    def test_indenter_paths_that_fail_are_retried_in_finer_steps(self):
+        # An 11 cm kidney (tests/data/kidney_small.vtu, 1627 tets) held on its lowest 15 % and
+        # pushed from above by a ball to 30 % of its thickness. The co-rotational law stops at
+        # about a quarter of the thickness: the automatic steps fail, the whole path runs again in
+        # four times as many, and the failure says so and names the neo-Hookean law, which gets
+        # there. Steps the scene gives are not retried.
+        with tempfile.TemporaryDirectory() as d:
+            scene = {"mesh": os.path.abspath(os.path.join(ARGS.source, "tests", "data", "kidney_small.vtu")),
+                     "material": {"young_modulus": 3000.0, "poisson_ratio": 0.45, "density": 1000.0},
+                     "gravity": [0, 0, 0],
+                     "fixed": [{"half_space": {"point": [0, 0, -0.017472], "normal": [0, 0, 1]}}],
+                     "obstacles": [{"sphere": {"center": [-0.00043766, 0.0090409, 0.035731], "radius": 0.010952},
+                                    "motion": {"translation": [0, 0, -0.014861]}}]}
+
+            def simulate(name, **changes):
+                path = os.path.join(d, name + ".json")
+                with open(path, "w") as f:
+                    json.dump({**scene, **changes}, f)
+                out = os.path.join(d, name)
+                return run("simulate", path, "--out", out, "-q"), read_json(os.path.join(out, "summary.json"))
+
+            r, s = simulate("automatic")
+            self.assertEqual(r.returncode, 2, r.stderr)
+            self.assertRegex(s["message"], r"^([0-9]+) steps and again ([0-9]+) from the start: ")
+            first, again = map(int, re.match(r"^([0-9]+) steps and again ([0-9]+)", s["message"]).groups())
+            self.assertEqual(again, 4 * first)
+            self.assertIn("neo_hookean", s["message"])
+            self.assertLess(s["load_factor"], 0.9)
+            r, s = simulate("given", load_steps=8)
+            self.assertEqual(r.returncode, 2, r.stderr)
+            self.assertNotIn("from the start", s["message"])
+            r, s = simulate("neo_hookean", material={**scene["material"], "law": "neo_hookean"})
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertTrue(s["converged"])
+
     def test_material_laws(self):
         # Each law runs the paper's scenario 1 and is recorded; they sag alike but not the same.
         example = read_json(os.path.join(ARGS.source, "examples", "beam-fixed-both-ends.json"))

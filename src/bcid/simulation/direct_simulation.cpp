@@ -27,6 +27,8 @@ constexpr double kAutoStepTravel = 0.25;
 constexpr double kSamplesPerRadius = 2.0;
 constexpr int kMaxSampleLevel = 8;
 constexpr Index kMaxAutoSteps = 200;
+// Automatic steps that did not get through are tried once more, this many times as many.
+constexpr Index kRetryStepFactor = 4;
 // Contact candidates: surface nodes closer than this fraction of the model size to an obstacle.
 // Rows are rebuilt every Newton iteration, so a node that moves closer joins the next one.
 constexpr double kDefaultMargin = 0.02;
@@ -351,13 +353,38 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
     // Load steps never smaller than the first one halved max_step_halvings times: a soft organ
     // under gravity against a limit point crept on in steps halved after every success, down to
     // 1e-13 of the load, for minutes.
-    solver::ContinuationOptions stepping{steps, scene.max_step_halvings};
-    stepping.min_increment = std::ldexp(1.0 / static_cast<double>(steps), -static_cast<int>(scene.max_step_halvings));
-    const solver::ContinuationResult path = solver::solve_continuation(
-        solve_at, start_positions, extra.initial, stepping, logger,
-        [&](double, const solver::StaticResult&) { committed_anchors = anchors; });
+    const auto follow_path = [&](Index path_steps) {
+        solver::ContinuationOptions stepping{path_steps, scene.max_step_halvings};
+        stepping.min_increment =
+            std::ldexp(1.0 / static_cast<double>(path_steps), -static_cast<int>(scene.max_step_halvings));
+        anchors = committed_anchors = FrictionAnchors{};
+        return solver::solve_continuation(solve_at, start_positions, extra.initial, stepping, logger,
+                                          [&](double, const solver::StaticResult&) { committed_anchors = anchors; });
+    };
+    solver::ContinuationResult path = follow_path(steps);
+    // The steps bcid chose that did not get through (an organ pressed by an indenter can reach a
+    // contact state, on one path, that Newton does not leave at the smallest increment, where a
+    // path of smaller steps passes: a 11 cm kidney indented by 30 %, 11 automatic steps failed at
+    // 79 % of the motion, 22, 44 and 88 steps converge): the whole path once more from the start,
+    // with kRetryStepFactor times the steps. Steps the scene gives are kept as given.
+    if (!path.converged && scene.load_steps <= 0 && !started && travel > 0.0 && steps < kMaxAutoSteps) {
+        const Index more = std::min(kMaxAutoSteps, kRetryStepFactor * steps);
+        logger.info("the load path did not get through in {} steps ({}); again from the start in {}", steps,
+                    path.message.empty() ? path.last.message : path.message, more);
+        solver::ContinuationResult again = follow_path(more);
+        again.total_iterations += path.total_iterations;
+        if (!again.converged && again.message.empty()) again.message = again.last.message;
+        if (!again.converged)
+            again.message = fmt::format("{} steps and again {} from the start: {}", steps, more, again.message);
+        path = std::move(again);
+    }
     out.solve = path.last;
     if (!path.converged && path.attempts.size() > 1) out.solve.message = path.message;
+    if (!out.solve.converged && model.material().law == fem::MaterialLaw::Corotational && !scene.obstacles.empty() &&
+        out.solve.message.find("neo_hookean") == std::string::npos)
+        out.solve.message += "; with obstacles, the neo-Hookean law (material.law \"neo_hookean\") can converge where "
+                             "the co-rotational one does not (an 11 cm kidney indented by a ball: the co-rotational law "
+                             "stops at a quarter of its thickness, the neo-Hookean law goes on to two fifths)";
     out.load_steps = path.attempts;
     out.total_iterations = path.total_iterations;
     out.load_factor = path.load_factor;
