@@ -21,38 +21,13 @@ import time
 import meshio
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import robustness_table as rt  # noqa: E402  (its scenes and degradations)
-from results_block import write_block  # noqa: E402
-
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+import robustness_table as rt  # noqa: E402  (its scenes, degradations and scoring)
+from icosphere import icosphere  # noqa: E402
+from results_block import write_block  # noqa: E402
 KINDS = ("clean", "all", "partial", "cloud", "cloud-normals", "rotated 120")
-
-
-def icosphere(levels):
-    """Unit sphere: an icosahedron subdivided `levels` times (10 * 4^levels + 2 vertices)."""
-    t = (1 + 5 ** 0.5) / 2
-    points = [np.array(p, float) / np.linalg.norm(p) for p in
-              [[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t], [0, -1, -t], [0, 1, -t],
-               [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]]]
-    faces = [[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4], [11, 10, 2],
-             [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9], [4, 9, 5], [2, 4, 11],
-             [6, 2, 10], [8, 6, 7], [9, 8, 1]]
-    for _ in range(levels):
-        middle = {}
-
-        def mid(a, b):
-            key = (min(a, b), max(a, b))
-            if key not in middle:
-                p = points[a] + points[b]
-                points.append(p / np.linalg.norm(p))
-                middle[key] = len(points) - 1
-            return middle[key]
-
-        faces = [f for a, b, c in faces
-                 for ab, bc, ca in [(mid(a, b), mid(b, c), mid(c, a))]
-                 for f in ([a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca])]
-    return np.array(points), np.array(faces)
 
 
 def write_shapes(base):
@@ -137,16 +112,7 @@ def main():
                                  f"| | | | | {t_reg:.2f} s |")
                     print(lines[-1], flush=True)
                     continue
-                evaluation = os.path.join(work, "evaluation")
-                cmd = [bcid, "evaluate", "--truth", os.path.join(truth, "deformed.vtu"),
-                       "--registered", os.path.join(reg, "registered.vtu"), "--out", evaluation, "-q"]
-                if data:
-                    cmd += ["--data", data]
-                rc, _, err = run(cmd)
-                if rc != 0:
-                    sys.exit(f"bcid evaluate {name}: {kind}: {err}")
-                m = json.load(open(os.path.join(evaluation, "metrics.json")))
-                e = json.load(open(os.path.join(evaluation, "summary.json")))
+                m, e = rt.evaluate(bcid, truth, reg, work, data)
                 f = m["forces"]["localisation"]
                 lines.append(f"| {name}: {kind} | {t_truth:.0f} s | yes | {summary['iterations']} | "
                              f"{summary['mean_control_point_distance_m']:.1e} m | "

@@ -124,6 +124,19 @@ def indentation_scene(bcid, mesh, unit, up, young, share, base):
     return scene, {"thickness_m": thickness, "depth_m": depth, "radius_m": radius}
 
 
+def evaluate(bcid, truth, registered, work, data=None):
+    """`bcid evaluate` of the registration in `registered` against the truth folder `truth`, in
+    work/evaluation (scored on the data's part where `data` is given): (metrics, summary)."""
+    evaluation = os.path.join(work, "evaluation")
+    cmd = [bcid, "evaluate", "--truth", os.path.join(truth, "deformed.vtu"),
+           "--registered", os.path.join(registered, "registered.vtu"), "--out", evaluation, "-q"]
+    if data:
+        cmd += ["--data", data]
+    must(cmd)
+    return (json.load(open(os.path.join(evaluation, "metrics.json"))),
+            json.load(open(os.path.join(evaluation, "summary.json"))))
+
+
 def rotate_file(path, out, angle_deg):
     """The target (surface or .xyz cloud) turned about ROTATION_AXIS through its centroid."""
     a = np.radians(angle_deg)
@@ -306,14 +319,7 @@ def main():
             results[name] = {"converged": False, "time_s": t_reg}
             print(lines[-1], flush=True)
             continue
-        evaluation = os.path.join(work, "evaluation")
-        cmd = [bcid, "evaluate", "--truth", os.path.join(truth, "deformed.vtu"),
-               "--registered", os.path.join(reg, "registered.vtu"), "--out", evaluation, "-q"]
-        if data:
-            cmd += ["--data", data]
-        must(cmd)
-        m = json.load(open(os.path.join(evaluation, "metrics.json")))
-        e = json.load(open(os.path.join(evaluation, "summary.json")))
+        m, e = evaluate(bcid, truth, reg, work, data)
         vm, f = m["von_mises_rel_error"], m["forces"]
         a = summary.get("approach", {})
         results[name] = {"converged": True, "time_s": t_reg, "von_mises_mean": vm["mean"],
