@@ -10,6 +10,7 @@
 #include <bcid/mesh/extract_boundary.hpp>
 #include <bcid/mesh/io/write_mesh.hpp>
 #include <bcid/mesh/io/write_surface.hpp>
+#include <bcid/mesh/tet_mesh.hpp>
 #include <bcid/simulation/direct_simulation.hpp>
 
 #include <Eigen/Geometry>
@@ -151,8 +152,11 @@ int run_simulate(const SimulateOptions& options) {
         const ParsedScene parsed = parse_scene(options.scene, unit);
         out.protect(parsed.mesh_path);
         const Logger logger = make_stderr_logger(options.quiet);
-        // The outputs need a closed boundary: refused before the solve, not after it.
+        // The outputs need a closed boundary: refused before the solve, not after it. The tets
+        // first (the model checks them again), so that tets in mixed node orders are named as
+        // that rather than as the mixed orientation of the boundary they give.
         const std::string name = parsed.mesh_path.empty() ? parsed.scene.mesh_source : parsed.mesh_path.string();
+        mesh::check_for_simulation(parsed.scene.mesh, name);
         const std::string pinched = mesh::describe_pinched(
             mesh::extract_closed_boundary(parsed.scene.mesh.rest_positions, parsed.scene.mesh.tets, name));
         if (!pinched.empty()) logger.warn("{}: {}", name, pinched);

@@ -140,7 +140,7 @@ def rows():
          ["mesh.vtk", "all 2 tets are inverted", "swap two nodes of every tet"]),
         ("tetrahedra in mixed node orders",
          simulate({"scene.json": scene(), "mesh.vtk": vtk(TET + [[0.01, 0.01, 0.01]], [[0, 1, 2, 3], [1, 3, 2, 4]])}), 1,
-         ["mesh.vtk", "1 of the 2 tets are inverted", "tet 1"]),
+         ["mesh.vtk", "tet 1 is inverted", "1 of the 2 tets in all", "node orders are mixed"]),
         ("a node that no tetrahedron uses",
          simulate({"scene.json": scene(), "mesh.vtk": vtk(TET + [[0.02, 0.02, 0.02]], [[0, 1, 2, 3]])}), 1,
          ["mesh.vtk", "node 4 is not used by any tetrahedron (1 of the 5 nodes are not)"]),

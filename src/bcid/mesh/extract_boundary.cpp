@@ -2,7 +2,6 @@
 #include <bcid/mesh/extract_boundary.hpp>
 
 #include <bcid/core/error.hpp>
-#include <bcid/mesh/tet_mesh.hpp>
 
 #include <algorithm>
 #include <array>
@@ -106,21 +105,7 @@ BoundarySurface extract_closed_boundary(const MatX3& positions, const MatX4i& te
     } catch (const Error& e) {
         fail("{}: {}", source, e.what());
     }
-    try {
-        check_closed(b.compact(positions), source + " (boundary surface)");
-    } catch (const Error& e) {
-        // Tets listed in the other order turn their faces too: the boundary's orientation is
-        // mixed because the tets' are, which is what to say.
-        Index inverted = 0, first = -1;
-        for (Index t = 0; t < tets.rows(); ++t)
-            if (signed_volume(positions, tets, t) < 0.0 && inverted++ == 0) first = t;
-        if (inverted > 0 && inverted < tets.rows())
-            fail("{}: {} of the {} tets are inverted (negative volume; the first, tet {}: {:.3e} m^3), so the faces "
-                 "they give the boundary are turned inwards: their node orders are mixed, or the mesh folds over "
-                 "itself there ({})",
-                 source, inverted, tets.rows(), first, signed_volume(positions, tets, first), e.what());
-        throw;
-    }
+    check_closed(b.compact(positions), source + " (boundary surface)");
     for (const Index k : pinched_vertices(b.compact(positions))) b.pinched.push_back(b.nodes[k]);
     return b;
 }

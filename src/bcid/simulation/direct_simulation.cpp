@@ -383,8 +383,7 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
     if (!out.solve.converged && model.material().law == fem::MaterialLaw::Corotational && !scene.obstacles.empty() &&
         out.solve.message.find("neo_hookean") == std::string::npos)
         out.solve.message += "; with obstacles, the neo-Hookean law (material.law \"neo_hookean\") can converge where "
-                             "the co-rotational one does not (an 11 cm kidney indented by a ball: the co-rotational law "
-                             "stops at a quarter of its thickness, the neo-Hookean law goes on to two fifths)";
+                             "the co-rotational one does not";
     out.load_steps = path.attempts;
     out.total_iterations = path.total_iterations;
     out.load_factor = path.load_factor;

@@ -54,26 +54,6 @@ TEST(ExtractBoundary, TetsTouchingAtAnEdgeGiveANonManifoldError) {
     EXPECT_THROW(extract_closed_boundary(m.rest_positions, m.tets, "bad.vtu"), Error);
 }
 
-// Tets listed in the other node order turn their boundary faces inwards: when some do, the
-// boundary's mixed orientation is reported as theirs, counted, with the first one named.
-TEST(ExtractBoundary, MixedTetOrdersAreNamedAsTheCauseOfAMixedBoundary) {
-    TetMesh m = make_beam({3, 3, 4}, Vec3(0.02, 0.02, 0.03));
-    EXPECT_NO_THROW(extract_closed_boundary(m.rest_positions, m.tets, "beam.vtu"));
-    Index flipped = 0;
-    for (Index t = 1; t < m.tets.rows(); t += 3, ++flipped) std::swap(m.tets(t, 1), m.tets(t, 2));
-    try {
-        extract_closed_boundary(m.rest_positions, m.tets, "mixed.vtu");
-        FAIL() << "a boundary of mixed orientation was accepted";
-    } catch (const Error& e) {
-        const std::string msg = e.what();
-        EXPECT_NE(msg.find("mixed.vtu: " + std::to_string(flipped) + " of the " + std::to_string(m.tets.rows()) +
-                           " tets are inverted"),
-                  std::string::npos)
-            << msg;
-        EXPECT_NE(msg.find("the first, tet 1:"), std::string::npos) << msg;
-    }
-}
-
 // Three tets on one face: the first such face (in the order of its sorted nodes) is named; a node
 // index beyond the node count is named too (and nothing is written past the node arrays).
 TEST(ExtractBoundary, AFaceOfThreeTetsAndANodeOutOfRangeAreNamed) {
