@@ -45,8 +45,11 @@ std::optional<double> parse_number(std::string_view field) {
     return value;
 }
 
-// Lower case, without the leading '/' of CloudCompare's "//X".
+// Lower case, without the leading '/' of CloudCompare's "//X" and the quotes of a CSV writer's
+// "x" (Python's csv module, a spreadsheet).
 std::string column_name(std::string_view field) {
+    if (field.size() >= 2 && (field.front() == '"' || field.front() == '\'') && field.back() == field.front())
+        field = field.substr(1, field.size() - 2);
     while (!field.empty() && field.front() == '/') field.remove_prefix(1);
     std::string name(field);
     for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));

@@ -130,6 +130,15 @@ TEST(ReadTarget, HeaderNamesTheColumnsInAnyOrderAndTheOthersAreLeftOut) {
     EXPECT_EQ(plain.normals.rows(), 0);
     EXPECT_LE((plain.positions - points).cwiseAbs().maxCoeff(), kExactTolerance);
     EXPECT_EQ(plain.ignored_columns.size(), 3U);
+    // A CSV writer's quoted names are names too.
+    std::string quoted = "\"x\",\"y\",\"z\",\"r\",\"g\",\"b\"\n";
+    for (Index i = 0; i < points.rows(); ++i)
+        quoted += fmt::format("{:.17g},{:.17g},{:.17g},12,34,56\n", points(i, 0), points(i, 1), points(i, 2));
+    write_text(dir / "quoted.csv", quoted);
+    const TargetInput from_csv = read_target(dir / "quoted.csv");
+    EXPECT_EQ(from_csv.normals.rows(), 0);
+    EXPECT_LE((from_csv.positions - points).cwiseAbs().maxCoeff(), kExactTolerance);
+    EXPECT_EQ(from_csv.ignored_columns, (std::vector<std::string>{"\"r\"", "\"g\"", "\"b\""}));
     // A line short of the header's columns is named.
     write_text(dir / "short.xyz", colours + "0.1 0.2 0.3 1 2\n");
     BCID_EXPECT_IO_ERROR(read_target(dir / "short.xyz"), dir / "short.xyz", "line 17: 5 fields, but the header names 6");
