@@ -121,24 +121,26 @@ TEST(ReadTarget, HeaderNamesTheColumnsInAnyOrderAndTheOthersAreLeftOut) {
     EXPECT_LE((target.positions - points).cwiseAbs().maxCoeff(), kExactTolerance);
     EXPECT_LE((target.normals - normals).cwiseAbs().maxCoeff(), 4 * kUnitTolerance);
     EXPECT_EQ(target.ignored_columns, (std::vector<std::string>{"//R", "G", "B"}));
-    // Without normal columns: no normals; a named x y z with six columns is not read as normals.
-    std::string colours = "x y z r g b\n";
-    for (Index i = 0; i < points.rows(); ++i)
-        colours += fmt::format("{:.17g} {:.17g} {:.17g} 12 34 56\n", points(i, 0), points(i, 1), points(i, 2));
-    write_text(dir / "colours.xyz", colours);
-    const TargetInput plain = read_target(dir / "colours.xyz");
-    EXPECT_EQ(plain.normals.rows(), 0);
-    EXPECT_LE((plain.positions - points).cwiseAbs().maxCoeff(), kExactTolerance);
-    EXPECT_EQ(plain.ignored_columns.size(), 3U);
-    // A CSV writer's quoted names are names too.
-    std::string quoted = "\"x\",\"y\",\"z\",\"r\",\"g\",\"b\"\n";
-    for (Index i = 0; i < points.rows(); ++i)
-        quoted += fmt::format("{:.17g},{:.17g},{:.17g},12,34,56\n", points(i, 0), points(i, 1), points(i, 2));
-    write_text(dir / "quoted.csv", quoted);
-    const TargetInput from_csv = read_target(dir / "quoted.csv");
-    EXPECT_EQ(from_csv.normals.rows(), 0);
-    EXPECT_LE((from_csv.positions - points).cwiseAbs().maxCoeff(), kExactTolerance);
-    EXPECT_EQ(from_csv.ignored_columns, (std::vector<std::string>{"\"r\"", "\"g\"", "\"b\""}));
+    // Without normal columns: no normals; a named x y z with six columns is not read as normals,
+    // whether the names are bare or quoted as a CSV writer quotes them.
+    const auto with_colours = [&](const std::string& header, const std::string& separator) {
+        std::string table_text = header + "\n";
+        for (Index i = 0; i < points.rows(); ++i)
+            table_text += fmt::format("{:.17g}{}{:.17g}{}{:.17g}{}12{}34{}56\n", points(i, 0), separator, points(i, 1),
+                                      separator, points(i, 2), separator, separator, separator);
+        return table_text;
+    };
+    const std::string colours = with_colours("x y z r g b", " ");
+    for (const auto& [name, contents, ignored] :
+         {std::tuple{"colours.xyz", colours, std::vector<std::string>{"r", "g", "b"}},
+          std::tuple{"quoted.csv", with_colours("\"x\",\"y\",\"z\",\"r\",\"g\",\"b\"", ","),
+                     std::vector<std::string>{"\"r\"", "\"g\"", "\"b\""}}}) {
+        write_text(dir / name, contents);
+        const TargetInput plain = read_target(dir / name);
+        EXPECT_EQ(plain.normals.rows(), 0) << name;
+        EXPECT_LE((plain.positions - points).cwiseAbs().maxCoeff(), kExactTolerance) << name;
+        EXPECT_EQ(plain.ignored_columns, ignored) << name;
+    }
     // A line short of the header's columns is named.
     write_text(dir / "short.xyz", colours + "0.1 0.2 0.3 1 2\n");
     BCID_EXPECT_IO_ERROR(read_target(dir / "short.xyz"), dir / "short.xyz", "line 17: 5 fields, but the header names 6");
