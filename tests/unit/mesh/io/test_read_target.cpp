@@ -123,11 +123,12 @@ TEST(ReadTarget, HeaderNamesTheColumnsInAnyOrderAndTheOthersAreLeftOut) {
     EXPECT_EQ(target.ignored_columns, (std::vector<std::string>{"//R", "G", "B"}));
     // Without normal columns: no normals; a named x y z with six columns is not read as normals,
     // whether the names are bare or quoted as a CSV writer quotes them.
-    const auto with_colours = [&](const std::string& header, const std::string& separator) {
+    const MatX3& xyz = points;  // a lambda cannot capture a structured binding (clang 14)
+    const auto with_colours = [&xyz](const std::string& header, const std::string& separator) {
         std::string table_text = header + "\n";
-        for (Index i = 0; i < points.rows(); ++i)
-            table_text += fmt::format("{:.17g}{}{:.17g}{}{:.17g}{}12{}34{}56\n", points(i, 0), separator, points(i, 1),
-                                      separator, points(i, 2), separator, separator, separator);
+        for (Index i = 0; i < xyz.rows(); ++i)
+            table_text += fmt::format("{:.17g}{}{:.17g}{}{:.17g}{}12{}34{}56\n", xyz(i, 0), separator, xyz(i, 1),
+                                      separator, xyz(i, 2), separator, separator, separator);
         return table_text;
     };
     const std::string colours = with_colours("x y z r g b", " ");
