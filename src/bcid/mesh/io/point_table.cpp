@@ -22,6 +22,7 @@ namespace bcid::mesh::io::detail {
 namespace {
 
 constexpr std::string_view kSeparators = " \t,;\r";
+constexpr std::string_view kUnnamedColumn = "(unnamed)";
 
 std::vector<std::string_view> split_fields(std::string_view line) {
     if (const auto hash = line.find('#'); hash != std::string_view::npos)
@@ -125,7 +126,12 @@ PointTable read_point_table(const std::filesystem::path& path) {
         const bool header = first_content && numbers == 0;
         first_content = false;
         if (header) {
-            named = named_columns(fields);
+            // A CSV writer's unnamed first column (pandas' index: ",x,y,z") is a column too.
+            std::vector<std::string_view> names = fields;
+            const size_t first = text.find_first_not_of(" \t");
+            if (first != std::string::npos && (text[first] == ',' || text[first] == ';'))
+                names.insert(names.begin(), kUnnamedColumn);
+            named = named_columns(names);
             if (named) table.ignored_columns = named->ignored;
             continue;
         }

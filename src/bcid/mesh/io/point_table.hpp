@@ -23,7 +23,9 @@ struct PointTable {
 /// blank lines are skipped, and the first line may be a header of names (no field a number).
 /// A header that names x, y and z (any case, leading '/' as CloudCompare writes "//X" dropped)
 /// says which columns they are, and nx ny nz (or normal_x normal_y normal_z) which columns are
-/// the normals, in any order among other columns, which are left out (ignored_columns). Without
+/// the normals, in any order among other columns, which are left out (ignored_columns; a header
+/// that begins with a separator, as pandas writes ",x,y,z" for its index, has an unnamed first
+/// column, "(unnamed)"). Without
 /// such a header, six columns are x y z nx ny nz (of any length, made unit by the caller),
 /// unless columns 4 to 6 are never negative and not all of unit length: colours (x y z r g b),
 /// refused rather than taken for normals. Throws bcid::Error naming the file and the line for a

@@ -142,6 +142,19 @@ TEST(ReadTarget, HeaderNamesTheColumnsInAnyOrderAndTheOthersAreLeftOut) {
         EXPECT_LE((plain.positions - points).cwiseAbs().maxCoeff(), kExactTolerance) << name;
         EXPECT_EQ(plain.ignored_columns, ignored) << name;
     }
+    // pandas' to_csv writes its unnamed index as a first column with an empty name: ",x,y,z".
+    for (const std::string header : {",x,y,z", " ,\"x\",\"y\",\"z\"", ";X;Y;Z"}) {
+        const char separator = header.find(';') != std::string::npos ? ';' : ',';
+        std::string indexed = header + "\n";
+        for (Index i = 0; i < points.rows(); ++i)
+            indexed += fmt::format("{}{}{:.17g}{}{:.17g}{}{:.17g}\n", i, separator, points(i, 0), separator,
+                                   points(i, 1), separator, points(i, 2));
+        write_text(dir / "indexed.csv", indexed);
+        const TargetInput frame = read_target(dir / "indexed.csv");
+        EXPECT_EQ(frame.normals.rows(), 0) << header;
+        EXPECT_LE((frame.positions - points).cwiseAbs().maxCoeff(), kExactTolerance) << header;
+        EXPECT_EQ(frame.ignored_columns, std::vector<std::string>{"(unnamed)"}) << header;
+    }
     // A line short of the header's columns is named.
     write_text(dir / "short.xyz", colours + "0.1 0.2 0.3 1 2\n");
     BCID_EXPECT_IO_ERROR(read_target(dir / "short.xyz"), dir / "short.xyz", "line 17: 5 fields, but the header names 6");
