@@ -5,9 +5,12 @@
 #include <bcid/core/error.hpp>
 #include <bcid/linalg/inverse_block.hpp>
 
+#include <Eigen/LU>
+
 #include <algorithm>
 #include <cstdint>
 #include <cmath>
+#include <optional>
 #include <vector>
 
 namespace bcid::constraints {
@@ -266,6 +269,34 @@ ConstrainedStep step_with_fixed_dofs(SparseMatrix& K, const VecX& r, const Const
     return step;
 }
 
+// Gauss-Seidel on augmented unilateral rows updates a released row by lambda = rho w, which
+// couples the rows through I - rho W: it can diverge where W alone is positive definite (a
+// body pressed into a ball, stop 43). The same rows without the augmentation: with D = diag(rho),
+// the solver's lambda = lambda_true + D w and w = W lambda + g give w = W0 lambda_true + g0,
+// W0 = (I - W D)^-1 W (= J K^-1 J^T where K, without the augmentation, is invertible) and
+// g0 = (I - W D)^-1 g, a plain problem of the physical multipliers that projected Gauss-Seidel
+// solves for any positive definite W0. Returns
+// the solver's multipliers lambda_true + D w, or nothing if I - W D is singular or that fails too.
+std::optional<GaussSeidelResult> unaugmented_rows_solve(const MatX& W, const VecX& g, const ConstraintSet& set,
+                                                         const VecX& rho, const ConstraintSolverOptions& options,
+                                                         const VecX& lambda_warm_start) {
+    const Index m = g.size();
+    const MatX A = MatX::Identity(m, m) - W * rho.asDiagonal();
+    const Eigen::PartialPivLU<MatX> lu(A);
+    MatX W0 = lu.solve(W);
+    const VecX g0 = lu.solve(g);
+    if (!W0.allFinite() || !g0.allFinite() || (A * W0 - W).cwiseAbs().maxCoeff() > 1e-9 * W.cwiseAbs().maxCoeff())
+        return std::nullopt;
+    W0 = (0.5 * (W0 + W0.transpose())).eval();
+    VecX compliance(m);
+    for (Index i = 0; i < m; ++i) compliance[i] = set.compliance_of(i);
+    GaussSeidelResult out = projected_gauss_seidel(W0, g0, set.kinds, compliance, options.gauss_seidel,
+                                                   lambda_warm_start, VecX(), {}, VecX());
+    if (!out.report.converged) return std::nullopt;
+    out.lambda += rho.cwiseProduct(VecX(W0 * out.lambda + g0));  // D w, w the rows' motion
+    return out;
+}
+
 }  // namespace
 
 ConstrainedStep constrained_step(SparseMatrix& K, const VecX& r, const ConstraintSet& set,
@@ -391,6 +422,9 @@ ConstrainedStep constrained_step(SparseMatrix& K, const VecX& r, const Constrain
         GaussSeidelResult gs = projected_gauss_seidel(W, g_free, set.kinds, compliance,
                                                       options.gauss_seidel, lambda_warm_start,
                                                       rho_unilateral, set.friction_normal, set.friction);
+        if (!gs.report.converged && !set.has_friction() && rho_unilateral.maxCoeff() > 0.0)
+            if (std::optional<GaussSeidelResult> plain = unaugmented_rows_solve(W, g_free, set, rho, options, lambda_warm_start))
+                gs = std::move(*plain);
         step.lambda = std::move(gs.lambda);
         step.report = gs.report;
         inactive = std::move(gs.active);

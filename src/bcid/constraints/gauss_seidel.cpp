@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace bcid::constraints {
 
@@ -220,6 +221,12 @@ GaussSeidelResult projected_gauss_seidel(const MatX& W, const VecX& b,
         // is not enough, since lambda ~ W^-1 g can still be far off where W is small.
         out.report.converged = violation <= options.violation_tolerance &&
                                out.report.relative_change <= options.relative_tolerance;
+        // Diverged (std::max above passes over a NaN): not converged, and no sweep brings it back.
+        if (!out.lambda.allFinite()) {
+            out.report.converged = false;
+            out.report.violation = std::numeric_limits<double>::infinity();
+            break;
+        }
         if (out.report.converged) break;
         if (options.polish_after > 0 && it == options.polish_after && !has_friction) {
             // Exact solve on the active set, with primal-dual active-set corrections.

@@ -44,10 +44,13 @@ double complementarity_violation(const MatX& W, const VecX& b, const VecX& lambd
 /// Solves W lambda + b + C lambda = 0 (bilateral rows) and 0 <= lambda _|_ W lambda + b + C
 /// lambda >= 0 (unilateral rows) by projected Gauss-Seidel, one row at a time, from `lambda0`
 /// (empty: zero). Converged when the violation and the relative change of lambda are both below
-/// their tolerances. Does not throw on non-convergence: see the report.
+/// their tolerances. Does not throw on non-convergence: see the report. An iteration whose
+/// multipliers stop being finite (a divergence) stops there, not converged.
 /// `augmentation` (empty: none) gives rho_i >= 0 for unilateral rows whose rho J_i^T J_i was
 /// added to K (see constrained_step): their variable is lambda_i = lambda_true + rho_i w_i, and
-/// the projection keeps lambda_true >= 0 _|_ w >= 0 (exact for any rho_i).
+/// the projection keeps lambda_true >= 0 _|_ w >= 0 (exact for any rho_i where it converges;
+/// released rows couple through I - rho W, and the iteration can diverge: constrained_step then
+/// solves the rows without the augmentation).
 /// Friction rows (`friction_normal`, `friction`: as in ConstraintSet; empty: none) are updated a
 /// group at a time: the group's sticking solution (its block of W solved exactly), kept if it
 /// lies in the Coulomb disk of radius mu lambda_n (lambda_n the normal row's physical

@@ -1,6 +1,7 @@
 #include <bcid/constraints/constraint_solver.hpp>
 
 #include <bcid/constraints/delassus.hpp>
+#include <bcid/constraints/gauss_seidel.hpp>
 #include <bcid/core/error.hpp>
 #include <bcid/linalg/inverse_block.hpp>
 
@@ -155,6 +156,45 @@ TEST(ConstraintSolver, EliminatedFixedRowsMatchTheSaddlePointSolution) {
             const VecX w = c.violation + c.jacobian * s.dx;
             EXPECT_LT(w.cwiseAbs().maxCoeff(), 1e-12 * c.violation.cwiseAbs().maxCoeff());
         }
+}
+
+// Three contact rows on one node whose augmented Gauss-Seidel does not converge (K positive
+// definite, eigenvalues 0.17 to 90; found by a search over random problems): a released row's
+// update lambda = rho w couples the rows through I - rho W. The step is then solved without
+// the augmentation, and it meets the contact conditions of the physical multipliers.
+TEST(ConstraintSolver, ContactsThatAugmentedGaussSeidelCannotSolveAreSolvedWithoutTheAugmentation) {
+    Eigen::Matrix3d K3;
+    K3 << 20.4, -31.7, -14.6, -31.7, 56.3, 29.3, -14.6, 29.3, 17.1;
+    const Vec3 gap(1.2, -0.6, 0.6);
+    const double rho = 17.2;
+    ConstraintSetBuilder b(3);
+    for (int a = 0; a < 3; ++a) b.add_node_row(0, Vec3::Unit(a), gap[a], ConstraintKind::Unilateral);
+    const ConstraintSet c = b.build();
+    // The premise: Gauss-Seidel on the augmented rows alone does not converge. With r = rho g,
+    // the free motion is zero and the rows' free violation is the gap.
+    const MatX W_augmented = MatX(K3 + rho * Eigen::Matrix3d::Identity()).inverse();
+    const GaussSeidelResult augmented = projected_gauss_seidel(
+        W_augmented, gap, c.kinds, VecX(), GaussSeidelOptions{}, VecX(), VecX::Constant(3, rho), {}, VecX());
+    ASSERT_FALSE(augmented.report.converged);
+    SparseMatrix K = MatX(K3).sparseView();
+    const SparseMatrix K_orig = K;
+    const VecX r = rho * gap;
+    ConstraintSolverOptions opt = exact_options(ConstraintStrategy::Assembled);
+    opt.unilateral_augmentation = rho / K.diagonal().mean();
+    linalg::SparseSolver solver;
+    const ConstrainedStep s = constrained_step(K, r, c, solver, opt);
+    ASSERT_TRUE(s.factor.success);
+    EXPECT_TRUE(s.report.converged);
+    ASSERT_TRUE(s.dx.allFinite() && s.lambda.allFinite());
+    // Equilibrium K dx = r + J^T lambda, and per row lambda >= 0, w >= 0, lambda w = 0.
+    EXPECT_LT((K_orig * s.dx - r - c.jacobian.transpose() * s.lambda).cwiseAbs().maxCoeff(), 1e-9 * r.norm());
+    const VecX w = c.violation + c.jacobian * s.dx;
+    for (int a = 0; a < 3; ++a) {
+        EXPECT_GE(s.lambda[a], -1e-12) << a;
+        EXPECT_GE(w[a], -1e-12) << a;
+        EXPECT_LT(std::abs(s.lambda[a] * w[a]), 1e-12) << a;
+    }
+    EXPECT_GT(s.lambda.maxCoeff(), 0.0);  // some row holds: the problem is not trivial
 }
 
 TEST(ConstraintSolver, FixedRowsAloneNeedNoConstraintSolve) {

@@ -82,6 +82,20 @@ TEST(GaussSeidel, ReportsNonConvergenceWithinTheCap) {
     EXPECT_EQ(r.report.iterations, 50);
 }
 
+// Two released augmented rows update as lambda = rho w, that is Gauss-Seidel on I - rho W,
+// which is indefinite when rho exceeds 1 / eig_max(W) = 1 / 1.5: the multipliers grow without
+// bound. That is not convergence (std::max passes over a NaN, which once read as violation 0).
+TEST(GaussSeidel, ADivergingIterationIsNotReportedConverged) {
+    MatX W(2, 2);
+    W << 1.0, 0.5, 0.5, 1.0;
+    const VecX b = (VecX(2) << 1.0, 1.0).finished();
+    const auto r = projected_gauss_seidel(W, b, {ConstraintKind::Unilateral, ConstraintKind::Unilateral}, {},
+                                          GaussSeidelOptions{}, VecX(), VecX::Constant(2, 0.9));
+    EXPECT_FALSE(r.report.converged);
+    EXPECT_FALSE(r.lambda.allFinite());
+    EXPECT_LT(r.report.iterations, GaussSeidelOptions{}.max_iterations);  // it stops where it diverged
+}
+
 // One contact (normal row 0, friction rows 1 and 2) with W = I: lambda_n = -b_0, and the sticking
 // tangential force -b_t if it lies in the Coulomb disk, else mu lambda_n along it (slipping, the
 // tangential residual then points against the force).
