@@ -181,10 +181,13 @@ class Simulate(unittest.TestCase):
             self.assertEqual(s["warnings"], [])
     def test_indenter_paths_that_fail_are_retried_in_finer_steps(self):
         # An 11 cm kidney (tests/data/kidney_small.vtu, 1627 tets) held on its lowest 15 % and
-        # pushed from above by a ball to 30 % of its thickness. The co-rotational law stops at
-        # about a quarter of the thickness: the automatic steps fail, the whole path runs again in
-        # four times as many, and the failure says so and names the neo-Hookean law, which gets
-        # there. Steps the scene gives are not retried.
+        # pushed from above by a ball to 30 % of its thickness. Both laws get there: the
+        # co-rotational one (which stalled at about a quarter of the thickness until stop 43,
+        # Newton cycling on a contact beside the ball) with an element passed through zero volume
+        # under the ball, which the summary counts and warns of, the neo-Hookean one with none.
+        # With Newton held to 5 iterations a step, the automatic steps fail: the whole path runs
+        # again in four times as many, and the failure says so and names the neo-Hookean law.
+        # Steps the scene gives are not retried.
         with tempfile.TemporaryDirectory() as d:
             scene = {"mesh": os.path.abspath(os.path.join(ARGS.source, "tests", "data", "kidney_small.vtu")),
                      "material": {"young_modulus": 3000.0, "poisson_ratio": 0.45, "density": 1000.0},
@@ -200,19 +203,26 @@ class Simulate(unittest.TestCase):
                 out = os.path.join(d, name)
                 return run("simulate", path, "--out", out, "-q"), read_json(os.path.join(out, "summary.json"))
 
-            r, s = simulate("automatic")
+            r, s = simulate("corotational")
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertTrue(s["converged"])
+            self.assertEqual(s["load_factor"], 1.0)
+            self.assertGreaterEqual(s["inverted_elements"], 1)
+            self.assertTrue(any("inverted" in w for w in s["warnings"]), s["warnings"])
+            r, s = simulate("neo_hookean", material={**scene["material"], "law": "neo_hookean"})
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertTrue(s["converged"])
+            self.assertEqual(s["inverted_elements"], 0)
+            r, s = simulate("automatic", solver={"max_iterations": 5})
             self.assertEqual(r.returncode, 2, r.stderr)
             self.assertRegex(s["message"], r"^([0-9]+) steps and again ([0-9]+) from the start: ")
             first, again = map(int, re.match(r"^([0-9]+) steps and again ([0-9]+)", s["message"]).groups())
             self.assertEqual(again, 4 * first)
             self.assertIn("neo_hookean", s["message"])
-            self.assertLess(s["load_factor"], 0.9)
-            r, s = simulate("given", load_steps=8)
+            self.assertLess(s["load_factor"], 1.0)
+            r, s = simulate("given", load_steps=8, solver={"max_iterations": 5})
             self.assertEqual(r.returncode, 2, r.stderr)
             self.assertNotIn("from the start", s["message"])
-            r, s = simulate("neo_hookean", material={**scene["material"], "law": "neo_hookean"})
-            self.assertEqual(r.returncode, 0, r.stderr)
-            self.assertTrue(s["converged"])
 
     def test_material_laws(self):
         # Each law runs the paper's scenario 1 and is recorded; they sag alike but not the same.

@@ -217,10 +217,11 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
         if (deferred_stiffness) model.assemble_stiffness_into(options.tangent, eval);
         // The rows' curvature, with the multipliers of the last step when the rows are the same:
         // K - lambda H (a contact pressed on a convex obstacle softens tangentially).
+        const VecX* curvature_lambda = &lambda;
         const auto add_curvature = [&](SparseMatrix& K) {
-            if (set.curvature.empty() || lambda.size() != set.size()) return;
+            if (set.curvature.empty() || curvature_lambda->size() != set.size()) return;
             for (const constraints::RowCurvature& c : set.curvature) {
-                const double l = lambda[c.row];
+                const double l = (*curvature_lambda)[c.row];
                 if (l == 0.0) continue;
                 for (int i = 0; i < 3; ++i)
                     for (int j = 0; j < 3; ++j) {
@@ -261,6 +262,31 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
             if (deferred_stiffness) model.assemble_stiffness_into(options.fallback_tangent, eval);
             else model.evaluate_into(u, options.fallback_tangent, true, eval);
             step = take_step();
+        }
+        // The rows' curvature was taken with the last multipliers. A contact that the step makes
+        // or releases changes it: the step's tangent is then not the one at its own active set,
+        // and Newton can cycle, a row made and released every few steps (stop 43: a kidney
+        // pressed by a ball, a face point beside the ball, the same five states over and over
+        // at a quarter of the thickness). The step is solved again with its own multipliers in
+        // the curvature until the active set of those rows holds (StaticOptions::curvature_passes).
+        VecX step_lambda;
+        for (int pass = 0; pass < options.curvature_passes && step.factor.success && !set.curvature.empty() &&
+                           lambda.size() == set.size() && step.lambda.size() == set.size() && step.lambda.allFinite();
+             ++pass) {
+            bool changed = false;
+            for (const constraints::RowCurvature& c : set.curvature)
+                changed = changed || (set.kinds[static_cast<size_t>(c.row)] == constraints::ConstraintKind::Unilateral &&
+                                      ((*curvature_lambda)[c.row] > 0.0) != (step.lambda[c.row] > 0.0));
+            if (!changed) break;
+            step_lambda = step.lambda;
+            curvature_lambda = &step_lambda;
+            const fem::Tangent tangent = record.fell_back_to_rkr ? options.fallback_tangent : options.tangent;
+            if (deferred_stiffness) model.assemble_stiffness_into(tangent, eval);
+            else model.evaluate_into(u, tangent, true, eval);
+            constraints::ConstrainedStep again = take_step();
+            if (!again.factor.success || !again.dx.allFinite() || !again.lambda.allFinite()) break;
+            step = std::move(again);
+            ++record.curvature_passes;
         }
         if (!step.factor.success) {
             result.history.push_back(record);
@@ -309,9 +335,12 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
                     result.load > 0 ? result.residual / result.load : 0.0,
                     result.violation, record.step, step.report.iterations,
                     record.fell_back_to_rkr ? options.fallback_tangent == fem::Tangent::Projected ? " (projected tangent)" : " (R K R^T tangent)" : "",
-                    step.reused_factor_iterations > 0
-                        ? fmt::format(", last factorisation reused ({} CG it)", step.reused_factor_iterations)
-                        : "");
+                    (step.reused_factor_iterations > 0
+                         ? fmt::format(", last factorisation reused ({} CG it)", step.reused_factor_iterations)
+                         : std::string()) +
+                        (record.curvature_passes > 0
+                             ? fmt::format(", solved again with its contacts' new curvature ({}x)", record.curvature_passes)
+                             : std::string()));
         double alpha = 1.0;
         if (options.constraint_merit) {
             // Backtracking on the merit: the step is halved until the merit decreases.

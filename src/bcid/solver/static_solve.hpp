@@ -52,6 +52,13 @@ struct StaticOptions {
     /// iteration makes it, lands between them instead. The direct simulation sets it; off, the
     /// iterates are those of plain Newton.
     bool halve_reversing_steps = false;
+    /// The rows' curvature (-lambda H, contacts on curved obstacles) is taken with the last
+    /// iteration's multipliers. When a step makes or releases a contact that has curvature, the
+    /// step is solved again with its own multipliers in the curvature, up to this many times,
+    /// so that its tangent is the one of its own active set (Newton otherwise can cycle, a row
+    /// made and released every few steps). 0: the last multipliers only. The equilibrium is the
+    /// same either way.
+    int curvature_passes = 3;
     /// A step that would invert an element (det F <= 0) from a state with none, or shrink one to
     /// a tenth of its volume or less at once, is halved until it does not (30 halvings at most;
     /// a fraction-to-the-boundary rule). Always so for the neo-Hookean law, whose energy and
@@ -80,6 +87,9 @@ struct IterationRecord {
     double step = 0.0;           ///< |dx|_inf of the step taken (m)
     Index constraint_iterations = 0;
     bool fell_back_to_rkr = false;  ///< the consistent tangent was not positive definite
+    /// Times the step was solved again with its own multipliers in the rows' curvature (a
+    /// contact made or released by the step).
+    int curvature_passes = 0;
     /// Conjugate-gradient iterations of a step solved with the last factorisation
     /// (StaticOptions::reuse_factor_below); 0: K was factorised.
     Index reused_factor_iterations = 0;

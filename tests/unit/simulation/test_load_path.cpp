@@ -149,16 +149,23 @@ TEST(LoadPath, ASphereMovedIntoTheBodyInOneStepIsNotConverged) {
     EXPECT_NE(r.solve.message.find("with no contact on it"), std::string::npos) << r.solve.message;
 }
 
-TEST(LoadPath, HalvingTheStepsThatUndoTheLastOneReachesTheSameEquilibriumSooner) {
-    // A sphere of 4 mm pushed 3 mm into a block of 9 x 5 x 9 nodes: contact rows between the
-    // nodes come and go from one Newton iteration to the next, and plain Newton alternates
-    // between two states in several load steps (93 iterations measured, 44 with the halving).
+// A sphere of 4 mm pushed 3 mm into a block of 9 x 5 x 9 nodes: contact rows between the nodes
+// come and go from one Newton iteration to the next.
+SimulationScene block_under_a_ball() {
     SimulationScene s = coarse_block({9, 5, 9});
     const double radius = 0.004;
     s.obstacles.push_back(SphereObstacle{Vec3(0.0103, 0.01 + radius + 1e-5, 0.0097), radius});
     PrescribedMotion down;
     down.translation = Vec3(0, -0.003 - 1e-5, 0);
     s.obstacle_motion.push_back(down);
+    return s;
+}
+
+TEST(LoadPath, HalvingTheStepsThatUndoTheLastOneReachesTheSameEquilibriumSooner) {
+    // With the contacts' curvature taken from the last iteration only, plain Newton alternates
+    // between two states in several load steps (93 iterations measured, 44 with the halving).
+    SimulationScene s = block_under_a_ball();
+    s.solver.curvature_passes = 0;
     ASSERT_TRUE(s.solver.halve_reversing_steps);  // the scenes' default
     const SimulationResult halved = run_simulation(s);
     s.solver.halve_reversing_steps = false;
@@ -169,6 +176,32 @@ TEST(LoadPath, HalvingTheStepsThatUndoTheLastOneReachesTheSameEquilibriumSooner)
         << halved.total_iterations << " vs " << plain.total_iterations;
     const double largest = plain.displacement.rowwise().norm().maxCoeff();
     EXPECT_LT((halved.solve.positions - plain.solve.positions).cwiseAbs().maxCoeff(), kSameStateTol * largest);
+}
+
+TEST(LoadPath, StepsThatMakeOrReleaseContactsTakeTheirOwnCurvatureAndDoNotCycle) {
+    // The same path with each step that makes or releases a contact solved again with its own
+    // contact forces in the curvature (the default): no cycle to halve, the same equilibrium in
+    // fewer iterations than either way above (21 measured, against 44 and 93).
+    SimulationScene s = block_under_a_ball();
+    s.solver.halve_reversing_steps = false;
+    ASSERT_GT(s.solver.curvature_passes, 0);  // the default
+    const SimulationResult passes = run_simulation(s);
+    s.solver.curvature_passes = 0;
+    s.solver.halve_reversing_steps = true;
+    const SimulationResult halved = run_simulation(s);
+    ASSERT_TRUE(passes.solve.converged) << passes.solve.message;
+    ASSERT_TRUE(halved.solve.converged) << halved.solve.message;
+    EXPECT_LT(static_cast<double>(passes.total_iterations), 0.75 * static_cast<double>(halved.total_iterations))
+        << passes.total_iterations << " vs " << halved.total_iterations;
+    Index solved_again = 0;
+    for (const solver::IterationRecord& record : passes.solve.history) solved_again += record.curvature_passes;
+    EXPECT_GT(solved_again, 0);  // the last load step's history
+    const double largest = halved.displacement.rowwise().norm().maxCoeff();
+    EXPECT_LT((passes.solve.positions - halved.solve.positions).cwiseAbs().maxCoeff(), kSameStateTol * largest);
+    // The held face and the ball carry the same force.
+    const Vec3 push = passes.obstacle_forces[0];
+    const Vec3 held = passes.fixed_force.colwise().sum().transpose();
+    EXPECT_LT((held + push).norm(), kBalanceTol * push.norm());
 }
 
 TEST(LoadPath, ASphereThatStartsDeepInsideIsLetOut) {
