@@ -161,6 +161,16 @@ SimulationScene block_under_a_ball() {
     return s;
 }
 
+// `fewer` converges in less than `ratio` of the iterations of `more`, to the same equilibrium.
+void expect_same_equilibrium_sooner(const SimulationResult& fewer, const SimulationResult& more, double ratio) {
+    ASSERT_TRUE(fewer.solve.converged) << fewer.solve.message;
+    ASSERT_TRUE(more.solve.converged) << more.solve.message;
+    EXPECT_LT(static_cast<double>(fewer.total_iterations), ratio * static_cast<double>(more.total_iterations))
+        << fewer.total_iterations << " vs " << more.total_iterations;
+    const double largest = more.displacement.rowwise().norm().maxCoeff();
+    EXPECT_LT((fewer.solve.positions - more.solve.positions).cwiseAbs().maxCoeff(), kSameStateTol * largest);
+}
+
 TEST(LoadPath, HalvingTheStepsThatUndoTheLastOneReachesTheSameEquilibriumSooner) {
     // With the contacts' curvature taken from the last iteration only, plain Newton alternates
     // between two states in several load steps (93 iterations measured, 44 with the halving).
@@ -170,12 +180,7 @@ TEST(LoadPath, HalvingTheStepsThatUndoTheLastOneReachesTheSameEquilibriumSooner)
     const SimulationResult halved = run_simulation(s);
     s.solver.halve_reversing_steps = false;
     const SimulationResult plain = run_simulation(s);
-    ASSERT_TRUE(halved.solve.converged) << halved.solve.message;
-    ASSERT_TRUE(plain.solve.converged) << plain.solve.message;
-    EXPECT_LT(static_cast<double>(halved.total_iterations), 0.6 * static_cast<double>(plain.total_iterations))
-        << halved.total_iterations << " vs " << plain.total_iterations;
-    const double largest = plain.displacement.rowwise().norm().maxCoeff();
-    EXPECT_LT((halved.solve.positions - plain.solve.positions).cwiseAbs().maxCoeff(), kSameStateTol * largest);
+    expect_same_equilibrium_sooner(halved, plain, 0.6);
 }
 
 TEST(LoadPath, StepsThatMakeOrReleaseContactsTakeTheirOwnCurvatureAndDoNotCycle) {
@@ -189,15 +194,10 @@ TEST(LoadPath, StepsThatMakeOrReleaseContactsTakeTheirOwnCurvatureAndDoNotCycle)
     s.solver.curvature_passes = 0;
     s.solver.halve_reversing_steps = true;
     const SimulationResult halved = run_simulation(s);
-    ASSERT_TRUE(passes.solve.converged) << passes.solve.message;
-    ASSERT_TRUE(halved.solve.converged) << halved.solve.message;
-    EXPECT_LT(static_cast<double>(passes.total_iterations), 0.75 * static_cast<double>(halved.total_iterations))
-        << passes.total_iterations << " vs " << halved.total_iterations;
+    expect_same_equilibrium_sooner(passes, halved, 0.75);
     Index solved_again = 0;
     for (const solver::IterationRecord& record : passes.solve.history) solved_again += record.curvature_passes;
     EXPECT_GT(solved_again, 0);  // the last load step's history
-    const double largest = halved.displacement.rowwise().norm().maxCoeff();
-    EXPECT_LT((passes.solve.positions - halved.solve.positions).cwiseAbs().maxCoeff(), kSameStateTol * largest);
     // The held face and the ball carry the same force.
     const Vec3 push = passes.obstacle_forces[0];
     const Vec3 held = passes.fixed_force.colwise().sum().transpose();
