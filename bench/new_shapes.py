@@ -96,6 +96,10 @@ def main():
                 lines.append(f"| {name} | **no** ({t_truth:.0f} s, exit {rc}: {message[:240]}) | | | | | | | |")
                 print(lines[-1], flush=True)
                 continue
+            # A co-rotational truth may converge with elements passed through zero volume (under
+            # a deep indenter): its shape is then not a physical one, and the column says so.
+            inverted = json.load(open(os.path.join(truth, "summary.json"))).get("inverted_elements", 0)
+            truth_cell = f"{t_truth:.0f} s" + (f", **{inverted} inverted**" if inverted else "")
             for kind in KINDS:
                 work = os.path.join(base, "".join(c if c.isalnum() else "_" for c in kind))
                 os.makedirs(work, exist_ok=True)
@@ -107,14 +111,14 @@ def main():
                                       "--out", reg, "-q"])
                 summary = json.load(open(os.path.join(reg, "summary.json")))
                 if rc != 0:
-                    lines.append(f"| {name}: {kind} | {t_truth:.0f} s | **no** (exit {rc}: "
+                    lines.append(f"| {name}: {kind} | {truth_cell} | **no** (exit {rc}: "
                                  f"{summary.get('message', err.strip())[:160]}) | {summary.get('iterations', '')} "
                                  f"| | | | | {t_reg:.2f} s |")
                     print(lines[-1], flush=True)
                     continue
                 m, e = rt.evaluate(bcid, truth, reg, work, data)
                 f = m["forces"]["localisation"]
-                lines.append(f"| {name}: {kind} | {t_truth:.0f} s | yes | {summary['iterations']} | "
+                lines.append(f"| {name}: {kind} | {truth_cell} | yes | {summary['iterations']} | "
                              f"{summary['mean_control_point_distance_m']:.1e} m | "
                              f"{100 * m['von_mises_rel_error']['mean']:.2f} % | {f['precision']:.2f} / {f['recall']:.2f} | "
                              f"{100 * e['force_fraction_near_truth']:.1f} % | {t_reg:.2f} s |")
