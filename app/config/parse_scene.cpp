@@ -20,6 +20,7 @@ void parse_static_options(const JsonReader& r, solver::StaticOptions& o) {
     if (!(o.relative_tolerance > 0.0)) fail("{}: relative_tolerance must be positive", r.where());
     o.violation_tolerance = r.number("violation_tolerance", o.violation_tolerance);
     o.halve_reversing_steps = r.boolean("halve_reversing_steps", o.halve_reversing_steps);
+    o.extend_while_converging = r.boolean("extend_while_converging", o.extend_while_converging);
     o.curvature_passes = static_cast<int>(r.integer("curvature_passes", o.curvature_passes));
     if (o.curvature_passes < 0) fail("{}: curvature_passes must be 0 or more", r.where());
     const std::string tangent = r.string("tangent", "consistent");

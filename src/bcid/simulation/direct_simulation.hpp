@@ -63,6 +63,7 @@ struct SimulationScene {
     solver::StaticOptions solver = [] {
         solver::StaticOptions o;
         o.halve_reversing_steps = true;
+        o.extend_while_converging = true;
         return o;
     }();
 };

@@ -55,6 +55,10 @@ constexpr double kDivergedStep = 10.0;
 // A step that undoes the previous one to within this fraction of its size reverses it
 // (StaticOptions::halve_reversing_steps).
 constexpr double kReversingStep = 0.1;
+// A residual that fell at each of this many iterations by a mean factor under kSteadyRate
+// converges steadily (StaticOptions::extend_while_converging).
+constexpr size_t kSteadyIterations = 10;
+constexpr double kSteadyRate = 0.95;
 // Residuals below this many E d^2 (d the bounding-box diagonal) are rounding.
 constexpr double kResidualFloor = 1e-14;  // a step beyond this many body diagonals is divergence
 
@@ -111,6 +115,22 @@ void append_diagonal(const SparseMatrix& K, const VecX& k, const std::vector<Ind
     out.setFromTriplets(t.begin(), t.end());
 }
 
+// Iterations a steady linear convergence needs from `residual` down to `target`: the residual
+// fell at each of the last kSteadyIterations iterations, by a mean factor under kSteadyRate.
+// 0 when it did not.
+Index iterations_to_converge(const std::vector<IterationRecord>& history, double residual, double target) {
+    const size_t n = history.size();
+    if (n < kSteadyIterations || !(residual > target) || !(target > 0.0)) return 0;
+    double later = residual;
+    for (size_t i = n; i-- > n - kSteadyIterations;) {
+        if (!(history[i].residual > later)) return 0;
+        later = history[i].residual;
+    }
+    const double rate = std::pow(residual / history[n - kSteadyIterations].residual, 1.0 / kSteadyIterations);
+    if (!(rate < kSteadyRate)) return 0;
+    return static_cast<Index>(std::ceil(std::log(target / residual) / std::log(rate))) + 2;
+}
+
 }  // namespace
 
 StaticResult solve_static(const fem::CorotationalModel& model, const VecX& external_forces,
@@ -148,6 +168,7 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
     SparseMatrix K_all;
     VecX k_extra = extra.proximal_stiffness;
     VecX previous_step;
+    Index budget = options.max_iterations;  // extended once at most (extend_while_converging)
     double first_step = 0.0;  // |dx|_inf of the first step (m)
     for (Index k = 0;; ++k) {
         const constraints::ConstraintSet set = constraint_rows(X + u, e);
@@ -185,10 +206,10 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
             result.history.push_back(record);
             logger.info("newton {:3d}/{}: residual {:.3e} N ({:.2e} of load), violation {:.2e} m: converged "
                         "(load scale {:.3e} N, {})",
-                        k, options.max_iterations, result.residual,
+                        k, budget, result.residual,
                         result.load > 0 ? result.residual / result.load : 0.0, result.violation,
                         result.load, to_string(result.load_source));
-            logger.progress({"newton", k, options.max_iterations, result.residual,
+            logger.progress({"newton", k, budget, result.residual,
                              result.load > 0 ? result.residual / result.load : 0.0,
                              result.violation, true});
             break;
@@ -198,12 +219,23 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
             result.message = "stopped";
             break;
         }
-        if (k == options.max_iterations) {
+        if (k == budget && budget == options.max_iterations && options.extend_while_converging &&
+            result.violation <= violation_tol) {
+            // Newton on a fallback tangent converges linearly: where the residual falls steadily
+            // and would meet the tolerance within as many iterations again, it goes on.
+            const Index more = iterations_to_converge(result.history, result.residual,
+                                                      std::max(options.relative_tolerance * result.load, floor));
+            if (more > 0 && more <= options.max_iterations) {
+                budget = k + more;
+                logger.info("newton: the residual falls steadily ({:.3e} N); {} more iterations", result.residual, more);
+            }
+        }
+        if (k == budget) {
             result.history.push_back(record);
             result.message = fmt::format(
                 "Newton did not converge in {} iterations (residual {:.3e} N = {:.2e} of the load, "
                 "tolerance {:.1e}; violation {:.2e} m)",
-                options.max_iterations, result.residual,
+                budget, result.residual,
                 result.load > 0 ? result.residual / result.load : 0.0, options.relative_tolerance,
                 result.violation);
             result.message += inverted_note(model, u);
@@ -326,15 +358,17 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
             result.message += inverted_note(model, u);
             break;
         }
-        logger.progress({"newton", k, options.max_iterations, result.residual,
+        logger.progress({"newton", k, budget, result.residual,
                          result.load > 0 ? result.residual / result.load : 0.0, result.violation,
                          false});
         logger.info("newton {:3d}/{}: residual {:.3e} N ({:.2e} of load), violation {:.2e} m, step "
                     "{:.2e} m, constraint solver {} it{}{}",
-                    k, options.max_iterations, result.residual,
+                    k, budget, result.residual,
                     result.load > 0 ? result.residual / result.load : 0.0,
                     result.violation, record.step, step.report.iterations,
-                    record.fell_back_to_rkr ? options.fallback_tangent == fem::Tangent::Projected ? " (projected tangent)" : " (R K R^T tangent)" : "",
+                    // The hyperelastic laws have no R K R^T: their fallback is the projected tangent.
+                    record.fell_back_to_rkr ? options.fallback_tangent == fem::Tangent::Projected || !deferred_stiffness
+                                                  ? " (projected tangent)" : " (R K R^T tangent)" : "",
                     (step.reused_factor_iterations > 0
                          ? fmt::format(", last factorisation reused ({} CG it)", step.reused_factor_iterations)
                          : std::string()) +

@@ -52,6 +52,11 @@ struct StaticOptions {
     /// iteration makes it, lands between them instead. The direct simulation sets it; off, the
     /// iterates are those of plain Newton.
     bool halve_reversing_steps = false;
+    /// At max_iterations, a residual that fell at each of the last ten iterations by a mean
+    /// factor under 0.95 (Newton on a fallback tangent converges linearly) and that would meet
+    /// the tolerance within max_iterations more at that rate gets those iterations (once). The
+    /// direct simulation sets it; off, max_iterations is a hard cap.
+    bool extend_while_converging = false;
     /// The rows' curvature (-lambda H, contacts on curved obstacles) is taken with the last
     /// iteration's multipliers. When a step makes or releases a contact that has curvature, the
     /// step is solved again with its own multipliers in the curvature, up to this many times,

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 namespace bcid::simulation {
 namespace {
@@ -134,6 +135,37 @@ TEST(DirectSimulation, AStartAtTheEquilibriumConvergesAtOnce) {
     EXPECT_LT((from_near.solve.positions - truth.solve.positions).cwiseAbs().maxCoeff(), 1e-9);
     s.start_positions.row(3).x() = std::nan("");
     EXPECT_THROW(run_simulation(s), Error);
+}
+
+// Newton on the R K R^T tangent converges linearly (33 iterations on scenario 1, a factor of
+// about 0.6 each). Held to 20, a scene's solve goes on where the residual falls steadily and
+// would meet the tolerance within 20 more; a hard cap, or a tolerance further away, ends it.
+TEST(DirectSimulation, ASteadilyConvergingSolveGetsTheIterationsItNeeds) {
+    SimulationScene s = scenario_one();
+    s.load_steps = 1;
+    s.max_step_halvings = 0;
+    const SimulationResult exact = run_simulation(s);
+    ASSERT_TRUE(exact.solve.converged) << exact.solve.message;
+    s.solver.tangent = fem::Tangent::RotatedLinear;
+    s.solver.max_iterations = 20;
+    ASSERT_TRUE(s.solver.extend_while_converging);  // the scenes' default
+    const SimulationResult extended = run_simulation(s);
+    ASSERT_TRUE(extended.solve.converged) << extended.solve.message;
+    EXPECT_GT(extended.total_iterations, 20);
+    EXPECT_LE(extended.total_iterations, 40);
+    const double sag = exact.displacement.cwiseAbs().maxCoeff();
+    EXPECT_LT((extended.solve.positions - exact.solve.positions).cwiseAbs().maxCoeff(), 1e-8 * sag);
+    s.solver.extend_while_converging = false;
+    const SimulationResult capped = run_simulation(s);
+    EXPECT_FALSE(capped.solve.converged);
+    EXPECT_NE(capped.solve.message.find("did not converge in 20 iterations"), std::string::npos) << capped.solve.message;
+    // A tolerance that rate would not meet within 20 more iterations (the rounding floor of the
+    // residual, 2e-13 N, about 22 away from 1.5e-8 N): the cap holds.
+    s.solver.extend_while_converging = true;
+    s.solver.relative_tolerance = 1e-22;
+    const SimulationResult far = run_simulation(s);
+    EXPECT_FALSE(far.solve.converged);
+    EXPECT_NE(far.solve.message.find("did not converge in 20 iterations"), std::string::npos) << far.solve.message;
 }
 
 }  // namespace
