@@ -224,6 +224,21 @@ class Simulate(unittest.TestCase):
             self.assertEqual(r.returncode, 2, r.stderr)
             self.assertNotIn("from the start", s["message"])
 
+    def test_beam_resting_on_a_ball_and_a_tilted_box(self):
+        # examples/beam-on-ball-and-box.json: the cantilever falls onto a frictionless ball and a
+        # tilted box and rests on both. A Newton step may not jump it past them: with each step
+        # that makes or releases a contact solved again with its new curvature and kept even when
+        # longer (stop 43, tried), the beam ended below both with no contact, 7.5 cm down.
+        with tempfile.TemporaryDirectory() as d:
+            r = run("simulate", os.path.join(ARGS.source, "examples", "beam-on-ball-and-box.json"), "--out", d, "-q")
+            self.assertEqual(r.returncode, 0, r.stderr)
+            s = read_json(os.path.join(d, "summary.json"))
+            self.assertTrue(s["converged"])
+            self.assertGreater(s["contacts"], 0)
+            for obstacle in s["obstacles"]:
+                self.assertGreater(sum(f * f for f in obstacle["contact_force_N"]) ** 0.5, 1e-3, obstacle)
+            self.assertLess(s["max_displacement_m"], 0.05)
+
     def test_material_laws(self):
         # Each law runs the paper's scenario 1 and is recorded; they sag alike but not the same.
         example = read_json(os.path.join(ARGS.source, "examples", "beam-fixed-both-ends.json"))

@@ -55,6 +55,9 @@ constexpr double kDivergedStep = 10.0;
 // A step that undoes the previous one to within this fraction of its size reverses it
 // (StaticOptions::halve_reversing_steps).
 constexpr double kReversingStep = 0.1;
+// A step solved again with its own contact forces in the curvature is kept if it is at most this
+// many times as long as the step it revises (curvature_passes).
+constexpr double kCurvatureStepGrowth = 1.0;
 // A residual that fell at each of this many iterations by a mean factor under kSteadyRate
 // converges steadily (StaticOptions::extend_while_converging).
 constexpr size_t kSteadyIterations = 10;
@@ -301,24 +304,44 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
         // pressed by a ball, a face point beside the ball, the same five states over and over
         // at a quarter of the thickness). The step is solved again with its own multipliers in
         // the curvature until the active set of those rows holds (StaticOptions::curvature_passes).
-        VecX step_lambda;
-        for (int pass = 0; pass < options.curvature_passes && step.factor.success && !set.curvature.empty() &&
-                           lambda.size() == set.size() && step.lambda.size() == set.size() && step.lambda.allFinite();
-             ++pass) {
-            bool changed = false;
+        // If it does not hold within those passes, the first step stands: its path is the one
+        // Newton took before (the passes would otherwise steer it onto other branches, as on a
+        // beam resting on a frictionless ball and a tilted box).
+        const auto contacts_changed = [&](const VecX& used, const VecX& got) {
             for (const constraints::RowCurvature& c : set.curvature)
-                changed = changed || (set.kinds[static_cast<size_t>(c.row)] == constraints::ConstraintKind::Unilateral &&
-                                      ((*curvature_lambda)[c.row] > 0.0) != (step.lambda[c.row] > 0.0));
-            if (!changed) break;
-            step_lambda = step.lambda;
-            curvature_lambda = &step_lambda;
+                if (set.kinds[static_cast<size_t>(c.row)] == constraints::ConstraintKind::Unilateral &&
+                    (used[c.row] > 0.0) != (got[c.row] > 0.0))
+                    return true;
+            return false;
+        };
+        if (options.curvature_passes > 0 && step.factor.success && !set.curvature.empty() &&
+            lambda.size() == set.size() && step.lambda.size() == set.size() && step.lambda.allFinite() &&
+            contacts_changed(lambda, step.lambda)) {
+            constraints::ConstrainedStep candidate = step;
+            VecX step_lambda;
+            int passes = 0;
+            bool settled = false;
             const fem::Tangent tangent = record.fell_back_to_rkr ? options.fallback_tangent : options.tangent;
-            if (deferred_stiffness) model.assemble_stiffness_into(tangent, eval);
-            else model.evaluate_into(u, tangent, true, eval);
-            constraints::ConstrainedStep again = take_step();
-            if (!again.factor.success || !again.dx.allFinite() || !again.lambda.allFinite()) break;
-            step = std::move(again);
-            ++record.curvature_passes;
+            while (passes < options.curvature_passes && !settled) {
+                step_lambda = candidate.lambda;
+                curvature_lambda = &step_lambda;
+                if (deferred_stiffness) model.assemble_stiffness_into(tangent, eval);
+                else model.evaluate_into(u, tangent, true, eval);
+                constraints::ConstrainedStep again = take_step();
+                // Kept only if its contact forces were solved and it stays near the step it revises.
+                if (!again.factor.success || !again.dx.allFinite() || !again.lambda.allFinite() ||
+                    !again.report.converged ||
+                    again.dx.cwiseAbs().maxCoeff() > kCurvatureStepGrowth * candidate.dx.cwiseAbs().maxCoeff())
+                    break;
+                candidate = std::move(again);
+                ++passes;
+                settled = !contacts_changed(step_lambda, candidate.lambda);
+            }
+            if (settled) {
+                step = std::move(candidate);
+                record.curvature_passes = passes;
+            }
+            curvature_lambda = &lambda;
         }
         if (!step.factor.success) {
             result.history.push_back(record);

@@ -186,7 +186,7 @@ TEST(LoadPath, HalvingTheStepsThatUndoTheLastOneReachesTheSameEquilibriumSooner)
 TEST(LoadPath, StepsThatMakeOrReleaseContactsTakeTheirOwnCurvatureAndDoNotCycle) {
     // The same path with each step that makes or releases a contact solved again with its own
     // contact forces in the curvature (the default): no cycle to halve, the same equilibrium in
-    // fewer iterations than either way above (21 measured, against 44 and 93).
+    // fewer iterations than either way above (26 measured, against 44 and 93).
     SimulationScene s = block_under_a_ball();
     s.solver.halve_reversing_steps = false;
     ASSERT_GT(s.solver.curvature_passes, 0);  // the default
@@ -195,9 +195,10 @@ TEST(LoadPath, StepsThatMakeOrReleaseContactsTakeTheirOwnCurvatureAndDoNotCycle)
     s.solver.halve_reversing_steps = true;
     const SimulationResult halved = run_simulation(s);
     expect_same_equilibrium_sooner(passes, halved, 0.75);
-    Index solved_again = 0;
-    for (const solver::IterationRecord& record : passes.solve.history) solved_again += record.curvature_passes;
-    EXPECT_GT(solved_again, 0);  // the last load step's history
+    // And against plain Newton (neither): the passes, not the halving, do it.
+    s.solver.halve_reversing_steps = false;
+    const SimulationResult plain = run_simulation(s);
+    expect_same_equilibrium_sooner(passes, plain, 0.5);
     // The held face and the ball carry the same force.
     const Vec3 push = passes.obstacle_forces[0];
     const Vec3 held = passes.fixed_force.colwise().sum().transpose();
