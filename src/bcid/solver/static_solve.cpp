@@ -250,7 +250,8 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
             break;
         }
         if (deferred_stiffness) model.assemble_stiffness_into(options.tangent, eval);
-        // The rows' curvature, with the multipliers of the last step when the rows are the same:
+        // The rows' curvature, with the multipliers of the last step when the rows are the same (or
+        // the step's own, below):
         // K - lambda H (a contact pressed on a convex obstacle softens tangentially).
         const VecX* curvature_lambda = &lambda;
         const auto add_curvature = [&](SparseMatrix& K) {

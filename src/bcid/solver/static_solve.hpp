@@ -61,8 +61,9 @@ struct StaticOptions {
     /// iteration's multipliers. When a step makes or releases a contact that has curvature, the
     /// step is solved again with its own multipliers in the curvature, up to this many times,
     /// so that its tangent is the one of its own active set (Newton otherwise can cycle, a row
-    /// made and released every few steps). 0: the last multipliers only. The equilibrium is the
-    /// same either way.
+    /// made and released every few steps). The revised step is kept only when the contacts'
+    /// active set then holds and it is no longer than the first; else the first stands. 0: the
+    /// last multipliers only. The equilibrium is the same either way.
     int curvature_passes = 3;
     /// A step that would invert an element (det F <= 0) from a state with none, or shrink one to
     /// a tenth of its volume or less at once, is halved until it does not (30 halvings at most;
@@ -93,7 +94,7 @@ struct IterationRecord {
     Index constraint_iterations = 0;
     bool fell_back_to_rkr = false;  ///< the consistent tangent was not positive definite
     /// Times the step was solved again with its own multipliers in the rows' curvature (a
-    /// contact made or released by the step).
+    /// contact made or released by the step), when that step was kept; 0 when the first stood.
     int curvature_passes = 0;
     /// Conjugate-gradient iterations of a step solved with the last factorisation
     /// (StaticOptions::reuse_factor_below); 0: K was factorised.

@@ -104,6 +104,7 @@ PointTable read_point_table(const std::filesystem::path& path) {
     Index first_data_line = 0;
     bool first_content = true;
     std::optional<NamedColumns> named;
+    std::vector<std::string> tab_header;  // a header line that began with a tab, its names
     Index first_non_unit = 0;    // line of the first normal column triple not of unit length
     bool never_negative = true;  // no component of those columns below zero
     std::string text;
@@ -133,7 +134,16 @@ PointTable read_point_table(const std::filesystem::path& path) {
                 names.insert(names.begin(), kUnnamedColumn);
             named = named_columns(names);
             if (named) table.ignored_columns = named->ignored;
+            // A tab first may be an indent or pandas' "\tx\ty\tz" (sep='\t'): the first data line
+            // tells, by one field more than the header names.
+            if (named && text.front() == '\t') tab_header.assign(names.begin(), names.end());
             continue;
+        }
+        if (columns == 0 && !tab_header.empty() && fields.size() == named->count + 1) {
+            std::vector<std::string_view> names(tab_header.begin(), tab_header.end());
+            names.insert(names.begin(), kUnnamedColumn);
+            named = named_columns(names);
+            table.ignored_columns = named->ignored;
         }
         if (!bad.empty())
             fail("{}: line {}: '{}' is not a number (expected x y z or x y z nx ny nz)", source,

@@ -25,7 +25,8 @@ struct PointTable {
 /// says which columns they are, and nx ny nz (or normal_x normal_y normal_z) which columns are
 /// the normals, in any order among other columns, which are left out (ignored_columns; a header
 /// that begins with a separator, as pandas writes ",x,y,z" for its index, has an unnamed first
-/// column, "(unnamed)"). Without
+/// column, "(unnamed)"; so has a header that begins with a tab, pandas' "\tx\ty\tz", when the
+/// data have one column more than it names). Without
 /// such a header, six columns are x y z nx ny nz (of any length, made unit by the caller),
 /// unless columns 4 to 6 are never negative and not all of unit length: colours (x y z r g b),
 /// refused rather than taken for normals. Throws bcid::Error naming the file and the line for a

@@ -143,8 +143,10 @@ TEST(ReadTarget, HeaderNamesTheColumnsInAnyOrderAndTheOthersAreLeftOut) {
         EXPECT_EQ(plain.ignored_columns, ignored) << name;
     }
     // pandas' to_csv writes its unnamed index as a first column with an empty name: ",x,y,z".
-    for (const std::string header : {",x,y,z", " ,\"x\",\"y\",\"z\"", ";X;Y;Z"}) {
-        const char separator = header.find(';') != std::string::npos ? ';' : ',';
+    for (const std::string header : {",x,y,z", " ,\"x\",\"y\",\"z\"", ";X;Y;Z", "\tx\ty\tz"}) {
+        const char separator = header.find(';') != std::string::npos   ? ';'
+                               : header.find('\t') != std::string::npos ? '\t'
+                                                                        : ',';
         std::string indexed = header + "\n";
         for (Index i = 0; i < points.rows(); ++i)
             indexed += fmt::format("{}{}{:.17g}{}{:.17g}{}{:.17g}\n", i, separator, points(i, 0), separator,
@@ -155,6 +157,14 @@ TEST(ReadTarget, HeaderNamesTheColumnsInAnyOrderAndTheOthersAreLeftOut) {
         EXPECT_LE((frame.positions - points).cwiseAbs().maxCoeff(), kExactTolerance) << header;
         EXPECT_EQ(frame.ignored_columns, std::vector<std::string>{"(unnamed)"}) << header;
     }
+    // A header indented by a tab, with as many names as the data have columns, is read as it is.
+    std::string indented = "\tx\ty\tz\n";
+    for (Index i = 0; i < points.rows(); ++i)
+        indented += fmt::format("{:.17g}\t{:.17g}\t{:.17g}\n", points(i, 0), points(i, 1), points(i, 2));
+    write_text(dir / "indented.xyz", indented);
+    const TargetInput tabbed = read_target(dir / "indented.xyz");
+    EXPECT_LE((tabbed.positions - points).cwiseAbs().maxCoeff(), kExactTolerance);
+    EXPECT_TRUE(tabbed.ignored_columns.empty());
     // A line short of the header's columns is named.
     write_text(dir / "short.xyz", colours + "0.1 0.2 0.3 1 2\n");
     BCID_EXPECT_IO_ERROR(read_target(dir / "short.xyz"), dir / "short.xyz", "line 17: 5 fields, but the header names 6");
