@@ -196,6 +196,71 @@ double max_penetration(const ContactGeometry& geometry, const MatX3& positions,
     return worst;
 }
 
+namespace {
+
+// The point x in the frame of a box or sphere (its centre at the origin, a box's axes the frame's).
+Vec3 in_frame(const Obstacle& obstacle, const Vec3& x) {
+    if (const auto* box = std::get_if<BoxObstacle>(&obstacle)) return box->rotation.transpose() * (x - box->center);
+    return x - std::get<SphereObstacle>(obstacle).center;
+}
+
+// Where the segment a + s d (s in [0, 1], in the obstacle's frame) enters the obstacle's core, or
+// a negative value when it does not or starts inside it.
+double core_entry(const Obstacle& obstacle, const Vec3& a, const Vec3& d) {
+    if (const auto* sphere = std::get_if<SphereObstacle>(&obstacle)) {
+        const double rho = 0.5 * sphere->radius;
+        const double c = a.squaredNorm() - rho * rho, dd = d.squaredNorm(), ad = a.dot(d);
+        if (c <= 0.0 || !(dd > 0.0)) return -1.0;
+        const double disc = ad * ad - dd * c;
+        if (disc < 0.0) return -1.0;
+        const double s = (-ad - std::sqrt(disc)) / dd;
+        return s >= 0.0 && s <= 1.0 ? s : -1.0;
+    }
+    const Vec3& h = std::get<BoxObstacle>(obstacle).half_extents;
+    const Vec3 core = h.array() - 0.5 * h.minCoeff();
+    if ((a.cwiseAbs().array() <= core.array()).all()) return -1.0;
+    double lo = 0.0, hi = 1.0;
+    for (int k = 0; k < 3; ++k) {
+        if (d[k] == 0.0) {
+            if (std::abs(a[k]) > core[k]) return -1.0;
+            continue;
+        }
+        double s0 = (-core[k] - a[k]) / d[k], s1 = (core[k] - a[k]) / d[k];
+        if (s0 > s1) std::swap(s0, s1);
+        lo = std::max(lo, s0);
+        hi = std::min(hi, s1);
+        if (lo > hi) return -1.0;
+    }
+    return lo;
+}
+
+}  // namespace
+
+CoreEntry first_core_entry(const ContactGeometry& before, const MatX3& positions_before, const VecX& centers_before,
+                           const ContactGeometry& after, const MatX3& positions_after, const VecX& centers_after,
+                           double follow_beyond) {
+    CoreEntry first;
+    const auto follow = [&](const ContactPair& pair, const Obstacle& from, const Obstacle& to) {
+        if (std::holds_alternative<PlaneObstacle>(from)) return;
+        const Vec3 x0 = point_position(pair, positions_before), x1 = point_position(pair, positions_after);
+        if (signed_distance(from, x0).distance < follow_beyond) return;
+        const Vec3 a = in_frame(from, x0);
+        const double s = core_entry(from, a, in_frame(to, x1) - a);
+        if (s >= 0.0 && (!first.found || s < first.fraction)) first = CoreEntry{true, s, pair};
+    };
+    for_each_pair(before, positions_before, centers_before, [&](const ContactPair& pair, const SignedDistance&) {
+        if (pair.body >= 0) {
+            const RigidBox& body = (*before.bodies)[static_cast<size_t>(pair.body)];
+            follow(pair, body_at(body, centers_before.segment<3>(3 * pair.body)),
+                   body_at(body, centers_after.segment<3>(3 * pair.body)));
+        } else {
+            follow(pair, (*before.obstacles)[static_cast<size_t>(pair.obstacle)],
+                   (*after.obstacles)[static_cast<size_t>(pair.obstacle)]);
+        }
+    });
+    return first;
+}
+
 std::vector<ObstacleInside> obstacles_inside(const ContactGeometry& geometry, const MatX3i& faces,
                                              const MatX3& positions, const VecX& body_centers) {
     std::vector<ObstacleInside> out;

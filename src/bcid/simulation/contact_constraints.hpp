@@ -110,6 +110,29 @@ struct ObstacleInside {
 std::vector<ObstacleInside> obstacles_inside(const ContactGeometry& geometry, const MatX3i& faces,
                                              const MatX3& positions, const VecX& body_centers);
 
+/// Where a contact point first reaches the core of a box, sphere or rigid body on its straight
+/// path from one state to another. The core is what lies deeper than half the obstacle's
+/// inradius: the ball of half the radius, the box shrunk by half its smallest half extent. A point
+/// that stops short of it is still on the side it came in by (the nearest face is the one it
+/// crossed), and its row pushes it back out there; one carried past it is pushed out of the far
+/// side, or passes the obstacle wholly and has no row at all: a body then falls through a thin
+/// plate or a small ball in one Newton step (planes, half-spaces, have no far side: not followed).
+struct CoreEntry {
+    bool found = false;
+    double fraction = 1.0;  ///< of the path, in [0, 1], where the point reaches the core
+    ContactPair pair;       ///< the point and the obstacle or body
+};
+
+/// The first core entry over every surface node, face sample and sphere's nearest face point
+/// (those of `before`; a point between nodes keeps its weights) on the paths from `before`
+/// (positions, body centres 3 per body, obstacles) to `after`, each taken in its obstacle's own
+/// frame (an obstacle that moves between the two states carries its frame with it). A point that
+/// starts inside the core is not followed, nor one that starts nearer its obstacle than
+/// `follow_beyond` (m): give the contact margin to follow only the points that have no row.
+CoreEntry first_core_entry(const ContactGeometry& before, const MatX3& positions_before, const VecX& centers_before,
+                           const ContactGeometry& after, const MatX3& positions_after, const VecX& centers_after,
+                           double follow_beyond);
+
 /// The obstacle a rigid body is at centre `center`.
 BoxObstacle body_at(const RigidBox& body, const Vec3& center);
 

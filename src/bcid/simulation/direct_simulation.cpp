@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 
 namespace bcid::simulation {
@@ -334,20 +335,64 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
                            contacts == 0 ? std::string("no contact on it")
                                          : fmt::format("{} contacts pushing the surface out from inside", contacts));
     };
+    const auto point_name = [&](const ContactPair& p) {
+        return p.node >= 0 ? fmt::format("surface node {}", p.node)
+                           : fmt::format("the surface point between nodes {}, {} and {}", p.nodes[0], p.nodes[1], p.nodes[2]);
+    };
+    const auto obstacle_name = [&](const ContactPair& p) {
+        return p.obstacle >= 0 ? name_of({p.obstacle, -1, Vec3::Zero()}) : name_of({-1, p.body, Vec3::Zero()});
+    };
+    // A Newton step stops where a surface point with no contact row would reach the core of a box,
+    // sphere or rigid body (first_core_entry): a step longer than the obstacle carried it past, and
+    // a body falling onto a thin plate went through it in one step and came to rest below it with
+    // no contact. Stopped there, the point has a row at the next iteration, on the side it came from.
+    solver::StaticOptions newton = scene.solver;
+    if (!scene.obstacles.empty() || nb > 0)
+        newton.step_limit = [&](const MatX3& x, const VecX& centers, const VecX& dx) {
+            const MatX3 x1 = x + as_rows(VecX(dx.head(n)));
+            const VecX c1 = centers + dx.tail(3 * nb);
+            const CoreEntry entry = first_core_entry(geometry, x, centers, geometry, x1, c1, margin);
+            if (!entry.found) return 1.0;
+            logger.debug("newton: the step stopped at {:.3g} of it, where {} reaches the inside of {}", entry.fraction,
+                         point_name(entry.pair), obstacle_name(entry.pair));
+            return entry.fraction;
+        };
+    // Where the last accepted load step left the obstacles, for the check of the next one's path.
+    double committed_t = 0.0;
+    std::vector<Obstacle> committed_obstacles = start_obstacles;
     const solver::LoadSolve solve_at = [&](double t, const MatX3& from, const VecX& from_extra) {
         set_load(t);
         anchors = committed_anchors;  // a failed attempt leaves no anchors behind
         solver::ExtraDofs e = extra;
         e.initial = from_extra;
         e.external_forces = t * extra.external_forces;
-        solver::StaticResult solved = solver::solve_static(model, t * f_ext, rows, scene.solver, logger, from, e);
+        solver::StaticResult solved = solver::solve_static(model, t * f_ext, rows, newton, logger, from, e);
         if (!solved.converged) return solved;
+        if (solved.limited_steps > 0)
+            logger.info("newton: {} step{} stopped where a surface point would have passed into an obstacle",
+                        solved.limited_steps, solved.limited_steps == 1 ? "" : "s");
         for (const ObstacleInside& in : obstacles_inside(geometry, boundary.faces, solved.positions, solved.extra))
             if (!from_start(in)) {
                 solved.converged = false;
                 solved.message = passed_through(in, solved);
-                break;
+                return solved;
             }
+        // A moving obstacle jumps from where the last load step left it to where this one puts it
+        // before Newton starts, and Newton's steps (limited above) do not see that jump: an
+        // indenter moved by more than its thickness in one load step passed the surface and
+        // touched nothing. Each surface point at the last equilibrium, taken in the frame of the
+        // obstacle as it moves, may not go through the obstacle's core; if one does, the load step
+        // is refused and its increment halved. (The points' own paths are not checked here: a
+        // beam that wraps over a ball has tip nodes whose straight path from rest runs through it.)
+        ContactGeometry before = geometry;
+        before.obstacles = &committed_obstacles;
+        const CoreEntry crossed = first_core_entry(before, from, from_extra, geometry, from, from_extra,
+                                                   -std::numeric_limits<double>::infinity());
+        if (crossed.found) {
+            solved.converged = false;
+            solved.message = fmt::format("{} moved past {} between load factors {:.4g} and {:.4g}",
+                                         obstacle_name(crossed.pair), point_name(crossed.pair), committed_t, t);
+        }
         return solved;
     };
     // Load steps never smaller than the first one halved max_step_halvings times: a soft organ
@@ -358,8 +403,14 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
         stepping.min_increment =
             std::ldexp(1.0 / static_cast<double>(path_steps), -static_cast<int>(scene.max_step_halvings));
         anchors = committed_anchors = FrictionAnchors{};
+        committed_t = 0.0;
+        committed_obstacles = start_obstacles;
         return solver::solve_continuation(solve_at, start_positions, extra.initial, stepping, logger,
-                                          [&](double, const solver::StaticResult&) { committed_anchors = anchors; });
+                                          [&](double t, const solver::StaticResult&) {
+                                              committed_anchors = anchors;
+                                              committed_t = t;
+                                              committed_obstacles = obstacles;
+                                          });
     };
     solver::ContinuationResult path = follow_path(steps);
     // The steps bcid chose that did not get through (an organ pressed by an indenter can reach a

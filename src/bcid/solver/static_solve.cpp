@@ -422,6 +422,13 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
             alpha = std::min(alpha, options.max_step_fraction * diagonal / record.step);
             logger.debug("newton {:3d}: the step of {:.3e} m shortened to {:.3g} of it", k, record.step, alpha);
         }
+        if (options.step_limit) {
+            const double limit = options.step_limit(X + u, e, step.dx);
+            if (limit < alpha) {
+                alpha = std::max(limit, 0.0);
+                ++result.limited_steps;
+            }
+        }
         if (options.halve_reversing_steps && previous_step.size() == step.dx.size() && record.step > 0.0 &&
             (step.dx + previous_step).cwiseAbs().maxCoeff() < kReversingStep * record.step) {
             // The step undoes the last one (an active set flipping back and forth, a contact that

@@ -83,6 +83,12 @@ struct StaticOptions {
     /// than ten diagonals is then shortened too rather than ending the solve as divergence (the
     /// iteration budget bounds it). 0: full steps.
     double max_step_fraction = 0.0;
+    /// The caller's limit on a step: given the positions and extra values where the step starts
+    /// and the step (3 per node, then the extra dofs), the fraction of it (0, 1] that may be
+    /// taken, applied as max_step_fraction is (the multipliers move by the same fraction). The
+    /// direct simulation stops a step where a surface point without a contact row would reach an
+    /// obstacle's core (simulation::first_core_entry). Empty: no limit.
+    std::function<double(const MatX3& positions, const VecX& extra, const VecX& step)> step_limit;
 };
 
 /// One Newton iteration's figures.
@@ -125,6 +131,7 @@ struct StaticResult {
     constraints::ConstraintSolveReport constraint_report;  ///< of the last constraint solve
     std::vector<IterationRecord> history;
     Index halved_reversing_steps = 0;  ///< steps halved by halve_reversing_steps
+    Index limited_steps = 0;           ///< steps shortened by step_limit
 };
 
 /// How close a solve came, to compare solves that did not converge: the residual against its load

@@ -5,4 +5,5 @@ target_sources(bcid_tests PRIVATE
     test_prescribed_motion.cpp
     test_load_path.cpp
     test_contact_simulation.cpp
+    test_core_entry.cpp
     test_friction.cpp)

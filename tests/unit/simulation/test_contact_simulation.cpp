@@ -188,6 +188,72 @@ TEST(ContactSimulation, AnObstacleInsideTheBodyIsNotConverged) {
     }
 }
 
+// The paper's beam held at z = 0 and sagging under gravity, soft enough that its first Newton step
+// is 0.26 m, and an obstacle.
+SimulationScene cantilever_over(const Obstacle& obstacle) {
+    SimulationScene s;
+    s.mesh = mesh::make_paper_beam();
+    s.material = fem::Material{5000.0, 0.45, 1000.0};
+    s.gravity = Vec3(0, -9.81, 0);
+    s.fixed.push_back(BoxSelector{Vec3(-1, -1, 0), Vec3(1, 1, 0)});
+    s.obstacles.push_back(obstacle);
+    s.solver.max_iterations = 100;
+    return s;
+}
+
+TEST(ContactSimulation, ABeamFallingOntoAPlateRestsOnItAndDoesNotPassThrough) {
+    // A plate 4 mm thick, 10 mm below the beam under its free end. Newton's first step carried
+    // the whole beam past it: no surface point was within the margin of it afterwards, so it had
+    // no row, and the beam converged hanging below the plate with no contact.
+    const double top = -0.010;
+    const BoxObstacle plate{Vec3(0.005, top - 0.002, 0.05), Mat3::Identity(), Vec3(0.02, 0.002, 0.005)};
+    SimulationScene free = cantilever_over(plate);
+    free.obstacles.clear();
+    const SimulationResult hanging = run_simulation(free);
+    ASSERT_TRUE(hanging.solve.converged) << hanging.solve.message;
+    const Vec3 tip = hanging.solve.positions.colwise().minCoeff();
+    ASSERT_LT(tip.y(), top - 0.004 - 0.01);  // the premise: free, it ends well below the plate
+
+    const SimulationScene s = cantilever_over(plate);
+    const SimulationResult r = run_simulation(s);
+    ASSERT_TRUE(r.solve.converged) << r.solve.message;
+    EXPECT_GT(r.solve.limited_steps, 0);
+    EXPECT_GT(r.contacts, 0);
+    // The plate carries part of the weight, and the held end the rest.
+    EXPECT_GT(r.obstacle_forces[0].y(), 0.1 * r.total_weight);
+    const Vec3 carried = r.total_constraint_force;
+    EXPECT_LT((carried - Vec3(0, r.total_weight, 0)).norm(), kBalanceTol * r.total_weight);
+    // No surface point over the plate is below its top.
+    const auto surface = mesh::extract_boundary(s.mesh.tets, s.mesh.num_nodes()).nodes;
+    for (Index k = 0; k < static_cast<Index>(surface.size()); ++k) {
+        const Index i = surface[k];
+        const Vec3 x = r.solve.positions.row(i);
+        if (std::abs(x.x() - 0.005) < 0.02 && std::abs(x.z() - 0.05) < 0.005) {
+            EXPECT_GT(x.y(), top - kPenetrationTol * 0.06) << "node " << i;
+        }
+    }
+    EXPECT_LT(r.max_penetration, kPenetrationTol * 0.06);
+}
+
+TEST(ContactSimulation, AnObstacleThatJumpsPastTheBodyInOneLoadStepIsRefused) {
+    // A plate below the beam moved 15 mm up in one load step: from the rest shape, Newton starts
+    // with the plate already above the beam, touching nothing, and the beam stayed at rest. In
+    // the plate's frame, the surface points at rest go through it as it moves.
+    const BoxObstacle plate{Vec3(0.005, -0.003, 0.05), Mat3::Identity(), Vec3(0.02, 0.002, 0.005)};
+    SimulationScene s = cantilever_over(plate);
+    s.gravity = Vec3::Zero();
+    PrescribedMotion up;
+    up.translation = Vec3(0, 0.015, 0);
+    s.obstacle_motion = {up};
+    s.load_steps = 1;
+    s.max_step_halvings = 0;  // so that the refused step is the result
+    const SimulationResult r = run_simulation(s);
+    EXPECT_FALSE(r.solve.converged);
+    EXPECT_NE(r.solve.message.find("obstacles[0] (box) moved past surface node"), std::string::npos)
+        << r.solve.message;
+    EXPECT_NE(r.solve.message.find("between load factors 0 and 1"), std::string::npos) << r.solve.message;
+}
+
 TEST(ContactSimulation, InvalidBodyIsAnError) {
     SimulationScene s = scenario_two();
     s.rigid_bodies[0].mass = 0.0;
