@@ -204,11 +204,11 @@ Vec3 in_frame(const Obstacle& obstacle, const Vec3& x) {
     return x - std::get<SphereObstacle>(obstacle).center;
 }
 
-// Where the segment a + s d (s in [0, 1], in the obstacle's frame) enters the obstacle's core, or
-// a negative value when it does not or starts inside it.
-double core_entry(const Obstacle& obstacle, const Vec3& a, const Vec3& d) {
+// Where the segment a + s d (s in [0, 1], in the obstacle's frame) enters the obstacle shrunk by
+// `shrink` (m), or a negative value when it does not or starts inside it.
+double entry(const Obstacle& obstacle, const Vec3& a, const Vec3& d, double shrink) {
     if (const auto* sphere = std::get_if<SphereObstacle>(&obstacle)) {
-        const double rho = 0.5 * sphere->radius;
+        const double rho = sphere->radius - shrink;
         const double c = a.squaredNorm() - rho * rho, dd = d.squaredNorm(), ad = a.dot(d);
         if (c <= 0.0 || !(dd > 0.0)) return -1.0;
         const double disc = ad * ad - dd * c;
@@ -216,22 +216,27 @@ double core_entry(const Obstacle& obstacle, const Vec3& a, const Vec3& d) {
         const double s = (-ad - std::sqrt(disc)) / dd;
         return s >= 0.0 && s <= 1.0 ? s : -1.0;
     }
-    const Vec3& h = std::get<BoxObstacle>(obstacle).half_extents;
-    const Vec3 core = h.array() - 0.5 * h.minCoeff();
-    if ((a.cwiseAbs().array() <= core.array()).all()) return -1.0;
+    const Vec3 h = std::get<BoxObstacle>(obstacle).half_extents.array() - shrink;
+    if ((a.cwiseAbs().array() <= h.array()).all()) return -1.0;
     double lo = 0.0, hi = 1.0;
     for (int k = 0; k < 3; ++k) {
         if (d[k] == 0.0) {
-            if (std::abs(a[k]) > core[k]) return -1.0;
+            if (std::abs(a[k]) > h[k]) return -1.0;
             continue;
         }
-        double s0 = (-core[k] - a[k]) / d[k], s1 = (core[k] - a[k]) / d[k];
+        double s0 = (-h[k] - a[k]) / d[k], s1 = (h[k] - a[k]) / d[k];
         if (s0 > s1) std::swap(s0, s1);
         lo = std::max(lo, s0);
         hi = std::min(hi, s1);
         if (lo > hi) return -1.0;
     }
     return lo;
+}
+
+// Half the inradius: what the core leaves off the obstacle.
+double core_shrink(const Obstacle& obstacle) {
+    if (const auto* sphere = std::get_if<SphereObstacle>(&obstacle)) return 0.5 * sphere->radius;
+    return 0.5 * std::get<BoxObstacle>(obstacle).half_extents.minCoeff();
 }
 
 }  // namespace
@@ -244,9 +249,12 @@ CoreEntry first_core_entry(const ContactGeometry& before, const MatX3& positions
         if (std::holds_alternative<PlaneObstacle>(from)) return;
         const Vec3 x0 = point_position(pair, positions_before), x1 = point_position(pair, positions_after);
         if (signed_distance(from, x0).distance < follow_beyond) return;
-        const Vec3 a = in_frame(from, x0);
-        const double s = core_entry(from, a, in_frame(to, x1) - a);
-        if (s >= 0.0 && (!first.found || s < first.fraction)) first = CoreEntry{true, s, pair};
+        const Vec3 a = in_frame(from, x0), d = in_frame(to, x1) - a;
+        const double core = entry(from, a, d, core_shrink(from));
+        if (core < 0.0) return;
+        // Where it reaches the surface on its way in (it may start inside, nearer than the core).
+        const double surface = std::max(0.0, std::min(core, entry(from, a, d, 0.0)));
+        if (!first.found || surface < first.fraction) first = CoreEntry{true, surface, core, pair};
     };
     for_each_pair(before, positions_before, centers_before, [&](const ContactPair& pair, const SignedDistance&) {
         if (pair.body >= 0) {

@@ -119,11 +119,17 @@ std::vector<ObstacleInside> obstacles_inside(const ContactGeometry& geometry, co
 /// plate or a small ball in one Newton step (planes, half-spaces, have no far side: not followed).
 struct CoreEntry {
     bool found = false;
-    double fraction = 1.0;  ///< of the path, in [0, 1], where the point reaches the core
-    ContactPair pair;       ///< the point and the obstacle or body
+    /// Of the path, in [0, 1]: where the point reaches the obstacle's surface on its way into the
+    /// core (0 for one that starts inside the obstacle). A step stopped there leaves the point
+    /// on the face it came to, whose row then holds it; stopped deeper, a point that came in near
+    /// an edge can be nearer a side face, and be pushed out there.
+    double fraction = 1.0;
+    double core_fraction = 1.0;  ///< where it reaches the core
+    ContactPair pair;            ///< the point and the obstacle or body
 };
 
-/// The first core entry over every surface node, face sample and sphere's nearest face point
+/// The first entry (the least `fraction`) of a point that goes on into a core, over every surface
+/// node, face sample and sphere's nearest face point
 /// (those of `before`; a point between nodes keeps its weights) on the paths from `before`
 /// (positions, body centres 3 per body, obstacles) to `after`, each taken in its obstacle's own
 /// frame (an obstacle that moves between the two states carries its frame with it). A point that

@@ -342,10 +342,12 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
     const auto obstacle_name = [&](const ContactPair& p) {
         return p.obstacle >= 0 ? name_of({p.obstacle, -1, Vec3::Zero()}) : name_of({-1, p.body, Vec3::Zero()});
     };
-    // A Newton step stops where a surface point with no contact row would reach the core of a box,
-    // sphere or rigid body (first_core_entry): a step longer than the obstacle carried it past, and
-    // a body falling onto a thin plate went through it in one step and came to rest below it with
-    // no contact. Stopped there, the point has a row at the next iteration, on the side it came from.
+    // A surface point with no contact row whose Newton step would take it into the core of a box,
+    // sphere or rigid body (first_core_entry) stops where it reaches the obstacle's surface: a
+    // step longer than the obstacle carried it past, and a body falling onto a thin plate went
+    // through it in one step and came to rest below it with no contact; a cube dropped onto a
+    // beam fell through it. Stopped there, the point has a row at the next iteration, on the face
+    // it came to.
     solver::StaticOptions newton = scene.solver;
     if (!scene.obstacles.empty() || nb > 0)
         newton.step_limit = [&](const MatX3& x, const VecX& centers, const VecX& dx) {
@@ -353,7 +355,7 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
             const VecX c1 = centers + dx.tail(3 * nb);
             const CoreEntry entry = first_core_entry(geometry, x, centers, geometry, x1, c1, margin);
             if (!entry.found) return 1.0;
-            logger.debug("newton: the step stopped at {:.3g} of it, where {} reaches the inside of {}", entry.fraction,
+            logger.debug("newton: the step stopped at {:.3g} of it, where {} reaches {} on its way in", entry.fraction,
                          point_name(entry.pair), obstacle_name(entry.pair));
             return entry.fraction;
         };

@@ -254,6 +254,27 @@ TEST(ContactSimulation, AnObstacleThatJumpsPastTheBodyInOneLoadStepIsRefused) {
     EXPECT_NE(r.solve.message.find("between load factors 0 and 1"), std::string::npos) << r.solve.message;
 }
 
+TEST(ContactSimulation, ACubeDroppedFromAboveLandsOnTheBeamInsteadOfFallingThroughIt) {
+    // The paper's scenario 2 with its cube 5 cm higher: the cube's first proximal step carried it
+    // through the beam, and it fell on with no contact until the solve gave up (the cube 1.4 m
+    // down). A Newton step now stops where a surface point would go into the cube's core. (A
+    // first version stopped it at the core, 2 mm inside the cube: the beam's points near the
+    // cube's edges were then nearer its sides, were pushed out there, and the cube came to rest
+    // 1.1 mm lower, between them.)
+    const SimulationResult resting = run_simulation(scenario_two());
+    ASSERT_TRUE(resting.solve.converged) << resting.solve.message;
+    SimulationScene s = scenario_two();
+    s.rigid_bodies[0].shape.center.y() += 0.05;
+    const SimulationResult r = run_simulation(s);
+    ASSERT_TRUE(r.solve.converged) << r.solve.message;
+    ASSERT_EQ(r.bodies.size(), 1U);
+    const double weight = r.bodies[0].weight;
+    EXPECT_LT(std::abs(r.bodies[0].contact_force.y() - weight), kBalanceTol * weight);
+    // The same equilibrium as from the cube's resting start.
+    EXPECT_LT((r.bodies[0].center - resting.bodies[0].center).norm(), 1e-9);
+    EXPECT_LT((r.solve.positions - resting.solve.positions).cwiseAbs().maxCoeff(), 1e-9);
+}
+
 TEST(ContactSimulation, InvalidBodyIsAnError) {
     SimulationScene s = scenario_two();
     s.rigid_bodies[0].mass = 0.0;

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 #include <vector>
 
@@ -39,7 +40,8 @@ TEST(CoreEntry, APathThroughAThinPlateIsFoundWhereItReachesThePlatesMiddle) {
     g.obstacles = {plate()};
     const CoreEntry through = g.along(Vec3(0.003, 0.01, -0.004), Vec3(0.003, -0.01, -0.004));
     ASSERT_TRUE(through.found);
-    EXPECT_NEAR(through.fraction, (0.01 - 0.0005) / 0.02, 1e-14);
+    EXPECT_NEAR(through.core_fraction, (0.01 - 0.0005) / 0.02, 1e-14);
+    EXPECT_NEAR(through.fraction, (0.01 - 0.001) / 0.02, 1e-14);  // where it reaches the top face
     EXPECT_EQ(through.pair.node, 0);
     EXPECT_EQ(through.pair.obstacle, 0);
     EXPECT_EQ(through.pair.body, -1);
@@ -56,7 +58,14 @@ TEST(CoreEntry, APathThroughAThinPlateIsFoundWhereItReachesThePlatesMiddle) {
     EXPECT_FALSE(g.along(Vec3(0.003, 0.01, 0), Vec3(0.003, -0.01, 0)).found);
     const CoreEntry turned = g.along(Vec3(0.01, 0.003, 0), Vec3(-0.01, 0.003, 0));
     ASSERT_TRUE(turned.found);
-    EXPECT_NEAR(turned.fraction, 0.475, 1e-12);
+    EXPECT_NEAR(turned.core_fraction, 0.475, 1e-12);
+    EXPECT_NEAR(turned.fraction, 0.45, 1e-12);
+    // A point that starts inside the plate, short of its core, and goes on through: found at 0.
+    g.obstacles = {plate()};
+    const CoreEntry inside = g.along(Vec3(0, 0.0008, 0), Vec3(0, -0.01, 0));
+    ASSERT_TRUE(inside.found);
+    EXPECT_EQ(inside.fraction, 0.0);
+    EXPECT_NEAR(inside.core_fraction, 0.0003 / 0.0108, 1e-12);
 }
 
 TEST(CoreEntry, AChordThroughABallIsFoundOnlyWhenItComesWithinHalfTheRadius) {
@@ -65,7 +74,9 @@ TEST(CoreEntry, AChordThroughABallIsFoundOnlyWhenItComesWithinHalfTheRadius) {
     // Passing 3 mm from the centre: x^2 + 3^2 = 5^2 at x = 4 mm, 0.4 of the way from x = 20 mm.
     const CoreEntry near = g.along(Vec3(0.02, 0.003, 0), Vec3(-0.02, 0.003, 0));
     ASSERT_TRUE(near.found);
-    EXPECT_NEAR(near.fraction, 0.4, 1e-13);
+    EXPECT_NEAR(near.core_fraction, 0.4, 1e-13);
+    // It reaches the ball where x^2 + 3^2 = 10^2, x = sqrt(91) mm.
+    EXPECT_NEAR(near.fraction, (0.02 - std::sqrt(91.0) * 1e-3) / 0.04, 1e-13);
     // 6 mm from the centre, 4 mm deep into the ball: a chord of a surface that slides over it.
     EXPECT_FALSE(g.along(Vec3(0.02, 0.006, 0), Vec3(-0.02, 0.006, 0)).found);
     // Of two points the first to arrive; of two obstacles, the one reached first.
@@ -73,7 +84,7 @@ TEST(CoreEntry, AChordThroughABallIsFoundOnlyWhenItComesWithinHalfTheRadius) {
     const CoreEntry first = g.along(Vec3(0.0, 0.03, 0), Vec3(0.0, -0.03, 0));
     ASSERT_TRUE(first.found);
     EXPECT_EQ(first.pair.obstacle, 1);
-    EXPECT_NEAR(first.fraction, (0.03 - 0.0205) / 0.06, 1e-13);
+    EXPECT_NEAR(first.fraction, (0.03 - 0.021) / 0.06, 1e-13);
 }
 
 TEST(CoreEntry, OnlyPointsFartherThanTheGivenDistanceAreFollowed) {
@@ -92,7 +103,8 @@ TEST(CoreEntry, AMovingObstacleIsTakenInItsOwnFrame) {
     g.obstacles_after = {BoxObstacle{Vec3(0, 0.02, 0), Mat3::Identity(), Vec3(0.02, 0.001, 0.02)}};
     const CoreEntry jumped = g.along(Vec3(0, 0.01, 0), Vec3(0, 0.01, 0));
     ASSERT_TRUE(jumped.found);
-    EXPECT_NEAR(jumped.fraction, 0.475, 1e-13);
+    EXPECT_NEAR(jumped.core_fraction, 0.475, 1e-13);
+    EXPECT_NEAR(jumped.fraction, 0.45, 1e-13);
     // A point carried along with the plate does not pass through it.
     EXPECT_FALSE(g.along(Vec3(0, 0.01, 0), Vec3(0, 0.03, 0)).found);
     // A rigid body is followed at its centres before and after.
@@ -105,7 +117,7 @@ TEST(CoreEntry, AMovingObstacleIsTakenInItsOwnFrame) {
     ASSERT_TRUE(lifted.found);
     EXPECT_EQ(lifted.pair.body, 0);
     EXPECT_EQ(lifted.pair.obstacle, -1);
-    EXPECT_NEAR(lifted.fraction, 0.475, 1e-13);
+    EXPECT_NEAR(lifted.fraction, 0.45, 1e-13);
     EXPECT_FALSE(b.along(Vec3(0, 0.01, 0), Vec3(0, 0.01, 0), kAll, before, before).found);
     // A plane is a half-space: nothing passes it wholly, and it is not followed.
     OnePoint p;
