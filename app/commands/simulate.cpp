@@ -35,6 +35,7 @@ nlohmann::json summary_json(const ParsedScene& parsed, const simulation::Simulat
     j["converged"] = s.converged;
     if (!s.converged) j["message"] = s.message;
     j["iterations"] = r.total_iterations;
+    j["steps_stopped_at_obstacles"] = r.steps_stopped_at_obstacles;
     j["last_step_iterations"] = s.iterations;
     nlohmann::json steps = nlohmann::json::array();
     for (const auto& a : r.load_steps)
@@ -96,7 +97,7 @@ nlohmann::json summary_json(const ParsedScene& parsed, const simulation::Simulat
     for (const auto& h : s.history)
         history.push_back({{"iteration", h.iteration}, {"residual_N", h.residual},
                            {"violation_m", h.violation}, {"step_m", h.step},
-                           {"rkr_fallback", h.fell_back_to_rkr}});
+                           {"rkr_fallback", h.fell_back_to_rkr}, {"step_fraction", h.step_fraction}});
     j["history"] = history;
     return j;
 }

@@ -239,6 +239,34 @@ class Simulate(unittest.TestCase):
                 self.assertGreater(sum(f * f for f in obstacle["contact_force_N"]) ** 0.5, 1e-3, obstacle)
             self.assertLess(s["max_displacement_m"], 0.05)
 
+    def simulated(self, d, name, scene_json):
+        """Writes scene_json to d/name.json, runs `bcid simulate` into d/name (exit 0 asserted), and
+        returns its summary."""
+        with open(os.path.join(d, f"{name}.json"), "w") as f:
+            json.dump(scene_json, f)
+        r = run("simulate", os.path.join(d, f"{name}.json"), "--out", os.path.join(d, name), "-q")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        return read_json(os.path.join(d, name, "summary.json"))
+
+    def test_beam_falling_onto_a_plate_rests_on_it(self):
+        # The same cantilever over a plate 4 mm thick, 10 mm below its free end: Newton's first
+        # step (0.26 m) carried it wholly past the plate, and it converged hanging under it with
+        # no contact. The step now stops where a surface point reaches the plate, and the summary
+        # says so (steps_stopped_at_obstacles, each iteration's step_fraction).
+        example = read_json(os.path.join(ARGS.source, "examples", "beam-on-ball-and-box.json"))
+        example["mesh"] = os.path.join(ARGS.source, "examples", example["mesh"])
+        example["obstacles"] = [{"box": {"center": [0.005, -0.012, 0.05], "size": [0.04, 0.004, 0.01]},
+                                 "friction": 0.0}]
+        with tempfile.TemporaryDirectory() as d:
+            s = self.simulated(d, "plate", example)
+            self.assertTrue(s["converged"])
+            self.assertGreater(s["contacts"], 0)
+            self.assertGreater(s["obstacles"][0]["contact_force_N"][1], 1e-3)
+            self.assertGreaterEqual(s["steps_stopped_at_obstacles"], 1)
+            fractions = [h["step_fraction"] for h in s["history"]]
+            self.assertTrue(all(0.0 < f <= 1.0 for f in fractions), fractions)
+            self.assertLess(min(fractions), 1.0)
+
     def test_material_laws(self):
         # Each law runs the paper's scenario 1 and is recorded; they sag alike but not the same.
         example = read_json(os.path.join(ARGS.source, "examples", "beam-fixed-both-ends.json"))
@@ -339,11 +367,7 @@ class Simulate(unittest.TestCase):
                               "motion": {"rotation": {"axis": [0, 1, 0], "angle_deg": 90, "center": [0.005, 0.005, 0.06]},
                                          "translation": [r36, 0, r36 - 0.06]}}])
             path = os.path.join(d, "turn.json")
-            with open(path, "w") as f:
-                json.dump(s, f)
-            r = run("simulate", path, "--out", os.path.join(d, "turn"), "-q")
-            self.assertEqual(r.returncode, 0, r.stderr)
-            summary = read_json(os.path.join(d, "turn", "summary.json"))
+            summary = self.simulated(d, "turn", s)
             self.assertGreater(summary["max_displacement_m"], 0.5 * r36)
             bad = dict(s, load_steps=-1)
             with open(path, "w") as f:

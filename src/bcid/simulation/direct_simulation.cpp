@@ -405,10 +405,12 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
         stepping.min_increment =
             std::ldexp(1.0 / static_cast<double>(path_steps), -static_cast<int>(scene.max_step_halvings));
         anchors = committed_anchors = FrictionAnchors{};
+        out.steps_stopped_at_obstacles = 0;
         committed_t = 0.0;
         committed_obstacles = start_obstacles;
         return solver::solve_continuation(solve_at, start_positions, extra.initial, stepping, logger,
-                                          [&](double t, const solver::StaticResult&) {
+                                          [&](double t, const solver::StaticResult& accepted) {
+                                              out.steps_stopped_at_obstacles += accepted.limited_steps;
                                               committed_anchors = anchors;
                                               committed_t = t;
                                               committed_obstacles = obstacles;

@@ -87,6 +87,9 @@ struct SimulationResult {
     solver::StaticResult solve;         ///< the last load step's solve
     std::vector<solver::ContinuationRecord> load_steps;  ///< every attempted load step
     Index total_iterations = 0;         ///< Newton iterations over all load steps
+    /// Newton steps of the accepted load steps that stopped where a surface point reached an
+    /// obstacle it would have gone into (solver::StaticOptions::step_limit)
+    Index steps_stopped_at_obstacles = 0;
     double load_factor = 0.0;           ///< the last load factor reached (1: the whole load)
     std::vector<Obstacle> obstacles;    ///< the obstacles where the last step left them
     std::vector<Vec3> obstacle_forces;  ///< (#obstacles) total contact force on the mesh (N)

@@ -460,6 +460,7 @@ StaticResult solve_static(const fem::CorotationalModel& model, const VecX& exter
                              "than {:.0f} % of its volume", k, halvings, 100.0 * kMinVolumeFraction);
         }
         previous_step = step.dx;
+        result.history.back().step_fraction = alpha;
         result.last_step = alpha * step.dx;
         flat(u) += alpha * step.dx.head(n);
         e += alpha * step.dx.tail(ne);

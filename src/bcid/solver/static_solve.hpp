@@ -86,8 +86,9 @@ struct StaticOptions {
     /// The caller's limit on a step: given the positions and extra values where the step starts
     /// and the step (3 per node, then the extra dofs), the fraction of it (0, 1] that may be
     /// taken, applied as max_step_fraction is (the multipliers move by the same fraction). The
-    /// direct simulation stops a step where a surface point without a contact row would reach an
-    /// obstacle's core (simulation::first_core_entry). Empty: no limit.
+    /// direct simulation stops a step that would take a surface point without a contact row into
+    /// an obstacle's core where the point reaches the obstacle (simulation::first_core_entry).
+    /// Empty: no limit.
     std::function<double(const MatX3& positions, const VecX& extra, const VecX& step)> step_limit;
 };
 
@@ -105,6 +106,9 @@ struct IterationRecord {
     /// Conjugate-gradient iterations of a step solved with the last factorisation
     /// (StaticOptions::reuse_factor_below); 0: K was factorised.
     Index reused_factor_iterations = 0;
+    /// The fraction of the step taken: below 1 where the line search, max_step_fraction,
+    /// step_limit, a reversing step's halving or keep_from_inverting shortened it.
+    double step_fraction = 1.0;
 };
 
 /// Outcome of solve_static.

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -218,6 +219,10 @@ TEST(ContactSimulation, ABeamFallingOntoAPlateRestsOnItAndDoesNotPassThrough) {
     const SimulationResult r = run_simulation(s);
     ASSERT_TRUE(r.solve.converged) << r.solve.message;
     EXPECT_GT(r.solve.limited_steps, 0);
+    EXPECT_EQ(r.steps_stopped_at_obstacles, r.solve.limited_steps);  // one load step
+    const auto stopped = std::count_if(r.solve.history.begin(), r.solve.history.end(),
+                                       [](const solver::IterationRecord& h) { return h.step_fraction < 1.0; });
+    EXPECT_GE(stopped, r.solve.limited_steps);
     EXPECT_GT(r.contacts, 0);
     // The plate carries part of the weight, and the held end the rest.
     EXPECT_GT(r.obstacle_forces[0].y(), 0.1 * r.total_weight);
@@ -267,6 +272,8 @@ TEST(ContactSimulation, ACubeDroppedFromAboveLandsOnTheBeamInsteadOfFallingThrou
     s.rigid_bodies[0].shape.center.y() += 0.05;
     const SimulationResult r = run_simulation(s);
     ASSERT_TRUE(r.solve.converged) << r.solve.message;
+    EXPECT_GT(r.steps_stopped_at_obstacles, 0);
+    EXPECT_EQ(resting.steps_stopped_at_obstacles, 0);
     ASSERT_EQ(r.bodies.size(), 1U);
     const double weight = r.bodies[0].weight;
     EXPECT_LT(std::abs(r.bodies[0].contact_force.y() - weight), kBalanceTol * weight);
