@@ -245,10 +245,10 @@ CoreEntry first_core_entry(const ContactGeometry& before, const MatX3& positions
                            const ContactGeometry& after, const MatX3& positions_after, const VecX& centers_after,
                            double follow_beyond) {
     CoreEntry first;
-    const auto follow = [&](const ContactPair& pair, const Obstacle& from, const Obstacle& to) {
-        if (std::holds_alternative<PlaneObstacle>(from)) return;
+    // d0: the pair's distance at positions_before, as for_each_pair found it.
+    const auto follow = [&](const ContactPair& pair, const SignedDistance& d0, const Obstacle& from, const Obstacle& to) {
+        if (std::holds_alternative<PlaneObstacle>(from) || d0.distance < follow_beyond) return;
         const Vec3 x0 = point_position(pair, positions_before), x1 = point_position(pair, positions_after);
-        if (signed_distance(from, x0).distance < follow_beyond) return;
         const Vec3 a = in_frame(from, x0), d = in_frame(to, x1) - a;
         const double core = entry(from, a, d, core_shrink(from));
         if (core < 0.0) return;
@@ -256,13 +256,13 @@ CoreEntry first_core_entry(const ContactGeometry& before, const MatX3& positions
         const double surface = std::max(0.0, std::min(core, entry(from, a, d, 0.0)));
         if (!first.found || surface < first.fraction) first = CoreEntry{true, surface, core, pair};
     };
-    for_each_pair(before, positions_before, centers_before, [&](const ContactPair& pair, const SignedDistance&) {
+    for_each_pair(before, positions_before, centers_before, [&](const ContactPair& pair, const SignedDistance& d0) {
         if (pair.body >= 0) {
             const RigidBox& body = (*before.bodies)[static_cast<size_t>(pair.body)];
-            follow(pair, body_at(body, centers_before.segment<3>(3 * pair.body)),
+            follow(pair, d0, body_at(body, centers_before.segment<3>(3 * pair.body)),
                    body_at(body, centers_after.segment<3>(3 * pair.body)));
         } else {
-            follow(pair, (*before.obstacles)[static_cast<size_t>(pair.obstacle)],
+            follow(pair, d0, (*before.obstacles)[static_cast<size_t>(pair.obstacle)],
                    (*after.obstacles)[static_cast<size_t>(pair.obstacle)]);
         }
     });

@@ -355,7 +355,7 @@ SimulationResult run_simulation(const SimulationScene& scene, const Logger& logg
             const VecX c1 = centers + dx.tail(3 * nb);
             const CoreEntry entry = first_core_entry(geometry, x, centers, geometry, x1, c1, margin);
             if (!entry.found) return 1.0;
-            logger.debug("newton: the step stopped at {:.3g} of it, where {} reaches {} on its way in", entry.fraction,
+            logger.debug("newton: {:.3g} of the step takes {} to {}, on its way into its core", entry.fraction,
                          point_name(entry.pair), obstacle_name(entry.pair));
             return entry.fraction;
         };
