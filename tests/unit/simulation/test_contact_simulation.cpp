@@ -238,6 +238,12 @@ TEST(ContactSimulation, ABeamFallingOntoAPlateRestsOnItAndDoesNotPassThrough) {
         }
     }
     EXPECT_LT(r.max_penetration, kPenetrationTol * 0.06);
+    // Where gravity ramped in five load steps takes the beam: onto the plate, the same shape.
+    SimulationScene ramped = s;
+    ramped.load_steps = 5;
+    const SimulationResult path = run_simulation(ramped);
+    ASSERT_TRUE(path.solve.converged) << path.solve.message;
+    EXPECT_LT((path.solve.positions - r.solve.positions).cwiseAbs().maxCoeff(), 1e-9);
 }
 
 TEST(ContactSimulation, AnObstacleThatJumpsPastTheBodyInOneLoadStepIsRefused) {
